@@ -1,0 +1,117 @@
+//! Stack-based BVH2 traversal, nearest child first; the same loop as
+//! `shaders/bvh/traverse.wgsl` (fixed-size stack, no recursion).
+
+use glam::Vec3;
+
+use crate::geometry::sphere::intersect_sphere;
+use crate::geometry::triangle::intersect_triangle;
+use crate::geometry::Ray;
+use crate::layout::{tags, BvhNode};
+use crate::scene_data::SceneData;
+
+/// Nearest hit. `prim == tags::NONE` is a miss.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub t: f32,
+    pub prim: u32,
+    /// Barycentrics for triangles (unused for spheres).
+    pub u: f32,
+    pub v: f32,
+}
+
+pub const STACK_SIZE: usize = 64;
+
+#[inline]
+fn safe_inverse(d: Vec3) -> Vec3 {
+    let f = |x: f32| if x.abs() < 1e-30 { if x.is_sign_negative() { -1e30 } else { 1e30 } } else { 1.0 / x };
+    Vec3::new(f(d.x), f(d.y), f(d.z))
+}
+
+/// Entry distance of the ray into the node's box, or +inf when missed or
+/// beyond `tmax`.
+#[inline]
+fn box_entry(n: &BvhNode, origin: Vec3, inv: Vec3, tmax: f32) -> f32 {
+    let t0 = (Vec3::from(n.min) - origin) * inv;
+    let t1 = (Vec3::from(n.max) - origin) * inv;
+    let tnear = t0.min(t1).max_element().max(0.0);
+    let tfar = t0.max(t1).min_element().min(tmax);
+    if tnear <= tfar {
+        tnear
+    } else {
+        f32::INFINITY
+    }
+}
+
+#[inline]
+fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, hit: &mut Hit) {
+    let ntri = scene.triangles.len() as u32;
+    if prim < ntri {
+        if let Some((t, u, v)) = intersect_triangle(&scene.triangles[prim as usize], ray, hit.t) {
+            *hit = Hit { t, prim, u, v };
+        }
+    } else if let Some(t) = intersect_sphere(&scene.spheres[(prim - ntri) as usize], ray, hit.t) {
+        *hit = Hit { t, prim, u: 0.0, v: 0.0 };
+    }
+}
+
+/// Walks the BVH; `any` stops at the first hit (shadow rays).
+#[inline]
+fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
+    let nodes = &scene.bvh.nodes;
+    let refs = &scene.bvh.prim_refs;
+    let inv = safe_inverse(ray.dir);
+    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    if box_entry(&nodes[0], ray.origin, inv, tmax) == f32::INFINITY {
+        return hit;
+    }
+    let mut stack = [0u32; STACK_SIZE];
+    let mut sp = 0usize;
+    let mut idx = 0u32;
+    loop {
+        let n = &nodes[idx as usize];
+        if n.count > 0 {
+            for i in n.first..n.first + n.count {
+                intersect_prim(scene, refs[i as usize], ray, &mut hit);
+            }
+            if any && hit.prim != tags::NONE {
+                return hit;
+            }
+        } else {
+            let (l, r) = (n.first, n.first + 1);
+            let tl = box_entry(&nodes[l as usize], ray.origin, inv, hit.t);
+            let tr = box_entry(&nodes[r as usize], ray.origin, inv, hit.t);
+            if tl != f32::INFINITY || tr != f32::INFINITY {
+                let (near, far, tfar) = if tl <= tr { (l, r, tr) } else { (r, l, tl) };
+                if tfar != f32::INFINITY && sp < STACK_SIZE {
+                    stack[sp] = far;
+                    sp += 1;
+                }
+                idx = near;
+                continue;
+            }
+        }
+        if sp == 0 {
+            return hit;
+        }
+        sp -= 1;
+        idx = stack[sp];
+    }
+}
+
+pub fn intersect_scene(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
+    traverse(scene, ray, tmax, false)
+}
+
+/// True when something blocks the ray before `tmax`.
+pub fn occluded(scene: &SceneData, ray: &Ray, tmax: f32) -> bool {
+    traverse(scene, ray, tmax, true).prim != tags::NONE
+}
+
+/// Tests every primitive (for checking the BVH).
+pub fn intersect_brute_force(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
+    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    for prim in 0..scene.num_prims() as u32 {
+        intersect_prim(scene, prim, ray, &mut hit);
+    }
+    hit
+}

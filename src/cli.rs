@@ -1,0 +1,163 @@
+//! Command-line interface. Exit codes: 0 success, 2 user error (bad scene,
+//! bad option, unavailable backend), 1 failure while rendering or writing.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use liar_gpu::cpu::render_cpu;
+use liar_gpu::image_io::write_output;
+use liar_gpu::scene::{load_scene, Backend, SceneError, MAX_SPP};
+use liar_gpu::scene_data::build_scene;
+
+#[derive(Parser)]
+#[command(name = "liar-gpu", version, about = "A physically based GPU renderer with a CPU reference twin")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a TOML scene to EXR (linear float) and/or PNG (sRGB).
+    Render(RenderArgs),
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// The scene file (see docs/scene-format.md).
+    scene: PathBuf,
+    /// Output file; format from the extension (.exr or .png). Repeatable.
+    /// Overrides the scene's `render.output`.
+    #[arg(short, long = "output")]
+    output: Vec<PathBuf>,
+    /// Samples per pixel (overrides `render.spp`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
+    spp: Option<u32>,
+    /// RNG seed (overrides `render.seed`).
+    #[arg(long)]
+    seed: Option<u32>,
+    /// Integrator (overrides `render.integrator`).
+    #[arg(long, value_enum)]
+    integrator: Option<IntegratorArg>,
+    /// Backend (overrides `render.backend`).
+    #[arg(long, value_enum)]
+    backend: Option<BackendArg>,
+    /// CPU worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Option<u32>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum IntegratorArg {
+    Path,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BackendArg {
+    Auto,
+    Cpu,
+    Gpu,
+}
+
+pub fn run() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match cli.command {
+        Command::Render(args) => render(args),
+    }
+}
+
+fn user_error(e: &SceneError) -> i32 {
+    eprintln!("{e}");
+    2
+}
+
+fn render(args: RenderArgs) -> i32 {
+    let mut desc = match load_scene(&args.scene) {
+        Ok(d) => d,
+        Err(e) => return user_error(&e),
+    };
+    if let Some(s) = args.spp {
+        desc.render.spp = s;
+    }
+    if let Some(s) = args.seed {
+        desc.render.seed = s;
+    }
+    if let Some(IntegratorArg::Path) = args.integrator {
+        desc.render.integrator = liar_gpu::scene::Integrator::Path;
+    }
+    if let Some(b) = args.backend {
+        desc.render.backend = match b {
+            BackendArg::Auto => Backend::Auto,
+            BackendArg::Cpu => Backend::Cpu,
+            BackendArg::Gpu => Backend::Gpu,
+        };
+    }
+    if !args.output.is_empty() {
+        for o in &args.output {
+            if let Err(e) = liar_gpu::scene::check_output_ext(&o.to_string_lossy()) {
+                eprintln!("error: {e}\n   = expected a file name ending in .exr or .png");
+                return 2;
+            }
+        }
+        desc.render.outputs = args.output.clone();
+    }
+    let backend = match desc.render.backend {
+        Backend::Gpu => {
+            eprintln!("error: the GPU backend is not built yet; use --backend cpu (or auto)");
+            return 2;
+        }
+        Backend::Auto | Backend::Cpu => "cpu",
+    };
+    let scene = build_scene(&desc);
+    let (w, h, spp) = (desc.camera.width, desc.camera.height, desc.render.spp);
+    let bar = progress_bar(w as u64 * h as u64 * spp as u64);
+    let threads = args.threads.map(|t| t as usize);
+    let result = render_cpu(&scene, 0, spp, threads, &|n| bar.inc(n));
+    bar.finish_and_clear();
+    let (film, stats) = match result {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    };
+    for out in &desc.render.outputs {
+        if let Err(e) = write_output(out, &film) {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    }
+    let outs: Vec<String> = desc.render.outputs.iter().map(|p| p.display().to_string()).collect();
+    let threads = threads.unwrap_or_else(rayon::current_num_threads);
+    eprintln!(
+        "{w}x{h}, {spp} spp, {:.2} s wall on {backend} ({threads} threads): {:.3} M samples/s, {:.3} M rays/s -> {}",
+        stats.seconds,
+        stats.samples as f64 / stats.seconds / 1e6,
+        stats.rays as f64 / stats.seconds / 1e6,
+        outs.join(", ")
+    );
+    if !film.all_finite_non_negative() {
+        eprintln!("warning: the image has non-finite or negative values");
+    }
+    0
+}
+
+fn progress_bar(total: u64) -> ProgressBar {
+    let target = if std::io::stderr().is_terminal() { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() };
+    let bar = ProgressBar::with_draw_target(Some(total), target);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {percent:>3}% {human_pos}/{human_len} samples, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}

@@ -1,0 +1,7 @@
+//! Rays and ray–primitive intersection. Twins in `shaders/geometry/`.
+
+pub mod ray;
+pub mod sphere;
+pub mod triangle;
+
+pub use ray::{offset_ray_origin, Ray};

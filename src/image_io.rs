@@ -1,0 +1,77 @@
+//! Output files. EXR: 32-bit float, linear RGB (channels `R`, `G`, `B`) plus
+//! `variance.R/G/B`, the variance of each pixel's mean, and the sample count in
+//! the header attribute `spp`. PNG: 8-bit sRGB (the IEC 61966-2-1 transfer
+//! curve), values clamped to [0, 1], no tone mapping.
+
+use std::path::Path;
+
+use exr::prelude::*;
+
+use crate::film::Film;
+
+pub fn srgb_encode(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    if x <= 0.0031308 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]]) -> std::result::Result<(), String> {
+    let mut img = image::RgbImage::new(width, height);
+    for (i, p) in img.pixels_mut().enumerate() {
+        let c = rgb[i];
+        *p = image::Rgb([0, 1, 2].map(|k| (srgb_encode(c[k]) * 255.0 + 0.5) as u8));
+    }
+    img.save(path).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+pub fn write_exr(path: &Path, film: &Film) -> std::result::Result<(), String> {
+    let (w, h) = (film.width as usize, film.height as usize);
+    let mean = film.mean();
+    let var = film.variance_of_mean();
+    let channel = |name: &str, data: &[[f32; 3]], c: usize| {
+        AnyChannel::new(name, FlatSamples::F32(data.iter().map(|p| p[c]).collect()))
+    };
+    let channels = AnyChannels::sort(SmallVec::from_vec(vec![
+        channel("R", &mean, 0),
+        channel("G", &mean, 1),
+        channel("B", &mean, 2),
+        channel("variance.R", &var, 0),
+        channel("variance.G", &var, 1),
+        channel("variance.B", &var, 2),
+    ]));
+    let mut layer = Layer::new((w, h), LayerAttributes::named("liar-gpu"), Encoding::FAST_LOSSLESS, channels);
+    layer.attributes.other.insert(Text::from("spp"), AttributeValue::I32(film.spp as i32));
+    Image::from_layer(layer).write().to_file(path).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+/// Reads an EXR written by [`write_exr`] (or any RGB EXR): mean RGB, and the
+/// variance of the mean where present.
+pub fn read_exr(path: &Path) -> std::result::Result<(u32, u32, Vec<[f32; 3]>, Option<Vec<[f32; 3]>>), String> {
+    let img = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let layer = img.layer_data.first().ok_or("EXR has no layer")?;
+    let (w, h) = (layer.size.width(), layer.size.height());
+    let get = |name: &str| -> Option<Vec<f32>> {
+        layer.channel_data.list.iter().find(|c| c.name.to_string() == name).map(|c| c.sample_data.values_as_f32().collect())
+    };
+    let zip3 = |r: Vec<f32>, g: Vec<f32>, b: Vec<f32>| -> Vec<[f32; 3]> {
+        r.into_iter().zip(g).zip(b).map(|((r, g), b)| [r, g, b]).collect()
+    };
+    let (r, g, b) = (get("R").ok_or("no R channel")?, get("G").ok_or("no G channel")?, get("B").ok_or("no B channel")?);
+    let var = match (get("variance.R"), get("variance.G"), get("variance.B")) {
+        (Some(r), Some(g), Some(b)) => Some(zip3(r, g, b)),
+        _ => None,
+    };
+    Ok((w as u32, h as u32, zip3(r, g, b), var))
+}
+
+/// Writes the film to `path`, choosing the format from the extension.
+pub fn write_output(path: &Path, film: &Film) -> std::result::Result<(), String> {
+    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+        Some("exr") => write_exr(path, film),
+        Some("png") => write_png(path, film.width, film.height, &film.mean()),
+        _ => Err(format!("`{}`: unknown output format (expected .exr or .png)", path.display())),
+    }
+}

@@ -1,0 +1,3 @@
+//! Integrators. `path.rs` is the CPU twin of `shaders/integrator/path.wgsl`.
+
+pub mod path;

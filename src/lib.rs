@@ -1,0 +1,27 @@
+//! liar-gpu: a physically based renderer whose main path runs as WGSL compute
+//! kernels on wgpu, with a CPU reference integrator written as the twin of the
+//! kernels (same algorithm, same flat data, same RNG stream).
+//!
+//! Map of the crate (each CPU module has a WGSL twin of the same name under
+//! `shaders/`):
+//! - [`scene`]: TOML scene format → validated description; [`scene_data`]:
+//!   flattened Pod buffers + BVH; [`layout`]: the Pod structs.
+//! - [`rng`], [`sampling`], [`geometry`], [`bvh`], [`bsdf`], [`lights`],
+//!   [`camera`], [`integrator`]: the rendering algorithm.
+//! - [`cpu`]: the CPU reference driver; [`film`], [`image_io`]: output.
+
+pub mod bsdf;
+pub mod bvh;
+pub mod camera;
+pub mod cpu;
+pub mod film;
+pub mod geometry;
+pub mod image_io;
+pub mod integrator;
+pub mod layout;
+pub mod lights;
+pub mod rng;
+pub mod sampling;
+pub mod scene;
+pub mod scene_data;
+pub mod stats;

@@ -1,0 +1,104 @@
+//! Scene description: what a TOML scene file says, validated and resolved
+//! (mesh files loaded, transforms composed), before it is flattened into the
+//! GPU-shaped buffers of [`crate::scene_data`]. The format is documented in
+//! `docs/scene-format.md`; every key there is parsed in `parse.rs`.
+
+mod error;
+mod mesh_file;
+mod parse;
+mod reader;
+mod transform;
+
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec3};
+
+pub use error::SceneError;
+pub use parse::{check_output_ext, parse_scene, unit_cube, MAX_DEPTH, MAX_RESOLUTION, MAX_SPP};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraDesc {
+    pub position: Vec3,
+    pub look_at: Vec3,
+    pub up: Vec3,
+    /// Full vertical field of view, degrees.
+    pub fov_deg: f32,
+    pub width: u32,
+    pub height: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// Unidirectional path tracing with NEE and MIS.
+    Path,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    Auto,
+    Cpu,
+    Gpu,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderSettings {
+    pub spp: u32,
+    /// Longest path in vertices after the camera, as Mitsuba counts it:
+    /// 1 = emitters seen directly, 2 = direct lighting, 65 = up to 64 bounces.
+    pub max_depth: u32,
+    pub seed: u32,
+    pub integrator: Integrator,
+    pub backend: Backend,
+    /// Output files; the format follows the extension (`.exr` or `.png`).
+    pub outputs: Vec<PathBuf>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum MaterialDesc {
+    Diffuse { albedo: [f32; 3] },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Geometry {
+    Sphere { center: Vec3, radius: f32 },
+    /// Triangles in world space (quads, cubes and meshes all end up here).
+    Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]> },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeDesc {
+    pub geometry: Geometry,
+    /// Index into [`SceneDesc::materials`].
+    pub material: u32,
+    /// Radiance emitted on the side of the geometric normal (one-sided
+    /// Lambertian area light), or `None`.
+    pub emission: Option<[f32; 3]>,
+    /// Flip the geometric normal (emission side and shading side).
+    pub flip_normals: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneDesc {
+    pub path: PathBuf,
+    pub camera: CameraDesc,
+    pub render: RenderSettings,
+    pub materials: Vec<(String, MaterialDesc)>,
+    pub shapes: Vec<ShapeDesc>,
+    /// Constant radiance arriving from infinity in every direction.
+    pub sky: Option<[f32; 3]>,
+}
+
+/// Reads and parses a scene file.
+pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
+    let source = std::fs::read(path).map_err(|e| SceneError::file(path, format!("cannot read scene file: {e}")))?;
+    let source = String::from_utf8(source).map_err(|e| {
+        let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+        let at = e.utf8_error().valid_up_to();
+        SceneError::at(path, &text, at..at + 1, "scene file is not valid UTF-8").expected("UTF-8 text")
+    })?;
+    parse_scene(path, &source)
+}
+
+pub(crate) fn apply_point(m: &Mat4, p: Vec3) -> Vec3 {
+    m.transform_point3(p)
+}

@@ -1,0 +1,320 @@
+//! TOML scene → [`SceneDesc`]. Each table's accepted keys are listed where it
+//! is read; `docs/scene-format.md` documents the same keys (a test checks that
+//! every key named here appears there).
+
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec3};
+use toml::de::{DeTable, DeValue};
+
+use super::mesh_file::{load_mesh, validate, MeshData};
+use super::reader::{array, err, integer, vec3, Result, SpanError, Table, Value};
+use super::transform::parse_transform;
+use super::*;
+
+/// Largest accepted image side, pixels.
+pub const MAX_RESOLUTION: u32 = 8192;
+/// Largest accepted samples per pixel.
+pub const MAX_SPP: u32 = 1 << 20;
+/// Largest accepted `max_depth`.
+pub const MAX_DEPTH: u32 = 1024;
+
+const COORD: f64 = 1e18;
+const RADIANCE: f64 = 1e12;
+
+pub const TOP_KEYS: &[&str] = &["camera", "render", "materials", "shapes", "sky"];
+pub const CAMERA_KEYS: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
+pub const RENDER_KEYS: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output"];
+pub const MATERIAL_KEYS: &[&str] = &["type", "albedo"];
+pub const SHAPE_KEYS: &[&str] =
+    &["type", "material", "emission", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file"];
+pub const SKY_KEYS: &[&str] = &["radiance"];
+
+/// Material types the schema knows; only `diffuse` is implemented so far.
+const MATERIAL_TYPES: &[&str] = &["diffuse", "dielectric", "thin_dielectric", "mirror", "conductor", "ashikhmin_shirley"];
+const INTEGRATORS: &[&str] = &["path", "photon", "direct"];
+
+/// Parses scene text; `path` names the file in messages and anchors mesh paths.
+pub fn parse_scene(path: &Path, source: &str) -> std::result::Result<SceneDesc, SceneError> {
+    let locate = |e: SpanError| {
+        let mut s = SceneError::at(path, source, e.span, e.message);
+        s.expected = e.expected;
+        s
+    };
+    let doc = DeTable::parse(source).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let msg = e.message().lines().next().unwrap_or("invalid TOML").trim().to_string();
+        SceneError::at(path, source, span, format!("TOML syntax error: {msg}"))
+    })?;
+    parse_doc(path, &doc).map_err(locate)
+}
+
+fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
+    let top = Table::new("the scene", doc.span(), doc.get_ref(), TOP_KEYS)?;
+    let camera = match top.get("camera") {
+        Some(v) => parse_camera(v)?,
+        None => return err(0..0, "missing table [camera]", "a [camera] table"),
+    };
+    let render = parse_render(top.get("render"), path)?;
+    let materials = parse_materials(top.get("materials"))?;
+    let shapes = match top.get("shapes") {
+        None => Vec::new(),
+        Some(v) => {
+            let a = array(v, "shapes", "an array of tables: [[shapes]]")?;
+            let dir = path.parent().unwrap_or(Path::new("."));
+            a.iter().enumerate().map(|(i, s)| parse_shape(i, s, &materials, dir)).collect::<Result<_>>()?
+        }
+    };
+    let sky = match top.get("sky") {
+        None => None,
+        Some(v) => {
+            let t = Table::from_value("[sky]", v, SKY_KEYS)?;
+            Some(f32x3(t.vec3("radiance", None, 0.0, RADIANCE)?))
+        }
+    };
+    let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
+    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, sky })
+}
+
+fn f32x3(v: [f64; 3]) -> [f32; 3] {
+    [v[0] as f32, v[1] as f32, v[2] as f32]
+}
+
+fn v3(v: [f64; 3]) -> Vec3 {
+    Vec3::from(f32x3(v))
+}
+
+fn parse_camera(v: &Value) -> Result<CameraDesc> {
+    let t = Table::from_value("[camera]", v, CAMERA_KEYS)?;
+    let position = v3(t.vec3("position", None, -COORD, COORD)?);
+    let look_at = v3(t.vec3("look_at", None, -COORD, COORD)?);
+    let up = v3(t.vec3("up", Some([0.0, 1.0, 0.0]), -COORD, COORD)?);
+    let fov_deg = t.number("fov", Some(40.0), 1e-3, 179.0)? as f32;
+    let res = t.array("resolution", "[width, height]")?;
+    let res_span = t.get("resolution").unwrap().span();
+    if res.len() != 2 {
+        return err(res_span, format!("`resolution` has {} elements", res.len()), "[width, height]");
+    }
+    let max = MAX_RESOLUTION as i64;
+    let width = integer(&res[0], "resolution", 1, max)? as u32;
+    let height = integer(&res[1], "resolution", 1, max)? as u32;
+    let dir = look_at - position;
+    if dir.length() < 1e-12 * position.length().max(1.0) {
+        return err(t.get("look_at").unwrap().span(), "`look_at` equals `position`", "a point away from the camera");
+    }
+    if dir.normalize().cross(up).length() < 1e-6 {
+        let span = t.get("up").map_or(t.span.clone(), |u| u.span());
+        return err(span, "`up` is parallel to the viewing direction", "an up vector not along look_at - position");
+    }
+    Ok(CameraDesc { position, look_at, up, fov_deg, width, height })
+}
+
+fn parse_render(v: Option<&Value>, scene: &Path) -> Result<RenderSettings> {
+    let empty = DeTable::new();
+    let t = match v {
+        Some(v) => Table::from_value("[render]", v, RENDER_KEYS)?,
+        None => Table::new("[render]", 0..0, &empty, RENDER_KEYS)?,
+    };
+    let spp = t.integer("spp", Some(64), 1, MAX_SPP as i64)? as u32;
+    let max_depth = t.integer("max_depth", Some(65), 1, MAX_DEPTH as i64)? as u32;
+    let seed = t.integer("seed", Some(0), 0, u32::MAX as i64)? as u32;
+    let integrator = t.choice("integrator", Some("path"), INTEGRATORS)?;
+    let integrator = match integrator.get_ref().as_str() {
+        "path" => Integrator::Path,
+        other => return err(integrator.span(), format!("integrator `{other}` is not implemented yet"), "`path`"),
+    };
+    let backend = match t.choice("backend", Some("auto"), &["auto", "cpu", "gpu"])?.get_ref().as_str() {
+        "cpu" => Backend::Cpu,
+        "gpu" => Backend::Gpu,
+        _ => Backend::Auto,
+    };
+    let outputs = match t.get("output") {
+        None => {
+            let stem = scene.file_stem().and_then(|s| s.to_str()).unwrap_or("render");
+            vec![PathBuf::from(format!("{stem}.exr")), PathBuf::from(format!("{stem}.png"))]
+        }
+        Some(v) => {
+            let items: Vec<&Value> = match v.get_ref() {
+                DeValue::Array(a) => a.iter().collect(),
+                _ => vec![v],
+            };
+            let mut out = Vec::new();
+            for item in items {
+                let s = super::reader::string(item, "output")?;
+                if let Err(e) = check_output_ext(s.get_ref()) {
+                    return err(s.span(), e, "a file name ending in .exr or .png");
+                }
+                out.push(PathBuf::from(s.into_inner()));
+            }
+            if out.is_empty() {
+                return err(v.span(), "`output` is empty", "at least one .exr or .png path");
+            }
+            out
+        }
+    };
+    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs })
+}
+
+/// Checks an output file name's extension (shared with the CLI's `-o`).
+pub fn check_output_ext(path: &str) -> std::result::Result<(), String> {
+    let ext = Path::new(path).extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("exr") | Some("png") => Ok(()),
+        _ => Err(format!("output `{path}` has an unknown format")),
+    }
+}
+
+type NamedMaterial = (String, Span, MaterialDesc);
+type Span = std::ops::Range<usize>;
+
+fn parse_materials(v: Option<&Value>) -> Result<Vec<NamedMaterial>> {
+    let Some(v) = v else { return Ok(Vec::new()) };
+    let DeValue::Table(map) = v.get_ref() else {
+        return err(v.span(), "`materials` must be a table of named materials", "[materials.NAME] tables");
+    };
+    let mut entries: Vec<_> = map.iter().collect();
+    entries.sort_by_key(|(k, _)| k.span().start);
+    let mut out = Vec::new();
+    for (name, m) in entries {
+        let label = format!("[materials.{}]", name.get_ref());
+        let t = Table::from_value(label, m, MATERIAL_KEYS)?;
+        let kind = t.choice("type", None, MATERIAL_TYPES)?;
+        let desc = match kind.get_ref().as_str() {
+            "diffuse" => MaterialDesc::Diffuse { albedo: f32x3(t.vec3("albedo", Some([0.5; 3]), 0.0, 1.0)?) },
+            other => {
+                return err(kind.span(), format!("material type `{other}` is not implemented yet"), "`diffuse`")
+            }
+        };
+        out.push((name.get_ref().to_string(), name.span(), desc));
+    }
+    Ok(out)
+}
+
+fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> Result<ShapeDesc> {
+    let t = Table::from_value(format!("shapes[{i}]"), v, SHAPE_KEYS)?;
+    let kind = t.choice("type", None, &["sphere", "quad", "cube", "mesh"])?;
+    let allowed: &[&str] = match kind.get_ref().as_str() {
+        "sphere" => &["center", "radius"],
+        "quad" => &["vertices"],
+        "cube" => &[],
+        _ => &["vertices", "indices", "file"],
+    };
+    for key in ["center", "radius", "vertices", "indices", "file"] {
+        if let (Some(val), false) = (t.get(key), allowed.contains(&key)) {
+            let exp = if allowed.is_empty() { "no geometry keys".to_string() } else { allowed.join(", ") };
+            return err(val.span(), format!("`{key}` does not apply to a {}", kind.get_ref()), exp);
+        }
+    }
+    let mat = t.string("material", None)?;
+    let material = match materials.iter().position(|(n, _, _)| n == mat.get_ref()) {
+        Some(m) => m as u32,
+        None => {
+            let names: Vec<_> = materials.iter().map(|(n, _, _)| n.as_str()).collect();
+            let exp = if names.is_empty() { "a [materials.NAME] table (none defined)".into() } else { format!("one of: {}", names.join(", ")) };
+            return err(mat.span(), format!("material `{}` is not defined", mat.get_ref()), exp);
+        }
+    };
+    let emission = if t.has("emission") { Some(f32x3(t.vec3("emission", None, 0.0, RADIANCE)?)) } else { None };
+    let flip_normals = t.boolean("flip_normals", false)?;
+    let xf = match t.get("transform") {
+        Some(x) => parse_transform(x)?,
+        None => Mat4::IDENTITY,
+    };
+    let geometry = match kind.get_ref().as_str() {
+        "sphere" => sphere(&t, &xf)?,
+        "quad" => {
+            let a = t.array("vertices", "4 points [[x, y, z], ...]")?;
+            if a.len() != 4 {
+                return err(t.get("vertices").unwrap().span(), format!("a quad needs 4 vertices, found {}", a.len()), "4 points");
+            }
+            let p: Vec<Vec3> = a.iter().map(|p| vec3(p, "vertices", -COORD, COORD).map(v3)).collect::<Result<_>>()?;
+            triangles(p, vec![[0, 1, 2], [0, 2, 3]], &xf)
+        }
+        "cube" => {
+            let (p, idx) = unit_cube();
+            triangles(p, idx, &xf)
+        }
+        _ => mesh(&t, dir, &xf)?,
+    };
+    Ok(ShapeDesc { geometry, material, emission, flip_normals })
+}
+
+fn sphere(t: &Table, xf: &Mat4) -> Result<Geometry> {
+    let center = v3(t.vec3("center", Some([0.0; 3]), -COORD, COORD)?);
+    let radius = t.number("radius", Some(1.0), 1e-30, COORD)? as f32;
+    // An analytic sphere stays a sphere only under a similarity transform.
+    let cols = [xf.x_axis.truncate(), xf.y_axis.truncate(), xf.z_axis.truncate()];
+    let s = cols[0].length();
+    let similar = cols.iter().all(|c| (c.length() - s).abs() <= 1e-4 * s)
+        && cols[0].dot(cols[1]).abs() <= 1e-4 * s * s
+        && cols[0].dot(cols[2]).abs() <= 1e-4 * s * s
+        && cols[1].dot(cols[2]).abs() <= 1e-4 * s * s
+        && xf.row(3).abs_diff_eq(glam::Vec4::W, 1e-6);
+    if !similar {
+        let span = t.get("transform").unwrap().span();
+        return err(span, "a sphere's transform must keep it a sphere", "uniform scale, rotation and translation only");
+    }
+    Ok(Geometry::Sphere { center: xf.transform_point3(center), radius: radius * s })
+}
+
+fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
+    let data = if let Some(f) = t.get("file") {
+        if t.has("vertices") || t.has("indices") {
+            return err(f.span(), "a mesh takes either `file` or `vertices`/`indices`, not both", "one of them");
+        }
+        let name = super::reader::string(f, "file")?;
+        let full = dir.join(name.get_ref());
+        load_mesh(&full).map_err(|e| SpanError { span: f.span(), message: e, expected: Some("a readable .ply or .obj file".into()) })?
+    } else {
+        let vs = t.array("vertices", "[[x, y, z], ...]")?;
+        let positions = vs.iter().map(|p| vec3(p, "vertices", -COORD, COORD).map(v3)).collect::<Result<Vec<_>>>()?;
+        let idx = t.array("indices", "[[i, j, k], ...] or a flat list of indices")?;
+        let max = positions.len() as i64 - 1;
+        let mut flat = Vec::new();
+        for item in idx {
+            match item.get_ref() {
+                DeValue::Array(tri) => {
+                    if tri.len() != 3 {
+                        return err(item.span(), format!("a triangle needs 3 indices, found {}", tri.len()), "[i, j, k]");
+                    }
+                    for x in tri.iter() {
+                        flat.push(integer(x, "indices", 0, max)? as u32);
+                    }
+                }
+                _ => flat.push(integer(item, "indices", 0, max)? as u32),
+            }
+        }
+        if flat.len() % 3 != 0 {
+            return err(t.get("indices").unwrap().span(), format!("{} indices is not a whole number of triangles", flat.len()), "a multiple of 3");
+        }
+        let data = MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() };
+        validate(&data).map_err(|e| SpanError { span: t.span.clone(), message: e, expected: None })?;
+        data
+    };
+    Ok(triangles(data.positions, data.indices, xf))
+}
+
+fn triangles(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, xf: &Mat4) -> Geometry {
+    let positions = positions.into_iter().map(|p| apply_point(xf, p)).collect();
+    Geometry::Triangles { positions, indices }
+}
+
+/// The cube [-1, 1]³ with outward-facing triangles.
+pub fn unit_cube() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut p = Vec::new();
+    let mut idx = Vec::new();
+    for axis in 0..3 {
+        for sign in [-1.0f32, 1.0] {
+            let n = Vec3::AXES[axis] * sign;
+            let u = Vec3::AXES[(axis + 1) % 3];
+            let v = n.cross(u);
+            let b = p.len() as u32;
+            for (a, c) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                p.push(n + u * a + v * c);
+            }
+            idx.push([b, b + 1, b + 2]);
+            idx.push([b, b + 2, b + 3]);
+        }
+    }
+    (p, idx)
+}

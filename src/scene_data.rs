@@ -1,0 +1,144 @@
+//! The flattened scene both backends render: flat Pod arrays (see
+//! [`crate::layout`]) plus the BVH, built once on the host from a
+//! [`SceneDesc`]. The CPU reference reads these arrays exactly as the WGSL
+//! kernels read their storage buffers.
+
+use glam::Vec3;
+
+use crate::bvh::{build_bvh, Bvh};
+use crate::layout::{tags, Frame, Light, Material, Sphere, Triangle};
+use crate::scene::{CameraDesc, Geometry, MaterialDesc, SceneDesc};
+
+#[derive(Debug, Clone)]
+pub struct SceneData {
+    pub triangles: Vec<Triangle>,
+    pub spheres: Vec<Sphere>,
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    /// Inclusive cumulative light-selection probabilities; last entry is 1.
+    pub light_cdf: Vec<f32>,
+    pub bvh: Bvh,
+    /// Frame constants for sample range 0..0; the renderer fills the range.
+    pub frame: Frame,
+}
+
+impl SceneData {
+    pub fn num_prims(&self) -> usize {
+        self.triangles.len() + self.spheres.len()
+    }
+}
+
+/// Triangles flagged with this area or less are not lights (zero-area
+/// emitters cannot be sampled and contribute nothing).
+const MIN_LIGHT_AREA: f32 = 0.0;
+
+pub fn build_scene(desc: &SceneDesc) -> SceneData {
+    let materials = desc
+        .materials
+        .iter()
+        .map(|(_, m)| match m {
+            MaterialDesc::Diffuse { albedo } => Material {
+                kind: tags::MATERIAL_DIFFUSE,
+                albedo: [albedo[0], albedo[1], albedo[2], 0.0],
+                ..Default::default()
+            },
+        })
+        .collect();
+    let mut triangles = Vec::new();
+    let mut spheres = Vec::new();
+    let mut lights = Vec::new();
+    let mut weights = Vec::new();
+    for shape in &desc.shapes {
+        let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
+        let emission = shape.emission.filter(|e| e.iter().any(|&c| c > 0.0));
+        match &shape.geometry {
+            Geometry::Triangles { positions, indices } => {
+                for t in indices {
+                    let [p0, p1, p2] = t.map(|i| positions[i as usize]);
+                    let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
+                    let mut light = tags::NONE;
+                    if let Some(e) = emission.filter(|_| area > MIN_LIGHT_AREA && area.is_finite()) {
+                        light = lights.len() as u32;
+                        lights.push(Light { emission: e, kind: tags::LIGHT_TRIANGLE, prim: triangles.len() as u32, area, ..Default::default() });
+                        weights.push(luminance(e) * area);
+                    }
+                    triangles.push(Triangle {
+                        p0: p0.into(),
+                        p1: p1.into(),
+                        p2: p2.into(),
+                        material: shape.material,
+                        light,
+                        flags,
+                    });
+                }
+            }
+            Geometry::Sphere { center, radius } => {
+                let mut light = tags::NONE;
+                let area = 4.0 * std::f32::consts::PI * radius * radius;
+                if let Some(e) = emission.filter(|_| area.is_finite()) {
+                    light = lights.len() as u32;
+                    lights.push(Light { emission: e, kind: tags::LIGHT_SPHERE, prim: spheres.len() as u32, area, ..Default::default() });
+                    weights.push(luminance(e) * area);
+                }
+                spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, _pad: 0 });
+            }
+        }
+    }
+    // Sphere lights refer to sphere indices; the global primitive id of
+    // sphere i is num_triangles + i (see `Frame::num_triangles`).
+    let bvh = build_bvh(&triangles, &spheres);
+    let mut sky_light = tags::NONE;
+    let mut sky = [0.0; 4];
+    if let Some(s) = desc.sky.filter(|s| s.iter().any(|&c| c > 0.0)) {
+        sky = [s[0], s[1], s[2], 1.0];
+        sky_light = lights.len() as u32;
+        lights.push(Light { emission: s, kind: tags::LIGHT_SKY, ..Default::default() });
+        // Power through the scene's bounding sphere: L·π·(4πR²), R ≥ 1.
+        let r = bvh.bounds_radius().max(1.0);
+        weights.push(luminance(s) * 4.0 * std::f32::consts::PI * r * r);
+    }
+    let total: f64 = weights.iter().map(|&w| w as f64).sum();
+    let mut light_cdf = Vec::with_capacity(lights.len());
+    let mut acc = 0.0f64;
+    for (l, w) in lights.iter_mut().zip(&weights) {
+        // Lights of zero luminance (e.g. pure-blue emission has luminance > 0;
+        // only all-zero emission is skipped above) still need a chance.
+        let p = if total > 0.0 { *w as f64 / total } else { 1.0 / weights.len() as f64 };
+        l.select_pdf = p as f32;
+        acc += p;
+        light_cdf.push(acc as f32);
+    }
+    if let Some(last) = light_cdf.last_mut() {
+        *last = 1.0;
+    }
+    let mut frame = camera_frame(&desc.camera);
+    frame.sky = sky;
+    frame.sky_light = sky_light;
+    frame.num_lights = lights.len() as u32;
+    frame.num_triangles = triangles.len() as u32;
+    frame.max_depth = desc.render.max_depth;
+    frame.seed = desc.render.seed;
+    SceneData { triangles, spheres, materials, lights, light_cdf, bvh, frame }
+}
+
+pub fn luminance(c: [f32; 3]) -> f32 {
+    0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+}
+
+fn camera_frame(c: &CameraDesc) -> Frame {
+    let forward = (c.look_at - c.position).normalize();
+    let right = forward.cross(c.up).normalize();
+    let up = right.cross(forward);
+    let tan = (c.fov_deg.to_radians() * 0.5).tan();
+    let aspect = c.width as f32 / c.height as f32;
+    let v4 = |v: Vec3| [v.x, v.y, v.z, 0.0];
+    Frame {
+        cam_pos: v4(c.position),
+        cam_forward: v4(forward),
+        cam_right: v4(right * tan * aspect),
+        cam_up: v4(up * tan),
+        width: c.width,
+        height: c.height,
+        ..Default::default()
+    }
+}
