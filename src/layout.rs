@@ -116,7 +116,8 @@ pub struct Frame {
     pub sky_light: u32,
     /// Number of triangles: primitive ids below this are triangles, the rest spheres.
     pub num_triangles: u32,
-    pub _pad: [u32; 3],
+    pub num_spheres: u32,
+    pub _pad: [u32; 2],
 }
 
 const _: () = {

@@ -116,6 +116,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.sky_light = sky_light;
     frame.num_lights = lights.len() as u32;
     frame.num_triangles = triangles.len() as u32;
+    frame.num_spheres = spheres.len() as u32;
     frame.max_depth = desc.render.max_depth;
     frame.seed = desc.render.seed;
     SceneData { triangles, spheres, materials, lights, light_cdf, bvh, frame }

@@ -61,7 +61,7 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
     let refs = &scene.bvh.prim_refs;
     let inv = safe_inverse(ray.dir);
     let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
-    if box_entry(&nodes[0], ray.origin, inv, tmax) == f32::INFINITY {
+    if refs.is_empty() || box_entry(&nodes[0], ray.origin, inv, tmax) == f32::INFINITY {
         return hit;
     }
     let mut stack = [0u32; STACK_SIZE];

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
+#[derive(Debug)]
 pub struct MeshData {
     pub positions: Vec<Vec3>,
     pub indices: Vec<[u32; 3]>,

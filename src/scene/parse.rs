@@ -50,7 +50,7 @@ pub fn parse_scene(path: &Path, source: &str) -> std::result::Result<SceneDesc, 
 }
 
 fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
-    let top = Table::new("the scene", doc.span(), doc.get_ref(), TOP_KEYS)?;
+    let top = Table::new("the top level", doc.span(), doc.get_ref(), TOP_KEYS)?;
     let camera = match top.get("camera") {
         Some(v) => parse_camera(v)?,
         None => return err(0..0, "missing table [camera]", "a [camera] table"),

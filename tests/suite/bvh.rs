@@ -1,0 +1,110 @@
+//! BVH traversal against brute force, on random rays.
+
+use glam::Vec3;
+use liar_gpu::bvh::{intersect_brute_force, intersect_scene, occluded};
+use liar_gpu::geometry::Ray;
+use liar_gpu::layout::tags;
+use liar_gpu::rng::{rng_f32, rng_key};
+use liar_gpu::sampling::uniform_sphere;
+use liar_gpu::scene_data::build_scene;
+
+use crate::common::*;
+
+fn random_rays(n: u32, centre: Vec3, extent: f32) -> impl Iterator<Item = Ray> {
+    (0..n).map(move |i| {
+        let k = rng_key(42, i, 0);
+        let o = centre + Vec3::new(rng_f32(k, 0) - 0.5, rng_f32(k, 1) - 0.5, rng_f32(k, 2) - 0.5) * 2.0 * extent;
+        Ray { origin: o, dir: uniform_sphere(rng_f32(k, 3), rng_f32(k, 4)) }
+    })
+}
+
+fn intersect_brute_force_prim(data: &liar_gpu::scene_data::SceneData, prim: u32, ray: &Ray) -> Option<f32> {
+    let ntri = data.triangles.len() as u32;
+    if prim < ntri {
+        liar_gpu::geometry::triangle::intersect_triangle(&data.triangles[prim as usize], ray, f32::MAX).map(|h| h.0)
+    } else {
+        liar_gpu::geometry::sphere::intersect_sphere(&data.spheres[(prim - ntri) as usize], ray, f32::MAX)
+    }
+}
+
+fn check(data: &liar_gpu::scene_data::SceneData, centre: Vec3, extent: f32) -> usize {
+    let mut hits = 0;
+    for ray in random_rays(4000, centre, extent) {
+        let a = intersect_scene(data, &ray, f32::MAX);
+        let b = intersect_brute_force(data, &ray, f32::MAX);
+        assert_eq!(a.t, b.t, "ray {ray:?}");
+        if a.prim != b.prim {
+            // A tie between coplanar primitives (e.g. a box standing on the
+            // floor): the BVH's choice must hit at exactly the same distance.
+            let only = intersect_brute_force_prim(data, a.prim, &ray);
+            assert_eq!(only, Some(b.t), "ray {ray:?}: prim {} vs {}", a.prim, b.prim);
+        }
+        assert_eq!(occluded(data, &ray, f32::MAX), b.prim != tags::NONE);
+        if b.prim != tags::NONE {
+            hits += 1;
+            assert!(!occluded(data, &ray, b.t * 0.999), "nothing lies before the nearest hit");
+        }
+    }
+    hits
+}
+
+#[test]
+fn cornell_box_bvh_equals_brute_force() {
+    let data = build_scene(&load("scenes/cornell_box.toml"));
+    let hits = check(&data, Vec3::ZERO, 1.5);
+    assert!(hits > 1000, "too few rays hit to test anything: {hits}");
+}
+
+#[test]
+fn bunny_bvh_equals_brute_force() {
+    let Some(assets) = shared_assets() else {
+        eprintln!("skipped: ../shared/assets not found");
+        return;
+    };
+    let toml = format!(
+        r#"
+        [camera]
+        position = [0, 0.1, 0.4]
+        look_at = [0, 0.1, 0]
+        resolution = [16, 16]
+        [materials.m]
+        type = "diffuse"
+        [[shapes]]
+        type = "mesh"
+        file = "{}"
+        material = "m"
+        [[shapes]]
+        type = "sphere"
+        center = [0.02, 0.1, 0.0]
+        radius = 0.03
+        material = "m"
+        "#,
+        assets.join("meshes/stanford_bunny/bun_zipper_res2.ply").display()
+    );
+    let data = build_scene(&scene_from_str("bunny.toml", &toml));
+    assert_eq!(data.triangles.len(), 16301);
+    let hits = check(&data, Vec3::new(-0.02, 0.1, 0.0), 0.1);
+    assert!(hits > 500, "{hits}");
+}
+
+#[test]
+fn empty_and_degenerate_scenes() {
+    let toml = r#"
+        [camera]
+        position = [0, 0, 5]
+        look_at = [0, 0, 0]
+        resolution = [8, 8]
+        [materials.m]
+        type = "diffuse"
+        [[shapes]]
+        type = "mesh"
+        vertices = [[0, 0, 0], [1, 1, 1], [2, 2, 2], [1e8, -1e8, 3e7], [1e8, 1e8, 0], [-1e8, 0, 0]]
+        indices = [[0, 1, 2], [3, 4, 5]]
+        material = "m"
+    "#;
+    let data = build_scene(&scene_from_str("degenerate.toml", toml));
+    check(&data, Vec3::ZERO, 10.0);
+    let empty = build_scene(&scene_from_str("empty.toml", "[camera]\nposition = [0,0,1]\nlook_at = [0,0,0]\nresolution = [4,4]\n"));
+    let ray = Ray { origin: Vec3::ZERO, dir: Vec3::Z };
+    assert_eq!(intersect_scene(&empty, &ray, f32::MAX).prim, tags::NONE);
+}

@@ -1,0 +1,53 @@
+//! Helpers shared by the integration tests.
+
+use std::path::{Path, PathBuf};
+
+use liar_gpu::film::Film;
+use liar_gpu::scene::{parse_scene, SceneDesc};
+use liar_gpu::scene_data::{build_scene, SceneData};
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The shared test assets (../shared/assets), if this checkout has them.
+pub fn shared_assets() -> Option<PathBuf> {
+    let p = repo().join("../shared/assets");
+    p.exists().then_some(p)
+}
+
+/// Where failing image tests leave their artefacts.
+pub fn output_dir() -> PathBuf {
+    let d = repo().join("target/test-output");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+pub fn scene_from_str(name: &str, toml: &str) -> SceneDesc {
+    parse_scene(Path::new(name), toml).unwrap_or_else(|e| panic!("{e}"))
+}
+
+pub fn load(path: &str) -> SceneDesc {
+    liar_gpu::scene::load_scene(&repo().join(path)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A scene file with its resolution and settings replaced (for fast tests).
+pub fn small(mut desc: SceneDesc, size: u32, spp: u32, seed: u32) -> (SceneDesc, SceneData) {
+    desc.camera.width = size;
+    desc.camera.height = size;
+    desc.render.spp = spp;
+    desc.render.seed = seed;
+    let data = build_scene(&desc);
+    (desc, data)
+}
+
+pub fn render_cpu(data: &SceneData, spp: u32, threads: usize) -> Film {
+    liar_gpu::cpu::render_cpu(data, 0, spp, Some(threads), &|_| {}).unwrap().0
+}
+
+/// Writes the actual image of a failed comparison for inspection.
+pub fn dump(name: &str, film: &Film) {
+    let path = output_dir().join(format!("{name}.exr"));
+    let _ = liar_gpu::image_io::write_exr(&path, film);
+    eprintln!("wrote {}", path.display());
+}

@@ -1,0 +1,8 @@
+//! One integration-test binary (one link of wgpu for all of them).
+
+mod common;
+
+mod bvh;
+mod cpu_render;
+mod exr_roundtrip;
+mod scene_errors;
