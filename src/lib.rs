@@ -10,6 +10,7 @@
 //!   [`camera`], [`integrator`]: the rendering algorithm.
 //! - [`cpu`]: the CPU reference driver; [`film`], [`image_io`]: output.
 
+pub mod bench_util;
 pub mod bsdf;
 pub mod bvh;
 pub mod camera;

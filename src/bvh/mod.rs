@@ -1,14 +1,16 @@
-//! BVH2 over triangles and spheres, built with obvhs (PLOC + reinsertion +
-//! leaf collapse) and flattened into [`BvhNode`]s. Traversal in `traverse.rs`
+//! BVH2 over triangles and spheres, built with obvhs (spatial pre-splits,
+//! PLOC, reinsertion, leaf collapse) and flattened into [`BvhNode`]s. Traversal in `traverse.rs`
 //! is the twin of `shaders/bvh/traverse.wgsl`.
 
 mod traverse;
 
-use std::time::Duration;
-
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
-use obvhs::{BvhBuildParams, Boundable};
+use obvhs::bvh2::leaf_collapser::collapse;
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::ploc::PlocBuilder;
+use obvhs::splits::split_aabbs_preset;
+use obvhs::BvhBuildParams;
 
 use crate::layout::{BvhNode, Sphere, Triangle};
 
@@ -20,14 +22,6 @@ pub struct Bvh {
     /// Global primitive ids in leaf order: `< num_triangles` is a triangle,
     /// otherwise sphere `id - num_triangles`.
     pub prim_refs: Vec<u32>,
-}
-
-struct PrimBox(Aabb);
-
-impl Boundable for PrimBox {
-    fn aabb(&self) -> Aabb {
-        self.0
-    }
 }
 
 pub fn triangle_aabb(t: &Triangle) -> Aabb {
@@ -42,25 +36,55 @@ pub fn sphere_aabb(s: &Sphere) -> Aabb {
     Aabb::new(c - s.radius, c + s.radius)
 }
 
-/// Builds the BVH (obvhs's `medium_build` preset, at most 4 primitives a leaf).
+/// Leaf size limit (measured on the Cornell box: small leaves win there).
+pub const MAX_PRIMS_PER_LEAF: u32 = 2;
+
+/// Builds the BVH: large triangles are first split into several tight boxes
+/// (obvhs's spatial pre-splits, which matter for scenes of big quads such as
+/// the Cornell box), sphere boxes are appended, then PLOC, reinsertion and
+/// leaf collapse with obvhs's `slow_build` settings.
 pub fn build_bvh(triangles: &[Triangle], spheres: &[Sphere]) -> Bvh {
-    let boxes: Vec<PrimBox> =
-        triangles.iter().map(|t| PrimBox(triangle_aabb(t))).chain(spheres.iter().map(|s| PrimBox(sphere_aabb(s)))).collect();
-    if boxes.is_empty() {
-        // An inverted box that no ray hits.
-        let empty = BvhNode { min: [f32::MAX; 3], max: [f32::MIN; 3], count: 0, first: 0 };
+    if triangles.is_empty() && spheres.is_empty() {
+        // Traversal checks for an empty primitive list before touching this.
+        let empty = BvhNode { min: [0.0; 3], max: [0.0; 3], count: 0, first: 0 };
         return Bvh { nodes: vec![empty], prim_refs: Vec::new() };
     }
-    let mut params = BvhBuildParams::medium_build();
-    params.max_prims_per_leaf = 4;
-    let mut build_time = Duration::ZERO;
-    let bvh2 = obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut build_time);
+    let params = BvhBuildParams::slow_build();
+    let mut aabbs: Vec<Aabb> = triangles.iter().map(triangle_aabb).collect();
+    let mut indices: Vec<u32> = (0..triangles.len() as u32).collect();
+    if !triangles.is_empty() {
+        let tris: Vec<obvhs::triangle::Triangle> = triangles
+            .iter()
+            .map(|t| obvhs::triangle::Triangle { v0: t.p0.into(), v1: t.p1.into(), v2: t.p2.into() })
+            .collect();
+        let areas = aabbs.iter().map(|b| b.half_area());
+        let largest = areas.clone().fold(0.0f32, f32::max);
+        let avg = areas.sum::<f32>() / aabbs.len() as f32;
+        if avg.is_finite() && largest.is_finite() {
+            split_aabbs_preset(&mut aabbs, &mut indices, &tris, avg, largest);
+        }
+    }
+    for (i, s) in spheres.iter().enumerate() {
+        aabbs.push(sphere_aabb(s));
+        indices.push((triangles.len() + i) as u32);
+    }
+    let mut bvh2 = PlocBuilder::with_capacity(aabbs.len()).build(
+        params.ploc_search_distance,
+        &aabbs,
+        indices,
+        params.sort_precision,
+        params.search_depth_threshold,
+    );
+    let mut reinsertion = ReinsertionOptimizer::default();
+    reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio, None);
+    collapse(&mut bvh2, MAX_PRIMS_PER_LEAF, params.collapse_traversal_cost);
+    reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio * params.post_collapse_reinsertion_batch_ratio_multiplier, None);
     let nodes = bvh2
         .nodes
         .iter()
         .map(|n| BvhNode { min: n.aabb.min.into(), max: n.aabb.max.into(), count: n.prim_count, first: n.first_index })
         .collect();
-    Bvh { nodes, prim_refs: bvh2.primitive_indices.clone() }
+    Bvh { nodes, prim_refs: bvh2.primitive_indices }
 }
 
 impl Bvh {

@@ -1,7 +1,7 @@
 //! Stack-based BVH2 traversal, nearest child first; the same loop as
 //! `shaders/bvh/traverse.wgsl` (fixed-size stack, no recursion).
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 use crate::geometry::sphere::intersect_sphere;
 use crate::geometry::triangle::intersect_triangle;
@@ -22,19 +22,20 @@ pub struct Hit {
 pub const STACK_SIZE: usize = 64;
 
 #[inline]
-fn safe_inverse(d: Vec3) -> Vec3 {
+fn safe_inverse(d: Vec3) -> Vec3A {
     let f = |x: f32| if x.abs() < 1e-30 { if x.is_sign_negative() { -1e30 } else { 1e30 } } else { 1.0 / x };
-    Vec3::new(f(d.x), f(d.y), f(d.z))
+    Vec3A::new(f(d.x), f(d.y), f(d.z))
 }
 
 /// Entry distance of the ray into the node's box, or +inf when missed or
-/// beyond `tmax`.
-#[inline]
-fn box_entry(n: &BvhNode, origin: Vec3, inv: Vec3, tmax: f32) -> f32 {
-    let t0 = (Vec3::from(n.min) - origin) * inv;
-    let t1 = (Vec3::from(n.max) - origin) * inv;
-    let tnear = t0.min(t1).max_element().max(0.0);
-    let tfar = t0.max(t1).min_element().min(tmax);
+/// beyond `tmax`. (SIMD `Vec3A` here; the arithmetic is the WGSL's.)
+#[inline(always)]
+fn box_entry(n: &BvhNode, origin: Vec3A, inv: Vec3A, tmax: f32) -> f32 {
+    let t0 = (Vec3A::from(n.min) - origin) * inv;
+    let t1 = (Vec3A::from(n.max) - origin) * inv;
+    let (lo, hi) = (t0.min(t1), t0.max(t1));
+    let tnear = lo.max(Vec3A::ZERO).max_element();
+    let tfar = hi.min(Vec3A::splat(tmax)).min_element();
     if tnear <= tfar {
         tnear
     } else {
@@ -42,7 +43,7 @@ fn box_entry(n: &BvhNode, origin: Vec3, inv: Vec3, tmax: f32) -> f32 {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, hit: &mut Hit) {
     let ntri = scene.triangles.len() as u32;
     if prim < ntri {
@@ -60,8 +61,9 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
     let nodes = &scene.bvh.nodes;
     let refs = &scene.bvh.prim_refs;
     let inv = safe_inverse(ray.dir);
+    let origin = Vec3A::from(ray.origin);
     let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
-    if refs.is_empty() || box_entry(&nodes[0], ray.origin, inv, tmax) == f32::INFINITY {
+    if refs.is_empty() || box_entry(&nodes[0], origin, inv, tmax) == f32::INFINITY {
         return hit;
     }
     let mut stack = [0u32; STACK_SIZE];
@@ -78,8 +80,8 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
             }
         } else {
             let (l, r) = (n.first, n.first + 1);
-            let tl = box_entry(&nodes[l as usize], ray.origin, inv, hit.t);
-            let tr = box_entry(&nodes[r as usize], ray.origin, inv, hit.t);
+            let tl = box_entry(&nodes[l as usize], origin, inv, hit.t);
+            let tr = box_entry(&nodes[r as usize], origin, inv, hit.t);
             if tl != f32::INFINITY || tr != f32::INFINITY {
                 let (near, far, tfar) = if tl <= tr { (l, r, tr) } else { (r, l, tl) };
                 if tfar != f32::INFINITY && sp < STACK_SIZE {
