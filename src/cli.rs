@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use liar_gpu::cpu::render_cpu;
+use liar_gpu::cpu::{render_cpu, RenderStats};
+use liar_gpu::gpu::context::adapter_filter;
+use liar_gpu::gpu::{render_gpu, GpuContext};
 use liar_gpu::image_io::write_output;
 use liar_gpu::scene::{load_scene, Backend, SceneError, MAX_SPP};
 use liar_gpu::scene_data::build_scene;
@@ -23,6 +25,13 @@ struct Cli {
 enum Command {
     /// Render a TOML scene to EXR (linear float) and/or PNG (sRGB).
     Render(RenderArgs),
+    /// List GPU adapters, the one that would be chosen, its limits and features.
+    Info {
+        /// Choose the adapter whose name contains this (case-insensitive);
+        /// default: $LIAR_ADAPTER, else a real GPU first, then lavapipe.
+        #[arg(long)]
+        adapter: Option<String>,
+    },
 }
 
 #[derive(clap::Args)]
@@ -48,6 +57,10 @@ struct RenderArgs {
     /// CPU worker threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     threads: Option<u32>,
+    /// GPU adapter: a substring of its name (default: $LIAR_ADAPTER, else a
+    /// real GPU first, then lavapipe). See `liar-gpu info`.
+    #[arg(long)]
+    adapter: Option<String>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -73,6 +86,10 @@ pub fn run() -> i32 {
     };
     match cli.command {
         Command::Render(args) => render(args),
+        Command::Info { adapter } => {
+            print!("{}", liar_gpu::gpu::adapter_report(adapter_filter(adapter.as_deref()).as_deref()));
+            0
+        }
     }
 }
 
@@ -111,26 +128,53 @@ fn render(args: RenderArgs) -> i32 {
         }
         desc.render.outputs = args.output.clone();
     }
-    let backend = match desc.render.backend {
-        Backend::Gpu => {
-            eprintln!("error: the GPU backend is not built yet; use --backend cpu (or auto)");
-            return 2;
-        }
-        Backend::Auto | Backend::Cpu => "cpu",
+    let filter = adapter_filter(args.adapter.as_deref());
+    let gpu = match desc.render.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => match GpuContext::new(filter.as_deref()) {
+            Ok(ctx) => Some(ctx),
+            Err(e) => {
+                eprintln!("error: --backend gpu: {e}");
+                return 2;
+            }
+        },
+        Backend::Auto => match GpuContext::new(filter.as_deref()) {
+            Ok(ctx) => Some(ctx),
+            Err(e) => {
+                eprintln!("note: rendering on the CPU: {e}");
+                None
+            }
+        },
     };
     let scene = build_scene(&desc);
     let (w, h, spp) = (desc.camera.width, desc.camera.height, desc.render.spp);
     let bar = progress_bar(w as u64 * h as u64 * spp as u64);
     let threads = args.threads.map(|t| t as usize);
-    let result = render_cpu(&scene, 0, spp, threads, &|n| bar.inc(n));
-    bar.finish_and_clear();
-    let (film, stats) = match result {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return 1;
-        }
+    let (film, stats, device) = match &gpu {
+        None => match render_cpu(&scene, 0, spp, threads, &|n| bar.inc(n)) {
+            Ok((f, s)) => {
+                let t = threads.unwrap_or_else(rayon::current_num_threads);
+                (f, RenderStats { samples: s.samples, rays: s.rays, seconds: s.seconds }, format!("cpu ({t} threads)"))
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                return 1;
+            }
+        },
+        Some(ctx) => match render_gpu(ctx, &scene, 0, spp, &|n| bar.inc(n)) {
+            Ok((f, s)) => {
+                let gpu_time = s.gpu_seconds.map(|g| format!(", {g:.2} s GPU time")).unwrap_or_default();
+                let dev = format!("gpu ({}{gpu_time}, {} dispatches)", ctx.info.name, s.dispatches);
+                (f, RenderStats { samples: s.samples, rays: s.rays, seconds: s.seconds }, dev)
+            }
+            Err(e) => {
+                bar.finish_and_clear();
+                eprintln!("error: GPU render failed: {e}");
+                return 1;
+            }
+        },
     };
+    bar.finish_and_clear();
     for out in &desc.render.outputs {
         if let Err(e) = write_output(out, &film) {
             eprintln!("error: {e}");
@@ -138,9 +182,8 @@ fn render(args: RenderArgs) -> i32 {
         }
     }
     let outs: Vec<String> = desc.render.outputs.iter().map(|p| p.display().to_string()).collect();
-    let threads = threads.unwrap_or_else(rayon::current_num_threads);
     eprintln!(
-        "{w}x{h}, {spp} spp, {:.2} s wall on {backend} ({threads} threads): {:.3} M samples/s, {:.3} M rays/s -> {}",
+        "{w}x{h}, {spp} spp, {:.2} s wall on {device}: {:.3} M samples/s, {:.3} M rays/s -> {}",
         stats.seconds,
         stats.samples as f64 / stats.seconds / 1e6,
         stats.rays as f64 / stats.seconds / 1e6,

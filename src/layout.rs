@@ -117,7 +117,8 @@ pub struct Frame {
     /// Number of triangles: primitive ids below this are triangles, the rest spheres.
     pub num_triangles: u32,
     pub num_spheres: u32,
-    pub _pad: [u32; 2],
+    pub _pad0: u32,
+    pub _pad1: u32,
 }
 
 const _: () = {

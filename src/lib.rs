@@ -17,6 +17,7 @@ pub mod camera;
 pub mod cpu;
 pub mod film;
 pub mod geometry;
+pub mod gpu;
 pub mod image_io;
 pub mod integrator;
 pub mod layout;

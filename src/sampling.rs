@@ -39,16 +39,18 @@ pub fn onb(n: Vec3) -> (Vec3, Vec3) {
     (Vec3::new(1.0 + s * n.x * n.x * a, s * b, -s * n.x), Vec3::new(b, s + n.y * n.y * a, -n.y))
 }
 
-/// Power heuristic (β = 2) weight of a sample with pdf `a` against pdf `b`.
+/// Power heuristic (β = 2) weight of a sample with pdf `a` against pdf `b`,
+/// written with the ratio of the smaller to the larger pdf so that huge pdfs
+/// (grazing area lights) cannot overflow.
 #[inline]
 pub fn power_heuristic(a: f32, b: f32) -> f32 {
-    let a2 = a * a;
-    let b2 = b * b;
-    if a2 + b2 > 0.0 && a2.is_finite() {
-        a2 / (a2 + b2)
-    } else if a2.is_finite() {
-        0.0
-    } else {
-        1.0
+    if a >= b {
+        if a == 0.0 {
+            return 0.0;
+        }
+        let r = b / a;
+        return 1.0 / (1.0 + r * r);
     }
+    let r = a / b;
+    r * r / (1.0 + r * r)
 }

@@ -4,7 +4,7 @@
 use glam::{Vec3, Vec3A};
 
 use crate::geometry::sphere::intersect_sphere;
-use crate::geometry::triangle::intersect_triangle;
+use crate::geometry::triangle::{intersect_triangle, ray_shear, RayShear};
 use crate::geometry::Ray;
 use crate::layout::{tags, BvhNode};
 use crate::scene_data::SceneData;
@@ -21,6 +21,12 @@ pub struct Hit {
 
 pub const STACK_SIZE: usize = 64;
 
+/// What `box_entry` returns for a missed box (WGSL: `BOX_MISS`, the same value).
+pub const BOX_MISS: f32 = f32::MAX;
+
+/// 1 + 2γ₃ with γₙ = nε / (1 - nε), ε = 2⁻²⁴ (Pharr et al., PBR 4th ed. §6.8).
+pub const BOX_EXIT_SCALE: f32 = 1.0 + 2.0 * (3.0 * 5.960_464_5e-8 / (1.0 - 3.0 * 5.960_464_5e-8));
+
 #[inline]
 fn safe_inverse(d: Vec3) -> Vec3A {
     let f = |x: f32| if x.abs() < 1e-30 { if x.is_sign_negative() { -1e30 } else { 1e30 } } else { 1.0 / x };
@@ -35,19 +41,22 @@ fn box_entry(n: &BvhNode, origin: Vec3A, inv: Vec3A, tmax: f32) -> f32 {
     let t1 = (Vec3A::from(n.max) - origin) * inv;
     let (lo, hi) = (t0.min(t1), t0.max(t1));
     let tnear = lo.max(Vec3A::ZERO).max_element();
-    let tfar = hi.min(Vec3A::splat(tmax)).min_element();
+    // Conservative exit (pbrt-v4): rounding must not push a primitive that
+    // touches the box boundary, e.g. a vertex, out of it.
+    let tfar = hi.min_element() * BOX_EXIT_SCALE;
+    let tfar = if tfar < tmax { tfar } else { tmax };
     if tnear <= tfar {
         tnear
     } else {
-        f32::INFINITY
+        BOX_MISS
     }
 }
 
 #[inline(always)]
-fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, hit: &mut Hit) {
+fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
     let ntri = scene.triangles.len() as u32;
     if prim < ntri {
-        if let Some((t, u, v)) = intersect_triangle(&scene.triangles[prim as usize], ray, hit.t) {
+        if let Some((t, u, v)) = intersect_triangle(&scene.triangles[prim as usize], ray, sh, hit.t) {
             *hit = Hit { t, prim, u, v };
         }
     } else if let Some(t) = intersect_sphere(&scene.spheres[(prim - ntri) as usize], ray, hit.t) {
@@ -61,9 +70,10 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
     let nodes = &scene.bvh.nodes;
     let refs = &scene.bvh.prim_refs;
     let inv = safe_inverse(ray.dir);
+    let sh = ray_shear(ray.dir);
     let origin = Vec3A::from(ray.origin);
     let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
-    if refs.is_empty() || box_entry(&nodes[0], origin, inv, tmax) == f32::INFINITY {
+    if refs.is_empty() || box_entry(&nodes[0], origin, inv, tmax) == BOX_MISS {
         return hit;
     }
     let mut stack = [0u32; STACK_SIZE];
@@ -73,7 +83,7 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
         let n = &nodes[idx as usize];
         if n.count > 0 {
             for i in n.first..n.first + n.count {
-                intersect_prim(scene, refs[i as usize], ray, &mut hit);
+                intersect_prim(scene, refs[i as usize], ray, &sh, &mut hit);
             }
             if any && hit.prim != tags::NONE {
                 return hit;
@@ -82,9 +92,9 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
             let (l, r) = (n.first, n.first + 1);
             let tl = box_entry(&nodes[l as usize], origin, inv, hit.t);
             let tr = box_entry(&nodes[r as usize], origin, inv, hit.t);
-            if tl != f32::INFINITY || tr != f32::INFINITY {
+            if tl != BOX_MISS || tr != BOX_MISS {
                 let (near, far, tfar) = if tl <= tr { (l, r, tr) } else { (r, l, tl) };
-                if tfar != f32::INFINITY && sp < STACK_SIZE {
+                if tfar != BOX_MISS && sp < STACK_SIZE {
                     stack[sp] = far;
                     sp += 1;
                 }
@@ -112,8 +122,9 @@ pub fn occluded(scene: &SceneData, ray: &Ray, tmax: f32) -> bool {
 /// Tests every primitive (for checking the BVH).
 pub fn intersect_brute_force(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
     let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    let sh = ray_shear(ray.dir);
     for prim in 0..scene.num_prims() as u32 {
-        intersect_prim(scene, prim, ray, &mut hit);
+        intersect_prim(scene, prim, ray, &sh, &mut hit);
     }
     hit
 }

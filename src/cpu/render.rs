@@ -64,6 +64,8 @@ pub fn render_cpu(
                                     s[c] += l[c];
                                     q[c] += l[c] * l[c];
                                 }
+                                // As on the GPU: the ray count rides in w.
+                                s[3] += r as f32;
                             }
                             sum.push(s);
                             sq.push(q);

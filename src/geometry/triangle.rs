@@ -1,37 +1,82 @@
-//! Ray–triangle intersection (Möller & Trumbore 1997), two-sided.
-//! Twin of `shaders/geometry/triangle.wgsl`.
+//! Watertight ray–triangle intersection (Woop, Benthin & Wald, "Watertight
+//! Ray/Triangle Intersection", JCGT 2013), two-sided. Twin of
+//! `shaders/geometry/triangle.wgsl`.
+//!
+//! Each edge function is evaluated with its two vertices in a canonical
+//! (lexicographic) order and negated as needed, so the two triangles sharing
+//! an edge compute bit-identical values for it, also where the GPU fuses
+//! a·b - c·d differently: a ray through a shared edge hits at least one of
+//! them (no cracks, checked by tests/suite/robustness.rs).
 
-use glam::{Vec3, Vec3A};
+use glam::Vec3;
 
 use super::Ray;
 use crate::layout::{tags, Triangle};
 
-/// Distance and barycentrics (u, v) of a hit in (0, tmax), if any.
+/// Per-ray constants of the watertight test: the axis permutation that makes
+/// z the dominant direction axis, and the shear.
+#[derive(Clone, Copy, Debug)]
+pub struct RayShear {
+    pub kx: usize,
+    pub ky: usize,
+    pub kz: usize,
+    pub sx: f32,
+    pub sy: f32,
+    pub sz: f32,
+}
+
+pub fn ray_shear(dir: Vec3) -> RayShear {
+    let a = dir.abs();
+    let kz = if a.x > a.y { if a.x > a.z { 0 } else { 2 } } else if a.y > a.z { 1 } else { 2 };
+    let kx = (kz + 1) % 3;
+    let ky = (kx + 1) % 3;
+    let d = dir.to_array();
+    RayShear { kx, ky, kz, sx: d[kx] / d[kz], sy: d[ky] / d[kz], sz: 1.0 / d[kz] }
+}
+
+/// Lexicographic order of two vertices.
 #[inline(always)]
-pub fn intersect_triangle(tri: &Triangle, ray: &Ray, tmax: f32) -> Option<(f32, f32, f32)> {
-    let p0 = Vec3A::from(tri.p0);
-    let e1 = Vec3A::from(tri.p1) - p0;
-    let e2 = Vec3A::from(tri.p2) - p0;
-    let dir = Vec3A::from(ray.dir);
-    let pv = dir.cross(e2);
-    let det = e1.dot(pv);
+fn before(p: Vec3, q: Vec3) -> bool {
+    p.x < q.x || (p.x == q.x && (p.y < q.y || (p.y == q.y && p.z < q.z)))
+}
+
+/// The 2D edge function p × q of sheared vertices, in canonical order of the
+/// original vertices `wp`, `wq`.
+#[inline(always)]
+fn edge(p: (f32, f32), q: (f32, f32), wp: Vec3, wq: Vec3) -> f32 {
+    if before(wp, wq) {
+        p.0 * q.1 - p.1 * q.0
+    } else {
+        -(q.0 * p.1 - q.1 * p.0)
+    }
+}
+
+/// Distance and barycentrics (u, v) of a hit in (0, tmax), if any; the hit
+/// point is `(1-u-v)·p0 + u·p1 + v·p2`.
+#[inline(always)]
+pub fn intersect_triangle(tri: &Triangle, ray: &Ray, sh: &RayShear, tmax: f32) -> Option<(f32, f32, f32)> {
+    let (w0, w1, w2) = (Vec3::from(tri.p0), Vec3::from(tri.p1), Vec3::from(tri.p2));
+    let a = (w0 - ray.origin).to_array();
+    let b = (w1 - ray.origin).to_array();
+    let c = (w2 - ray.origin).to_array();
+    let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);
+    let a2 = (a[kx] - sh.sx * a[kz], a[ky] - sh.sy * a[kz]);
+    let b2 = (b[kx] - sh.sx * b[kz], b[ky] - sh.sy * b[kz]);
+    let c2 = (c[kx] - sh.sx * c[kz], c[ky] - sh.sy * c[kz]);
+    let u = edge(c2, b2, w2, w1);
+    let v = edge(a2, c2, w0, w2);
+    let w = edge(b2, a2, w1, w0);
+    if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        return None;
+    }
+    let det = u + v + w;
     if det == 0.0 {
         return None;
     }
-    let inv = 1.0 / det;
-    let tv = Vec3A::from(ray.origin) - p0;
-    let u = tv.dot(pv) * inv;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let qv = tv.cross(e1);
-    let v = dir.dot(qv) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = e2.dot(qv) * inv;
+    let t_scaled = u * (sh.sz * a[kz]) + v * (sh.sz * b[kz]) + w * (sh.sz * c[kz]);
+    let t = t_scaled / det;
     if t > 0.0 && t < tmax {
-        Some((t, u, v))
+        Some((t, v / det, w / det))
     } else {
         None
     }

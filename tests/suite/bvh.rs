@@ -21,7 +21,7 @@ fn random_rays(n: u32, centre: Vec3, extent: f32) -> impl Iterator<Item = Ray> {
 fn intersect_brute_force_prim(data: &liar_gpu::scene_data::SceneData, prim: u32, ray: &Ray) -> Option<f32> {
     let ntri = data.triangles.len() as u32;
     if prim < ntri {
-        liar_gpu::geometry::triangle::intersect_triangle(&data.triangles[prim as usize], ray, f32::MAX).map(|h| h.0)
+        liar_gpu::geometry::triangle::intersect_triangle(&data.triangles[prim as usize], ray, &liar_gpu::geometry::triangle::ray_shear(ray.dir), f32::MAX).map(|h| h.0)
     } else {
         liar_gpu::geometry::sphere::intersect_sphere(&data.spheres[(prim - ntri) as usize], ray, f32::MAX)
     }

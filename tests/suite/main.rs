@@ -5,4 +5,8 @@ mod common;
 mod bvh;
 mod cpu_render;
 mod exr_roundtrip;
+mod gpu;
+mod layout;
+mod robustness;
 mod scene_errors;
+mod shaders;

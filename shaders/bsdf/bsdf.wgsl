@@ -1,0 +1,49 @@
+// BSDF dispatch on Material.kind, twin of src/bsdf/mod.rs. Only the
+// materials a scene uses are compiled in (MAT_* features). Conventions: n is
+// the unit geometric normal turned to the side of wo; eval returns
+// f * |cos theta_i|; sample returns weight = f |cos| / pdf and the
+// solid-angle pdf (pdf = 0: no sample).
+#import shared/types.wgsl
+#import bsdf/sample.wgsl
+#ifdef MAT_DIFFUSE
+#import bsdf/diffuse.wgsl
+#endif
+
+fn bsdf_eval(m: Material, n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    switch m.kind {
+#ifdef MAT_DIFFUSE
+        case MATERIAL_DIFFUSE: {
+            return diffuse_eval(m, n, wo, wi);
+        }
+#endif
+        default: {
+            return vec3<f32>(0.0);
+        }
+    }
+}
+
+fn bsdf_pdf(m: Material, n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    switch m.kind {
+#ifdef MAT_DIFFUSE
+        case MATERIAL_DIFFUSE: {
+            return diffuse_pdf(m, n, wo, wi);
+        }
+#endif
+        default: {
+            return 0.0;
+        }
+    }
+}
+
+fn bsdf_sample(m: Material, n: vec3<f32>, wo: vec3<f32>, u: f32, v: f32) -> BsdfSample {
+    switch m.kind {
+#ifdef MAT_DIFFUSE
+        case MATERIAL_DIFFUSE: {
+            return diffuse_sample(m, n, wo, u, v);
+        }
+#endif
+        default: {
+            return BsdfSample(vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+        }
+    }
+}

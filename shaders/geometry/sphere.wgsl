@@ -1,0 +1,47 @@
+// Ray-sphere intersection with the careful quadratic of Haines et al.
+// (Ray Tracing Gems ch. 7). Twin of src/geometry/sphere.rs.
+#import shared/types.wgsl
+#import geometry/ray.wgsl
+
+// Nearest distance in (0, tmax), or -1. ray.dir must be unit length.
+fn intersect_sphere(s: Sphere, ray: Ray, tmax: f32) -> f32 {
+    let c = v3(s.center);
+    let f = ray.origin - c;
+    let b = dot(f, ray.dir);
+    let l = f - b * ray.dir;
+    let r2 = s.radius * s.radius;
+    let disc = r2 - dot(l, l);
+    if (disc < 0.0) {
+        return -1.0;
+    }
+    let cc = dot(f, f) - r2;
+    let q = -(b + select(-sqrt(disc), sqrt(disc), b >= 0.0));
+    var t0 = cc / q;
+    var t1 = q;
+    if (t0 > t1) {
+        let tmp = t0;
+        t0 = t1;
+        t1 = tmp;
+    }
+    if (t0 > 0.0 && t0 < tmax) {
+        return t0;
+    }
+    if (t1 > 0.0 && t1 < tmax) {
+        return t1;
+    }
+    return -1.0;
+}
+
+struct SphereSurface {
+    n: vec3<f32>,
+    p: vec3<f32>,
+}
+
+// Unit geometric normal at p (outward unless flipped), and p projected back
+// onto the surface.
+fn sphere_normal_and_point(s: Sphere, p: vec3<f32>) -> SphereSurface {
+    let c = v3(s.center);
+    let n = normalize(p - c);
+    let q = c + n * s.radius;
+    return SphereSurface(select(n, -n, (s.flags & FLAG_FLIP_NORMAL) != 0u), q);
+}

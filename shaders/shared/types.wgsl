@@ -1,0 +1,68 @@
+// GPU-shaped scene data. Twin of src/layout.rs: the same structs, the same
+// member order and offsets (tests/suite/layout.rs checks them with naga).
+// 3-vectors are array<f32, 3> (align 4), never vec3, in storage structs.
+
+struct Triangle {
+    p0: array<f32, 3>,
+    material: u32,
+    p1: array<f32, 3>,
+    light: u32,
+    p2: array<f32, 3>,
+    flags: u32,
+}
+
+struct Sphere {
+    center: array<f32, 3>,
+    radius: f32,
+    material: u32,
+    light: u32,
+    flags: u32,
+    _pad: u32,
+}
+
+struct Material {
+    kind: u32,
+    _pad: array<u32, 3>,
+    albedo: vec4<f32>,
+    params: vec4<f32>,
+}
+
+struct Light {
+    emission: array<f32, 3>,
+    kind: u32,
+    prim: u32,
+    area: f32,
+    select_pdf: f32,
+    _pad: u32,
+}
+
+struct BvhNode {
+    min: array<f32, 3>,
+    count: u32,
+    max: array<f32, 3>,
+    first: u32,
+}
+
+struct Frame {
+    cam_pos: vec4<f32>,
+    cam_forward: vec4<f32>,
+    cam_right: vec4<f32>,
+    cam_up: vec4<f32>,
+    sky: vec4<f32>,
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    seed: u32,
+    sample_start: u32,
+    sample_count: u32,
+    num_lights: u32,
+    sky_light: u32,
+    num_triangles: u32,
+    num_spheres: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+fn v3(a: array<f32, 3>) -> vec3<f32> {
+    return vec3<f32>(a[0], a[1], a[2]);
+}

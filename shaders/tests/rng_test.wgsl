@@ -1,0 +1,16 @@
+// Test kernel: draws frame.width random integers, out[i] =
+// rng_u32(rng_key(frame.seed, i / 64, i % 64), (i * 13) % 1000), for
+// comparison with src/rng.rs (tests/suite/gpu.rs).
+#import shared/bindings.wgsl
+#import shared/rng.wgsl
+
+@group(0) @binding(8) var<storage, read_write> out: array<u32>;
+
+@compute @workgroup_size(64, 1, 1)
+fn rng_test(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x + gid.y * 65535u * 64u;
+    if (i >= frame.width) {
+        return;
+    }
+    out[i] = rng_u32(rng_key(frame.seed, i / 64u, i % 64u), (i * 13u) % 1000u);
+}

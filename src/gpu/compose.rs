@@ -1,0 +1,145 @@
+//! The one shader composition mechanism: a small preprocessor over the WGSL
+//! files of `shaders/` (embedded by [`super::kernels`]).
+//!
+//! - `#import path/file.wgsl` inlines a file once (later imports of the same
+//!   file are dropped), recursively;
+//! - `#ifdef NAME`, `#ifndef NAME`, `#else`, `#endif` keep or drop lines by the
+//!   feature set (nesting allowed);
+//! - every composed shader starts with a prelude of constants generated from
+//!   the Rust side (tags, RNG dimensions, integrator constants), so the two
+//!   can never drift.
+//!
+//! Features are chosen per scene ([`Features::of_scene`]): a scene without
+//! spheres compiles no sphere code, a scene without a sky no sky code, and
+//! only the materials it uses.
+
+use std::collections::BTreeSet;
+
+use super::kernels::source;
+use crate::layout::tags;
+use crate::rng::dims;
+use crate::scene_data::SceneData;
+
+/// Every feature switch the shaders know.
+pub const FEATURES: &[&str] = &["HAS_SPHERES", "HAS_SKY", "MAT_DIFFUSE"];
+
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Features(pub BTreeSet<&'static str>);
+
+impl Features {
+    pub fn of_scene(scene: &SceneData) -> Self {
+        let mut f = BTreeSet::new();
+        if !scene.spheres.is_empty() {
+            f.insert("HAS_SPHERES");
+        }
+        if scene.frame.sky_light != tags::NONE {
+            f.insert("HAS_SKY");
+        }
+        if scene.materials.iter().any(|m| m.kind == tags::MATERIAL_DIFFUSE) {
+            f.insert("MAT_DIFFUSE");
+        }
+        Self(f)
+    }
+
+    /// Every combination of features (for validating all variants).
+    pub fn all_variants() -> Vec<Self> {
+        (0..1u32 << FEATURES.len())
+            .map(|bits| Self(FEATURES.iter().enumerate().filter(|(i, _)| bits & (1 << i) != 0).map(|(_, f)| *f).collect()))
+            .collect()
+    }
+
+    pub fn all() -> Self {
+        Self(FEATURES.iter().copied().collect())
+    }
+
+    pub fn names(&self) -> Vec<&'static str> {
+        self.0.iter().copied().collect()
+    }
+}
+
+/// Constants shared with Rust, emitted at the top of every composed shader.
+pub fn prelude() -> String {
+    let u = |name: &str, v: u32| format!("const {name}: u32 = {v}u;\n");
+    let mut s = String::from("// Generated from the Rust side by src/gpu/compose.rs.\n");
+    s += &u("MATERIAL_DIFFUSE", tags::MATERIAL_DIFFUSE);
+    s += &u("LIGHT_TRIANGLE", tags::LIGHT_TRIANGLE);
+    s += &u("LIGHT_SPHERE", tags::LIGHT_SPHERE);
+    s += &u("LIGHT_SKY", tags::LIGHT_SKY);
+    s += &u("FLAG_FLIP_NORMAL", tags::FLAG_FLIP_NORMAL);
+    s += &u("NONE", tags::NONE);
+    s += &u("DIM_PIXEL", dims::PIXEL);
+    s += &u("DIM_BOUNCE", dims::BOUNCE);
+    s += &u("DIM_PER_BOUNCE", dims::PER_BOUNCE);
+    s += &u("DIM_LIGHT_SELECT", dims::LIGHT_SELECT);
+    s += &u("DIM_LIGHT_UV", dims::LIGHT_UV);
+    s += &u("DIM_BSDF_UV", dims::BSDF_UV);
+    s += &u("DIM_ROULETTE", dims::ROULETTE);
+    s += &u("RR_DEPTH", crate::integrator::path::RR_DEPTH);
+    s += &u("BVH_STACK_SIZE", crate::bvh::STACK_SIZE as u32);
+    s += &format!("const SHADOW_EPS: f32 = {:e};\n", crate::integrator::path::SHADOW_EPS);
+    s += &format!("const BOX_EXIT_SCALE: f32 = {:?};\n", crate::bvh::BOX_EXIT_SCALE);
+    // f32::MAX, exactly, as a hex float.
+    s += "const F32_MAX: f32 = 0x1.fffffep+127f;\n";
+    s += "const BOX_MISS: f32 = F32_MAX;\n";
+    s
+}
+
+/// Composes the kernel rooted at `entry` (a path under `shaders/`).
+pub fn compose(entry: &str, features: &Features) -> Result<String, String> {
+    let mut out = prelude();
+    let mut seen = BTreeSet::new();
+    include(entry, features, &mut seen, &mut out, 0)?;
+    Ok(out)
+}
+
+fn include(path: &str, features: &Features, seen: &mut BTreeSet<String>, out: &mut String, depth: u32) -> Result<(), String> {
+    if !seen.insert(path.to_string()) {
+        return Ok(());
+    }
+    if depth > 32 {
+        return Err(format!("imports nested too deeply at {path}"));
+    }
+    let src = source(path).ok_or_else(|| format!("unknown shader file `{path}`"))?;
+    // Stack of (this branch is active, some branch already taken).
+    let mut stack: Vec<(bool, bool)> = Vec::new();
+    let active = |stack: &[(bool, bool)]| stack.iter().all(|&(a, _)| a);
+    out.push_str(&format!("// ---- {path}\n"));
+    for (i, line) in src.lines().enumerate() {
+        let t = line.trim();
+        let at = || format!("{path}:{}", i + 1);
+        if let Some(name) = t.strip_prefix("#ifdef ") {
+            let on = features.0.contains(name.trim());
+            stack.push((on, on));
+        } else if let Some(name) = t.strip_prefix("#ifndef ") {
+            let on = !features.0.contains(name.trim());
+            stack.push((on, on));
+        } else if t == "#else" {
+            let top = stack.last_mut().ok_or_else(|| format!("{}: #else without #ifdef", at()))?;
+            *top = (!top.1, true);
+        } else if t == "#endif" {
+            stack.pop().ok_or_else(|| format!("{}: #endif without #ifdef", at()))?;
+        } else if let Some(file) = t.strip_prefix("#import ") {
+            if active(&stack) {
+                include(file.trim(), features, seen, out, depth + 1).map_err(|e| format!("{}: {e}", at()))?;
+            }
+        } else if t.starts_with('#') {
+            return Err(format!("{}: unknown directive `{t}`", at()));
+        } else if active(&stack) {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    if !stack.is_empty() {
+        return Err(format!("{path}: #ifdef without #endif"));
+    }
+    Ok(())
+}
+
+/// Parses and validates composed WGSL with naga (no device needed).
+pub fn validate(wgsl: &str) -> Result<naga::Module, String> {
+    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| e.emit_to_string(wgsl))?;
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
+        .validate(&module)
+        .map_err(|e| e.emit_to_string(wgsl))?;
+    Ok(module)
+}

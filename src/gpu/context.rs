@@ -1,0 +1,190 @@
+//! Headless device: no window, no surface. Adapter choice: `--adapter` or
+//! `LIAR_ADAPTER` (case-insensitive substring of the adapter name), else a
+//! real GPU first (discrete, integrated, virtual), then a software one
+//! (lavapipe reports "llvmpipe").
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use super::GpuError;
+
+/// Longest we wait for any one submission before calling it a hang.
+pub const SUBMIT_TIMEOUT: Duration = Duration::from_secs(120);
+
+pub struct GpuContext {
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// Timestamp queries are available (per-pass GPU times).
+    pub timestamps: bool,
+    lost: Arc<Mutex<Option<String>>>,
+    errors: Arc<Mutex<Vec<String>>>,
+    lost_flag: Arc<AtomicBool>,
+}
+
+fn instance() -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::PRIMARY;
+    desc.flags = wgpu::InstanceFlags::from_build_config();
+    // WGPU_BACKEND, WGPU_DEBUG, WGPU_VALIDATION ... override the defaults.
+    wgpu::Instance::new(desc.with_env())
+}
+
+fn rank(info: &wgpu::AdapterInfo) -> u32 {
+    match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+/// All adapters, best first.
+pub fn adapters() -> Vec<wgpu::Adapter> {
+    let mut list = pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all()));
+    list.sort_by_key(|a| rank(&a.get_info()));
+    list
+}
+
+/// The adapter filter in force: the argument, else `LIAR_ADAPTER`.
+pub fn adapter_filter(arg: Option<&str>) -> Option<String> {
+    arg.map(str::to_string).or_else(|| std::env::var("LIAR_ADAPTER").ok()).filter(|s| !s.is_empty())
+}
+
+pub fn choose_adapter(filter: Option<&str>) -> Result<wgpu::Adapter, GpuError> {
+    let list = adapters();
+    if list.is_empty() {
+        return Err(GpuError::NoAdapter);
+    }
+    match filter {
+        None => Ok(list.into_iter().next().unwrap()),
+        Some(f) => {
+            let names: Vec<String> = list.iter().map(|a| a.get_info().name).collect();
+            let lower = f.to_lowercase();
+            list.into_iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&lower))
+                .ok_or(GpuError::NoMatch { filter: f.to_string(), found: names.join(", ") })
+        }
+    }
+}
+
+impl GpuContext {
+    /// Opens a device on the chosen adapter, with the adapter's own limits
+    /// (so the 128 MiB storage bindings of lavapipe, or more on real GPUs).
+    pub fn new(filter: Option<&str>) -> Result<Self, GpuError> {
+        let adapter = choose_adapter(filter)?;
+        let info = adapter.get_info();
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let mut features = wgpu::Features::empty();
+        if timestamps {
+            features |= wgpu::Features::TIMESTAMP_QUERY;
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("liar-gpu"),
+            required_features: features,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+        let lost = Arc::new(Mutex::new(None));
+        let lost_flag = Arc::new(AtomicBool::new(false));
+        let errors = Arc::new(Mutex::new(Vec::new()));
+        {
+            let (lost, flag) = (lost.clone(), lost_flag.clone());
+            device.set_device_lost_callback(move |reason, msg| {
+                if reason != wgpu::DeviceLostReason::Destroyed {
+                    *lost.lock().unwrap() = Some(format!("{reason:?}: {msg}"));
+                    flag.store(true, Ordering::SeqCst);
+                }
+            });
+            let errors = errors.clone();
+            device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| errors.lock().unwrap().push(e.to_string())));
+        }
+        Ok(Self { adapter, device, queue, info, timestamps, lost, errors, lost_flag })
+    }
+
+    /// Fails with the first validation error or device loss seen so far.
+    pub fn check(&self) -> Result<(), GpuError> {
+        if self.lost_flag.load(Ordering::SeqCst) {
+            return Err(GpuError::Lost(self.lost.lock().unwrap().clone().unwrap_or_default()));
+        }
+        if let Some(e) = self.errors.lock().unwrap().first() {
+            return Err(GpuError::Validation(e.clone()));
+        }
+        Ok(())
+    }
+
+    /// Waits for `submission`, at most [`SUBMIT_TIMEOUT`].
+    pub fn wait(&self, submission: wgpu::SubmissionIndex, what: &str) -> Result<(), GpuError> {
+        let r = self.device.poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: Some(SUBMIT_TIMEOUT) });
+        self.check()?;
+        match r {
+            Ok(_) => Ok(()),
+            Err(wgpu::PollError::Timeout) => Err(GpuError::Timeout { what: what.to_string(), seconds: SUBMIT_TIMEOUT.as_secs() }),
+            Err(e) => Err(GpuError::Lost(e.to_string())),
+        }
+    }
+
+    pub fn max_storage_binding(&self) -> u64 {
+        self.device.limits().max_storage_buffer_binding_size as u64
+    }
+
+    /// Creates a compute pipeline, turning shader errors into `GpuError`.
+    pub fn pipeline(&self, label: &str, wgsl: &str, entry: &str, layout: &wgpu::PipelineLayout) -> Result<wgpu::ComputePipeline, GpuError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+        });
+        let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Validation(format!("{label}: {e}")));
+        }
+        Ok(pipeline)
+    }
+}
+
+/// `liar-gpu info`: every adapter, the chosen one, its limits and features.
+pub fn adapter_report(filter: Option<&str>) -> String {
+    let list = adapters();
+    let mut s = String::new();
+    if list.is_empty() {
+        s += &format!("no GPU adapters found\n{}\n", GpuError::NoAdapter);
+        return s;
+    }
+    s += "adapters (best first):\n";
+    for a in &list {
+        let i = a.get_info();
+        s += &format!("  {} [{:?}, {:?}, driver {} {}]\n", i.name, i.device_type, i.backend, i.driver, i.driver_info);
+    }
+    match choose_adapter(filter) {
+        Err(e) => s += &format!("chosen: none ({e})\n"),
+        Ok(a) => {
+            let i = a.get_info();
+            let l = a.limits();
+            s += &format!("chosen: {} ({:?})\n", i.name, i.backend);
+            s += &format!(
+                "limits: max_storage_buffer_binding_size {} B ({} MiB), max_buffer_size {} MiB, max_storage_buffers_per_shader_stage {}, \
+                 max_compute_workgroups_per_dimension {}, max_compute_invocations_per_workgroup {}\n",
+                l.max_storage_buffer_binding_size,
+                l.max_storage_buffer_binding_size >> 20,
+                l.max_buffer_size >> 20,
+                l.max_storage_buffers_per_shader_stage,
+                l.max_compute_workgroups_per_dimension,
+                l.max_compute_invocations_per_workgroup
+            );
+            s += &format!("features: {:?}\n", a.features());
+        }
+    }
+    s
+}

@@ -1,0 +1,157 @@
+//! The path-tracing pass: the megakernel `render_path` dispatched in chunks
+//! of samples. The first chunk is one sample; later chunks are sized so that
+//! one submission takes about [`TARGET_SUBMIT_SECONDS`], so the progress bar
+//! moves and no submission runs long. Per-dispatch GPU time comes from
+//! timestamp queries where the device has them.
+
+use std::time::Instant;
+
+use super::compose::{compose, Features};
+use super::kernels;
+use super::readback::read_buffer;
+use super::upload::{output_buffer, upload_scene, SceneBuffers};
+use super::{GpuContext, GpuError};
+use crate::film::Film;
+use crate::scene_data::SceneData;
+
+pub const TARGET_SUBMIT_SECONDS: f64 = 0.25;
+pub const MAX_SAMPLES_PER_DISPATCH: u32 = 1024;
+
+#[derive(Debug, Clone, Default)]
+pub struct GpuStats {
+    pub samples: u64,
+    pub rays: u64,
+    /// Wall time of the sample loop (dispatches and waits), seconds.
+    pub seconds: f64,
+    /// Sum of the path kernel's GPU times from timestamp queries, if any.
+    pub gpu_seconds: Option<f64>,
+    pub dispatches: u32,
+    /// Shader composition + pipeline creation, seconds.
+    pub compile_seconds: f64,
+    /// Scene upload, seconds.
+    pub upload_seconds: f64,
+    pub features: Vec<&'static str>,
+}
+
+/// A compiled kernel bound to an uploaded scene and an output buffer.
+pub struct BoundKernel {
+    pub buffers: SceneBuffers,
+    pub pipeline: wgpu::ComputePipeline,
+    pub bind_group: wgpu::BindGroup,
+    pub output: wgpu::Buffer,
+}
+
+impl BoundKernel {
+    pub fn new(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), features: &Features, output_bytes: u64) -> Result<Self, GpuError> {
+        let wgsl = compose(kernel.0, features).map_err(GpuError::Compose)?;
+        let buffers = upload_scene(ctx, scene)?;
+        let pipeline = ctx.pipeline(kernel.0, &wgsl, kernel.1, &buffers.pipeline_layout)?;
+        let output = output_buffer(ctx, "output", output_bytes)?;
+        let bind_group = buffers.bind_group(ctx, &output);
+        Ok(Self { buffers, pipeline, bind_group, output })
+    }
+
+    /// One dispatch (with optional timestamps), waited for.
+    pub fn dispatch(&self, ctx: &GpuContext, workgroups: (u32, u32), timer: Option<&Timer>) -> Result<(), GpuError> {
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dispatch") });
+        {
+            let timestamp_writes = timer.map(|t| wgpu::ComputePassTimestampWrites {
+                query_set: &t.queries,
+                beginning_of_pass_write_index: Some(0),
+                end_of_pass_write_index: Some(1),
+            });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("kernel"), timestamp_writes });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(workgroups.0, workgroups.1, 1);
+        }
+        if let Some(t) = timer {
+            enc.resolve_query_set(&t.queries, 0..2, &t.resolve, 0);
+        }
+        let sub = ctx.queue.submit([enc.finish()]);
+        ctx.wait(sub, "a compute dispatch")
+    }
+}
+
+/// Timestamp queries around one compute pass.
+pub struct Timer {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+}
+
+impl Timer {
+    pub fn new(ctx: &GpuContext) -> Option<Self> {
+        if !ctx.timestamps {
+            return None;
+        }
+        let queries = ctx.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("timer"), ty: wgpu::QueryType::Timestamp, count: 2 });
+        let resolve = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timer resolve"),
+            size: 16,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        Some(Self { queries, resolve })
+    }
+
+    /// Seconds between the two timestamps of the last pass.
+    pub fn seconds(&self, ctx: &GpuContext) -> Result<f64, GpuError> {
+        let bytes = read_buffer(ctx, &self.resolve, 16)?;
+        let t: &[u64] = bytemuck::cast_slice(&bytes);
+        Ok(t[1].saturating_sub(t[0]) as f64 * ctx.queue.get_timestamp_period() as f64 * 1e-9)
+    }
+}
+
+/// Renders `spp` samples per pixel starting at sample `first_sample`;
+/// `progress` receives the number of pixel-samples finished per chunk.
+pub fn render_gpu(
+    ctx: &GpuContext,
+    scene: &SceneData,
+    first_sample: u32,
+    spp: u32,
+    progress: &dyn Fn(u64),
+) -> Result<(Film, GpuStats), GpuError> {
+    let (w, h) = (scene.frame.width, scene.frame.height);
+    let pixels = w as u64 * h as u64;
+    let features = Features::of_scene(scene);
+    let t = Instant::now();
+    let kernel = BoundKernel::new(ctx, scene, kernels::PATH, &features, pixels * 32)?;
+    let compile_seconds = t.elapsed().as_secs_f64();
+    let timer = Timer::new(ctx);
+    let mut stats = GpuStats { compile_seconds, features: features.names(), ..Default::default() };
+    let groups = (w.div_ceil(8), h.div_ceil(8));
+    let start = Instant::now();
+    let (mut done, mut chunk, mut gpu) = (0u32, 1u32, 0.0f64);
+    while done < spp {
+        let n = chunk.min(spp - done);
+        let mut frame = scene.frame;
+        frame.sample_start = first_sample + done;
+        frame.sample_count = n;
+        kernel.buffers.write_frame(ctx, &frame);
+        let t = Instant::now();
+        kernel.dispatch(ctx, groups, timer.as_ref())?;
+        let dt = t.elapsed().as_secs_f64();
+        if let Some(timer) = &timer {
+            gpu += timer.seconds(ctx)?;
+        }
+        stats.dispatches += 1;
+        done += n;
+        progress(pixels * n as u64);
+        let per_sample = (dt / n as f64).max(1e-6);
+        chunk = ((TARGET_SUBMIT_SECONDS / per_sample) as u32).clamp(1, MAX_SAMPLES_PER_DISPATCH);
+    }
+    stats.seconds = start.elapsed().as_secs_f64();
+    stats.gpu_seconds = timer.map(|_| gpu);
+    let bytes = read_buffer(ctx, &kernel.output, pixels * 32)?;
+    let data: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+    let mut film = Film::new(w, h);
+    film.spp = spp;
+    for i in 0..pixels as usize {
+        film.sum[i] = data[2 * i];
+        film.sum_sq[i] = data[2 * i + 1];
+        stats.rays += data[2 * i][3] as u64;
+    }
+    stats.samples = pixels * spp as u64;
+    stats.upload_seconds = 0.0;
+    Ok((film, stats))
+}

@@ -1,0 +1,252 @@
+//! GPU vs CPU. On a machine without an adapter these print
+//! "skipped: no GPU adapter" and pass, unless LIAR_REQUIRE_GPU=1 (CI sets it
+//! after installing lavapipe), which makes a missing adapter a failure.
+
+use std::sync::OnceLock;
+
+use glam::Vec3;
+use liar_gpu::bvh::intersect_scene;
+use liar_gpu::camera::camera_ray;
+use liar_gpu::gpu::compose::Features;
+use liar_gpu::gpu::kernels;
+use liar_gpu::gpu::path_pass::BoundKernel;
+use liar_gpu::gpu::readback::read_buffer;
+use liar_gpu::gpu::{render_gpu, GpuContext};
+use liar_gpu::rng::{rng_f32, rng_key, rng_u32};
+use liar_gpu::scene_data::SceneData;
+use liar_gpu::stats::{compare, Estimate};
+
+use crate::common::*;
+
+fn gpu() -> Option<&'static GpuContext> {
+    static CTX: OnceLock<Option<GpuContext>> = OnceLock::new();
+    let ctx = CTX.get_or_init(|| match GpuContext::new(None) {
+        Ok(c) => {
+            eprintln!("GPU tests on {}", c.info.name);
+            Some(c)
+        }
+        Err(e) => {
+            if std::env::var("LIAR_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("LIAR_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            None
+        }
+    });
+    if ctx.is_none() {
+        eprintln!("skipped: no GPU adapter");
+    }
+    ctx.as_ref()
+}
+
+/// Runs a test kernel over `scene` with `frame` and returns its output.
+fn run(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), frame: liar_gpu::layout::Frame, bytes: u64, groups: (u32, u32)) -> Vec<u8> {
+    let k = BoundKernel::new(ctx, scene, kernel, &Features::of_scene(scene), bytes).unwrap();
+    k.buffers.write_frame(ctx, &frame);
+    k.dispatch(ctx, groups, None).unwrap();
+    read_buffer(ctx, &k.output, bytes).unwrap()
+}
+
+fn render(ctx: &GpuContext, data: &SceneData, spp: u32) -> liar_gpu::film::Film {
+    let (film, _) = render_gpu(ctx, data, 0, spp, &|_| {}).unwrap();
+    assert!(film.all_finite_non_negative(), "a GPU pixel is not finite or negative");
+    film
+}
+
+#[test]
+fn rng_gives_identical_integers_for_a_million_draws() {
+    let Some(ctx) = gpu() else { return };
+    let data = liar_gpu::scene_data::build_scene(&load("scenes/furnace.toml"));
+    let n = 1_000_000u32;
+    let mut frame = data.frame;
+    frame.width = n;
+    frame.seed = 0xdecafbad;
+    let out = run(ctx, &data, kernels::RNG_TEST, frame, n as u64 * 4, (n.div_ceil(64), 1));
+    let gpu: &[u32] = bytemuck::cast_slice(&out);
+    let mut mismatches = 0;
+    for i in 0..n {
+        if gpu[i as usize] != rng_u32(rng_key(frame.seed, i / 64, i % 64), (i * 13) % 1000) {
+            mismatches += 1;
+        }
+    }
+    assert_eq!(mismatches, 0, "GPU and CPU RNG differ in {mismatches} of {n} draws");
+}
+
+fn check_primary_hits(name: &str, data: &SceneData) {
+    let Some(ctx) = gpu() else { return };
+    let f = data.frame;
+    let (w, h) = (f.width, f.height);
+    let out = run(ctx, data, kernels::PRIMARY_HITS, f, (w * h) as u64 * 16, (w.div_ceil(8), h.div_ceil(8)));
+    let gpu: &[[u32; 4]] = bytemuck::cast_slice(&out);
+    let (mut prim_diff, mut ties, mut t_diff) = (0, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let g = gpu[(y * w + x) as usize];
+            let ray = camera_ray(&f, x as f32 + 0.5, y as f32 + 0.5);
+            let c = intersect_scene(data, &ray, f32::MAX);
+            if g[0] != c.prim {
+                // A tie: a ray through an edge that two triangles share hits
+                // both at the same distance, and either answer is right. The
+                // symmetric Cornell box puts pixel centres exactly on quad
+                // diagonals and wall corners.
+                let gt = f32::from_bits(g[1]);
+                let none = liar_gpu::layout::tags::NONE;
+                let tie = g[0] != none
+                    && c.prim != none
+                    && (gt - c.t).abs() <= 1e-5 * c.t.abs().max(1.0)
+                    && share_edge(data, g[0], c.prim);
+                if tie {
+                    ties += 1;
+                } else {
+                    eprintln!("{name}: pixel ({x}, {y}): GPU prim {} t {gt}, CPU prim {} t {}", g[0], c.prim, c.t);
+                    prim_diff += 1;
+                }
+            } else if c.prim != liar_gpu::layout::tags::NONE {
+                let gt = f32::from_bits(g[1]);
+                if (gt - c.t).abs() > 1e-4 * c.t.abs().max(1.0) {
+                    t_diff += 1;
+                }
+            }
+        }
+    }
+    eprintln!("{name}: {prim_diff} primary hits differ, {ties} ties on shared edges, of {}", w * h);
+    let allowed = ((w * h) as f64 * 1e-4).floor() as u32;
+    assert!(prim_diff <= allowed, "{name}: {prim_diff} of {} primary hits differ (allowed {allowed})", w * h);
+    assert_eq!(t_diff, 0, "{name}: hit distances differ beyond 1e-4");
+}
+
+/// Two triangles with two vertices in common.
+fn share_edge(data: &SceneData, a: u32, b: u32) -> bool {
+    let n = data.triangles.len() as u32;
+    if a >= n || b >= n {
+        return false;
+    }
+    let (ta, tb) = (&data.triangles[a as usize], &data.triangles[b as usize]);
+    let common = [ta.p0, ta.p1, ta.p2].iter().filter(|p| [tb.p0, tb.p1, tb.p2].contains(p)).count();
+    common >= 2
+}
+
+#[test]
+fn primary_hits_agree_exactly() {
+    let (_, cb) = small(load("scenes/cornell_box.toml"), 128, 1, 0);
+    check_primary_hits("cornell box", &cb);
+    let (_, f) = small(load("scenes/furnace.toml"), 128, 1, 0);
+    check_primary_hits("furnace", &f);
+}
+
+#[test]
+fn primary_hits_agree_on_the_bunny() {
+    let Some(assets) = shared_assets() else {
+        eprintln!("skipped: ../shared/assets not found");
+        return;
+    };
+    let toml = format!(
+        "[camera]\nposition = [-0.02, 0.11, 0.25]\nlook_at = [-0.02, 0.1, 0]\nfov = 35\nresolution = [100, 100]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n",
+        assets.join("meshes/stanford_bunny/bun_zipper_res2.ply").display()
+    );
+    let data = liar_gpu::scene_data::build_scene(&scene_from_str("bunny.toml", &toml));
+    check_primary_hits("bunny", &data);
+}
+
+#[test]
+fn sampling_and_bsdf_functions_agree_on_4096_inputs() {
+    use liar_gpu::bsdf::diffuse::{diffuse_eval, diffuse_pdf, diffuse_sample};
+    use liar_gpu::geometry::offset_ray_origin;
+    use liar_gpu::sampling::*;
+    let Some(ctx) = gpu() else { return };
+    let data = liar_gpu::scene_data::build_scene(&load("scenes/furnace.toml"));
+    let n = 4096u32;
+    let mut frame = data.frame;
+    frame.width = n;
+    frame.seed = 5;
+    let out = run(ctx, &data, kernels::FUNCTIONS, frame, n as u64 * 9 * 16, (n.div_ceil(64), 1));
+    let g: &[[f32; 4]] = bytemuck::cast_slice(&out);
+    let m = liar_gpu::layout::Material { albedo: [0.3, 0.5, 0.7, 0.0], ..Default::default() };
+    let mut worst: (f32, String) = (0.0, String::new());
+    // Transcendental tolerance of TESTING.md: 1e-3 + 1e-4 |x|; pure arithmetic: 1e-5 max(1, |x|).
+    let mut check = |what: &str, i: u32, cpu: &[f32], gpu: &[f32], pure: bool| {
+        for (k, (&c, &gv)) in cpu.iter().zip(gpu).enumerate() {
+            let tol = if pure { 1e-5 * c.abs().max(1.0) } else { 1e-3 + 1e-4 * c.abs() };
+            let err = (c - gv).abs() / tol;
+            assert!(err <= 1.0, "{what}[{k}] input {i}: cpu {c} gpu {gv}");
+            if err > worst.0 {
+                worst = (err, format!("{what} input {i}"));
+            }
+        }
+    };
+    for i in 0..n {
+        let r = &g[(9 * i) as usize..(9 * i + 9) as usize];
+        let key = rng_key(frame.seed, i, 0);
+        let (u, v) = (rng_f32(key, 0), rng_f32(key, 1));
+        let nn = uniform_sphere(rng_f32(key, 2), rng_f32(key, 3));
+        let wi = uniform_sphere(rng_f32(key, 4), rng_f32(key, 5));
+        let wo = uniform_sphere(rng_f32(key, 6), rng_f32(key, 7));
+        let c = cosine_hemisphere(u, v);
+        check("cosine_hemisphere", i, &[c.x, c.y, c.z, c.z * std::f32::consts::FRAC_1_PI], &r[0], false);
+        let s = uniform_sphere(u, v);
+        check("uniform_sphere", i, &[s.x, s.y, s.z], &r[1][..3], false);
+        check("power_heuristic", i, &[power_heuristic(u, v)], &r[1][3..], true);
+        let (t, b) = onb(nn);
+        let (b1, b2) = uniform_triangle(u, v);
+        check("onb.t", i, &t.to_array(), &r[2][..3], false);
+        check("onb.b", i, &b.to_array(), &r[3][..3], false);
+        check("uniform_triangle", i, &[b1, b2], &[r[2][3], r[3][3]], false);
+        let e = diffuse_eval(&m, nn, wo, wi);
+        check("diffuse_eval", i, &[e.x, e.y, e.z, diffuse_pdf(&m, nn, wo, wi)], &r[4], false);
+        let ds = diffuse_sample(&m, nn, wo, u, v);
+        check("diffuse_sample", i, &[ds.wi.x, ds.wi.y, ds.wi.z, ds.pdf], &r[5], false);
+        check("diffuse_sample.weight", i, &ds.weight.to_array(), &r[7][..3], true);
+        // The ray offset is integer arithmetic on the bits: given the GPU's
+        // normal and point, it must agree to the last bit.
+        let gn = Vec3::new(r[8][0], r[8][1], r[8][2]);
+        let scale = r[8][3];
+        let p = (Vec3::new(u, v, rng_f32(key, 9)) - 0.5) * scale;
+        let o = offset_ray_origin(p, gn);
+        assert_eq!(o.to_array(), [r[6][0], r[6][1], r[6][2]], "offset_ray_origin input {i} (p {p}, n {gn})");
+    }
+    eprintln!("worst relative error / tolerance: {:.3} ({})", worst.0, worst.1);
+}
+
+fn tier2(name: &str, cpu: &SceneData, gpu_scene: &SceneData, spp: u32, tile: u32) {
+    let Some(ctx) = gpu() else { return };
+    let a = render_cpu(cpu, spp, 2);
+    let b = render(ctx, gpu_scene, spp);
+    let c = compare(&Estimate::from_film(&a), &Estimate::from_film(&b), tile);
+    if !c.pass() {
+        dump(&format!("{name}_cpu"), &a);
+        dump(&format!("{name}_gpu"), &b);
+    }
+    assert!(c.pass(), "{name}: CPU vs GPU: {c}");
+}
+
+#[test]
+fn cornell_box_cpu_and_gpu_agree_with_independent_seeds() {
+    let (_, cpu) = small(load("scenes/cornell_box.toml"), 32, 64, 11);
+    let (_, gpu) = small(load("scenes/cornell_box.toml"), 32, 64, 12);
+    tier2("cornell_box", &cpu, &gpu, 64, 8);
+}
+
+#[test]
+fn furnace_cpu_and_gpu_agree_with_independent_seeds() {
+    let (_, cpu) = small(load("scenes/furnace.toml"), 32, 64, 21);
+    let (_, gpu) = small(load("scenes/furnace.toml"), 32, 64, 22);
+    tier2("furnace", &cpu, &gpu, 64, 8);
+}
+
+#[test]
+fn gpu_is_deterministic_and_chunking_does_not_matter() {
+    let Some(ctx) = gpu() else { return };
+    let (_, data) = small(load("scenes/cornell_box.toml"), 24, 6, 3);
+    let a = render(ctx, &data, 6);
+    let b = render(ctx, &data, 6);
+    assert_eq!(a, b, "same seed, same GPU: bitwise identical");
+    // 6 samples as 2 + 4 from sample index 2 on must accumulate to the same
+    // per-sample values: check via the ray counts and a tight tolerance.
+    let (first, _) = render_gpu(ctx, &data, 0, 2, &|_| {}).unwrap();
+    let (rest, _) = render_gpu(ctx, &data, 2, 4, &|_| {}).unwrap();
+    for i in 0..a.sum.len() {
+        for c in 0..4 {
+            let merged = first.sum[i][c] + rest.sum[i][c];
+            assert!((merged - a.sum[i][c]).abs() <= 1e-5 * a.sum[i][c].abs().max(1.0), "pixel {i}");
+        }
+    }
+}

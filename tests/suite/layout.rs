@@ -1,0 +1,56 @@
+//! Every struct uploaded to the GPU has the size and member offsets of its
+//! WGSL twin (read from the composed shader with naga), and the WGSL tag
+//! constants are generated from Rust.
+
+use std::mem::{offset_of, size_of};
+
+use liar_gpu::gpu::compose::{compose, validate, Features};
+use liar_gpu::layout::*;
+
+macro_rules! rust_layout {
+    ($t:ty; $($f:ident),*) => {
+        (stringify!($t), size_of::<$t>() as u32, vec![$((stringify!($f), offset_of!($t, $f) as u32)),*])
+    };
+}
+
+#[test]
+fn rust_structs_match_wgsl_structs() {
+    let wgsl = compose("integrator/path.wgsl", &Features::all()).unwrap();
+    let module = validate(&wgsl).unwrap();
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).unwrap();
+    let rust = [
+        rust_layout!(Triangle; p0, material, p1, light, p2, flags),
+        rust_layout!(Sphere; center, radius, material, light, flags, _pad),
+        rust_layout!(Material; kind, _pad, albedo, params),
+        rust_layout!(Light; emission, kind, prim, area, select_pdf, _pad),
+        rust_layout!(BvhNode; min, count, max, first),
+        rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
+            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, _pad0, _pad1),
+    ];
+    for (name, size, fields) in rust {
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no WGSL struct {name}"));
+        let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("{name} is not a struct") };
+        assert_eq!(*span, size, "{name}: WGSL size {span}, Rust {size}");
+        assert_eq!(layouter[handle].size, size, "{name}");
+        let wgsl_fields: Vec<(&str, u32)> = members.iter().map(|m| (m.name.as_deref().unwrap_or("?"), m.offset)).collect();
+        assert_eq!(wgsl_fields, fields, "{name}: (member, offset) differ");
+    }
+}
+
+#[test]
+fn wgsl_tag_constants_come_from_rust() {
+    let prelude = liar_gpu::gpu::compose::prelude();
+    assert!(prelude.contains(&format!("const MATERIAL_DIFFUSE: u32 = {}u;", tags::MATERIAL_DIFFUSE)));
+    assert!(prelude.contains(&format!("const NONE: u32 = {}u;", tags::NONE)));
+    // No shader file defines a tag of its own.
+    for (path, src) in liar_gpu::gpu::kernels::SOURCES {
+        for c in ["MATERIAL_", "LIGHT_TRIANGLE", "LIGHT_SPHERE", "LIGHT_SKY", "FLAG_", "DIM_", "RR_DEPTH"] {
+            assert!(!src.contains(&format!("const {c}")), "{path} defines {c}; it must come from the prelude");
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! Shader composition and layout, with naga only (no GPU needed).
+
+use std::collections::BTreeSet;
+
+use liar_gpu::gpu::compose::{compose, validate, Features};
+use liar_gpu::gpu::kernels::{ALL, SOURCES};
+
+use crate::common::repo;
+
+#[test]
+fn every_composed_variant_validates() {
+    let mut count = 0;
+    for (kernel, entry) in ALL {
+        for f in Features::all_variants() {
+            let wgsl = compose(kernel, &f).unwrap_or_else(|e| panic!("{kernel} {:?}: {e}", f.names()));
+            let module = validate(&wgsl).unwrap_or_else(|e| panic!("{kernel} with {:?}:\n{e}", f.names()));
+            assert!(module.entry_points.iter().any(|e| e.name == *entry), "{kernel}: no entry point {entry}");
+            count += 1;
+        }
+    }
+    assert_eq!(count, ALL.len() * Features::all_variants().len());
+}
+
+#[test]
+fn every_shader_file_is_embedded() {
+    let root = repo().join("shaders");
+    let mut on_disk = BTreeSet::new();
+    let mut stack = vec![root.clone()];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "wgsl") {
+                on_disk.insert(p.strip_prefix(&root).unwrap().to_string_lossy().replace('\\', "/"));
+            }
+        }
+    }
+    let embedded: BTreeSet<String> = SOURCES.iter().map(|(p, _)| p.to_string()).collect();
+    assert_eq!(on_disk, embedded, "src/gpu/kernels.rs must list exactly the files under shaders/");
+}
+
+#[test]
+fn features_switch_code_in_and_out() {
+    let none = compose("integrator/path.wgsl", &Features::default()).unwrap();
+    let all = compose("integrator/path.wgsl", &Features::all()).unwrap();
+    assert!(!none.contains("fn intersect_sphere") && all.contains("fn intersect_sphere"));
+    assert!(!none.contains("fn diffuse_eval") && all.contains("fn diffuse_eval"));
+    assert!(!none.contains("LIGHT_SKY)") && all.contains("LIGHT_SKY)"));
+    // The Cornell box has no spheres and no sky.
+    let cb = liar_gpu::scene_data::build_scene(&crate::common::load("scenes/cornell_box.toml"));
+    assert_eq!(Features::of_scene(&cb).names(), vec!["MAT_DIFFUSE"]);
+}
+
+#[test]
+fn composer_reports_bad_directives() {
+    // Unknown files and unbalanced conditionals are errors, not silent output.
+    assert!(compose("no/such.wgsl", &Features::default()).is_err());
+}
