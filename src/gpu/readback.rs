@@ -1,6 +1,9 @@
 //! Reading buffers back to the host, with a timeout on every wait.
 
 use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use super::context::SUBMIT_TIMEOUT;
 
 use super::{GpuContext, GpuError};
 
@@ -20,10 +23,21 @@ pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer, bytes: u64) -> Resul
         let _ = tx.send(r);
     });
     ctx.wait(sub, "reading back a buffer")?;
-    match rx.try_recv() {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => return Err(GpuError::Lost(format!("buffer mapping failed: {e}"))),
-        Err(_) => return Err(GpuError::Timeout { what: "mapping a buffer".into(), seconds: super::context::SUBMIT_TIMEOUT.as_secs() }),
+    // The callback runs inside some poll; with several threads on one device
+    // that may be another thread's, a moment after our wait returned.
+    let start = Instant::now();
+    loop {
+        match rx.recv_timeout(Duration::from_millis(5)) {
+            Ok(Ok(())) => break,
+            Ok(Err(e)) => return Err(GpuError::Lost(format!("buffer mapping failed: {e}"))),
+            Err(_) if start.elapsed() > SUBMIT_TIMEOUT => {
+                return Err(GpuError::Timeout { what: "mapping a buffer".into(), seconds: SUBMIT_TIMEOUT.as_secs() })
+            }
+            Err(_) => {
+                let _ = ctx.device.poll(wgpu::PollType::Poll);
+                ctx.check()?;
+            }
+        }
     }
     let data = staging.slice(..bytes).get_mapped_range().map_err(|e| GpuError::Lost(format!("{e}")))?.to_vec();
     staging.unmap();
