@@ -25,6 +25,15 @@ struct Cli {
 enum Command {
     /// Render a TOML scene to EXR (linear float) and/or PNG (sRGB).
     Render(RenderArgs),
+    /// Compare two EXRs written by liar-gpu statistically (per pixel, per
+    /// tile, whole image); exit code 1 when they disagree.
+    Compare {
+        a: PathBuf,
+        b: PathBuf,
+        /// Tile side in pixels for the tile-mean test.
+        #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=4096))]
+        tile: u32,
+    },
     /// List GPU adapters, the one that would be chosen, its limits and features.
     Info {
         /// Choose the adapter whose name contains this (case-insensitive);
@@ -86,6 +95,7 @@ pub fn run() -> i32 {
     };
     match cli.command {
         Command::Render(args) => render(args),
+        Command::Compare { a, b, tile } => compare(&a, &b, tile),
         Command::Info { adapter } => {
             print!("{}", liar_gpu::gpu::adapter_report(adapter_filter(adapter.as_deref()).as_deref()));
             0
@@ -203,4 +213,28 @@ fn progress_bar(total: u64) -> ProgressBar {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
+}
+
+fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32) -> i32 {
+    let load = |p: &std::path::Path| -> Result<liar_gpu::stats::Estimate, String> {
+        let (w, h, mean, var) = liar_gpu::image_io::read_exr(p)?;
+        let var = var.ok_or_else(|| format!("`{}` has no variance channels (not written by liar-gpu?)", p.display()))?;
+        let spp = liar_gpu::image_io::read_exr_spp(p).unwrap_or(0);
+        Ok(liar_gpu::stats::Estimate { width: w, height: h, spp, mean, var_of_mean: var })
+    };
+    let (ea, eb) = match (load(a), load(b)) {
+        (Ok(x), Ok(y)) => (x, y),
+        (Err(e), _) | (_, Err(e)) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    if (ea.width, ea.height) != (eb.width, eb.height) {
+        eprintln!("error: image sizes differ: {}x{} vs {}x{}", ea.width, ea.height, eb.width, eb.height);
+        return 2;
+    }
+    let c = liar_gpu::stats::compare(&ea, &eb, tile);
+    println!("{c}");
+    println!("{}", if c.pass() { "agree" } else { "DISAGREE" });
+    if c.pass() { 0 } else { 1 }
 }

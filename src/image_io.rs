@@ -75,3 +75,13 @@ pub fn write_output(path: &Path, film: &Film) -> std::result::Result<(), String>
         _ => Err(format!("`{}`: unknown output format (expected .exr or .png)", path.display())),
     }
 }
+
+/// The `spp` header attribute of an EXR written by [`write_exr`].
+pub fn read_exr_spp(path: &Path) -> Option<u32> {
+    let meta = exr::meta::MetaData::read_from_file(path, false).ok()?;
+    let header = meta.headers.first()?;
+    match header.own_attributes.other.get(&Text::from("spp")) {
+        Some(AttributeValue::I32(n)) if *n >= 0 => Some(*n as u32),
+        _ => None,
+    }
+}

@@ -18,11 +18,20 @@ pub struct SceneData {
     /// Inclusive cumulative light-selection probabilities; last entry is 1.
     pub light_cdf: Vec<f32>,
     pub bvh: Bvh,
+    /// The same primitives in a compressed wide BVH, when asked for
+    /// ([`SceneData::with_cwbvh`]; used by the GPU kernel with `BVH_CWBVH`).
+    pub cwbvh: Option<crate::bvh::cwbvh::CwBvh>,
     /// Frame constants for sample range 0..0; the renderer fills the range.
     pub frame: Frame,
 }
 
 impl SceneData {
+    /// Also builds the CWBVH of the scene.
+    pub fn with_cwbvh(mut self) -> Self {
+        self.cwbvh = Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres));
+        self
+    }
+
     pub fn num_prims(&self) -> usize {
         self.triangles.len() + self.spheres.len()
     }
@@ -119,7 +128,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.num_spheres = spheres.len() as u32;
     frame.max_depth = desc.render.max_depth;
     frame.seed = desc.render.seed;
-    SceneData { triangles, spheres, materials, lights, light_cdf, bvh, frame }
+    SceneData { triangles, spheres, materials, lights, light_cdf, bvh, cwbvh: None, frame }
 }
 
 pub fn luminance(c: [f32; 3]) -> f32 {

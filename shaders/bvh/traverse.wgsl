@@ -1,4 +1,5 @@
-// Stack-based BVH2 traversal, nearest child first, fixed-size stack.
+// Stack-based BVH2 traversal, nearest child first, fixed-size stack
+// (or, with BVH_CWBVH, the compressed wide BVH of bvh/cwbvh.wgsl).
 // Twin of src/bvh/traverse.rs. Node encoding: see BvhNode in src/layout.rs
 // (leaf when count > 0: prim_refs[first .. first + count]; inner: children
 // at first and first + 1; node 0 is the root).
@@ -49,6 +50,9 @@ fn intersect_prim(prim: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
 #endif
 }
 
+#ifdef BVH_CWBVH
+#import bvh/cwbvh.wgsl
+#else
 fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
     var hit = Hit(tmax, NONE, 0.0, 0.0);
     let inv = safe_inverse(ray.dir);
@@ -101,6 +105,8 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
     }
     return hit;
 }
+
+#endif
 
 fn intersect_scene(ray: Ray, tmax: f32) -> Hit {
     return traverse(ray, tmax, false);

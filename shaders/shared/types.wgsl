@@ -43,6 +43,12 @@ struct BvhNode {
     first: u32,
 }
 
+// A CWBVH node: obvhs's 80-byte CwBvhNode as 20 words (encoding documented
+// in src/bvh/cwbvh.rs and decoded in bvh/cwbvh.wgsl).
+struct CwNode {
+    d: array<vec4<u32>, 5>,
+}
+
 struct Frame {
     cam_pos: vec4<f32>,
     cam_forward: vec4<f32>,

@@ -2,6 +2,7 @@
 //! PLOC, reinsertion, leaf collapse) and flattened into [`BvhNode`]s. Traversal in `traverse.rs`
 //! is the twin of `shaders/bvh/traverse.wgsl`.
 
+pub mod cwbvh;
 mod traverse;
 
 use glam::{Vec3, Vec3A};
@@ -14,7 +15,7 @@ use obvhs::BvhBuildParams;
 
 use crate::layout::{BvhNode, Sphere, Triangle};
 
-pub use traverse::{intersect_brute_force, intersect_scene, occluded, Hit, BOX_EXIT_SCALE, STACK_SIZE};
+pub use traverse::{intersect_brute_force, intersect_bvh2, intersect_scene, occluded, Hit, BOX_EXIT_SCALE, STACK_SIZE};
 
 #[derive(Debug, Clone)]
 pub struct Bvh {
@@ -50,9 +51,28 @@ pub fn build_bvh(triangles: &[Triangle], spheres: &[Sphere]) -> Bvh {
         return Bvh { nodes: vec![empty], prim_refs: Vec::new() };
     }
     let params = BvhBuildParams::slow_build();
+    let mut bvh2 = build_bvh2_presplit(triangles, spheres, &params);
+    collapse(&mut bvh2, MAX_PRIMS_PER_LEAF, params.collapse_traversal_cost);
+    ReinsertionOptimizer::default().run(
+        &mut bvh2,
+        params.reinsertion_batch_ratio * params.post_collapse_reinsertion_batch_ratio_multiplier,
+        None,
+    );
+    let nodes = bvh2
+        .nodes
+        .iter()
+        .map(|n| BvhNode { min: n.aabb.min.into(), max: n.aabb.max.into(), count: n.prim_count, first: n.first_index })
+        .collect();
+    Bvh { nodes, prim_refs: bvh2.primitive_indices }
+}
+
+/// Pre-split triangle boxes and sphere boxes → PLOC → reinsertion (shared by
+/// the BVH2 and the CWBVH builds). Primitive ids are global (spheres after
+/// triangles). Needs at least one primitive.
+pub(crate) fn build_bvh2_presplit(triangles: &[Triangle], spheres: &[Sphere], params: &BvhBuildParams) -> obvhs::bvh2::Bvh2 {
     let mut aabbs: Vec<Aabb> = triangles.iter().map(triangle_aabb).collect();
     let mut indices: Vec<u32> = (0..triangles.len() as u32).collect();
-    if !triangles.is_empty() {
+    if !triangles.is_empty() && params.pre_split {
         let tris: Vec<obvhs::triangle::Triangle> = triangles
             .iter()
             .map(|t| obvhs::triangle::Triangle { v0: t.p0.into(), v1: t.p1.into(), v2: t.p2.into() })
@@ -75,16 +95,9 @@ pub fn build_bvh(triangles: &[Triangle], spheres: &[Sphere]) -> Bvh {
         params.sort_precision,
         params.search_depth_threshold,
     );
-    let mut reinsertion = ReinsertionOptimizer::default();
-    reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio, None);
-    collapse(&mut bvh2, MAX_PRIMS_PER_LEAF, params.collapse_traversal_cost);
-    reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio * params.post_collapse_reinsertion_batch_ratio_multiplier, None);
-    let nodes = bvh2
-        .nodes
-        .iter()
-        .map(|n| BvhNode { min: n.aabb.min.into(), max: n.aabb.max.into(), count: n.prim_count, first: n.first_index })
-        .collect();
-    Bvh { nodes, prim_refs: bvh2.primitive_indices }
+    bvh2.uses_spatial_splits = params.pre_split;
+    ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+    bvh2
 }
 
 impl Bvh {

@@ -28,7 +28,7 @@ pub const BOX_MISS: f32 = f32::MAX;
 pub const BOX_EXIT_SCALE: f32 = 1.0 + 2.0 * (3.0 * 5.960_464_5e-8 / (1.0 - 3.0 * 5.960_464_5e-8));
 
 #[inline]
-fn safe_inverse(d: Vec3) -> Vec3A {
+pub(crate) fn safe_inverse(d: Vec3) -> Vec3A {
     let f = |x: f32| if x.abs() < 1e-30 { if x.is_sign_negative() { -1e30 } else { 1e30 } } else { 1.0 / x };
     Vec3A::new(f(d.x), f(d.y), f(d.z))
 }
@@ -53,7 +53,7 @@ fn box_entry(n: &BvhNode, origin: Vec3A, inv: Vec3A, tmax: f32) -> f32 {
 }
 
 #[inline(always)]
-fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
+pub(crate) fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
     let ntri = scene.triangles.len() as u32;
     if prim < ntri {
         if let Some((t, u, v)) = intersect_triangle(&scene.triangles[prim as usize], ray, sh, hit.t) {
@@ -110,13 +110,25 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
     }
 }
 
+/// Nearest hit, through the scene's CWBVH when it has one, else its BVH2.
 pub fn intersect_scene(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
+    match &scene.cwbvh {
+        Some(cw) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, false),
+        None => traverse(scene, ray, tmax, false),
+    }
+}
+
+/// Nearest hit through the BVH2 (even when the scene also has a CWBVH).
+pub fn intersect_bvh2(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
     traverse(scene, ray, tmax, false)
 }
 
 /// True when something blocks the ray before `tmax`.
 pub fn occluded(scene: &SceneData, ray: &Ray, tmax: f32) -> bool {
-    traverse(scene, ray, tmax, true).prim != tags::NONE
+    match &scene.cwbvh {
+        Some(cw) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, true).prim != tags::NONE,
+        None => traverse(scene, ray, tmax, true).prim != tags::NONE,
+    }
 }
 
 /// Tests every primitive (for checking the BVH).

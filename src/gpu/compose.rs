@@ -11,7 +11,9 @@
 //!
 //! Features are chosen per scene ([`Features::of_scene`]): a scene without
 //! spheres compiles no sphere code, a scene without a sky no sky code, and
-//! only the materials it uses.
+//! only the materials it uses. `BVH_CWBVH` selects the compressed wide BVH
+//! (the GPU default: faster on lavapipe, see docs/architecture.md); without
+//! it the kernel traverses the BVH2, as the CPU reference does.
 
 use std::collections::BTreeSet;
 
@@ -21,7 +23,7 @@ use crate::rng::dims;
 use crate::scene_data::SceneData;
 
 /// Every feature switch the shaders know.
-pub const FEATURES: &[&str] = &["HAS_SPHERES", "HAS_SKY", "MAT_DIFFUSE"];
+pub const FEATURES: &[&str] = &["HAS_SPHERES", "HAS_SKY", "MAT_DIFFUSE", "BVH_CWBVH"];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Features(pub BTreeSet<&'static str>);
@@ -38,6 +40,8 @@ impl Features {
         if scene.materials.iter().any(|m| m.kind == tags::MATERIAL_DIFFUSE) {
             f.insert("MAT_DIFFUSE");
         }
+        // Measured faster on lavapipe (docs/architecture.md).
+        f.insert("BVH_CWBVH");
         Self(f)
     }
 
@@ -76,6 +80,7 @@ pub fn prelude() -> String {
     s += &u("DIM_ROULETTE", dims::ROULETTE);
     s += &u("RR_DEPTH", crate::integrator::path::RR_DEPTH);
     s += &u("BVH_STACK_SIZE", crate::bvh::STACK_SIZE as u32);
+    s += &u("CW_STACK_SIZE", 32);
     s += &format!("const SHADOW_EPS: f32 = {:e};\n", crate::integrator::path::SHADOW_EPS);
     s += &format!("const BOX_EXIT_SCALE: f32 = {:?};\n", crate::bvh::BOX_EXIT_SCALE);
     // f32::MAX, exactly, as a hex float.

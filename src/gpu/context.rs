@@ -19,6 +19,9 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// Timestamp queries are available (per-pass GPU times).
     pub timestamps: bool,
+    /// Largest storage binding we will create, bytes: the device's limit
+    /// (lavapipe: 128 MiB). Lowered by tests to exercise the refusal path.
+    pub storage_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
     errors: Arc<Mutex<Vec<String>>>,
     lost_flag: Arc<AtomicBool>,
@@ -103,7 +106,8 @@ impl GpuContext {
             let errors = errors.clone();
             device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| errors.lock().unwrap().push(e.to_string())));
         }
-        Ok(Self { adapter, device, queue, info, timestamps, lost, errors, lost_flag })
+        let storage_limit = device.limits().max_storage_buffer_binding_size as u64;
+        Ok(Self { adapter, device, queue, info, timestamps, storage_limit, lost, errors, lost_flag })
     }
 
     /// Fails with the first validation error or device loss seen so far.
@@ -129,7 +133,7 @@ impl GpuContext {
     }
 
     pub fn max_storage_binding(&self) -> u64 {
-        self.device.limits().max_storage_buffer_binding_size as u64
+        self.storage_limit
     }
 
     /// Creates a compute pipeline, turning shader errors into `GpuError`.

@@ -10,6 +10,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("geometry/triangle.wgsl", include_str!("../../shaders/geometry/triangle.wgsl")),
     ("geometry/sphere.wgsl", include_str!("../../shaders/geometry/sphere.wgsl")),
     ("bvh/traverse.wgsl", include_str!("../../shaders/bvh/traverse.wgsl")),
+    ("bvh/cwbvh.wgsl", include_str!("../../shaders/bvh/cwbvh.wgsl")),
     ("lights/lights.wgsl", include_str!("../../shaders/lights/lights.wgsl")),
     ("bsdf/sample.wgsl", include_str!("../../shaders/bsdf/sample.wgsl")),
     ("bsdf/bsdf.wgsl", include_str!("../../shaders/bsdf/bsdf.wgsl")),

@@ -44,7 +44,7 @@ pub struct BoundKernel {
 impl BoundKernel {
     pub fn new(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), features: &Features, output_bytes: u64) -> Result<Self, GpuError> {
         let wgsl = compose(kernel.0, features).map_err(GpuError::Compose)?;
-        let buffers = upload_scene(ctx, scene)?;
+        let buffers = upload_scene(ctx, scene, features)?;
         let pipeline = ctx.pipeline(kernel.0, &wgsl, kernel.1, &buffers.pipeline_layout)?;
         let output = output_buffer(ctx, "output", output_bytes)?;
         let bind_group = buffers.bind_group(ctx, &output);
@@ -111,9 +111,21 @@ pub fn render_gpu(
     spp: u32,
     progress: &dyn Fn(u64),
 ) -> Result<(Film, GpuStats), GpuError> {
+    render_gpu_with(ctx, scene, &Features::of_scene(scene), first_sample, spp, progress)
+}
+
+/// [`render_gpu`] with an explicit feature set (benchmarks, experiments).
+pub fn render_gpu_with(
+    ctx: &GpuContext,
+    scene: &SceneData,
+    features: &Features,
+    first_sample: u32,
+    spp: u32,
+    progress: &dyn Fn(u64),
+) -> Result<(Film, GpuStats), GpuError> {
+    let features = features.clone();
     let (w, h) = (scene.frame.width, scene.frame.height);
     let pixels = w as u64 * h as u64;
-    let features = Features::of_scene(scene);
     let t = Instant::now();
     let kernel = BoundKernel::new(ctx, scene, kernels::PATH, &features, pixels * 32)?;
     let compile_seconds = t.elapsed().as_secs_f64();

@@ -7,6 +7,7 @@
 use bytemuck::Pod;
 use wgpu::util::DeviceExt;
 
+use super::compose::Features;
 use super::{GpuContext, GpuError};
 use crate::layout::Frame;
 use crate::scene_data::SceneData;
@@ -21,7 +22,7 @@ pub struct SceneBuffers {
 /// Number of scene bindings before the output binding.
 pub const OUTPUT_BINDING: u32 = 8;
 
-fn storage<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data: &[T]) -> Result<wgpu::Buffer, GpuError> {
+fn storage_buffer<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data: &[T]) -> Result<wgpu::Buffer, GpuError> {
     // Empty arrays cannot be bound: upload one zeroed element instead (the
     // kernels never read it, since the counts in `Frame` say zero).
     let one = [T::default()];
@@ -38,22 +39,37 @@ fn storage<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data: &[T]) 
     }))
 }
 
-pub fn upload_scene(ctx: &GpuContext, scene: &SceneData) -> Result<SceneBuffers, GpuError> {
+/// Uploads the scene; with feature `BVH_CWBVH` bindings 6 and 7 hold the
+/// CWBVH (the scene's own, or one built here).
+pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features) -> Result<SceneBuffers, GpuError> {
     let frame = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("frame"),
         size: std::mem::size_of::<Frame>() as u64,
         usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    let storage = vec![
-        storage(ctx, "triangles", &scene.triangles)?,
-        storage(ctx, "spheres", &scene.spheres)?,
-        storage(ctx, "materials", &scene.materials)?,
-        storage(ctx, "lights", &scene.lights)?,
-        storage(ctx, "light CDF", &scene.light_cdf)?,
-        storage(ctx, "BVH nodes", &scene.bvh.nodes)?,
-        storage(ctx, "BVH primitive references", &scene.bvh.prim_refs)?,
+    let mut storage = vec![
+        storage_buffer(ctx, "triangles", &scene.triangles)?,
+        storage_buffer(ctx, "spheres", &scene.spheres)?,
+        storage_buffer(ctx, "materials", &scene.materials)?,
+        storage_buffer(ctx, "lights", &scene.lights)?,
+        storage_buffer(ctx, "light CDF", &scene.light_cdf)?,
     ];
+    if features.0.contains("BVH_CWBVH") {
+        let built;
+        let cw = match &scene.cwbvh {
+            Some(cw) => cw,
+            None => {
+                built = crate::bvh::cwbvh::build_cwbvh(&scene.triangles, &scene.spheres);
+                &built
+            }
+        };
+        storage.push(storage_buffer(ctx, "CWBVH nodes", &cw.nodes)?);
+        storage.push(storage_buffer(ctx, "BVH primitive references", &cw.prim_refs)?);
+    } else {
+        storage.push(storage_buffer(ctx, "BVH nodes", &scene.bvh.nodes)?);
+        storage.push(storage_buffer(ctx, "BVH primitive references", &scene.bvh.prim_refs)?);
+    }
     let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 
 pub use error::SceneError;
-pub use parse::{check_output_ext, parse_scene, unit_cube, MAX_DEPTH, MAX_RESOLUTION, MAX_SPP};
+pub use parse::{check_output_ext, keys, parse_scene, unit_cube, MAX_DEPTH, MAX_RESOLUTION, MAX_SPP};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraDesc {

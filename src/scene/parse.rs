@@ -22,13 +22,19 @@ pub const MAX_DEPTH: u32 = 1024;
 const COORD: f64 = 1e18;
 const RADIANCE: f64 = 1e12;
 
-pub const TOP_KEYS: &[&str] = &["camera", "render", "materials", "shapes", "sky"];
-pub const CAMERA_KEYS: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
-pub const RENDER_KEYS: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output"];
-pub const MATERIAL_KEYS: &[&str] = &["type", "albedo"];
-pub const SHAPE_KEYS: &[&str] =
-    &["type", "material", "emission", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file"];
-pub const SKY_KEYS: &[&str] = &["radiance"];
+/// The keys each table accepts (also checked against docs/scene-format.md).
+pub mod keys {
+    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "sky"];
+    pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
+    pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output"];
+    pub const MATERIAL: &[&str] = &["type", "albedo"];
+    pub const SHAPE: &[&str] =
+        &["type", "material", "emission", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file"];
+    pub const SKY: &[&str] = &["radiance"];
+    pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
+    pub const ROTATE: &[&str] = &["axis", "angle"];
+}
+use keys::*;
 
 /// Material types the schema knows; only `diffuse` is implemented so far.
 const MATERIAL_TYPES: &[&str] = &["diffuse", "dielectric", "thin_dielectric", "mirror", "conductor", "ashikhmin_shirley"];
@@ -50,7 +56,7 @@ pub fn parse_scene(path: &Path, source: &str) -> std::result::Result<SceneDesc, 
 }
 
 fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
-    let top = Table::new("the top level", doc.span(), doc.get_ref(), TOP_KEYS)?;
+    let top = Table::new("the top level", doc.span(), doc.get_ref(), TOP)?;
     let camera = match top.get("camera") {
         Some(v) => parse_camera(v)?,
         None => return err(0..0, "missing table [camera]", "a [camera] table"),
@@ -68,7 +74,7 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
     let sky = match top.get("sky") {
         None => None,
         Some(v) => {
-            let t = Table::from_value("[sky]", v, SKY_KEYS)?;
+            let t = Table::from_value("[sky]", v, SKY)?;
             Some(f32x3(t.vec3("radiance", None, 0.0, RADIANCE)?))
         }
     };
@@ -85,7 +91,7 @@ fn v3(v: [f64; 3]) -> Vec3 {
 }
 
 fn parse_camera(v: &Value) -> Result<CameraDesc> {
-    let t = Table::from_value("[camera]", v, CAMERA_KEYS)?;
+    let t = Table::from_value("[camera]", v, CAMERA)?;
     let position = v3(t.vec3("position", None, -COORD, COORD)?);
     let look_at = v3(t.vec3("look_at", None, -COORD, COORD)?);
     let up = v3(t.vec3("up", Some([0.0, 1.0, 0.0]), -COORD, COORD)?);
@@ -112,8 +118,8 @@ fn parse_camera(v: &Value) -> Result<CameraDesc> {
 fn parse_render(v: Option<&Value>, scene: &Path) -> Result<RenderSettings> {
     let empty = DeTable::new();
     let t = match v {
-        Some(v) => Table::from_value("[render]", v, RENDER_KEYS)?,
-        None => Table::new("[render]", 0..0, &empty, RENDER_KEYS)?,
+        Some(v) => Table::from_value("[render]", v, RENDER)?,
+        None => Table::new("[render]", 0..0, &empty, RENDER)?,
     };
     let spp = t.integer("spp", Some(64), 1, MAX_SPP as i64)? as u32;
     let max_depth = t.integer("max_depth", Some(65), 1, MAX_DEPTH as i64)? as u32;
@@ -177,7 +183,7 @@ fn parse_materials(v: Option<&Value>) -> Result<Vec<NamedMaterial>> {
     let mut out = Vec::new();
     for (name, m) in entries {
         let label = format!("[materials.{}]", name.get_ref());
-        let t = Table::from_value(label, m, MATERIAL_KEYS)?;
+        let t = Table::from_value(label, m, MATERIAL)?;
         let kind = t.choice("type", None, MATERIAL_TYPES)?;
         let desc = match kind.get_ref().as_str() {
             "diffuse" => MaterialDesc::Diffuse { albedo: f32x3(t.vec3("albedo", Some([0.5; 3]), 0.0, 1.0)?) },
@@ -191,7 +197,7 @@ fn parse_materials(v: Option<&Value>) -> Result<Vec<NamedMaterial>> {
 }
 
 fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> Result<ShapeDesc> {
-    let t = Table::from_value(format!("shapes[{i}]"), v, SHAPE_KEYS)?;
+    let t = Table::from_value(format!("shapes[{i}]"), v, SHAPE)?;
     let kind = t.choice("type", None, &["sphere", "quad", "cube", "mesh"])?;
     let allowed: &[&str] = match kind.get_ref().as_str() {
         "sphere" => &["center", "radius"],

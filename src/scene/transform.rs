@@ -13,7 +13,7 @@ use toml::de::DeValue;
 const LIMIT: f64 = 1e18;
 
 pub fn parse_transform(v: &Value) -> Result<Mat4> {
-    let t = Table::from_value("transform", v, &["scale", "rotate", "translate", "matrix"])?;
+    let t = Table::from_value("transform", v, super::parse::keys::TRANSFORM)?;
     let scale = match t.get("scale") {
         None => DVec3::ONE,
         Some(s) if matches!(s.get_ref(), DeValue::Array(_)) => DVec3::from(t.vec3("scale", None, -LIMIT, LIMIT)?),
@@ -25,7 +25,7 @@ pub fn parse_transform(v: &Value) -> Result<Mat4> {
     let rotate = match t.get("rotate") {
         None => DMat4::IDENTITY,
         Some(r) => {
-            let r = Table::from_value("transform.rotate", r, &["axis", "angle"])?;
+            let r = Table::from_value("transform.rotate", r, super::parse::keys::ROTATE)?;
             let axis = DVec3::from(r.vec3("axis", None, -LIMIT, LIMIT)?);
             if axis.length() == 0.0 {
                 return err(r.get("axis").unwrap().span(), "rotation axis has zero length", "a non-zero axis");

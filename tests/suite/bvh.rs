@@ -28,6 +28,13 @@ fn intersect_brute_force_prim(data: &liar_gpu::scene_data::SceneData, prim: u32,
 }
 
 fn check(data: &liar_gpu::scene_data::SceneData, centre: Vec3, extent: f32) -> usize {
+    let with_cw = data.clone().with_cwbvh();
+    check_one(&with_cw, centre, extent);
+    check_one(data, centre, extent)
+}
+
+/// Checks the scene's BVH (the CWBVH when it has one) against brute force.
+fn check_one(data: &liar_gpu::scene_data::SceneData, centre: Vec3, extent: f32) -> usize {
     let mut hits = 0;
     for ray in random_rays(4000, centre, extent) {
         let a = intersect_scene(data, &ray, f32::MAX);

@@ -40,7 +40,19 @@ fn gpu() -> Option<&'static GpuContext> {
 
 /// Runs a test kernel over `scene` with `frame` and returns its output.
 fn run(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), frame: liar_gpu::layout::Frame, bytes: u64, groups: (u32, u32)) -> Vec<u8> {
-    let k = BoundKernel::new(ctx, scene, kernel, &Features::of_scene(scene), bytes).unwrap();
+    run_with(ctx, scene, &Features::of_scene(scene), kernel, frame, bytes, groups)
+}
+
+fn run_with(
+    ctx: &GpuContext,
+    scene: &SceneData,
+    features: &Features,
+    kernel: (&str, &str),
+    frame: liar_gpu::layout::Frame,
+    bytes: u64,
+    groups: (u32, u32),
+) -> Vec<u8> {
+    let k = BoundKernel::new(ctx, scene, kernel, features, bytes).unwrap();
     k.buffers.write_frame(ctx, &frame);
     k.dispatch(ctx, groups, None).unwrap();
     read_buffer(ctx, &k.output, bytes).unwrap()
@@ -72,10 +84,20 @@ fn rng_gives_identical_integers_for_a_million_draws() {
 }
 
 fn check_primary_hits(name: &str, data: &SceneData) {
+    // Both GPU traversals (CWBVH, the default, and BVH2) against the CPU's BVH2.
+    let cw = Features::of_scene(data);
+    assert!(cw.0.contains("BVH_CWBVH"));
+    check_primary_hits_with(&format!("{name} (CWBVH)"), data, &cw);
+    let mut bvh2 = cw.clone();
+    bvh2.0.remove("BVH_CWBVH");
+    check_primary_hits_with(&format!("{name} (BVH2)"), data, &bvh2);
+}
+
+fn check_primary_hits_with(name: &str, data: &SceneData, features: &Features) {
     let Some(ctx) = gpu() else { return };
     let f = data.frame;
     let (w, h) = (f.width, f.height);
-    let out = run(ctx, data, kernels::PRIMARY_HITS, f, (w * h) as u64 * 16, (w.div_ceil(8), h.div_ceil(8)));
+    let out = run_with(ctx, data, features, kernels::PRIMARY_HITS, f, (w * h) as u64 * 16, (w.div_ceil(8), h.div_ceil(8)));
     let gpu: &[[u32; 4]] = bytemuck::cast_slice(&out);
     let (mut prim_diff, mut ties, mut t_diff) = (0, 0, 0);
     for y in 0..h {
@@ -249,4 +271,52 @@ fn gpu_is_deterministic_and_chunking_does_not_matter() {
             assert!((merged - a.sum[i][c]).abs() <= 1e-5 * a.sum[i][c].abs().max(1.0), "pixel {i}");
         }
     }
+}
+
+#[test]
+fn a_scene_too_large_for_a_binding_is_refused_with_the_limit_named() {
+    let Some(_) = gpu() else { return };
+    let mut ctx = GpuContext::new(None).unwrap();
+    ctx.storage_limit = 1024;
+    let data = liar_gpu::scene_data::build_scene(&load("scenes/cornell_box.toml"));
+    let err = render_gpu(&ctx, &data, 0, 1, &|_| {}).unwrap_err().to_string();
+    assert!(err.contains("1024 bytes") && err.contains("triangles"), "{err}");
+}
+
+fn cli(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String) {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_liar-gpu"));
+    cmd.args(args);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let out = cmd.output().unwrap();
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout))
+}
+
+#[test]
+fn without_an_adapter_gpu_is_an_error_and_auto_falls_back_to_the_cpu() {
+    let scene = output_dir().join("no_adapter.toml");
+    std::fs::write(&scene, "[camera]\nposition = [0, 0, 4]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[render]\nspp = 1\n").unwrap();
+    let out = output_dir().join("no_adapter.png");
+    let (o, s) = (out.to_str().unwrap(), scene.to_str().unwrap());
+    // An ICD list that names nothing hides every Vulkan driver.
+    let hide = [("VK_ICD_FILENAMES", "/nonexistent.json"), ("VK_DRIVER_FILES", "/nonexistent.json"), ("LIAR_ADAPTER", "")];
+    let (code, err) = cli(&["render", s, "-o", o, "--backend", "gpu"], &hide);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("mesa-vulkan-drivers"), "{err}");
+    let (code, err) = cli(&["render", s, "-o", o, "--backend", "auto"], &hide);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("rendering on the CPU") && err.contains("on cpu"), "{err}");
+}
+
+#[test]
+fn info_names_the_adapter_and_a_bad_filter_is_an_error() {
+    let Some(ctx) = gpu() else { return };
+    let (code, out) = cli(&["info"], &[]);
+    assert_eq!(code, Some(0));
+    assert!(out.contains(&format!("chosen: {}", ctx.info.name)) && out.contains("max_storage_buffer_binding_size"), "{out}");
+    let scene = repo().join("scenes/furnace.toml");
+    let (code, err) = cli(&["render", scene.to_str().unwrap(), "--backend", "gpu", "--adapter", "no-such-gpu", "--spp", "1"], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no-such-gpu"), "{err}");
 }

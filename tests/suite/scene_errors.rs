@@ -151,3 +151,20 @@ fn cli_renders_a_tiny_scene_to_exr_and_png() {
     assert!(err.contains("16x16, 2 spp") && err.contains("samples/s") && err.contains("rays/s"), "{err}");
     assert!(exr.exists() && png.exists());
 }
+
+#[test]
+fn every_scene_key_is_documented() {
+    use liar_gpu::scene::keys;
+    let doc = std::fs::read_to_string(repo().join("docs/scene-format.md")).unwrap();
+    for k in keys::TOP {
+        assert!(doc.contains(&format!("[{k}")), "docs/scene-format.md has no section for [{k}]");
+    }
+    for k in keys::ROTATE {
+        assert!(doc.contains(&format!("{k} =")), "docs/scene-format.md does not document rotate's `{k}`");
+    }
+    for list in [keys::CAMERA, keys::RENDER, keys::MATERIAL, keys::SHAPE, keys::SKY, keys::TRANSFORM] {
+        for k in list {
+            assert!(doc.contains(&format!("`{k}`")), "docs/scene-format.md does not document `{k}`");
+        }
+    }
+}

@@ -49,7 +49,7 @@ fn features_switch_code_in_and_out() {
     assert!(!none.contains("LIGHT_SKY)") && all.contains("LIGHT_SKY)"));
     // The Cornell box has no spheres and no sky.
     let cb = liar_gpu::scene_data::build_scene(&crate::common::load("scenes/cornell_box.toml"));
-    assert_eq!(Features::of_scene(&cb).names(), vec!["MAT_DIFFUSE"]);
+    assert_eq!(Features::of_scene(&cb).names(), vec!["BVH_CWBVH", "MAT_DIFFUSE"]);
 }
 
 #[test]

@@ -1,0 +1,98 @@
+// Compressed wide BVH traversal (Ylitie, Karras & Laine, HPG 2017), following
+// obvhs's `traverse!` and `CwBvhNode::intersect_ray`, in 32-bit words (WGSL
+// has no u64). Node encoding: src/bvh/cwbvh.rs. Imported by
+// bvh/traverse.wgsl under BVH_CWBVH; defines traverse() like the BVH2 path.
+
+// Byte `i` (0..8) of the 8-byte array stored little-endian in (lo, hi).
+fn cw_byte(lo: u32, hi: u32, i: u32) -> u32 {
+    return (select(lo, hi, i >= 4u) >> ((i & 3u) * 8u)) & 0xffu;
+}
+
+// Which children the ray enters: inner children set bit (24 + priority),
+// leaf children their unary primitive count at the primitive offset.
+fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, tmax: f32, oct_inv4: u32) -> u32 {
+    let p = bitcast<vec3<f32>>(d[0].xyz);
+    let e = d[0].w;
+    let ext = vec3<f32>(bitcast<f32>((e & 0xffu) << 23u), bitcast<f32>(((e >> 8u) & 0xffu) << 23u), bitcast<f32>(((e >> 16u) & 0xffu) << 23u));
+    let adj_inv = ext * inv;
+    let adj_o = (p - origin) * inv;
+    var child_bits = vec2<u32>(0u);
+    var bit_index = vec2<u32>(0u);
+    let metas = vec2<u32>(d[1].z, d[1].w);
+    for (var h = 0u; h < 2u; h++) {
+        let m = metas[h];
+        let is_inner = (m & (m << 1u)) & 0x10101010u;
+        let inner_mask = (is_inner >> 4u) * 0xffu;
+        bit_index[h] = (m ^ (oct_inv4 & inner_mask)) & 0x1f1f1f1fu;
+        child_bits[h] = (m >> 5u) & 0x07070707u;
+    }
+    let neg = inv < vec3<f32>(0.0);
+    var hit = 0u;
+    for (var c = 0u; c < 8u; c++) {
+        let lo = vec3<f32>(f32(cw_byte(d[2].x, d[2].y, c)), f32(cw_byte(d[3].x, d[3].y, c)), f32(cw_byte(d[4].x, d[4].y, c)));
+        let hi = vec3<f32>(f32(cw_byte(d[2].z, d[2].w, c)), f32(cw_byte(d[3].z, d[3].w, c)), f32(cw_byte(d[4].z, d[4].w, c)));
+        let qmin = select(lo, hi, neg);
+        let qmax = select(hi, lo, neg);
+        let t0 = qmin * adj_inv + adj_o;
+        let t1 = qmax * adj_inv + adj_o;
+        let tnear = max(max(t0.x, t0.y), max(t0.z, 0.0));
+        let tfar = min(min(min(t1.x, t1.y), t1.z) * BOX_EXIT_SCALE, tmax);
+        if (tnear <= tfar) {
+            let h = c / 4u;
+            let sh = (c & 3u) * 8u;
+            hit |= ((child_bits[h] >> sh) & 0xffu) << ((bit_index[h] >> sh) & 0xffu);
+        }
+    }
+    return hit;
+}
+
+fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
+    var hit = Hit(tmax, NONE, 0.0, 0.0);
+    if (frame.num_triangles + frame.num_spheres == 0u) {
+        return hit;
+    }
+    let inv = safe_inverse(ray.dir);
+    let sh = ray_shear(ray.dir);
+    let oct_inv4 = select(0x04040404u, 0u, ray.dir.x < 0.0) | select(0x02020202u, 0u, ray.dir.y < 0.0) | select(0x01010101u, 0u, ray.dir.z < 0.0);
+    var stack: array<vec2<u32>, CW_STACK_SIZE>;
+    var sp = 0u;
+    var current = vec2<u32>(0u, 0x80000000u);
+    var prims = vec2<u32>(0u, 0u);
+    loop {
+        while (prims.y != 0u) {
+            let local = firstLeadingBit(prims.y);
+            prims.y &= ~(1u << local);
+            intersect_prim(prim_refs[prims.x + local], ray, sh, &hit);
+            if (any_hit && hit.prim != NONE) {
+                return hit;
+            }
+        }
+        prims = vec2<u32>(0u, 0u);
+        if ((current.y & 0xff000000u) != 0u) {
+            let hits_imask = current.y;
+            let offset = firstLeadingBit(hits_imask);
+            let base = current.x;
+            current.y &= ~(1u << offset);
+            if ((current.y & 0xff000000u) != 0u && sp < CW_STACK_SIZE) {
+                stack[sp] = current;
+                sp++;
+            }
+            let slot = (offset - 24u) ^ (oct_inv4 & 0xffu);
+            let relative = countOneBits(hits_imask & ~(0xffffffffu << slot));
+            let d = cw_nodes[base + relative].d;
+            let hitmask = cw_intersect_node(d, ray.origin, inv, hit.t, oct_inv4);
+            current = vec2<u32>(d[1].x, (hitmask & 0xff000000u) | (d[0].w >> 24u));
+            prims = vec2<u32>(d[1].y, hitmask & 0x00ffffffu);
+        } else {
+            current = vec2<u32>(0u, 0u);
+        }
+        if (prims.y == 0u && (current.y & 0xff000000u) == 0u) {
+            if (sp == 0u) {
+                break;
+            }
+            sp--;
+            current = stack[sp];
+        }
+    }
+    return hit;
+}

@@ -1,0 +1,152 @@
+//! Compressed wide BVH (CWBVH, Ylitie, Karras & Laine, "Efficient
+//! Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", HPG 2017),
+//! built by obvhs from the same pre-split BVH2 as [`super::build_bvh`].
+//!
+//! The GPU kernel traverses it by default (feature `BVH_CWBVH`,
+//! `shaders/bvh/cwbvh.wgsl`, twin of [`traverse_cwbvh`] here): on lavapipe
+//! it is about twice as fast as the BVH2, on the CPU the BVH2 wins
+//! (docs/architecture.md has the figures). Each 80-byte node is uploaded as
+//! `array<vec4<u32>, 5>`, the bytes of obvhs's `CwBvhNode` in order:
+//!
+//! | words | field |
+//! |---|---|
+//! | 0–2 | `p`: the node's quantisation origin (f32 x, y, z) |
+//! | 3 | bytes `e[0..3]` (exponents: the quantisation step per axis is 2^(e−127)) and `imask` (bit i: child slot i is an inner node) |
+//! | 4 | `child_base_idx`: index of the first child node (children are contiguous) |
+//! | 5 | `primitive_base_idx`: first primitive reference of the leaf children |
+//! | 6–7 | `child_meta[8]`: 0 = empty; inner: `0b001_11xxx` with xxx the slot + 24; leaf: unary primitive count in bits 5–7, offset in bits 0–4 |
+//! | 8–19 | `child_{min,max}_{x,y,z}[8]`: quantised child boxes (min x, max x, min y, max y, min z, max z; 8 bytes each) |
+
+use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
+use obvhs::BvhBuildParams;
+
+use crate::layout::{Sphere, Triangle};
+
+#[derive(Debug, Clone)]
+pub struct CwBvh {
+    /// Nodes as 20 words each.
+    pub nodes: Vec<[u32; 20]>,
+    /// Global primitive ids (as in [`super::Bvh::prim_refs`]).
+    pub prim_refs: Vec<u32>,
+}
+
+/// Leaves hold at most 3 primitives (the CWBVH encoding's limit).
+pub const MAX_PRIMS_PER_LEAF: u32 = 3;
+
+pub fn build_cwbvh(triangles: &[Triangle], spheres: &[Sphere]) -> CwBvh {
+    if triangles.is_empty() && spheres.is_empty() {
+        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new() };
+    }
+    let params = BvhBuildParams::slow_build();
+    let bvh2 = super::build_bvh2_presplit(triangles, spheres, &params);
+    let cw = bvh2_to_cwbvh(&bvh2, MAX_PRIMS_PER_LEAF, true, false);
+    let nodes = cw.nodes.iter().map(|n| bytemuck::cast::<_, [u32; 20]>(*n)).collect();
+    CwBvh { nodes, prim_refs: cw.primitive_indices }
+}
+
+// ---- Traversal: twin of shaders/bvh/cwbvh.wgsl, in 32-bit words.
+
+use glam::Vec3;
+
+use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE};
+use crate::geometry::triangle::ray_shear;
+use crate::geometry::Ray;
+use crate::layout::tags;
+use crate::scene_data::SceneData;
+
+pub const CW_STACK_SIZE: usize = 32;
+
+#[inline(always)]
+fn cw_byte(lo: u32, hi: u32, i: u32) -> u32 {
+    ((if i >= 4 { hi } else { lo }) >> ((i & 3) * 8)) & 0xff
+}
+
+#[inline(always)]
+fn cw_intersect_node(d: &[u32; 20], origin: Vec3, inv: Vec3, tmax: f32, oct_inv4: u32) -> u32 {
+    let p = Vec3::new(f32::from_bits(d[0]), f32::from_bits(d[1]), f32::from_bits(d[2]));
+    let e = d[3];
+    let ext = Vec3::new(f32::from_bits((e & 0xff) << 23), f32::from_bits(((e >> 8) & 0xff) << 23), f32::from_bits(((e >> 16) & 0xff) << 23));
+    let adj_inv = ext * inv;
+    let adj_o = (p - origin) * inv;
+    let mut child_bits = [0u32; 2];
+    let mut bit_index = [0u32; 2];
+    for h in 0..2 {
+        let m = d[6 + h];
+        let is_inner = (m & (m << 1)) & 0x1010_1010;
+        let inner_mask = (is_inner >> 4).wrapping_mul(0xff);
+        bit_index[h] = (m ^ (oct_inv4 & inner_mask)) & 0x1f1f_1f1f;
+        child_bits[h] = (m >> 5) & 0x0707_0707;
+    }
+    let neg = [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0];
+    let mut hit = 0u32;
+    for c in 0..8u32 {
+        let lo = [cw_byte(d[8], d[9], c), cw_byte(d[12], d[13], c), cw_byte(d[16], d[17], c)];
+        let hi = [cw_byte(d[10], d[11], c), cw_byte(d[14], d[15], c), cw_byte(d[18], d[19], c)];
+        let q = |k: usize, far: bool| (if neg[k] != far { hi[k] } else { lo[k] }) as f32;
+        let t0 = Vec3::new(q(0, false), q(1, false), q(2, false)) * adj_inv + adj_o;
+        let t1 = Vec3::new(q(0, true), q(1, true), q(2, true)) * adj_inv + adj_o;
+        let tnear = t0.x.max(t0.y).max(t0.z.max(0.0));
+        let tfar = (t1.x.min(t1.y).min(t1.z) * BOX_EXIT_SCALE).min(tmax);
+        if tnear <= tfar {
+            let h = (c / 4) as usize;
+            let sh = (c & 3) * 8;
+            hit |= ((child_bits[h] >> sh) & 0xff) << ((bit_index[h] >> sh) & 0xff);
+        }
+    }
+    hit
+}
+
+/// Nearest (or, with `any`, first) hit through the CWBVH of `scene`.
+pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, ray: &Ray, tmax: f32, any: bool) -> Hit {
+    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    if cw.prim_refs.is_empty() {
+        return hit;
+    }
+    let inv = safe_inverse(ray.dir);
+    let inv = Vec3::new(inv.x, inv.y, inv.z);
+    let sh = ray_shear(ray.dir);
+    let oct_inv4 = (if ray.dir.x < 0.0 { 0 } else { 0x0404_0404 })
+        | (if ray.dir.y < 0.0 { 0 } else { 0x0202_0202 })
+        | (if ray.dir.z < 0.0 { 0 } else { 0x0101_0101 });
+    let mut stack = [(0u32, 0u32); CW_STACK_SIZE];
+    let mut sp = 0usize;
+    let mut current = (0u32, 0x8000_0000u32);
+    let mut prims = (0u32, 0u32);
+    loop {
+        while prims.1 != 0 {
+            let local = 31 - prims.1.leading_zeros();
+            prims.1 &= !(1 << local);
+            intersect_prim(scene, cw.prim_refs[(prims.0 + local) as usize], ray, &sh, &mut hit);
+            if any && hit.prim != tags::NONE {
+                return hit;
+            }
+        }
+        prims = (0, 0);
+        if current.1 & 0xff00_0000 != 0 {
+            let hits_imask = current.1;
+            let offset = 31 - hits_imask.leading_zeros();
+            let base = current.0;
+            current.1 &= !(1 << offset);
+            if current.1 & 0xff00_0000 != 0 && sp < CW_STACK_SIZE {
+                stack[sp] = current;
+                sp += 1;
+            }
+            let slot = (offset - 24) ^ (oct_inv4 & 0xff);
+            let relative = (hits_imask & !(0xffff_ffffu32 << slot)).count_ones();
+            let d = &cw.nodes[(base + relative) as usize];
+            let hitmask = cw_intersect_node(d, ray.origin, inv, hit.t, oct_inv4);
+            current = (d[4], (hitmask & 0xff00_0000) | (d[3] >> 24));
+            prims = (d[5], hitmask & 0x00ff_ffff);
+        } else {
+            current = (0, 0);
+        }
+        if prims.1 == 0 && current.1 & 0xff00_0000 == 0 {
+            if sp == 0 {
+                break;
+            }
+            sp -= 1;
+            current = stack[sp];
+        }
+    }
+    hit
+}
