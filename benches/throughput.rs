@@ -9,6 +9,7 @@ use std::path::Path;
 
 use liar_gpu::gpu::compose::Features;
 use liar_gpu::gpu::path_pass::render_gpu_with;
+use liar_gpu::gpu::wavefront::render_gpu_wavefront;
 use liar_gpu::gpu::GpuContext;
 use liar_gpu::scene_data::{build_scene, SceneData};
 
@@ -70,16 +71,23 @@ fn main() {
         }
         let Some(ctx) = &gpu else { continue };
         let scene = with_cw;
-        for bvh in ["BVH2", "CWBVH"] {
+        for (kind, bvh) in [("megakernel", "BVH2"), ("megakernel", "CWBVH"), ("wavefront", "CWBVH")] {
             let mut f = Features::of_scene(&scene);
-            if bvh == "CWBVH" {
-                f.0.insert("BVH_CWBVH");
+            if bvh == "BVH2" {
+                f.0.remove("BVH_CWBVH");
             }
-            let _ = render_gpu_with(ctx, &scene, &f, 0, 1, &|_| {});
-            let (_, s) = render_gpu_with(ctx, &scene, &f, 0, gpu_spp, &|_| {}).expect("gpu render");
+            let render = |spp| {
+                if kind == "wavefront" {
+                    render_gpu_wavefront(ctx, &scene, &f, 0, spp, &|_| {})
+                } else {
+                    render_gpu_with(ctx, &scene, &f, 0, spp, &|_| {})
+                }
+            };
+            let _ = render(1);
+            let (_, s) = render(gpu_spp).expect("gpu render");
             rows.push(Row {
                 scene: name,
-                device: format!("GPU {} megakernel {bvh}", ctx.info.name),
+                device: format!("GPU {} {kind} {bvh}", ctx.info.name),
                 spp: gpu_spp,
                 samples_s: s.samples as f64 / s.seconds,
                 rays_s: s.rays as f64 / s.seconds,

@@ -136,25 +136,37 @@ impl GpuContext {
         self.storage_limit
     }
 
-    /// Creates a compute pipeline, turning shader errors into `GpuError`.
-    pub fn pipeline(&self, label: &str, wgsl: &str, entry: &str, layout: &wgpu::PipelineLayout) -> Result<wgpu::ComputePipeline, GpuError> {
+    /// Compiles `wgsl` once and creates a compute pipeline per entry point,
+    /// turning shader errors into `GpuError`.
+    pub fn pipelines(
+        &self,
+        label: &str,
+        wgsl: &str,
+        entries: &[&str],
+        layout: &wgpu::PipelineLayout,
+    ) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
             source: wgpu::ShaderSource::Wgsl(wgsl.into()),
         });
-        let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(label),
-            layout: Some(layout),
-            module: &module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipelines = entries
+            .iter()
+            .map(|entry| {
+                self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: Some(layout),
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            })
+            .collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Validation(format!("{label}: {e}")));
         }
-        Ok(pipeline)
+        Ok(pipelines)
     }
 }
 

@@ -16,7 +16,9 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("bsdf/bsdf.wgsl", include_str!("../../shaders/bsdf/bsdf.wgsl")),
     ("bsdf/diffuse.wgsl", include_str!("../../shaders/bsdf/diffuse.wgsl")),
     ("camera.wgsl", include_str!("../../shaders/camera.wgsl")),
+    ("integrator/path_step.wgsl", include_str!("../../shaders/integrator/path_step.wgsl")),
     ("integrator/path.wgsl", include_str!("../../shaders/integrator/path.wgsl")),
+    ("integrator/wavefront.wgsl", include_str!("../../shaders/integrator/wavefront.wgsl")),
     ("tests/rng_test.wgsl", include_str!("../../shaders/tests/rng_test.wgsl")),
     ("tests/primary_hits.wgsl", include_str!("../../shaders/tests/primary_hits.wgsl")),
     ("tests/functions.wgsl", include_str!("../../shaders/tests/functions.wgsl")),
@@ -27,7 +29,10 @@ pub const PATH: (&str, &str) = ("integrator/path.wgsl", "render_path");
 pub const RNG_TEST: (&str, &str) = ("tests/rng_test.wgsl", "rng_test");
 pub const PRIMARY_HITS: (&str, &str) = ("tests/primary_hits.wgsl", "primary_hits");
 pub const FUNCTIONS: (&str, &str) = ("tests/functions.wgsl", "functions");
-pub const ALL: &[(&str, &str)] = &[PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS];
+pub const WF_START: (&str, &str) = ("integrator/wavefront.wgsl", "wf_start");
+pub const WF_BOUNCE: (&str, &str) = ("integrator/wavefront.wgsl", "wf_bounce");
+pub const WF_FINISH: (&str, &str) = ("integrator/wavefront.wgsl", "wf_finish");
+pub const ALL: &[(&str, &str)] = &[PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, WF_START, WF_BOUNCE, WF_FINISH];
 
 pub fn source(path: &str) -> Option<&'static str> {
     SOURCES.iter().find(|(p, _)| *p == path).map(|(_, s)| *s)

@@ -11,6 +11,7 @@ pub mod kernels;
 pub mod path_pass;
 pub mod readback;
 pub mod upload;
+pub mod wavefront;
 
 pub use context::{adapter_report, GpuContext};
 pub use error::GpuError;

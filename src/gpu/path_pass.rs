@@ -44,10 +44,10 @@ pub struct BoundKernel {
 impl BoundKernel {
     pub fn new(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), features: &Features, output_bytes: u64) -> Result<Self, GpuError> {
         let wgsl = compose(kernel.0, features).map_err(GpuError::Compose)?;
-        let buffers = upload_scene(ctx, scene, features)?;
-        let pipeline = ctx.pipeline(kernel.0, &wgsl, kernel.1, &buffers.pipeline_layout)?;
+        let buffers = upload_scene(ctx, scene, features, 1)?;
+        let pipeline = ctx.pipelines(kernel.0, &wgsl, &[kernel.1], &buffers.pipeline_layout)?.remove(0);
         let output = output_buffer(ctx, "output", output_bytes)?;
-        let bind_group = buffers.bind_group(ctx, &output);
+        let bind_group = buffers.bind_group(ctx, &[&output]);
         Ok(Self { buffers, pipeline, bind_group, output })
     }
 

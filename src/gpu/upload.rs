@@ -41,7 +41,7 @@ fn storage_buffer<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data:
 
 /// Uploads the scene; with feature `BVH_CWBVH` bindings 6 and 7 hold the
 /// CWBVH (the scene's own, or one built here).
-pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features) -> Result<SceneBuffers, GpuError> {
+pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, outputs: u32) -> Result<SceneBuffers, GpuError> {
     let frame = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("frame"),
         size: std::mem::size_of::<Frame>() as u64,
@@ -80,7 +80,9 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features) ->
     for b in 1..OUTPUT_BINDING {
         entries.push(entry(b, wgpu::BufferBindingType::Storage { read_only: true }));
     }
-    entries.push(entry(OUTPUT_BINDING, wgpu::BufferBindingType::Storage { read_only: false }));
+    for b in OUTPUT_BINDING..OUTPUT_BINDING + outputs {
+        entries.push(entry(b, wgpu::BufferBindingType::Storage { read_only: false }));
+    }
     let layout = ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("scene"), entries: &entries });
     let pipeline_layout = ctx.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("scene"),
@@ -91,12 +93,15 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features) ->
 }
 
 impl SceneBuffers {
-    pub fn bind_group(&self, ctx: &GpuContext, output: &wgpu::Buffer) -> wgpu::BindGroup {
+    /// Binds the scene and `outputs` (bindings 8, 9, …).
+    pub fn bind_group(&self, ctx: &GpuContext, outputs: &[&wgpu::Buffer]) -> wgpu::BindGroup {
         let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: self.frame.as_entire_binding() }];
         for (i, b) in self.storage.iter().enumerate() {
             entries.push(wgpu::BindGroupEntry { binding: i as u32 + 1, resource: b.as_entire_binding() });
         }
-        entries.push(wgpu::BindGroupEntry { binding: OUTPUT_BINDING, resource: output.as_entire_binding() });
+        for (i, out) in outputs.iter().enumerate() {
+            entries.push(wgpu::BindGroupEntry { binding: OUTPUT_BINDING + i as u32, resource: out.as_entire_binding() });
+        }
         ctx.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("scene"), layout: &self.layout, entries: &entries })
     }
 

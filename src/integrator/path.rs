@@ -4,8 +4,10 @@
 //! `max_depth` counts as in Mitsuba 3: 1 = emitters seen directly, 2 = direct
 //! lighting, 65 = up to 64 scattering events.
 //!
-//! Written as the WGSL kernel runs it (`shaders/integrator/path.wgsl`): one
-//! iterative loop, flat arrays, tag dispatch, RNG dimensions fixed per bounce.
+//! Written as the WGSL kernel runs it (`shaders/integrator/path.wgsl`): a
+//! path is a [`PathState`] advanced by [`path_step`], one bounce a step (the
+//! megakernel loops over steps; the wavefront variant runs one step per
+//! dispatch); flat arrays, tag dispatch, RNG dimensions fixed per bounce.
 
 use glam::Vec3;
 
@@ -46,83 +48,121 @@ pub fn surface_hit(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32
     }
 }
 
-/// Radiance of one path through image position (x, y) and how many rays it cast.
-pub fn trace_path(scene: &SceneData, px: u32, py: u32, sample: u32) -> (Vec3, u32) {
+/// The state of one path between bounces: what the megakernel keeps in
+/// registers and the wavefront variant in a buffer (`PathState` in WGSL).
+#[derive(Clone, Copy, Debug)]
+pub struct PathState {
+    pub key: u32,
+    pub ray: crate::geometry::Ray,
+    pub radiance: Vec3,
+    pub beta: Vec3,
+    pub prev_pdf: f32,
+    pub rays: u32,
+    pub depth: u32,
+    pub done: bool,
+}
+
+/// A path's state at the camera.
+pub fn path_start(scene: &SceneData, px: u32, py: u32, sample: u32) -> PathState {
     let f = &scene.frame;
     let key = rng_key(f.seed, py * f.width + px, sample);
     let jx = rng_f32(key, dims::PIXEL);
     let jy = rng_f32(key, dims::PIXEL + 1);
-    let mut ray = camera_ray(f, px as f32 + jx, py as f32 + jy);
-    let mut radiance = Vec3::ZERO;
-    let mut beta = Vec3::ONE;
-    let mut prev_pdf = 0.0f32;
-    let mut rays = 0u32;
-    let mut depth = 0u32;
-    loop {
-        let hit = intersect_scene(scene, &ray, f32::MAX);
-        rays += 1;
-        if hit.prim == tags::NONE {
-            if f.sky_light != tags::NONE {
-                let sky = &scene.lights[f.sky_light as usize];
-                let w = if depth == 0 { 1.0 } else { power_heuristic(prev_pdf, sky_light_pdf(sky)) };
-                radiance += beta * Vec3::from(sky.emission) * w;
-            }
-            break;
-        }
-        let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
-        let wo = -ray.dir;
-        let cos_o = s.n.dot(wo);
-        if s.light != tags::NONE && cos_o > 0.0 {
-            let light = &scene.lights[s.light as usize];
-            let w = if depth == 0 { 1.0 } else { power_heuristic(prev_pdf, area_light_pdf(light, hit.t, cos_o)) };
-            radiance += beta * Vec3::from(light.emission) * w;
-        }
-        if depth + 1 >= f.max_depth {
-            break;
-        }
-        let n = if cos_o >= 0.0 { s.n } else { -s.n };
-        let material = &scene.materials[s.material as usize];
-        let base = dims::BOUNCE + depth * dims::PER_BOUNCE;
+    PathState {
+        key,
+        ray: camera_ray(f, px as f32 + jx, py as f32 + jy),
+        radiance: Vec3::ZERO,
+        beta: Vec3::ONE,
+        prev_pdf: 0.0,
+        rays: 0,
+        depth: 0,
+        done: false,
+    }
+}
 
-        // Next-event estimation.
-        if f.num_lights > 0 {
-            let ls = sample_light(
-                scene,
-                s.p,
-                rng_f32(key, base + dims::LIGHT_SELECT),
-                rng_f32(key, base + dims::LIGHT_UV),
-                rng_f32(key, base + dims::LIGHT_UV + 1),
-            );
-            if ls.pdf > 0.0 {
-                let fv = bsdf_eval(material, n, wo, ls.wi);
-                if fv.max_element() > 0.0 {
-                    let shadow = spawn_ray(s.p, s.n, ls.wi);
-                    rays += 1;
-                    if !occluded(scene, &shadow, ls.dist * (1.0 - SHADOW_EPS)) {
-                        let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, wo, ls.wi));
-                        radiance += beta * fv * ls.radiance * (w / ls.pdf);
-                    }
+/// One bounce: trace the ray, add emission (MIS-weighted), then next-event
+/// estimation and BSDF sampling for the next ray; sets `done` at the end.
+#[inline(always)]
+pub fn path_step(scene: &SceneData, st: &mut PathState) {
+    let f = &scene.frame;
+    let key = st.key;
+    let ray = st.ray;
+    let depth = st.depth;
+    let hit = intersect_scene(scene, &ray, f32::MAX);
+    st.rays += 1;
+    if hit.prim == tags::NONE {
+        if f.sky_light != tags::NONE {
+            let sky = &scene.lights[f.sky_light as usize];
+            let w = if depth == 0 { 1.0 } else { power_heuristic(st.prev_pdf, sky_light_pdf(sky)) };
+            st.radiance += st.beta * Vec3::from(sky.emission) * w;
+        }
+        st.done = true;
+        return;
+    }
+    let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+    let wo = -ray.dir;
+    let cos_o = s.n.dot(wo);
+    if s.light != tags::NONE && cos_o > 0.0 {
+        let light = &scene.lights[s.light as usize];
+        let w = if depth == 0 { 1.0 } else { power_heuristic(st.prev_pdf, area_light_pdf(light, hit.t, cos_o)) };
+        st.radiance += st.beta * Vec3::from(light.emission) * w;
+    }
+    if depth + 1 >= f.max_depth {
+        st.done = true;
+        return;
+    }
+    let n = if cos_o >= 0.0 { s.n } else { -s.n };
+    let material = &scene.materials[s.material as usize];
+    let base = dims::BOUNCE + depth * dims::PER_BOUNCE;
+
+    // Next-event estimation.
+    if f.num_lights > 0 {
+        let ls = sample_light(
+            scene,
+            s.p,
+            rng_f32(key, base + dims::LIGHT_SELECT),
+            rng_f32(key, base + dims::LIGHT_UV),
+            rng_f32(key, base + dims::LIGHT_UV + 1),
+        );
+        if ls.pdf > 0.0 {
+            let fv = bsdf_eval(material, n, wo, ls.wi);
+            if fv.max_element() > 0.0 {
+                let shadow = spawn_ray(s.p, s.n, ls.wi);
+                st.rays += 1;
+                if !occluded(scene, &shadow, ls.dist * (1.0 - SHADOW_EPS)) {
+                    let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, wo, ls.wi));
+                    st.radiance += st.beta * fv * ls.radiance * (w / ls.pdf);
                 }
             }
         }
-
-        // BSDF sampling.
-        let bs = bsdf_sample(material, n, wo, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
-        if bs.pdf <= 0.0 {
-            break;
-        }
-        beta *= bs.weight;
-        prev_pdf = bs.pdf;
-        ray = spawn_ray(s.p, s.n, bs.wi);
-        depth += 1;
-
-        if depth >= RR_DEPTH {
-            let q = beta.max_element().min(0.95);
-            if rng_f32(key, base + dims::ROULETTE) >= q {
-                break;
-            }
-            beta /= q;
-        }
     }
-    (radiance, rays)
+
+    // BSDF sampling.
+    let bs = bsdf_sample(material, n, wo, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+    if bs.pdf <= 0.0 {
+        st.done = true;
+        return;
+    }
+    st.beta *= bs.weight;
+    st.prev_pdf = bs.pdf;
+    st.ray = spawn_ray(s.p, s.n, bs.wi);
+    st.depth += 1;
+
+    if st.depth >= RR_DEPTH {
+        let q = st.beta.max_element().min(0.95);
+        if rng_f32(key, base + dims::ROULETTE) >= q {
+            st.done = true;
+            return;
+        }
+        st.beta /= q;
+    }
+}
+
+/// Radiance of one path through image position (x, y) and how many rays it cast.
+pub fn trace_path(scene: &SceneData, px: u32, py: u32, sample: u32) -> (Vec3, u32) {
+    let mut st = path_start(scene, px, py, sample);
+    while !st.done {
+        path_step(scene, &mut st);
+    }
+    (st.radiance, st.rays)
 }

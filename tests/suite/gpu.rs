@@ -320,3 +320,21 @@ fn info_names_the_adapter_and_a_bad_filter_is_an_error() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("no-such-gpu"), "{err}");
 }
+
+#[test]
+fn wavefront_variant_agrees_with_the_cpu() {
+    let Some(ctx) = gpu() else { return };
+    let (_, cpu) = small(load("scenes/cornell_box.toml"), 32, 64, 31);
+    let (_, gpu_scene) = small(load("scenes/cornell_box.toml"), 32, 64, 32);
+    let f = Features::of_scene(&gpu_scene);
+    let (b, _) = liar_gpu::gpu::wavefront::render_gpu_wavefront(ctx, &gpu_scene, &f, 0, 64, &|_| {}).unwrap();
+    assert!(b.all_finite_non_negative());
+    let a = render_cpu(&cpu, 64, 2);
+    let c = compare(&Estimate::from_film(&a), &Estimate::from_film(&b), 8);
+    assert!(c.pass(), "wavefront vs CPU: {c}");
+    // Same seed: the wavefront and the megakernel run the same path_step.
+    let (m, _) = render_gpu(ctx, &gpu_scene, 0, 4, &|_| {}).unwrap();
+    let (wf, _) = liar_gpu::gpu::wavefront::render_gpu_wavefront(ctx, &gpu_scene, &f, 0, 4, &|_| {}).unwrap();
+    let close = m.sum.iter().zip(&wf.sum).filter(|(x, y)| (0..4).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1.0))).count();
+    assert!(close as f64 >= 0.999 * m.sum.len() as f64, "only {close} of {} pixels match the megakernel", m.sum.len());
+}

@@ -1,0 +1,136 @@
+// Unidirectional path tracing with next-event estimation and MIS (power
+// heuristic), Russian roulette from depth RR_DEPTH, no clamping; max_depth
+// counted as in Mitsuba 3. Twin of src/integrator/path.rs, line for line: a
+// path is a PathState advanced one bounce at a time by path_step. The
+// megakernel (integrator/path.wgsl) loops over steps; the wavefront variant
+// (integrator/wavefront.wgsl) runs one step per dispatch.
+#import shared/bindings.wgsl
+#import shared/rng.wgsl
+#import shared/sampling.wgsl
+#import geometry/ray.wgsl
+#import bvh/traverse.wgsl
+#import lights/lights.wgsl
+#import bsdf/bsdf.wgsl
+#import camera.wgsl
+
+struct SurfaceHit {
+    p: vec3<f32>,
+    n: vec3<f32>,
+    material: u32,
+    light: u32,
+}
+
+fn surface_hit(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v: f32) -> SurfaceHit {
+    if (prim < frame.num_triangles) {
+        let tri = triangles[prim];
+        return SurfaceHit(triangle_point(tri, u, v), triangle_normal(tri), tri.material, tri.light);
+    }
+#ifdef HAS_SPHERES
+    let s = spheres[prim - frame.num_triangles];
+    let surf = sphere_normal_and_point(s, origin + dir * t);
+    return SurfaceHit(surf.p, surf.n, s.material, s.light);
+#else
+    return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), 0u, NONE);
+#endif
+}
+
+struct PathState {
+    key: u32,
+    ray: Ray,
+    radiance: vec3<f32>,
+    beta: vec3<f32>,
+    prev_pdf: f32,
+    rays: u32,
+    depth: u32,
+    done: bool,
+}
+
+fn path_start(px: u32, py: u32, sample: u32) -> PathState {
+    let key = rng_key(frame.seed, py * frame.width + px, sample);
+    let jx = rng_f32(key, DIM_PIXEL);
+    let jy = rng_f32(key, DIM_PIXEL + 1u);
+    let ray = camera_ray(f32(px) + jx, f32(py) + jy);
+    return PathState(key, ray, vec3<f32>(0.0), vec3<f32>(1.0), 0.0, 0u, 0u, false);
+}
+
+fn path_step(st: ptr<function, PathState>) {
+    let key = (*st).key;
+    let ray = (*st).ray;
+    let depth = (*st).depth;
+    let hit = intersect_scene(ray, F32_MAX);
+    (*st).rays++;
+    if (hit.prim == NONE) {
+#ifdef HAS_SKY
+        if (frame.sky_light != NONE) {
+            let sky = lights[frame.sky_light];
+            var w = 1.0;
+            if (depth != 0u) {
+                w = power_heuristic((*st).prev_pdf, sky_light_pdf(sky));
+            }
+            (*st).radiance += (*st).beta * v3(sky.emission) * w;
+        }
+#endif
+        (*st).done = true;
+        return;
+    }
+    let s = surface_hit(hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+    let wo = -ray.dir;
+    let cos_o = dot(s.n, wo);
+    if (s.light != NONE && cos_o > 0.0) {
+        let light = lights[s.light];
+        var w = 1.0;
+        if (depth != 0u) {
+            w = power_heuristic((*st).prev_pdf, area_light_pdf(light, hit.t, cos_o));
+        }
+        (*st).radiance += (*st).beta * v3(light.emission) * w;
+    }
+    if (depth + 1u >= frame.max_depth) {
+        (*st).done = true;
+        return;
+    }
+    let n = select(-s.n, s.n, cos_o >= 0.0);
+    let material = materials[s.material];
+    let base = DIM_BOUNCE + depth * DIM_PER_BOUNCE;
+
+    // Next-event estimation.
+    if (frame.num_lights > 0u) {
+        let ls = sample_light(
+            s.p,
+            rng_f32(key, base + DIM_LIGHT_SELECT),
+            rng_f32(key, base + DIM_LIGHT_UV),
+            rng_f32(key, base + DIM_LIGHT_UV + 1u),
+        );
+        if (ls.pdf > 0.0) {
+            let fv = bsdf_eval(material, n, wo, ls.wi);
+            if (max(fv.x, max(fv.y, fv.z)) > 0.0) {
+                let shadow = spawn_ray(s.p, s.n, ls.wi);
+                (*st).rays++;
+                if (!occluded(shadow, ls.dist * (1.0 - SHADOW_EPS))) {
+                    let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, wo, ls.wi));
+                    (*st).radiance += (*st).beta * fv * ls.radiance * (w / ls.pdf);
+                }
+            }
+        }
+    }
+
+    // BSDF sampling.
+    let bs = bsdf_sample(material, n, wo, rng_f32(key, base + DIM_BSDF_UV), rng_f32(key, base + DIM_BSDF_UV + 1u));
+    if (bs.pdf <= 0.0) {
+        (*st).done = true;
+        return;
+    }
+    (*st).beta *= bs.weight;
+    (*st).prev_pdf = bs.pdf;
+    (*st).ray = spawn_ray(s.p, s.n, bs.wi);
+    (*st).depth++;
+
+    if ((*st).depth >= RR_DEPTH) {
+        let b = (*st).beta;
+        let q = min(max(b.x, max(b.y, b.z)), 0.95);
+        if (rng_f32(key, base + DIM_ROULETTE) >= q) {
+            (*st).done = true;
+            return;
+        }
+        (*st).beta /= q;
+    }
+}
