@@ -117,8 +117,10 @@ pub struct Frame {
     /// Number of triangles: primitive ids below this are triangles, the rest spheres.
     pub num_triangles: u32,
     pub num_spheres: u32,
-    pub _pad0: u32,
-    pub _pad1: u32,
+    /// The rows this dispatch covers: `row_start .. row_start + row_count`
+    /// (the path kernel splits large images into bands).
+    pub row_start: u32,
+    pub row_count: u32,
 }
 
 const _: () = {

@@ -127,6 +127,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.num_triangles = triangles.len() as u32;
     frame.num_spheres = spheres.len() as u32;
     frame.max_depth = desc.render.max_depth;
+    frame.row_count = desc.camera.height;
     frame.seed = desc.render.seed;
     SceneData { triangles, spheres, materials, lights, light_cdf, bvh, cwbvh: None, frame }
 }

@@ -1,5 +1,6 @@
-// The path-tracing megakernel: one invocation per pixel runs
-// frame.sample_count samples starting at frame.sample_start, each a loop of
+// The path-tracing megakernel: one invocation per pixel of rows
+// frame.row_start .. + frame.row_count runs frame.sample_count samples
+// starting at frame.sample_start, each a loop of
 // path_step, and adds them in sample order to the pixel's running sums:
 // film[2 p] = (sum r, g, b, rays), film[2 p + 1] = (sum of squares r, g, b, 0).
 #import integrator/path_step.wgsl
@@ -8,14 +9,15 @@
 
 @compute @workgroup_size(8, 8, 1)
 fn render_path(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x >= frame.width || gid.y >= frame.height) {
+    let y = frame.row_start + gid.y;
+    if (gid.x >= frame.width || gid.y >= frame.row_count || y >= frame.height) {
         return;
     }
-    let pixel = gid.y * frame.width + gid.x;
+    let pixel = y * frame.width + gid.x;
     var sum = film[2u * pixel];
     var sq = film[2u * pixel + 1u];
     for (var k = 0u; k < frame.sample_count; k++) {
-        var st = path_start(gid.x, gid.y, frame.sample_start + k);
+        var st = path_start(gid.x, y, frame.sample_start + k);
         loop {
             path_step(&st);
             if (st.done) {

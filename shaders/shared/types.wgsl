@@ -65,8 +65,8 @@ struct Frame {
     sky_light: u32,
     num_triangles: u32,
     num_spheres: u32,
-    _pad0: u32,
-    _pad1: u32,
+    row_start: u32,
+    row_count: u32,
 }
 
 fn v3(a: array<f32, 3>) -> vec3<f32> {

@@ -1,7 +1,9 @@
 //! The path-tracing pass: the megakernel `render_path` dispatched in chunks
-//! of samples. The first chunk is one sample; later chunks are sized so that
-//! one submission takes about [`TARGET_SUBMIT_SECONDS`], so the progress bar
-//! moves and no submission runs long. Per-dispatch GPU time comes from
+//! of samples (and, for images where one sample is already slow, in bands of
+//! rows). The first dispatch is one sample of 16 rows; later ones are sized
+//! from the measured time so that one submission takes about
+//! [`TARGET_SUBMIT_SECONDS`]: the progress bar moves and no submission runs
+//! long, on lavapipe or a real GPU, at any resolution. Per-dispatch GPU time comes from
 //! timestamp queries where the device has them.
 
 use std::time::Instant;
@@ -131,26 +133,42 @@ pub fn render_gpu_with(
     let compile_seconds = t.elapsed().as_secs_f64();
     let timer = Timer::new(ctx);
     let mut stats = GpuStats { compile_seconds, features: features.names(), ..Default::default() };
-    let groups = (w.div_ceil(8), h.div_ceil(8));
     let start = Instant::now();
-    let (mut done, mut chunk, mut gpu) = (0u32, 1u32, 0.0f64);
+    let (mut done, mut gpu) = (0u32, 0.0f64);
+    // Seconds per pixel-sample, once measured.
+    let mut per_ps: Option<f64> = None;
     while done < spp {
-        let n = chunk.min(spp - done);
-        let mut frame = scene.frame;
-        frame.sample_start = first_sample + done;
-        frame.sample_count = n;
-        kernel.buffers.write_frame(ctx, &frame);
-        let t = Instant::now();
-        kernel.dispatch(ctx, groups, timer.as_ref())?;
-        let dt = t.elapsed().as_secs_f64();
-        if let Some(timer) = &timer {
-            gpu += timer.seconds(ctx)?;
+        // Samples per dispatch, and rows per dispatch when even one sample
+        // of the whole image would take longer than the target.
+        let (n, rows) = match per_ps {
+            None => (1, h.min(16)),
+            Some(t) => {
+                let n = ((TARGET_SUBMIT_SECONDS / (pixels as f64 * t)) as u32).clamp(1, MAX_SAMPLES_PER_DISPATCH);
+                let rows = if n > 1 { h } else { ((TARGET_SUBMIT_SECONDS / (w as f64 * t)) as u32).clamp(1, h) };
+                (n.min(spp - done), rows)
+            }
+        };
+        let mut row = 0;
+        while row < h {
+            let count = rows.min(h - row);
+            let mut frame = scene.frame;
+            frame.sample_start = first_sample + done;
+            frame.sample_count = n;
+            frame.row_start = row;
+            frame.row_count = count;
+            kernel.buffers.write_frame(ctx, &frame);
+            let t = Instant::now();
+            kernel.dispatch(ctx, (w.div_ceil(8), count.div_ceil(8)), timer.as_ref())?;
+            let dt = t.elapsed().as_secs_f64();
+            if let Some(timer) = &timer {
+                gpu += timer.seconds(ctx)?;
+            }
+            stats.dispatches += 1;
+            progress(w as u64 * count as u64 * n as u64);
+            per_ps = Some((dt / (w as f64 * count as f64 * n as f64)).max(1e-12));
+            row += count;
         }
-        stats.dispatches += 1;
         done += n;
-        progress(pixels * n as u64);
-        let per_sample = (dt / n as f64).max(1e-6);
-        chunk = ((TARGET_SUBMIT_SECONDS / per_sample) as u32).clamp(1, MAX_SAMPLES_PER_DISPATCH);
     }
     stats.seconds = start.elapsed().as_secs_f64();
     stats.gpu_seconds = timer.map(|_| gpu);

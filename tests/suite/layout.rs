@@ -26,7 +26,7 @@ fn rust_structs_match_wgsl_structs() {
         rust_layout!(Light; emission, kind, prim, area, select_pdf, _pad),
         rust_layout!(BvhNode; min, count, max, first),
         rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
-            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, _pad0, _pad1),
+            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count),
     ];
     for (name, size, fields) in rust {
         let (handle, ty) = module
