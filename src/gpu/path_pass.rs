@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use super::compose::{compose, Features};
 use super::kernels;
-use super::readback::read_buffer;
+use super::readback::{read_buffer, read_film};
 use super::upload::{output_buffer, upload_scene, SceneBuffers};
 use super::{GpuContext, GpuError};
 use crate::film::Film;
@@ -28,10 +28,8 @@ pub struct GpuStats {
     /// Sum of the path kernel's GPU times from timestamp queries, if any.
     pub gpu_seconds: Option<f64>,
     pub dispatches: u32,
-    /// Shader composition + pipeline creation, seconds.
+    /// Shader composition, scene upload and pipeline creation, seconds.
     pub compile_seconds: f64,
-    /// Scene upload, seconds.
-    pub upload_seconds: f64,
     pub features: Vec<&'static str>,
 }
 
@@ -172,16 +170,8 @@ pub fn render_gpu_with(
     }
     stats.seconds = start.elapsed().as_secs_f64();
     stats.gpu_seconds = timer.map(|_| gpu);
-    let bytes = read_buffer(ctx, &kernel.output, pixels * 32)?;
-    let data: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
-    let mut film = Film::new(w, h);
-    film.spp = spp;
-    for i in 0..pixels as usize {
-        film.sum[i] = data[2 * i];
-        film.sum_sq[i] = data[2 * i + 1];
-        stats.rays += data[2 * i][3] as u64;
-    }
+    let (film, rays) = read_film(ctx, &kernel.output, w, h, spp)?;
+    stats.rays = rays;
     stats.samples = pixels * spp as u64;
-    stats.upload_seconds = 0.0;
     Ok((film, stats))
 }

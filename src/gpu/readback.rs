@@ -4,6 +4,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use super::context::SUBMIT_TIMEOUT;
+use crate::film::Film;
 
 use super::{GpuContext, GpuError};
 
@@ -42,4 +43,22 @@ pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer, bytes: u64) -> Resul
     let data = staging.slice(..bytes).get_mapped_range().map_err(|e| GpuError::Lost(format!("{e}")))?.to_vec();
     staging.unmap();
     Ok(data)
+}
+
+/// Reads the interleaved film buffer of the path kernels (per pixel: sum
+/// rgb + ray count, then sum of squares) into a [`Film`] of `spp` samples;
+/// returns it with the total ray count.
+pub fn read_film(ctx: &GpuContext, buffer: &wgpu::Buffer, width: u32, height: u32, spp: u32) -> Result<(Film, u64), GpuError> {
+    let pixels = width as usize * height as usize;
+    let bytes = read_buffer(ctx, buffer, pixels as u64 * 32)?;
+    let data: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+    let mut film = Film::new(width, height);
+    film.spp = spp;
+    let mut rays = 0u64;
+    for i in 0..pixels {
+        film.sum[i] = data[2 * i];
+        film.sum_sq[i] = data[2 * i + 1];
+        rays += data[2 * i][3] as u64;
+    }
+    Ok((film, rays))
 }

@@ -10,7 +10,7 @@ use std::time::Instant;
 use super::compose::{compose, Features};
 use super::kernels;
 use super::path_pass::GpuStats;
-use super::readback::read_buffer;
+use super::readback::{read_buffer, read_film};
 use super::upload::{output_buffer, upload_scene};
 use super::{GpuContext, GpuError};
 use crate::film::Film;
@@ -84,15 +84,8 @@ pub fn render_gpu_wavefront(
         progress(pixels);
     }
     stats.seconds = start.elapsed().as_secs_f64();
-    let bytes = read_buffer(ctx, &film_buf, pixels * 32)?;
-    let data: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
-    let mut film = Film::new(w, h);
-    film.spp = spp;
-    for i in 0..pixels as usize {
-        film.sum[i] = data[2 * i];
-        film.sum_sq[i] = data[2 * i + 1];
-        stats.rays += data[2 * i][3] as u64;
-    }
+    let (film, rays) = read_film(ctx, &film_buf, w, h, spp)?;
+    stats.rays = rays;
     stats.samples = pixels * spp as u64;
     Ok((film, stats))
 }
