@@ -1,8 +1,22 @@
-//! BVH build time for the Stanford bunny (69,451 triangles), on the CPU.
-//! `cargo bench --bench bvh_build`. Needs ../shared/assets.
+//! BVH build time for the Stanford bunny (69,451 triangles), on the CPU:
+//! the BVH2 the CPU reference traverses and the CWBVH the GPU traverses,
+//! both with obvhs's spatial pre-splits. `cargo bench --bench bvh_build`.
+//! Needs ../shared/assets.
 
 use std::path::Path;
 use std::time::Instant;
+
+fn median_ms(mut f: impl FnMut()) -> (f64, f64) {
+    let mut times: Vec<f64> = (0..5)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    (times[2], times[0])
+}
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -20,21 +34,25 @@ fn main() {
     let parse = t.elapsed().as_secs_f64();
     let scene = liar_gpu::scene_data::build_scene(&desc);
     let tris = scene.triangles.len();
-    let mut times = Vec::new();
-    for _ in 0..5 {
-        let t = Instant::now();
-        let bvh = liar_gpu::bvh::build_bvh(&scene.triangles, &scene.spheres);
-        times.push(t.elapsed().as_secs_f64());
-        std::hint::black_box(bvh);
-    }
-    times.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    println!("device: CPU, {} ({} threads)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
-    println!("bunny: {tris} triangles, PLY parse {:.3} s", parse);
+    println!("device: CPU, {} ({} threads; the builds are single-threaded)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
+    println!("bunny: {tris} triangles, ASCII PLY parse {:.3} s", parse);
+    let (med, min) = median_ms(|| {
+        std::hint::black_box(liar_gpu::bvh::build_bvh(&scene.triangles, &scene.spheres));
+    });
     println!(
-        "BVH2 build (obvhs medium_build, <=4 prims/leaf): median {:.1} ms, min {:.1} ms over 5 runs ({:.2} M tris/s), {} nodes",
-        times[2] * 1e3,
-        times[0] * 1e3,
-        tris as f64 / times[2] / 1e6,
+        "BVH2  (pre-split, PLOC, reinsertion, <= {} prims/leaf): median {med:.1} ms, min {min:.1} ms over 5 runs ({:.2} M tris/s), {} nodes",
+        liar_gpu::bvh::MAX_PRIMS_PER_LEAF,
+        tris as f64 / med / 1e3,
         scene.bvh.nodes.len()
+    );
+    let cw = liar_gpu::bvh::cwbvh::build_cwbvh(&scene.triangles, &scene.spheres);
+    let (med, min) = median_ms(|| {
+        std::hint::black_box(liar_gpu::bvh::cwbvh::build_cwbvh(&scene.triangles, &scene.spheres));
+    });
+    println!(
+        "CWBVH (pre-split, PLOC, reinsertion, <= {} prims/leaf): median {med:.1} ms, min {min:.1} ms over 5 runs ({:.2} M tris/s), {} nodes",
+        liar_gpu::bvh::cwbvh::MAX_PRIMS_PER_LEAF,
+        tris as f64 / med / 1e3,
+        cw.nodes.len()
     );
 }
