@@ -81,6 +81,8 @@ pub fn prelude() -> String {
     s += &u("RR_DEPTH", crate::integrator::path::RR_DEPTH);
     s += &u("BVH_STACK_SIZE", crate::bvh::STACK_SIZE as u32);
     s += &u("CW_STACK_SIZE", 32);
+    s += &u("PATH_WG_X", super::path_pass::PATH_WG.0);
+    s += &u("PATH_WG_Y", super::path_pass::PATH_WG.1);
     s += &format!("const SHADOW_EPS: f32 = {:e};\n", crate::integrator::path::SHADOW_EPS);
     s += &format!("const BOX_EXIT_SCALE: f32 = {:?};\n", crate::bvh::BOX_EXIT_SCALE);
     // f32::MAX, exactly, as a hex float.

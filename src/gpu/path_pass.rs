@@ -16,8 +16,10 @@ use super::{GpuContext, GpuError};
 use crate::film::Film;
 use crate::scene_data::SceneData;
 
-pub const TARGET_SUBMIT_SECONDS: f64 = 0.25;
+pub const TARGET_SUBMIT_SECONDS: f64 = 0.5;
 pub const MAX_SAMPLES_PER_DISPATCH: u32 = 1024;
+/// Workgroup shape of the path kernel (`PATH_WG_X`, `PATH_WG_Y` in WGSL).
+pub const PATH_WG: (u32, u32) = (8, 8);
 
 #[derive(Debug, Clone, Default)]
 pub struct GpuStats {
@@ -156,7 +158,7 @@ pub fn render_gpu_with(
             frame.row_count = count;
             kernel.buffers.write_frame(ctx, &frame);
             let t = Instant::now();
-            kernel.dispatch(ctx, (w.div_ceil(8), count.div_ceil(8)), timer.as_ref())?;
+            kernel.dispatch(ctx, (w.div_ceil(PATH_WG.0), count.div_ceil(PATH_WG.1)), timer.as_ref())?;
             let dt = t.elapsed().as_secs_f64();
             if let Some(timer) = &timer {
                 gpu += timer.seconds(ctx)?;
