@@ -338,3 +338,25 @@ fn wavefront_variant_agrees_with_the_cpu() {
     let close = m.sum.iter().zip(&wf.sum).filter(|(x, y)| (0..4).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1.0))).count();
     assert!(close as f64 >= 0.999 * m.sum.len() as f64, "only {close} of {} pixels match the megakernel", m.sum.len());
 }
+
+/// With the same seed the two backends draw the same random numbers and so
+/// trace the same paths: pixels agree to float rounding, except where a
+/// rounding difference flips a branch and a path goes elsewhere. This catches
+/// any drift between the twins that the statistical tests would only see
+/// as extra noise.
+#[test]
+fn same_seed_cpu_and_gpu_trace_the_same_paths() {
+    let Some(ctx) = gpu() else { return };
+    for scene in ["scenes/cornell_box.toml", "scenes/furnace.toml"] {
+        let (_, data) = small(load(scene), 32, 16, 77);
+        let a = render_cpu(&data, 16, 2);
+        let b = render(ctx, &data, 16);
+        let (ma, mb) = (a.mean(), b.mean());
+        let close = ma.iter().zip(&mb).filter(|(x, y)| (0..3).all(|c| (x[c] - y[c]).abs() <= 1e-4 * x[c].abs().max(1e-3))).count();
+        let frac = close as f64 / ma.len() as f64;
+        assert!(frac >= 0.99, "{scene}: only {:.2}% of pixels agree to 1e-4", 100.0 * frac);
+        let rays_a: f64 = a.sum.iter().map(|p| p[3] as f64).sum();
+        let rays_b: f64 = b.sum.iter().map(|p| p[3] as f64).sum();
+        assert!((rays_a - rays_b).abs() <= 0.01 * rays_a, "{scene}: ray counts {rays_a} vs {rays_b}");
+    }
+}
