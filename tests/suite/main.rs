@@ -8,5 +8,6 @@ mod exr_roundtrip;
 mod gpu;
 mod layout;
 mod robustness;
+mod sampling;
 mod scene_errors;
 mod shaders;
