@@ -37,10 +37,6 @@ impl SceneData {
     }
 }
 
-/// Triangles flagged with this area or less are not lights (zero-area
-/// emitters cannot be sampled and contribute nothing).
-const MIN_LIGHT_AREA: f32 = 0.0;
-
 pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let materials = desc
         .materials
@@ -66,7 +62,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                     let [p0, p1, p2] = t.map(|i| positions[i as usize]);
                     let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
                     let mut light = tags::NONE;
-                    if let Some(e) = emission.filter(|_| area > MIN_LIGHT_AREA && area.is_finite()) {
+                    if let Some(e) = emission.filter(|_| area > 0.0 && area.is_finite()) {
                         light = lights.len() as u32;
                         lights.push(Light { emission: e, kind: tags::LIGHT_TRIANGLE, prim: triangles.len() as u32, area, ..Default::default() });
                         weights.push(luminance(e) * area);
@@ -110,8 +106,11 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let mut light_cdf = Vec::with_capacity(lights.len());
     let mut acc = 0.0f64;
     for (l, w) in lights.iter_mut().zip(&weights) {
-        // Lights of zero luminance (e.g. pure-blue emission has luminance > 0;
-        // only all-zero emission is skipped above) still need a chance.
+        // Selection by power (luminance × area). A light whose weight
+        // underflows to 0 is never picked by NEE; BSDF sampling still finds
+        // it, with full MIS weight since its light pdf is 0, so the image
+        // stays unbiased. (Zero-area triangles and all-zero emission are not
+        // lights at all, see above.)
         let p = if total > 0.0 { *w as f64 / total } else { 1.0 / weights.len() as f64 };
         l.select_pdf = p as f32;
         acc += p;

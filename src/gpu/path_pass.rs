@@ -48,7 +48,7 @@ impl BoundKernel {
         let wgsl = compose(kernel.0, features).map_err(GpuError::Compose)?;
         let buffers = upload_scene(ctx, scene, features, 1)?;
         let pipeline = ctx.pipelines(kernel.0, &wgsl, &[kernel.1], &buffers.pipeline_layout)?.remove(0);
-        let output = output_buffer(ctx, "output", output_bytes)?;
+        let output = output_buffer(ctx, "film / kernel output", output_bytes)?;
         let bind_group = buffers.bind_group(ctx, &[&output]);
         Ok(Self { buffers, pipeline, bind_group, output })
     }
@@ -125,11 +125,12 @@ pub fn render_gpu_with(
     spp: u32,
     progress: &dyn Fn(u64),
 ) -> Result<(Film, GpuStats), GpuError> {
-    let features = features.clone();
     let (w, h) = (scene.frame.width, scene.frame.height);
     let pixels = w as u64 * h as u64;
     let t = Instant::now();
-    let kernel = BoundKernel::new(ctx, scene, kernels::PATH, &features, pixels * 32)?;
+    // 32 bytes a pixel: an image above the storage-binding limit (lavapipe:
+    // 2048 × 2048) is refused with that limit named.
+    let kernel = BoundKernel::new(ctx, scene, kernels::PATH, features, pixels * 32)?;
     let compile_seconds = t.elapsed().as_secs_f64();
     let timer = Timer::new(ctx);
     let mut stats = GpuStats { compile_seconds, features: features.names(), ..Default::default() };
