@@ -1,5 +1,6 @@
 //! Command-line interface. Exit codes: 0 success, 2 user error (bad scene,
-//! bad option, unavailable backend), 1 failure while rendering or writing.
+//! bad option, unavailable backend, a scene too large for the chosen GPU),
+//! 1 failure while rendering or writing.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -9,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use liar_gpu::cpu::{render_cpu, RenderStats};
 use liar_gpu::gpu::context::adapter_filter;
-use liar_gpu::gpu::{render_gpu, GpuContext};
+use liar_gpu::gpu::{render_gpu, GpuContext, GpuError};
 use liar_gpu::image_io::write_output;
 use liar_gpu::scene::{load_scene, Backend, SceneError, MAX_SPP};
 use liar_gpu::scene_data::build_scene;
@@ -160,29 +161,38 @@ fn render(args: RenderArgs) -> i32 {
     let (w, h, spp) = (desc.camera.width, desc.camera.height, desc.render.spp);
     let bar = progress_bar(w as u64 * h as u64 * spp as u64);
     let threads = args.threads.map(|t| t as usize);
-    let (film, stats, device) = match &gpu {
-        None => match render_cpu(&scene, 0, spp, threads, &|n| bar.inc(n)) {
-            Ok((f, s)) => {
-                let t = threads.unwrap_or_else(rayon::current_num_threads);
-                (f, RenderStats { samples: s.samples, rays: s.rays, seconds: s.seconds }, format!("cpu ({t} threads)"))
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                return 1;
-            }
-        },
+    let cpu = |bar: &ProgressBar| match render_cpu(&scene, 0, spp, threads, &|n| bar.inc(n)) {
+        Ok((f, s)) => {
+            let t = threads.unwrap_or_else(rayon::current_num_threads);
+            Ok((f, RenderStats { samples: s.samples, rays: s.rays, seconds: s.seconds }, format!("cpu ({t} threads)")))
+        }
+        Err(e) => Err((1, e)),
+    };
+    let result = match &gpu {
+        None => cpu(&bar),
         Some(ctx) => match render_gpu(ctx, &scene, 0, spp, &|n| bar.inc(n)) {
             Ok((f, s)) => {
                 let gpu_time = s.gpu_seconds.map(|g| format!(", {g:.2} s GPU time")).unwrap_or_default();
                 let dev = format!("gpu ({}{gpu_time}, {} dispatches)", ctx.info.name, s.dispatches);
-                (f, RenderStats { samples: s.samples, rays: s.rays, seconds: s.seconds }, dev)
+                Ok((f, RenderStats { samples: s.samples, rays: s.rays, seconds: s.seconds }, dev))
             }
-            Err(e) => {
-                bar.finish_and_clear();
-                eprintln!("error: GPU render failed: {e}");
-                return 1;
+            // With --backend auto, a scene the device cannot hold goes to the CPU.
+            Err(e @ GpuError::TooLarge { .. }) if desc.render.backend == Backend::Auto => {
+                bar.suspend(|| eprintln!("note: rendering on the CPU: {e}"));
+                bar.reset();
+                cpu(&bar)
             }
+            Err(e @ GpuError::TooLarge { .. }) => Err((2, format!("--backend gpu: {e}; use --backend cpu or auto"))),
+            Err(e) => Err((1, format!("GPU render failed: {e}"))),
         },
+    };
+    let (film, stats, device) = match result {
+        Ok(r) => r,
+        Err((code, e)) => {
+            bar.finish_and_clear();
+            eprintln!("error: {e}");
+            return code;
+        }
     };
     bar.finish_and_clear();
     for out in &desc.render.outputs {

@@ -20,7 +20,8 @@ pub struct GpuContext {
     /// Timestamp queries are available (per-pass GPU times).
     pub timestamps: bool,
     /// Largest storage binding we will create, bytes: the device's limit
-    /// (lavapipe: 128 MiB). Lowered by tests to exercise the refusal path.
+    /// (lavapipe: 128 MiB), or `LIAR_MAX_STORAGE_BINDING` when that is
+    /// lower (for testing the refusal path).
     pub storage_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
     errors: Arc<Mutex<Vec<String>>>,
@@ -106,7 +107,11 @@ impl GpuContext {
             let errors = errors.clone();
             device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| errors.lock().unwrap().push(e.to_string())));
         }
-        let storage_limit = device.limits().max_storage_buffer_binding_size as u64;
+        let mut storage_limit = device.limits().max_storage_buffer_binding_size as u64;
+        // A lower limit for testing the refusal path (bytes).
+        if let Some(l) = std::env::var("LIAR_MAX_STORAGE_BINDING").ok().and_then(|v| v.parse::<u64>().ok()) {
+            storage_limit = storage_limit.min(l);
+        }
         Ok(Self { adapter, device, queue, info, timestamps, storage_limit, lost, errors, lost_flag })
     }
 

@@ -310,6 +310,21 @@ fn without_an_adapter_gpu_is_an_error_and_auto_falls_back_to_the_cpu() {
 }
 
 #[test]
+fn a_scene_too_large_for_the_gpu_falls_back_to_the_cpu_under_auto() {
+    let Some(_) = gpu() else { return };
+    let scene = repo().join("scenes/furnace.toml");
+    let out = output_dir().join("too_large.png");
+    let args = |b: &'static str| vec!["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--spp", "1", "--backend", b];
+    let small = [("LIAR_MAX_STORAGE_BINDING", "64")];
+    let (code, err) = cli(&args("gpu"), &small);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("64 bytes") && err.contains("storage-binding limit"), "{err}");
+    let (code, err) = cli(&args("auto"), &small);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("rendering on the CPU") && err.contains("on cpu"), "{err}");
+}
+
+#[test]
 fn info_names_the_adapter_and_a_bad_filter_is_an_error() {
     let Some(ctx) = gpu() else { return };
     let (code, out) = cli(&["info"], &[]);
