@@ -139,18 +139,20 @@ pub fn render_gpu_with(
     // Seconds per pixel-sample, once measured.
     let mut per_ps: Option<f64> = None;
     while done < spp {
-        // Samples per dispatch, and rows per dispatch when even one sample
-        // of the whole image would take longer than the target.
-        let (n, rows) = match per_ps {
-            None => (1, h.min(16)),
-            Some(t) => {
-                let n = ((TARGET_SUBMIT_SECONDS / (pixels as f64 * t)) as u32).clamp(1, MAX_SAMPLES_PER_DISPATCH);
-                let rows = if n > 1 { h } else { ((TARGET_SUBMIT_SECONDS / (w as f64 * t)) as u32).clamp(1, h) };
-                (n.min(spp - done), rows)
-            }
+        // Samples per dispatch for this pass over the image.
+        let n = match per_ps {
+            None => 1,
+            Some(t) => ((TARGET_SUBMIT_SECONDS / (pixels as f64 * t)) as u32).clamp(1, MAX_SAMPLES_PER_DISPATCH).min(spp - done),
         };
         let mut row = 0;
         while row < h {
+            // Rows per dispatch: the whole image unless one pass of `n`
+            // samples over it would take longer than the target (a probe of
+            // 16 rows until there is a measurement).
+            let rows = match per_ps {
+                None => 16,
+                Some(t) => ((TARGET_SUBMIT_SECONDS / (w as f64 * n as f64 * t)) as u32).max(1),
+            };
             let count = rows.min(h - row);
             let mut frame = scene.frame;
             frame.sample_start = first_sample + done;
