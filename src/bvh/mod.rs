@@ -15,7 +15,7 @@ use obvhs::BvhBuildParams;
 
 use crate::layout::{BvhNode, Sphere, Triangle};
 
-pub use traverse::{intersect_brute_force, intersect_bvh2, intersect_scene, occluded, Hit, BOX_EXIT_SCALE, STACK_SIZE};
+pub use traverse::{intersect_brute_force, intersect_bvh2, intersect_one, intersect_scene, occluded, Hit, BOX_EXIT_SCALE, STACK_SIZE};
 
 #[derive(Debug, Clone)]
 pub struct Bvh {

@@ -131,6 +131,13 @@ pub fn occluded(scene: &SceneData, ray: &Ray, tmax: f32) -> bool {
     }
 }
 
+/// Tests one primitive alone (for checking ties in tests).
+pub fn intersect_one(scene: &SceneData, prim: u32, ray: &Ray, tmax: f32) -> Hit {
+    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    intersect_prim(scene, prim, ray, &ray_shear(ray.dir), &mut hit);
+    hit
+}
+
 /// Tests every primitive (for checking the BVH).
 pub fn intersect_brute_force(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
     let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };

@@ -3,7 +3,6 @@
 //! real GPU first (discrete, integrated, virtual), then a software one
 //! (lavapipe reports "llvmpipe").
 
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -25,7 +24,6 @@ pub struct GpuContext {
     pub storage_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
     errors: Arc<Mutex<Vec<String>>>,
-    lost_flag: Arc<AtomicBool>,
 }
 
 fn instance() -> wgpu::Instance {
@@ -94,14 +92,12 @@ impl GpuContext {
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;
         let lost = Arc::new(Mutex::new(None));
-        let lost_flag = Arc::new(AtomicBool::new(false));
         let errors = Arc::new(Mutex::new(Vec::new()));
         {
-            let (lost, flag) = (lost.clone(), lost_flag.clone());
+            let lost = lost.clone();
             device.set_device_lost_callback(move |reason, msg| {
                 if reason != wgpu::DeviceLostReason::Destroyed {
                     *lost.lock().unwrap() = Some(format!("{reason:?}: {msg}"));
-                    flag.store(true, Ordering::SeqCst);
                 }
             });
             let errors = errors.clone();
@@ -112,13 +108,13 @@ impl GpuContext {
         if let Some(l) = std::env::var("LIAR_MAX_STORAGE_BINDING").ok().and_then(|v| v.parse::<u64>().ok()) {
             storage_limit = storage_limit.min(l);
         }
-        Ok(Self { adapter, device, queue, info, timestamps, storage_limit, lost, errors, lost_flag })
+        Ok(Self { adapter, device, queue, info, timestamps, storage_limit, lost, errors })
     }
 
     /// Fails with the first validation error or device loss seen so far.
     pub fn check(&self) -> Result<(), GpuError> {
-        if self.lost_flag.load(Ordering::SeqCst) {
-            return Err(GpuError::Lost(self.lost.lock().unwrap().clone().unwrap_or_default()));
+        if let Some(reason) = self.lost.lock().unwrap().clone() {
+            return Err(GpuError::Lost(reason));
         }
         if let Some(e) = self.errors.lock().unwrap().first() {
             return Err(GpuError::Validation(e.clone()));

@@ -27,7 +27,7 @@ pub fn load_mesh(path: &Path) -> Result<MeshData, String> {
     Ok(mesh)
 }
 
-pub fn validate(mesh: &MeshData) -> Result<(), String> {
+fn validate(mesh: &MeshData) -> Result<(), String> {
     let n = mesh.positions.len() as u32;
     if let Some(p) = mesh.positions.iter().position(|p| !p.is_finite()) {
         return Err(format!("vertex {p} is not finite"));

@@ -11,10 +11,10 @@ mod transform;
 
 use std::path::{Path, PathBuf};
 
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 
 pub use error::SceneError;
-pub use parse::{check_output_ext, keys, parse_scene, unit_cube, MAX_DEPTH, MAX_RESOLUTION, MAX_SPP};
+pub use parse::{check_output_ext, keys, parse_scene, MAX_DEPTH, MAX_RESOLUTION, MAX_SPP};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraDesc {
@@ -97,8 +97,4 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
         SceneError::at(path, &text, at..at + 1, "scene file is not valid UTF-8").expected("UTF-8 text")
     })?;
     parse_scene(path, &source)
-}
-
-pub(crate) fn apply_point(m: &Mat4, p: Vec3) -> Vec3 {
-    m.transform_point3(p)
 }

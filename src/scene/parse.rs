@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 use toml::de::{DeTable, DeValue};
 
-use super::mesh_file::{load_mesh, validate, MeshData};
+use super::mesh_file::{load_mesh, MeshData};
 use super::reader::{array, err, integer, vec3, Result, SpanError, Table, Value};
 use super::transform::parse_transform;
 use super::*;
@@ -293,15 +293,14 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
         if flat.len() % 3 != 0 {
             return err(t.get("indices").unwrap().span(), format!("{} indices is not a whole number of triangles", flat.len()), "a multiple of 3");
         }
-        let data = MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() };
-        validate(&data).map_err(|e| SpanError { span: t.span.clone(), message: e, expected: None })?;
-        data
+        // Indices were range-checked and vertices finite-checked above.
+        MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() }
     };
     Ok(triangles(data.positions, data.indices, xf))
 }
 
 fn triangles(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, xf: &Mat4) -> Geometry {
-    let positions = positions.into_iter().map(|p| apply_point(xf, p)).collect();
+    let positions = positions.into_iter().map(|p| xf.transform_point3(p)).collect();
     Geometry::Triangles { positions, indices }
 }
 

@@ -1,7 +1,7 @@
 //! BVH traversal against brute force, on random rays.
 
 use glam::Vec3;
-use liar_gpu::bvh::{intersect_brute_force, intersect_scene, occluded};
+use liar_gpu::bvh::{intersect_brute_force, intersect_one, intersect_scene, occluded};
 use liar_gpu::geometry::Ray;
 use liar_gpu::layout::tags;
 use liar_gpu::rng::{rng_f32, rng_key};
@@ -16,15 +16,6 @@ fn random_rays(n: u32, centre: Vec3, extent: f32) -> impl Iterator<Item = Ray> {
         let o = centre + Vec3::new(rng_f32(k, 0) - 0.5, rng_f32(k, 1) - 0.5, rng_f32(k, 2) - 0.5) * 2.0 * extent;
         Ray { origin: o, dir: uniform_sphere(rng_f32(k, 3), rng_f32(k, 4)) }
     })
-}
-
-fn intersect_brute_force_prim(data: &liar_gpu::scene_data::SceneData, prim: u32, ray: &Ray) -> Option<f32> {
-    let ntri = data.triangles.len() as u32;
-    if prim < ntri {
-        liar_gpu::geometry::triangle::intersect_triangle(&data.triangles[prim as usize], ray, &liar_gpu::geometry::triangle::ray_shear(ray.dir), f32::MAX).map(|h| h.0)
-    } else {
-        liar_gpu::geometry::sphere::intersect_sphere(&data.spheres[(prim - ntri) as usize], ray, f32::MAX)
-    }
 }
 
 fn check(data: &liar_gpu::scene_data::SceneData, centre: Vec3, extent: f32) -> usize {
@@ -43,8 +34,8 @@ fn check_one(data: &liar_gpu::scene_data::SceneData, centre: Vec3, extent: f32) 
         if a.prim != b.prim {
             // A tie between coplanar primitives (e.g. a box standing on the
             // floor): the BVH's choice must hit at exactly the same distance.
-            let only = intersect_brute_force_prim(data, a.prim, &ray);
-            assert_eq!(only, Some(b.t), "ray {ray:?}: prim {} vs {}", a.prim, b.prim);
+            let only = intersect_one(data, a.prim, &ray, f32::MAX);
+            assert_eq!((only.prim, only.t), (a.prim, b.t), "ray {ray:?}: prim {} vs {}", a.prim, b.prim);
         }
         assert_eq!(occluded(data, &ray, f32::MAX), b.prim != tags::NONE);
         if b.prim != tags::NONE {
