@@ -11,6 +11,8 @@ use bytemuck::{Pod, Zeroable};
 /// constants; a test compares them).
 pub mod tags {
     pub const MATERIAL_DIFFUSE: u32 = 0;
+    pub const MATERIAL_MIRROR: u32 = 1;
+    pub const MATERIAL_DIELECTRIC: u32 = 2;
 
     pub const LIGHT_TRIANGLE: u32 = 0;
     pub const LIGHT_SPHERE: u32 = 1;
@@ -55,9 +57,9 @@ pub struct Sphere {
 pub struct Material {
     pub kind: u32,
     pub _pad: [u32; 3],
-    /// Linear RGB reflectance (diffuse albedo); `w` unused.
+    /// Linear RGB reflectance (diffuse albedo, mirror reflectance); `w` unused.
     pub albedo: [f32; 4],
-    /// Kind-specific parameters (unused by `diffuse`).
+    /// Kind-specific parameters: dielectric `[ior inside, ior outside, 0, 0]`.
     pub params: [f32; 4],
 }
 

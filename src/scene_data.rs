@@ -47,6 +47,15 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 albedo: [albedo[0], albedo[1], albedo[2], 0.0],
                 ..Default::default()
             },
+            MaterialDesc::Mirror { reflectance: r } => {
+                Material { kind: tags::MATERIAL_MIRROR, albedo: [r[0], r[1], r[2], 0.0], ..Default::default() }
+            }
+            MaterialDesc::Dielectric { ior, ior_outside } => Material {
+                kind: tags::MATERIAL_DIELECTRIC,
+                albedo: [1.0, 1.0, 1.0, 0.0],
+                params: [*ior, *ior_outside, 0.0, 0.0],
+                ..Default::default()
+            },
         })
         .collect();
     let mut triangles = Vec::new();

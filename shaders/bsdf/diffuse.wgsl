@@ -22,7 +22,7 @@ fn diffuse_sample(m: Material, n: vec3<f32>, wo: vec3<f32>, u: f32, v: f32) -> B
     let wi = normalize(basis.t * l.x + basis.b * l.y + n * l.z);
     let pdf = l.z * FRAC_1_PI;
     if (pdf <= 0.0) {
-        return BsdfSample(wi, vec3<f32>(0.0), 0.0);
+        return BsdfSample(wi, vec3<f32>(0.0), 0.0, false);
     }
-    return BsdfSample(wi, m.albedo.xyz, pdf);
+    return BsdfSample(wi, m.albedo.xyz, pdf, false);
 }

@@ -1,5 +1,6 @@
 // Unidirectional path tracing with next-event estimation and MIS (power
-// heuristic), Russian roulette from depth RR_DEPTH, no clamping; max_depth
+// heuristic), Russian roulette from depth RR_DEPTH, no clamping (no light
+// sampling at delta vertices; emission after a delta bounce counts fully); max_depth
 // counted as in Mitsuba 3. Twin of src/integrator/path.rs, line for line: a
 // path is a PathState advanced one bounce at a time by path_step. The
 // megakernel (integrator/path.wgsl) loops over steps; the wavefront variant
@@ -40,6 +41,7 @@ struct PathState {
     radiance: vec3<f32>,
     beta: vec3<f32>,
     prev_pdf: f32,
+    prev_delta: bool,
     rays: u32,
     depth: u32,
     done: bool,
@@ -50,7 +52,7 @@ fn path_start(px: u32, py: u32, sample: u32) -> PathState {
     let jx = rng_f32(key, DIM_PIXEL);
     let jy = rng_f32(key, DIM_PIXEL + 1u);
     let ray = camera_ray(f32(px) + jx, f32(py) + jy);
-    return PathState(key, ray, vec3<f32>(0.0), vec3<f32>(1.0), 0.0, 0u, 0u, false);
+    return PathState(key, ray, vec3<f32>(0.0), vec3<f32>(1.0), 0.0, false, 0u, 0u, false);
 }
 
 fn path_step(st: ptr<function, PathState>) {
@@ -64,7 +66,7 @@ fn path_step(st: ptr<function, PathState>) {
         if (frame.sky_light != NONE) {
             let sky = lights[frame.sky_light];
             var w = 1.0;
-            if (depth != 0u) {
+            if (depth != 0u && !(*st).prev_delta) {
                 w = power_heuristic((*st).prev_pdf, sky_light_pdf(sky));
             }
             (*st).radiance += (*st).beta * v3(sky.emission) * w;
@@ -79,7 +81,7 @@ fn path_step(st: ptr<function, PathState>) {
     if (s.light != NONE && cos_o > 0.0) {
         let light = lights[s.light];
         var w = 1.0;
-        if (depth != 0u) {
+        if (depth != 0u && !(*st).prev_delta) {
             w = power_heuristic((*st).prev_pdf, area_light_pdf(light, hit.t, cos_o));
         }
         (*st).radiance += (*st).beta * v3(light.emission) * w;
@@ -92,8 +94,8 @@ fn path_step(st: ptr<function, PathState>) {
     let material = materials[s.material];
     let base = DIM_BOUNCE + depth * DIM_PER_BOUNCE;
 
-    // Next-event estimation.
-    if (frame.num_lights > 0u) {
+    // Next-event estimation (never at a delta vertex).
+    if (frame.num_lights > 0u && !bsdf_is_delta(material)) {
         let ls = sample_light(
             s.p,
             rng_f32(key, base + DIM_LIGHT_SELECT),
@@ -114,13 +116,16 @@ fn path_step(st: ptr<function, PathState>) {
     }
 
     // BSDF sampling.
-    let bs = bsdf_sample(material, n, wo, rng_f32(key, base + DIM_BSDF_UV), rng_f32(key, base + DIM_BSDF_UV + 1u));
+    let bu = rng_f32(key, base + DIM_BSDF_UV);
+    let bv = rng_f32(key, base + DIM_BSDF_UV + 1u);
+    let bs = bsdf_sample(material, n, wo, cos_o >= 0.0, true, bu, bv);
     if (bs.pdf <= 0.0) {
         (*st).done = true;
         return;
     }
     (*st).beta *= bs.weight;
     (*st).prev_pdf = bs.pdf;
+    (*st).prev_delta = bs.delta;
     (*st).ray = spawn_ray(s.p, s.n, bs.wi);
     (*st).depth++;
 

@@ -13,7 +13,7 @@ struct PathSlot {
     origin_pdf: vec4<f32>,
     dir_rx: vec4<f32>,
     beta_ry: vec4<f32>,
-    // key, rays, depth | done << 31, bits of radiance.z
+    // key, rays, depth | prev_delta << 30 | done << 31, bits of radiance.z
     misc: vec4<u32>,
 }
 
@@ -28,7 +28,7 @@ struct Wave {
 @group(0) @binding(9) var<storage, read_write> wave: Wave;
 
 fn pack(st: PathState) -> PathSlot {
-    let flags = st.depth | select(0u, 0x80000000u, st.done);
+    let flags = st.depth | select(0u, 0x80000000u, st.done) | select(0u, 0x40000000u, st.prev_delta);
     return PathSlot(
         vec4<f32>(st.ray.origin, st.prev_pdf),
         vec4<f32>(st.ray.dir, st.radiance.x),
@@ -45,8 +45,9 @@ fn unpack(s: PathSlot) -> PathState {
         radiance,
         s.beta_ry.xyz,
         s.origin_pdf.w,
+        (s.misc.z & 0x40000000u) != 0u,
         s.misc.y,
-        s.misc.z & 0x7fffffffu,
+        s.misc.z & 0x3fffffffu,
         (s.misc.z & 0x80000000u) != 0u,
     );
 }

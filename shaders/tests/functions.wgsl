@@ -1,11 +1,12 @@
 // Test kernel: sampling, BSDF and ray-offset functions on frame.width fixed
-// inputs (RNG-derived), nine vec4 per input; tests/suite/gpu.rs computes the
+// inputs (RNG-derived), eleven vec4 per input; tests/suite/gpu.rs computes the
 // same on the CPU and compares (Tier 1 tolerances of TESTING.md).
 #import shared/bindings.wgsl
 #import shared/rng.wgsl
 #import shared/sampling.wgsl
 #import geometry/ray.wgsl
 #import bsdf/diffuse.wgsl
+#import bsdf/dielectric.wgsl
 
 @group(0) @binding(8) var<storage, read_write> out: array<vec4<f32>>;
 
@@ -28,7 +29,10 @@ fn functions(@builtin(global_invocation_id) gid: vec3<u32>) {
     let basis = onb(n);
     let tri = uniform_triangle(u, v);
     let ds = diffuse_sample(m, n, wo, u, v);
-    let base = 9u * i;
+    let glass = Material(MATERIAL_DIELECTRIC, array<u32, 3>(0u, 0u, 0u), vec4<f32>(1.0), vec4<f32>(1.5, 1.0, 0.0, 0.0));
+    let nw = select(-n, n, dot(n, wo) >= 0.0);
+    let gs = dielectric_sample(glass, nw, wo, (i & 1u) == 0u, (i & 2u) == 0u, u);
+    let base = 11u * i;
     out[base + 0u] = vec4<f32>(c, c.z * FRAC_1_PI);
     out[base + 1u] = vec4<f32>(uniform_sphere(u, v), power_heuristic(u, v));
     out[base + 2u] = vec4<f32>(basis.t, tri.x);
@@ -38,4 +42,6 @@ fn functions(@builtin(global_invocation_id) gid: vec3<u32>) {
     out[base + 6u] = vec4<f32>(offset_ray_origin(p, n), 0.0);
     out[base + 7u] = vec4<f32>(ds.weight, 0.0);
     out[base + 8u] = vec4<f32>(n, scale);
+    out[base + 9u] = vec4<f32>(gs.wi, gs.pdf);
+    out[base + 10u] = vec4<f32>(gs.weight, select(0.0, 1.0, gs.delta));
 }

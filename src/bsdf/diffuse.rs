@@ -32,7 +32,7 @@ pub fn diffuse_sample(m: &Material, n: Vec3, _wo: Vec3, u: f32, v: f32) -> BsdfS
     let wi = (t * l.x + b * l.y + n * l.z).normalize();
     let pdf = l.z * FRAC_1_PI;
     if pdf <= 0.0 {
-        return BsdfSample { wi, weight: Vec3::ZERO, pdf: 0.0 };
+        return BsdfSample { wi, weight: Vec3::ZERO, pdf: 0.0, delta: false };
     }
-    BsdfSample { wi, weight: albedo(m), pdf }
+    BsdfSample { wi, weight: albedo(m), pdf, delta: false }
 }

@@ -23,7 +23,7 @@ use crate::rng::dims;
 use crate::scene_data::SceneData;
 
 /// Every feature switch the shaders know.
-pub const FEATURES: &[&str] = &["HAS_SPHERES", "HAS_SKY", "MAT_DIFFUSE", "BVH_CWBVH"];
+pub const FEATURES: &[&str] = &["HAS_SPHERES", "HAS_SKY", "MAT_DIFFUSE", "MAT_MIRROR", "MAT_DIELECTRIC", "BVH_CWBVH"];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Features(pub BTreeSet<&'static str>);
@@ -37,19 +37,33 @@ impl Features {
         if scene.frame.sky_light != tags::NONE {
             f.insert("HAS_SKY");
         }
-        if scene.materials.iter().any(|m| m.kind == tags::MATERIAL_DIFFUSE) {
-            f.insert("MAT_DIFFUSE");
+        for (kind, name) in [
+            (tags::MATERIAL_DIFFUSE, "MAT_DIFFUSE"),
+            (tags::MATERIAL_MIRROR, "MAT_MIRROR"),
+            (tags::MATERIAL_DIELECTRIC, "MAT_DIELECTRIC"),
+        ] {
+            if scene.materials.iter().any(|m| m.kind == kind) {
+                f.insert(name);
+            }
         }
         // Measured faster on lavapipe (docs/architecture.md).
         f.insert("BVH_CWBVH");
         Self(f)
     }
 
-    /// Every combination of features (for validating all variants).
+    /// A covering set of feature combinations for validation: none, all,
+    /// each feature alone and each feature left out. Every pair of features
+    /// appears in all four on/off combinations (all off, all on, one alone
+    /// on, one alone off), so an error that needs two switches set in a
+    /// particular way is caught, in 2n + 2 variants instead of 2ⁿ.
     pub fn all_variants() -> Vec<Self> {
-        (0..1u32 << FEATURES.len())
-            .map(|bits| Self(FEATURES.iter().enumerate().filter(|(i, _)| bits & (1 << i) != 0).map(|(_, f)| *f).collect()))
-            .collect()
+        let set = |pred: &dyn Fn(usize) -> bool| Self(FEATURES.iter().enumerate().filter(|(i, _)| pred(*i)).map(|(_, f)| *f).collect());
+        let mut v = vec![set(&|_| false), set(&|_| true)];
+        for k in 0..FEATURES.len() {
+            v.push(set(&|i| i == k));
+            v.push(set(&|i| i != k));
+        }
+        v
     }
 
     pub fn all() -> Self {
@@ -66,6 +80,8 @@ pub fn prelude() -> String {
     let u = |name: &str, v: u32| format!("const {name}: u32 = {v}u;\n");
     let mut s = String::from("// Generated from the Rust side by src/gpu/compose.rs.\n");
     s += &u("MATERIAL_DIFFUSE", tags::MATERIAL_DIFFUSE);
+    s += &u("MATERIAL_MIRROR", tags::MATERIAL_MIRROR);
+    s += &u("MATERIAL_DIELECTRIC", tags::MATERIAL_DIELECTRIC);
     s += &u("LIGHT_TRIANGLE", tags::LIGHT_TRIANGLE);
     s += &u("LIGHT_SPHERE", tags::LIGHT_SPHERE);
     s += &u("LIGHT_SKY", tags::LIGHT_SKY);

@@ -15,6 +15,8 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("bsdf/sample.wgsl", include_str!("../../shaders/bsdf/sample.wgsl")),
     ("bsdf/bsdf.wgsl", include_str!("../../shaders/bsdf/bsdf.wgsl")),
     ("bsdf/diffuse.wgsl", include_str!("../../shaders/bsdf/diffuse.wgsl")),
+    ("bsdf/mirror.wgsl", include_str!("../../shaders/bsdf/mirror.wgsl")),
+    ("bsdf/dielectric.wgsl", include_str!("../../shaders/bsdf/dielectric.wgsl")),
     ("camera.wgsl", include_str!("../../shaders/camera.wgsl")),
     ("integrator/path_step.wgsl", include_str!("../../shaders/integrator/path_step.wgsl")),
     ("integrator/path.wgsl", include_str!("../../shaders/integrator/path.wgsl")),

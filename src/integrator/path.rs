@@ -1,6 +1,8 @@
 //! Unidirectional path tracing with next-event estimation on area lights and
 //! the sky, combined with BSDF sampling by multiple importance sampling (power
-//! heuristic, Veach 1997), Russian roulette from depth 5, no clamping.
+//! heuristic, Veach 1997), Russian roulette from depth 5, no clamping. At a
+//! delta vertex (mirror, dielectric) there is no light sampling, and the
+//! emission found after a delta bounce counts with weight 1.
 //! `max_depth` counts as in Mitsuba 3: 1 = emitters seen directly, 2 = direct
 //! lighting, 65 = up to 64 scattering events.
 //!
@@ -11,7 +13,7 @@
 
 use glam::Vec3;
 
-use crate::bsdf::{bsdf_eval, bsdf_pdf, bsdf_sample};
+use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_pdf, bsdf_sample};
 use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
 use crate::geometry::ray::spawn_ray;
@@ -57,6 +59,8 @@ pub struct PathState {
     pub radiance: Vec3,
     pub beta: Vec3,
     pub prev_pdf: f32,
+    /// The last bounce sampled a delta lobe: emission then counts fully.
+    pub prev_delta: bool,
     pub rays: u32,
     pub depth: u32,
     pub done: bool,
@@ -74,6 +78,7 @@ pub fn path_start(scene: &SceneData, px: u32, py: u32, sample: u32) -> PathState
         radiance: Vec3::ZERO,
         beta: Vec3::ONE,
         prev_pdf: 0.0,
+        prev_delta: false,
         rays: 0,
         depth: 0,
         done: false,
@@ -93,7 +98,7 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
     if hit.prim == tags::NONE {
         if f.sky_light != tags::NONE {
             let sky = &scene.lights[f.sky_light as usize];
-            let w = if depth == 0 { 1.0 } else { power_heuristic(st.prev_pdf, sky_light_pdf(sky)) };
+            let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, sky_light_pdf(sky)) };
             st.radiance += st.beta * Vec3::from(sky.emission) * w;
         }
         st.done = true;
@@ -104,7 +109,7 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
     let cos_o = s.n.dot(wo);
     if s.light != tags::NONE && cos_o > 0.0 {
         let light = &scene.lights[s.light as usize];
-        let w = if depth == 0 { 1.0 } else { power_heuristic(st.prev_pdf, area_light_pdf(light, hit.t, cos_o)) };
+        let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, area_light_pdf(light, hit.t, cos_o)) };
         st.radiance += st.beta * Vec3::from(light.emission) * w;
     }
     if depth + 1 >= f.max_depth {
@@ -115,8 +120,8 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
     let material = &scene.materials[s.material as usize];
     let base = dims::BOUNCE + depth * dims::PER_BOUNCE;
 
-    // Next-event estimation.
-    if f.num_lights > 0 {
+    // Next-event estimation (never at a delta vertex: it would see nothing).
+    if f.num_lights > 0 && !bsdf_is_delta(material) {
         let ls = sample_light(
             scene,
             s.p,
@@ -138,13 +143,15 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
     }
 
     // BSDF sampling.
-    let bs = bsdf_sample(material, n, wo, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+    let (u, v) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+    let bs = bsdf_sample(material, n, wo, cos_o >= 0.0, true, u, v);
     if bs.pdf <= 0.0 {
         st.done = true;
         return;
     }
     st.beta *= bs.weight;
     st.prev_pdf = bs.pdf;
+    st.prev_delta = bs.delta;
     st.ray = spawn_ray(s.p, s.n, bs.wi);
     st.depth += 1;
 

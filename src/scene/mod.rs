@@ -56,6 +56,9 @@ pub struct RenderSettings {
 #[derive(Debug, Clone, PartialEq)]
 pub enum MaterialDesc {
     Diffuse { albedo: [f32; 3] },
+    Mirror { reflectance: [f32; 3] },
+    /// A smooth interface; `ior` inside (opposite the geometric normal).
+    Dielectric { ior: f32, ior_outside: f32 },
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -27,7 +27,7 @@ pub mod keys {
     pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "sky"];
     pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
     pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output"];
-    pub const MATERIAL: &[&str] = &["type", "albedo"];
+    pub const MATERIAL: &[&str] = &["type", "albedo", "reflectance", "ior", "ior_outside"];
     pub const SHAPE: &[&str] =
         &["type", "material", "emission", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file"];
     pub const SKY: &[&str] = &["radiance"];
@@ -36,8 +36,12 @@ pub mod keys {
 }
 use keys::*;
 
-/// Material types the schema knows; only `diffuse` is implemented so far.
-const MATERIAL_TYPES: &[&str] = &["diffuse", "dielectric", "thin_dielectric", "mirror", "conductor", "ashikhmin_shirley"];
+/// Material types, and the keys besides `type` that each accepts.
+const MATERIAL_TYPES: &[&str] = &["diffuse", "mirror", "dielectric"];
+const MATERIAL_KEYS: &[(&str, &[&str])] =
+    &[("diffuse", &["albedo"]), ("mirror", &["reflectance"]), ("dielectric", &["ior", "ior_outside"])];
+/// Accepted range of an index of refraction.
+const IOR: (f64, f64) = (1e-3, 100.0);
 const INTEGRATORS: &[&str] = &["path", "photon", "direct"];
 
 /// Parses scene text; `path` names the file in messages and anchors mesh paths.
@@ -185,11 +189,20 @@ fn parse_materials(v: Option<&Value>) -> Result<Vec<NamedMaterial>> {
         let label = format!("[materials.{}]", name.get_ref());
         let t = Table::from_value(label, m, MATERIAL)?;
         let kind = t.choice("type", None, MATERIAL_TYPES)?;
+        let allowed = MATERIAL_KEYS.iter().find(|(k, _)| *k == kind.get_ref()).map_or(&[][..], |(_, a)| *a);
+        for key in MATERIAL.iter().filter(|k| **k != "type" && !allowed.contains(k)) {
+            if let Some(val) = t.get(key) {
+                let kind = kind.get_ref();
+                return err(val.span(), format!("`{key}` does not apply to a {kind} material"), format!("the keys of {kind}: {}", allowed.join(", ")));
+            }
+        }
         let desc = match kind.get_ref().as_str() {
             "diffuse" => MaterialDesc::Diffuse { albedo: f32x3(t.vec3("albedo", Some([0.5; 3]), 0.0, 1.0)?) },
-            other => {
-                return err(kind.span(), format!("material type `{other}` is not implemented yet"), "`diffuse`")
-            }
+            "mirror" => MaterialDesc::Mirror { reflectance: f32x3(t.vec3("reflectance", Some([1.0; 3]), 0.0, 1.0)?) },
+            _ => MaterialDesc::Dielectric {
+                ior: t.number("ior", Some(1.5), IOR.0, IOR.1)? as f32,
+                ior_outside: t.number("ior_outside", Some(1.0), IOR.0, IOR.1)? as f32,
+            },
         };
         out.push((name.get_ref().to_string(), name.span(), desc));
     }

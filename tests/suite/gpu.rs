@@ -180,7 +180,7 @@ fn sampling_and_bsdf_functions_agree_on_4096_inputs() {
     let mut frame = data.frame;
     frame.width = n;
     frame.seed = 5;
-    let out = run(ctx, &data, kernels::FUNCTIONS, frame, n as u64 * 9 * 16, (n.div_ceil(64), 1));
+    let out = run(ctx, &data, kernels::FUNCTIONS, frame, n as u64 * 11 * 16, (n.div_ceil(64), 1));
     let g: &[[f32; 4]] = bytemuck::cast_slice(&out);
     let m = liar_gpu::layout::Material { albedo: [0.3, 0.5, 0.7, 0.0], ..Default::default() };
     let mut worst: (f32, String) = (0.0, String::new());
@@ -196,7 +196,7 @@ fn sampling_and_bsdf_functions_agree_on_4096_inputs() {
         }
     };
     for i in 0..n {
-        let r = &g[(9 * i) as usize..(9 * i + 9) as usize];
+        let r = &g[(11 * i) as usize..(11 * i + 11) as usize];
         let key = rng_key(frame.seed, i, 0);
         let (u, v) = (rng_f32(key, 0), rng_f32(key, 1));
         let nn = uniform_sphere(rng_f32(key, 2), rng_f32(key, 3));
@@ -217,6 +217,15 @@ fn sampling_and_bsdf_functions_agree_on_4096_inputs() {
         let ds = diffuse_sample(&m, nn, wo, u, v);
         check("diffuse_sample", i, &[ds.wi.x, ds.wi.y, ds.wi.z, ds.pdf], &r[5], false);
         check("diffuse_sample.weight", i, &ds.weight.to_array(), &r[7][..3], true);
+        let glass = liar_gpu::layout::Material { kind: liar_gpu::layout::tags::MATERIAL_DIELECTRIC, params: [1.5, 1.0, 0.0, 0.0], ..Default::default() };
+        let nw = if nn.dot(wo) >= 0.0 { nn } else { -nn };
+        let gs = liar_gpu::bsdf::dielectric::dielectric_sample(&glass, nw, wo, i & 1 == 0, i & 2 == 0, u);
+        // A u within rounding of F may pick the other lobe on one side.
+        let (f, _) = liar_gpu::bsdf::dielectric::fresnel_dielectric(nw.dot(wo).clamp(0.0, 1.0), if i & 1 == 0 { 1.0 } else { 1.5 }, if i & 1 == 0 { 1.5 } else { 1.0 });
+        if (u - f).abs() > 1e-4 {
+            check("dielectric_sample", i, &[gs.wi.x, gs.wi.y, gs.wi.z, gs.pdf], &r[9], false);
+            check("dielectric_sample.weight", i, &[gs.weight.x, gs.weight.y, gs.weight.z, 1.0], &r[10], false);
+        }
         // The ray offset is integer arithmetic on the bits: given the GPU's
         // normal and point, it must agree to the last bit.
         let gn = Vec3::new(r[8][0], r[8][1], r[8][2]);
@@ -245,6 +254,13 @@ fn cornell_box_cpu_and_gpu_agree_with_independent_seeds() {
     let (_, cpu) = small(load("scenes/cornell_box.toml"), 32, 64, 11);
     let (_, gpu) = small(load("scenes/cornell_box.toml"), 32, 64, 12);
     tier2("cornell_box", &cpu, &gpu, 64, 8);
+}
+
+#[test]
+fn cornell_glass_cpu_and_gpu_agree_with_independent_seeds() {
+    let (_, cpu) = small(load("scenes/cornell_glass.toml"), 32, 64, 13);
+    let (_, gpu) = small(load("scenes/cornell_glass.toml"), 32, 64, 14);
+    tier2("cornell_glass", &cpu, &gpu, 64, 8);
 }
 
 #[test]
@@ -362,7 +378,7 @@ fn wavefront_variant_agrees_with_the_cpu() {
 #[test]
 fn same_seed_cpu_and_gpu_trace_the_same_paths() {
     let Some(ctx) = gpu() else { return };
-    for scene in ["scenes/cornell_box.toml", "scenes/furnace.toml"] {
+    for scene in ["scenes/cornell_box.toml", "scenes/furnace.toml", "scenes/cornell_glass.toml"] {
         let (_, data) = small(load(scene), 32, 16, 77);
         let a = render_cpu(&data, 16, 2);
         let b = render(ctx, &data, 16);

@@ -11,3 +11,4 @@ mod robustness;
 mod sampling;
 mod scene_errors;
 mod shaders;
+mod specular;

@@ -139,7 +139,7 @@ fn diffuse_sampling_matches_its_pdf() {
         let mut observed = vec![0.0; THETA_BINS * PHI_BINS];
         for s in 0..SAMPLES {
             let k = rng_key(50 + run as u32, s, 1);
-            let bs = bsdf_sample(&m, n, wo, rng_f32(k, 0), rng_f32(k, 1));
+            let bs = bsdf_sample(&m, n, wo, true, true, rng_f32(k, 0), rng_f32(k, 1));
             if bs.pdf > 0.0 {
                 observed[bin(n, bs.wi)] += 1.0;
             }
@@ -173,7 +173,7 @@ fn a_wrong_pdf_is_caught() {
     let mut observed = vec![0.0; THETA_BINS * PHI_BINS];
     for s in 0..SAMPLES {
         let k = rng_key(7, s, 1);
-        observed[bin(n, bsdf_sample(&m, n, n, rng_f32(k, 0), rng_f32(k, 1)).wi)] += 1.0;
+        observed[bin(n, bsdf_sample(&m, n, n, true, true, rng_f32(k, 0), rng_f32(k, 1)).wi)] += 1.0;
     }
     let e = expected(n, |d| if d.z > 0.0 { 1.0 / (2.0 * PI) } else { 0.0 });
     assert!(chi2_pvalue(&observed, &e) < 1e-6);
@@ -189,7 +189,7 @@ fn sample_agrees_with_eval_and_pdf_and_conserves_energy() {
         let count = 16_384;
         for s in 0..count {
             let k = rng_key(8, i as u32, s);
-            let bs = bsdf_sample(&m, n, wo, rng_f32(k, 0), rng_f32(k, 1));
+            let bs = bsdf_sample(&m, n, wo, true, true, rng_f32(k, 0), rng_f32(k, 1));
             if bs.pdf <= 0.0 {
                 continue;
             }
