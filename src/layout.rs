@@ -20,6 +20,11 @@ pub mod tags {
 
     /// Primitive flag: flip the geometric normal.
     pub const FLAG_FLIP_NORMAL: u32 = 1;
+    /// Photon grids, in `PhotonParams::grids` order.
+    pub const GRID_CAUSTIC: u32 = 0;
+    pub const GRID_GLOBAL: u32 = 1;
+    pub const GRID_RECORDS: u32 = 2;
+
     /// "No light / no primitive".
     pub const NONE: u32 = u32::MAX;
 }
@@ -125,6 +130,74 @@ pub struct Frame {
     pub row_count: u32,
 }
 
+/// One photon stored on a non-delta surface, or one precomputed irradiance
+/// record (same shape: `power` then holds the irradiance). 48 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Photon {
+    pub pos: [f32; 3],
+    /// Unique, order-independent id: path index × `MAX_PHOTON_BOUNCES` +
+    /// bounce (photons), or the photon's grid slot (records); `tags::NONE`
+    /// marks an unused slot.
+    pub id: u32,
+    /// Flux, W per channel (photons); irradiance E, W·m⁻² (records).
+    pub power: [f32; 3],
+    pub _pad0: u32,
+    /// Unit surface normal turned to the side the photon arrived from
+    /// (records: to the side their estimate looked at).
+    pub normal: [f32; 3],
+    pub _pad1: u32,
+}
+
+/// Where one photon grid lives in the shared grid buffers, and its cells.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GridRange {
+    /// First entry of this grid's bucket starts in `grid_start`.
+    pub start_off: u32,
+    /// First entry of this grid's items in `grid_items`.
+    pub item_off: u32,
+    /// Bucket count − 1 (a power of two minus one).
+    pub mask: u32,
+    /// 1 / cell width.
+    pub inv_cell: f32,
+}
+
+/// Constants of one photon-mapping pass (a storage buffer on the GPU).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct PhotonParams {
+    /// Scene bounding sphere (centre, radius): where sky photons start.
+    pub scene_sphere: [f32; 4],
+    /// Progressive pass index (keys the photon RNG).
+    pub pass_index: u32,
+    /// Photon paths emitted this pass.
+    pub paths: u32,
+    /// Storage slots of each raw map (GPU).
+    pub capacity: u32,
+    /// Caustic quality Q: global photons are kept with probability 1/Q.
+    pub q: f32,
+    /// Lookup radius of the global map and the irradiance records.
+    pub radius: f32,
+    /// Lookup radius of the caustic map.
+    pub caustic_radius: f32,
+    /// Share of global photons that carry an irradiance record.
+    pub record_fraction: f32,
+    /// 1 = final gather, 0 = show the photon maps at the first diffuse hit.
+    pub final_gather: u32,
+    /// Photons in the caustic and global maps (after emission).
+    pub num_caustic: u32,
+    pub num_global: u32,
+    /// GPU build steps: the grid being built (`GRID_*`), its source length,
+    /// and the first photon path of an emission dispatch.
+    pub build_grid: u32,
+    pub build_n: u32,
+    pub emit_base: u32,
+    pub _pad: [u32; 3],
+    /// The caustic, global and record grids (`GRID_CAUSTIC`, …).
+    pub grids: [GridRange; 3],
+}
+
 const _: () = {
     assert!(std::mem::size_of::<Triangle>() == 48);
     assert!(std::mem::size_of::<Sphere>() == 32);
@@ -132,4 +205,7 @@ const _: () = {
     assert!(std::mem::size_of::<Light>() == 32);
     assert!(std::mem::size_of::<BvhNode>() == 32);
     assert!(std::mem::size_of::<Frame>() == 128);
+    assert!(std::mem::size_of::<Photon>() == 48);
+    assert!(std::mem::size_of::<GridRange>() == 16);
+    assert!(std::mem::size_of::<PhotonParams>() == 128);
 };

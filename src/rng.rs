@@ -48,6 +48,54 @@ pub mod dims {
     pub const ROULETTE: u32 = 5;
 }
 
+/// Key of photon path `index` of progressive pass `pass`: the same hash
+/// chain as camera paths, on a seed of its own so the streams never meet.
+#[inline]
+pub fn photon_key(seed: u32, pass: u32, index: u32) -> u32 {
+    rng_key(seed ^ streams::PHOTON, index, pass)
+}
+
+/// Seeds of the streams that are not camera paths (xored into the seed).
+pub mod streams {
+    pub const PHOTON: u32 = 0x9e37_79b9;
+    /// Which global photons carry an irradiance record.
+    pub const RECORD: u32 = 0x85eb_ca6b;
+}
+
+/// Dimension layout of one photon path (shared with WGSL).
+pub mod photon_dims {
+    pub const LIGHT_SELECT: u32 = 0;
+    /// Point on the emitter (2).
+    pub const LIGHT_POS: u32 = 1;
+    /// Emitted direction (2).
+    pub const LIGHT_DIR: u32 = 3;
+    /// First dimension of bounce 0; each bounce takes `PER_BOUNCE`.
+    pub const BOUNCE: u32 = 5;
+    pub const PER_BOUNCE: u32 = 4;
+    /// Offsets within a bounce: BSDF (2), global-map selection, roulette.
+    pub const BSDF_UV: u32 = 0;
+    pub const STORE: u32 = 2;
+    pub const ROULETTE: u32 = 3;
+}
+
+/// Dimension layout of one camera sample of the photon integrator.
+pub mod gather_dims {
+    /// Pixel jitter x, y (as for paths).
+    pub const PIXEL: u32 = 0;
+    /// Lobe choice at each specular vertex of the camera chain.
+    pub const CAMERA_CHAIN: u32 = 2;
+    /// Next-event estimation at the first diffuse vertex (3).
+    pub const NEE: u32 = 2 + super::super::integrator::photon::MAX_CAMERA_CHAIN;
+    /// First dimension of gather level 0; each level takes `PER_LEVEL`.
+    pub const LEVEL: u32 = NEE + 3;
+    pub const PER_LEVEL: u32 = 2 + super::super::integrator::photon::MAX_GATHER_CHAIN + 3;
+    /// Offsets within a level: BSDF (2), the specular chain, then NEE at
+    /// the vertex it reaches when that vertex is a corner (3).
+    pub const BSDF_UV: u32 = 0;
+    pub const CHAIN: u32 = 2;
+    pub const CORNER_NEE: u32 = 2 + super::super::integrator::photon::MAX_GATHER_CHAIN;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

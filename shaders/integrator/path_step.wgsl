@@ -13,27 +13,7 @@
 #import lights/lights.wgsl
 #import bsdf/bsdf.wgsl
 #import camera.wgsl
-
-struct SurfaceHit {
-    p: vec3<f32>,
-    n: vec3<f32>,
-    material: u32,
-    light: u32,
-}
-
-fn surface_hit(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v: f32) -> SurfaceHit {
-    if (prim < frame.num_triangles) {
-        let tri = triangles[prim];
-        return SurfaceHit(triangle_point(tri, u, v), triangle_normal(tri), tri.material, tri.light);
-    }
-#ifdef HAS_SPHERES
-    let s = spheres[prim - frame.num_triangles];
-    let surf = sphere_normal_and_point(s, origin + dir * t);
-    return SurfaceHit(surf.p, surf.n, s.material, s.light);
-#else
-    return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), 0u, NONE);
-#endif
-}
+#import integrator/surface.wgsl
 
 struct PathState {
     key: u32,

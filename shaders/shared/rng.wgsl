@@ -20,3 +20,8 @@ fn rng_u32(key: u32, dim: u32) -> u32 {
 fn rng_f32(key: u32, dim: u32) -> f32 {
     return f32(rng_u32(key, dim) >> 8u) * (1.0 / 16777216.0);
 }
+
+// Key of photon path `index` of pass `pass_index` (its own stream).
+fn photon_key(seed: u32, pass_index: u32, index: u32) -> u32 {
+    return rng_key(seed ^ STREAM_PHOTON, index, pass_index);
+}

@@ -72,3 +72,39 @@ struct Frame {
 fn v3(a: array<f32, 3>) -> vec3<f32> {
     return vec3<f32>(a[0], a[1], a[2]);
 }
+
+// Photon mapping (src/layout.rs: Photon, GridRange, PhotonParams).
+struct Photon {
+    pos: array<f32, 3>,
+    id: u32,
+    power: array<f32, 3>,
+    _pad0: u32,
+    normal: array<f32, 3>,
+    _pad1: u32,
+}
+
+struct GridRange {
+    start_off: u32,
+    item_off: u32,
+    mask: u32,
+    inv_cell: f32,
+}
+
+struct PhotonParams {
+    scene_sphere: vec4<f32>,
+    pass_index: u32,
+    paths: u32,
+    capacity: u32,
+    q: f32,
+    radius: f32,
+    caustic_radius: f32,
+    record_fraction: f32,
+    final_gather: u32,
+    num_caustic: u32,
+    num_global: u32,
+    build_grid: u32,
+    build_n: u32,
+    emit_base: u32,
+    _pad: array<u32, 3>,
+    grids: array<GridRange, 3>,
+}

@@ -1,6 +1,8 @@
-//! The CPU reference backend: the path tracer of `crate::integrator::path`
-//! run over 16×16 tiles with rayon.
+//! The CPU reference backend: the integrators of `crate::integrator` run
+//! over 16×16 tiles with rayon (`render.rs`: path tracing; `photon.rs`: the
+//! photon integrator's passes).
 
+pub mod photon;
 mod render;
 
-pub use render::{render_cpu, RenderStats, TILE};
+pub use render::{render_cpu, render_tiles, thread_pool, RenderStats, SampleFn, TILE};

@@ -28,14 +28,37 @@ pub fn render_cpu(
     threads: Option<usize>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Film, RenderStats), String> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| format!("cannot start worker threads: {e}"))?;
-    let (w, h) = (scene.frame.width, scene.frame.height);
-    let mut film = Film::new(w, h);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE)).flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty))).collect();
+    let pool = thread_pool(threads)?;
+    let mut film = Film::new(scene.frame.width, scene.frame.height);
     let start = Instant::now();
+    let rays = render_tiles(scene, &mut film, first_sample, spp, &pool, progress, &|x, y, s| trace_path(scene, x, y, s));
+    film.spp = spp;
+    let (w, h) = (scene.frame.width as u64, scene.frame.height as u64);
+    let stats = RenderStats { samples: w * h * spp as u64, rays, seconds: start.elapsed().as_secs_f64() };
+    Ok((film, stats))
+}
+
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
+    rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build().map_err(|e| format!("cannot start worker threads: {e}"))
+}
+
+/// One camera sample: radiance and rays cast for (x, y, sample index).
+pub type SampleFn<'a> = dyn Fn(u32, u32, u32) -> (glam::Vec3, u32) + Sync + 'a;
+
+/// Adds samples `first_sample .. first_sample + spp` of `sample` to every
+/// pixel of `film`, in sample order; returns the rays cast. (`film.spp` is
+/// left to the caller.)
+pub fn render_tiles(
+    scene: &SceneData,
+    film: &mut Film,
+    first_sample: u32,
+    spp: u32,
+    pool: &rayon::ThreadPool,
+    progress: &(dyn Fn(u64) + Sync),
+    sample: &SampleFn,
+) -> u64 {
+    let (w, h) = (scene.frame.width, scene.frame.height);
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE)).flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty))).collect();
     let mut rays = 0u64;
     // Samples per pass: enough work per tile to amortise scheduling, small
     // enough that progress moves.
@@ -58,7 +81,7 @@ pub fn render_cpu(
                             let i = (y * w + x) as usize;
                             let (mut s, mut q) = (film.sum[i], film.sum_sq[i]);
                             for k in 0..n {
-                                let (l, r) = trace_path(scene, x, y, s0 + k);
+                                let (l, r) = sample(x, y, s0 + k);
                                 rays += r as u64;
                                 for c in 0..3 {
                                     s[c] += l[c];
@@ -92,7 +115,5 @@ pub fn render_cpu(
         }
         done += n;
     }
-    film.spp = spp;
-    let stats = RenderStats { samples: w as u64 * h as u64 * spp as u64, rays, seconds: start.elapsed().as_secs_f64() };
-    Ok((film, stats))
+    rays
 }

@@ -95,6 +95,41 @@ pub fn prelude() -> String {
     s += &u("DIM_BSDF_UV", dims::BSDF_UV);
     s += &u("DIM_ROULETTE", dims::ROULETTE);
     s += &u("RR_DEPTH", crate::integrator::path::RR_DEPTH);
+    {
+        use crate::integrator::photon as ph;
+        use crate::rng::{gather_dims as g, photon_dims as pd, streams};
+        for (name, v) in [
+            ("PDIM_LIGHT_SELECT", pd::LIGHT_SELECT),
+            ("PDIM_LIGHT_POS", pd::LIGHT_POS),
+            ("PDIM_LIGHT_DIR", pd::LIGHT_DIR),
+            ("PDIM_BOUNCE", pd::BOUNCE),
+            ("PDIM_PER_BOUNCE", pd::PER_BOUNCE),
+            ("PDIM_BSDF_UV", pd::BSDF_UV),
+            ("PDIM_STORE", pd::STORE),
+            ("PDIM_ROULETTE", pd::ROULETTE),
+            ("GDIM_PIXEL", g::PIXEL),
+            ("GDIM_CAMERA_CHAIN", g::CAMERA_CHAIN),
+            ("GDIM_NEE", g::NEE),
+            ("GDIM_LEVEL", g::LEVEL),
+            ("GDIM_PER_LEVEL", g::PER_LEVEL),
+            ("GDIM_BSDF_UV", g::BSDF_UV),
+            ("GDIM_CHAIN", g::CHAIN),
+            ("GDIM_CORNER_NEE", g::CORNER_NEE),
+            ("STREAM_PHOTON", streams::PHOTON),
+            ("STREAM_RECORD", streams::RECORD),
+            ("MAX_PHOTON_BOUNCES", ph::MAX_PHOTON_BOUNCES),
+            ("MAX_CAMERA_CHAIN", ph::MAX_CAMERA_CHAIN),
+            ("MAX_GATHER_CHAIN", ph::MAX_GATHER_CHAIN),
+            ("MAX_CORNER_LEVELS", ph::MAX_CORNER_LEVELS),
+            ("GRID_CAUSTIC", tags::GRID_CAUSTIC),
+            ("GRID_GLOBAL", tags::GRID_GLOBAL),
+            ("GRID_RECORDS", tags::GRID_RECORDS),
+        ] {
+            s += &u(name, v);
+        }
+        s += &format!("const CORNER_FACTOR: f32 = {:?};\n", ph::CORNER_FACTOR);
+        s += &format!("const NORMAL_COS: f32 = {:?};\n", ph::NORMAL_COS);
+    }
     s += &u("BVH_STACK_SIZE", crate::bvh::STACK_SIZE as u32);
     s += &u("CW_STACK_SIZE", 32);
     s += &u("PATH_WG_X", super::path_pass::PATH_WG.0);

@@ -56,6 +56,11 @@ pub fn adapter_filter(arg: Option<&str>) -> Option<String> {
     arg.map(str::to_string).or_else(|| std::env::var("LIAR_ADAPTER").ok()).filter(|s| !s.is_empty())
 }
 
+/// The adapter `--backend auto` would consider first, if any.
+pub fn best_adapter() -> Option<wgpu::AdapterInfo> {
+    adapters().first().map(|a| a.get_info())
+}
+
 pub fn choose_adapter(filter: Option<&str>) -> Result<wgpu::Adapter, GpuError> {
     let list = adapters();
     if list.is_empty() {

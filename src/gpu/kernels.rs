@@ -18,6 +18,14 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("bsdf/mirror.wgsl", include_str!("../../shaders/bsdf/mirror.wgsl")),
     ("bsdf/dielectric.wgsl", include_str!("../../shaders/bsdf/dielectric.wgsl")),
     ("camera.wgsl", include_str!("../../shaders/camera.wgsl")),
+    ("integrator/surface.wgsl", include_str!("../../shaders/integrator/surface.wgsl")),
+    ("integrator/photon/bindings.wgsl", include_str!("../../shaders/integrator/photon/bindings.wgsl")),
+    ("integrator/photon/emit.wgsl", include_str!("../../shaders/integrator/photon/emit.wgsl")),
+    ("integrator/photon/grid.wgsl", include_str!("../../shaders/integrator/photon/grid.wgsl")),
+    ("integrator/photon/grid_build.wgsl", include_str!("../../shaders/integrator/photon/grid_build.wgsl")),
+    ("integrator/photon/estimate.wgsl", include_str!("../../shaders/integrator/photon/estimate.wgsl")),
+    ("integrator/photon/records.wgsl", include_str!("../../shaders/integrator/photon/records.wgsl")),
+    ("integrator/photon/gather.wgsl", include_str!("../../shaders/integrator/photon/gather.wgsl")),
     ("integrator/path_step.wgsl", include_str!("../../shaders/integrator/path_step.wgsl")),
     ("integrator/path.wgsl", include_str!("../../shaders/integrator/path.wgsl")),
     ("integrator/wavefront.wgsl", include_str!("../../shaders/integrator/wavefront.wgsl")),
@@ -34,7 +42,21 @@ pub const FUNCTIONS: (&str, &str) = ("tests/functions.wgsl", "functions");
 pub const WF_START: (&str, &str) = ("integrator/wavefront.wgsl", "wf_start");
 pub const WF_BOUNCE: (&str, &str) = ("integrator/wavefront.wgsl", "wf_bounce");
 pub const WF_FINISH: (&str, &str) = ("integrator/wavefront.wgsl", "wf_finish");
-pub const ALL: &[(&str, &str)] = &[PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, WF_START, WF_BOUNCE, WF_FINISH];
+pub const EMIT: (&str, &str) = ("integrator/photon/emit.wgsl", "emit_photons");
+pub const GRID_BUILD: &str = "integrator/photon/grid_build.wgsl";
+pub const GRID_CLEAR: (&str, &str) = (GRID_BUILD, "grid_clear");
+pub const GRID_COUNT: (&str, &str) = (GRID_BUILD, "grid_count");
+pub const GRID_SCAN_BLOCKS: (&str, &str) = (GRID_BUILD, "grid_scan_blocks");
+pub const GRID_SCAN_TOP: (&str, &str) = (GRID_BUILD, "grid_scan_top");
+pub const GRID_SCAN_ADD: (&str, &str) = (GRID_BUILD, "grid_scan_add");
+pub const GRID_PLACE: (&str, &str) = (GRID_BUILD, "grid_place");
+pub const GRID_SORT: (&str, &str) = (GRID_BUILD, "grid_sort");
+pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_records");
+pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gather");
+pub const ALL: &[(&str, &str)] = &[
+    PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
+    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_SORT, RECORDS, GATHER,
+];
 
 pub fn source(path: &str) -> Option<&'static str> {
     SOURCES.iter().find(|(p, _)| *p == path).map(|(_, s)| *s)

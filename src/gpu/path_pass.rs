@@ -135,20 +135,49 @@ pub fn render_gpu_with(
     let timer = Timer::new(ctx);
     let mut stats = GpuStats { compile_seconds, features: features.names(), ..Default::default() };
     let start = Instant::now();
-    let (mut done, mut gpu) = (0u32, 0.0f64);
+    let mut gpu = 0.0f64;
+    stats.dispatches = sample_loop(ctx, scene, &kernel.buffers, first_sample, spp, progress, &mut |groups| {
+        kernel.dispatch(ctx, groups, timer.as_ref())?;
+        if let Some(timer) = &timer {
+            gpu += timer.seconds(ctx)?;
+        }
+        Ok(())
+    })?;
+    stats.seconds = start.elapsed().as_secs_f64();
+    stats.gpu_seconds = timer.map(|_| gpu);
+    let (film, rays) = read_film(ctx, &kernel.output, w, h, spp)?;
+    stats.rays = rays;
+    stats.samples = pixels * spp as u64;
+    Ok((film, stats))
+}
+
+/// Runs `spp` samples from `first_sample` over the image in dispatches of
+/// about [`TARGET_SUBMIT_SECONDS`]: the first is one sample of 16 rows, later
+/// ones are sized from the measured time (samples per dispatch, and bands of
+/// rows where one sample of the whole image is already slow). Writes the
+/// frame's sample and row range before each `dispatch(workgroups)`; returns
+/// the number of dispatches.
+pub fn sample_loop(
+    ctx: &GpuContext,
+    scene: &SceneData,
+    buffers: &SceneBuffers,
+    first_sample: u32,
+    spp: u32,
+    progress: &dyn Fn(u64),
+    dispatch: &mut dyn FnMut((u32, u32)) -> Result<(), GpuError>,
+) -> Result<u32, GpuError> {
+    let (w, h) = (scene.frame.width, scene.frame.height);
+    let pixels = w as u64 * h as u64;
+    let (mut done, mut dispatches) = (0u32, 0u32);
     // Seconds per pixel-sample, once measured.
     let mut per_ps: Option<f64> = None;
     while done < spp {
-        // Samples per dispatch for this pass over the image.
         let n = match per_ps {
             None => 1,
             Some(t) => ((TARGET_SUBMIT_SECONDS / (pixels as f64 * t)) as u32).clamp(1, MAX_SAMPLES_PER_DISPATCH).min(spp - done),
         };
         let mut row = 0;
         while row < h {
-            // Rows per dispatch: the whole image unless one pass of `n`
-            // samples over it would take longer than the target (a probe of
-            // 16 rows until there is a measurement).
             let rows = match per_ps {
                 None => 16,
                 Some(t) => ((TARGET_SUBMIT_SECONDS / (w as f64 * n as f64 * t)) as u32).max(1),
@@ -159,24 +188,16 @@ pub fn render_gpu_with(
             frame.sample_count = n;
             frame.row_start = row;
             frame.row_count = count;
-            kernel.buffers.write_frame(ctx, &frame);
+            buffers.write_frame(ctx, &frame);
             let t = Instant::now();
-            kernel.dispatch(ctx, (w.div_ceil(PATH_WG.0), count.div_ceil(PATH_WG.1)), timer.as_ref())?;
+            dispatch((w.div_ceil(PATH_WG.0), count.div_ceil(PATH_WG.1)))?;
             let dt = t.elapsed().as_secs_f64();
-            if let Some(timer) = &timer {
-                gpu += timer.seconds(ctx)?;
-            }
-            stats.dispatches += 1;
+            dispatches += 1;
             progress(w as u64 * count as u64 * n as u64);
             per_ps = Some((dt / (w as f64 * count as f64 * n as f64)).max(1e-12));
             row += count;
         }
         done += n;
     }
-    stats.seconds = start.elapsed().as_secs_f64();
-    stats.gpu_seconds = timer.map(|_| gpu);
-    let (film, rays) = read_film(ctx, &kernel.output, w, h, spp)?;
-    stats.rays = rays;
-    stats.samples = pixels * spp as u64;
-    Ok((film, stats))
+    Ok(dispatches)
 }

@@ -1,3 +1,5 @@
 //! Integrators. `path.rs` is the CPU twin of `shaders/integrator/path.wgsl`.
 
 pub mod path;
+pub mod photon;
+pub mod surface;

@@ -17,8 +17,6 @@ use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_pdf, bsdf_sample};
 use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
 use crate::geometry::ray::spawn_ray;
-use crate::geometry::sphere::sphere_normal_and_point;
-use crate::geometry::triangle::{triangle_normal, triangle_point};
 use crate::layout::tags;
 use crate::lights::{area_light_pdf, sample_light, sky_light_pdf};
 use crate::rng::{dims, rng_f32, rng_key};
@@ -30,25 +28,7 @@ pub const RR_DEPTH: u32 = 5;
 /// Shadow rays stop this fraction short of the sampled light point.
 pub const SHADOW_EPS: f32 = 1e-4;
 
-/// Where a ray hit: point, unit geometric normal (after flags), material and light.
-pub struct SurfaceHit {
-    pub p: Vec3,
-    pub n: Vec3,
-    pub material: u32,
-    pub light: u32,
-}
-
-pub fn surface_hit(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> SurfaceHit {
-    let ntri = scene.triangles.len() as u32;
-    if prim < ntri {
-        let tri = &scene.triangles[prim as usize];
-        SurfaceHit { p: triangle_point(tri, u, v), n: triangle_normal(tri), material: tri.material, light: tri.light }
-    } else {
-        let s = &scene.spheres[(prim - ntri) as usize];
-        let (n, p) = sphere_normal_and_point(s, origin + dir * t);
-        SurfaceHit { p, n, material: s.material, light: s.light }
-    }
-}
+pub use super::surface::{surface_hit, SurfaceHit};
 
 /// The state of one path between bounces: what the megakernel keeps in
 /// registers and the wavefront variant in a buffer (`PathState` in WGSL).

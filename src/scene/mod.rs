@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 
 pub use error::SceneError;
-pub use parse::{check_output_ext, keys, parse_scene, MAX_DEPTH, MAX_RESOLUTION, MAX_SPP};
+pub use parse::{check_output_ext, keys, parse_scene, MAX_DEPTH, MAX_PHOTONS, MAX_RESOLUTION, MAX_SPP};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraDesc {
@@ -31,6 +31,8 @@ pub struct CameraDesc {
 pub enum Integrator {
     /// Unidirectional path tracing with NEE and MIS.
     Path,
+    /// Photon mapping with final gathering and precomputed irradiance.
+    Photon,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,6 +91,8 @@ pub struct SceneDesc {
     pub shapes: Vec<ShapeDesc>,
     /// Constant radiance arriving from infinity in every direction.
     pub sky: Option<[f32; 3]>,
+    /// The `[photons]` table (defaults when absent).
+    pub photons: crate::integrator::photon::PhotonSettings,
 }
 
 /// Reads and parses a scene file.

@@ -24,7 +24,9 @@ const RADIANCE: f64 = 1e12;
 
 /// The keys each table accepts (also checked against docs/scene-format.md).
 pub mod keys {
-    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "sky"];
+    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "sky", "photons"];
+    pub const PHOTONS: &[&str] =
+        &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather"];
     pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
     pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output"];
     pub const MATERIAL: &[&str] = &["type", "albedo", "reflectance", "ior", "ior_outside"];
@@ -42,7 +44,9 @@ const MATERIAL_KEYS: &[(&str, &[&str])] =
     &[("diffuse", &["albedo"]), ("mirror", &["reflectance"]), ("dielectric", &["ior", "ior_outside"])];
 /// Accepted range of an index of refraction.
 const IOR: (f64, f64) = (1e-3, 100.0);
-const INTEGRATORS: &[&str] = &["path", "photon", "direct"];
+const INTEGRATORS: &[&str] = &["path", "photon"];
+/// Most photon paths per pass.
+pub const MAX_PHOTONS: u32 = 1 << 26;
 
 /// Parses scene text; `path` names the file in messages and anchors mesh paths.
 pub fn parse_scene(path: &Path, source: &str) -> std::result::Result<SceneDesc, SceneError> {
@@ -82,8 +86,9 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
             Some(f32x3(t.vec3("radiance", None, 0.0, RADIANCE)?))
         }
     };
+    let photons = parse_photons(top.get("photons"))?;
     let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
-    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, sky })
+    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, sky, photons })
 }
 
 fn f32x3(v: [f64; 3]) -> [f32; 3] {
@@ -131,7 +136,7 @@ fn parse_render(v: Option<&Value>, scene: &Path) -> Result<RenderSettings> {
     let integrator = t.choice("integrator", Some("path"), INTEGRATORS)?;
     let integrator = match integrator.get_ref().as_str() {
         "path" => Integrator::Path,
-        other => return err(integrator.span(), format!("integrator `{other}` is not implemented yet"), "`path`"),
+        _ => Integrator::Photon,
     };
     let backend = match t.choice("backend", Some("auto"), &["auto", "cpu", "gpu"])?.get_ref().as_str() {
         "cpu" => Backend::Cpu,
@@ -163,6 +168,38 @@ fn parse_render(v: Option<&Value>, scene: &Path) -> Result<RenderSettings> {
         }
     };
     Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs })
+}
+
+fn parse_photons(v: Option<&Value>) -> Result<crate::integrator::photon::PhotonSettings> {
+    let d = crate::integrator::photon::PhotonSettings::default();
+    let Some(v) = v else { return Ok(d) };
+    let t = Table::from_value("[photons]", v, PHOTONS)?;
+    let radius = match t.get("radius") {
+        None => None,
+        Some(r) => match r.get_ref() {
+            DeValue::String(s) if s.as_ref() == "auto" => None,
+            DeValue::String(_) => return err(r.span(), "`radius` must be a length or \"auto\"", "a number > 0 or \"auto\""),
+            _ => Some(super::reader::number(r, "radius", 1e-30, COORD)? as f32),
+        },
+    };
+    if radius == Some(0.0) {
+        return err(t.get("radius").unwrap().span(), "`radius` must be > 0", "a number > 0 or \"auto\"");
+    }
+    let s = crate::integrator::photon::PhotonSettings {
+        count: t.integer("count", Some(d.count as i64), 1, MAX_PHOTONS as i64)? as u32,
+        caustic_quality: t.number("caustic_quality", Some(d.caustic_quality as f64), 1.0, 1e6)? as f32,
+        radius,
+        gather_rays: t.integer("gather_rays", Some(d.gather_rays as i64), 1, 65536)? as u32,
+        irradiance_fraction: t.number("irradiance_fraction", Some(d.irradiance_fraction as f64), 0.0, 1.0)? as f32,
+        passes: t.integer("passes", Some(d.passes as i64), 1, 65536)? as u32,
+        alpha: t.number("alpha", Some(d.alpha as f64), 1e-3, 1.0)? as f32,
+        final_gather: t.boolean("final_gather", d.final_gather)?,
+    };
+    if s.passes as u64 * s.gather_rays as u64 > MAX_SPP as u64 {
+        let span = t.get("passes").or(t.get("gather_rays")).unwrap().span();
+        return err(span, format!("passes × gather_rays = {} samples per pixel is too many", s.passes as u64 * s.gather_rays as u64), format!("at most {MAX_SPP}"));
+    }
+    Ok(s)
 }
 
 /// Checks an output file name's extension (shared with the CLI's `-o`).

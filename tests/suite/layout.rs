@@ -15,11 +15,7 @@ macro_rules! rust_layout {
 
 #[test]
 fn rust_structs_match_wgsl_structs() {
-    let wgsl = compose("integrator/path.wgsl", &Features::all()).unwrap();
-    let module = validate(&wgsl).unwrap();
-    let mut layouter = naga::proc::Layouter::default();
-    layouter.update(module.to_ctx()).unwrap();
-    let rust = [
+    check_layouts("integrator/path.wgsl", vec![
         rust_layout!(Triangle; p0, material, p1, light, p2, flags),
         rust_layout!(Sphere; center, radius, material, light, flags, _pad),
         rust_layout!(Material; kind, _pad, albedo, params),
@@ -27,7 +23,20 @@ fn rust_structs_match_wgsl_structs() {
         rust_layout!(BvhNode; min, count, max, first),
         rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
             sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count),
-    ];
+    ]);
+    check_layouts("integrator/photon/gather.wgsl", vec![
+        rust_layout!(Photon; pos, id, power, _pad0, normal, _pad1),
+        rust_layout!(GridRange; start_off, item_off, mask, inv_cell),
+        rust_layout!(PhotonParams; scene_sphere, pass_index, paths, capacity, q, radius, caustic_radius, record_fraction,
+            final_gather, num_caustic, num_global, build_grid, build_n, emit_base, _pad, grids),
+    ]);
+}
+
+fn check_layouts(kernel: &str, rust: Vec<(&str, u32, Vec<(&str, u32)>)>) {
+    let wgsl = compose(kernel, &Features::all()).unwrap();
+    let module = validate(&wgsl).unwrap();
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).unwrap();
     for (name, size, fields) in rust {
         let (handle, ty) = module
             .types

@@ -45,7 +45,11 @@ const CASES: &[(&str, &str, &str)] = &[
     ("unknown_material_type", "type = \"diffuse\"", "type = \"velvet\""),
     ("key_for_other_material", "type = \"diffuse\"", "type = \"dielectric\""),
     ("ior_out_of_range", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"dielectric\"\nior = 0"),
-    ("unimplemented_integrator", "spp = 4", "integrator = \"photon\""),
+    ("unknown_integrator", "spp = 4", "integrator = \"direct\""),
+    ("photons_count_zero", "[render]", "[photons]\ncount = 0\n[render]"),
+    ("photons_bad_radius", "[render]", "[photons]\nradius = \"big\"\n[render]"),
+    ("photons_unknown_key", "[render]", "[photons]\nmax_photons = 50\n[render]"),
+    ("photons_alpha_range", "[render]", "[photons]\nalpha = 1.5\n[render]"),
     ("unknown_backend", "spp = 4", "backend = \"cuda\""),
     ("missing_mesh_file", "type = \"sphere\"\nradius = 1", "type = \"mesh\"\nfile = \"nowhere/bunny.ply\""),
     ("key_for_other_shape", "radius = 1", "radius = 1\nvertices = [[0, 0, 0]]"),
@@ -164,7 +168,7 @@ fn every_scene_key_is_documented() {
     for k in keys::ROTATE {
         assert!(doc.contains(&format!("{k} =")), "docs/scene-format.md does not document rotate's `{k}`");
     }
-    for list in [keys::CAMERA, keys::RENDER, keys::MATERIAL, keys::SHAPE, keys::SKY, keys::TRANSFORM] {
+    for list in [keys::CAMERA, keys::RENDER, keys::MATERIAL, keys::SHAPE, keys::SKY, keys::TRANSFORM, keys::PHOTONS] {
         for k in list {
             assert!(doc.contains(&format!("`{k}`")), "docs/scene-format.md does not document `{k}`");
         }

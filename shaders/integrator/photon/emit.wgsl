@@ -1,0 +1,124 @@
+// Photon emission and tracing, one invocation per photon path: twin of
+// src/integrator/photon/emit.rs (the algorithm is described there). Stored
+// photons are appended with atomics; their ids (path x MAX_PHOTON_BOUNCES
+// + bounce) make the grid built from them independent of that order.
+#import integrator/photon/bindings.wgsl
+#import shared/rng.wgsl
+#import shared/sampling.wgsl
+#import geometry/ray.wgsl
+#import bvh/traverse.wgsl
+#import lights/lights.wgsl
+#import bsdf/bsdf.wgsl
+#import integrator/surface.wgsl
+
+struct Emitted {
+    ray: Ray,
+    power: vec3<f32>,
+}
+
+fn emit_photon(key: u32) -> Emitted {
+    let light = lights[select_light(rng_f32(key, PDIM_LIGHT_SELECT))];
+    let le = v3(light.emission);
+    let scale = 1.0 / (light.select_pdf * f32(params.paths));
+#ifdef HAS_SKY
+    if (light.kind == LIGHT_SKY) {
+        let d = -uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+        let c = params.scene_sphere.xyz;
+        let r = params.scene_sphere.w;
+        let basis = onb(d);
+        let disk = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
+        let o = c - d * r + (basis.t * disk.x + basis.b * disk.y) * r;
+        return Emitted(Ray(o, d), le * (PI * r * r * 4.0 * PI * scale));
+    }
+#endif
+    var p: vec3<f32>;
+    var n: vec3<f32>;
+    let u0 = rng_f32(key, PDIM_LIGHT_POS);
+    let u1 = rng_f32(key, PDIM_LIGHT_POS + 1u);
+    if (light.kind == LIGHT_TRIANGLE) {
+        let tri = triangles[light.prim];
+        let b = uniform_triangle(u0, u1);
+        p = triangle_point(tri, b.x, b.y);
+        n = triangle_normal(tri);
+    } else {
+#ifdef HAS_SPHERES
+        let s = spheres[light.prim];
+        let surf = sphere_normal_and_point(s, v3(s.center) + uniform_sphere(u0, u1) * s.radius);
+        p = surf.p;
+        n = surf.n;
+#endif
+    }
+    let l = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+    let basis = onb(n);
+    let d = normalize(basis.t * l.x + basis.b * l.y + n * l.z);
+    return Emitted(spawn_ray(p, n, d), le * (PI * light.area * scale));
+}
+
+fn store_photon(caustic: bool, ph: Photon) {
+    if (caustic) {
+        let slot = atomicAdd(&counters[0], 1u);
+        if (slot < params.capacity) {
+            raw_caustic[slot] = ph;
+        }
+    } else {
+        let slot = atomicAdd(&counters[1], 1u);
+        if (slot < params.capacity) {
+            raw_global[slot] = ph;
+        }
+    }
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let index = params.emit_base + gid.y * groups.x * 64u + gid.x;
+    if (index >= params.paths) {
+        return;
+    }
+    let key = photon_key(frame.seed, params.pass_index, index);
+    let e = emit_photon(key);
+    var ray = e.ray;
+    var beta = e.power;
+    var all_specular = true;
+    var rays = 0u;
+    for (var bounce = 0u; bounce < MAX_PHOTON_BOUNCES; bounce++) {
+        if (max(beta.x, max(beta.y, beta.z)) <= 0.0) {
+            break;
+        }
+        let hit = intersect_scene(ray, F32_MAX);
+        rays++;
+        if (hit.prim == NONE) {
+            break;
+        }
+        let s = surface_hit(hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+        let wo = -ray.dir;
+        let cos_o = dot(s.n, wo);
+        let n = select(-s.n, s.n, cos_o >= 0.0);
+        let material = materials[s.material];
+        let base = PDIM_BOUNCE + bounce * PDIM_PER_BOUNCE;
+        if (!bsdf_is_delta(material)) {
+            let id = index * MAX_PHOTON_BOUNCES + bounce;
+            var ph = Photon(array<f32, 3>(s.p.x, s.p.y, s.p.z), id, array<f32, 3>(0.0, 0.0, 0.0), 0u, array<f32, 3>(n.x, n.y, n.z), 0u);
+            if (all_specular && bounce > 0u) {
+                ph.power = array<f32, 3>(beta.x, beta.y, beta.z);
+                store_photon(true, ph);
+            } else if (rng_f32(key, base + PDIM_STORE) * params.q < 1.0) {
+                let pw = beta * params.q;
+                ph.power = array<f32, 3>(pw.x, pw.y, pw.z);
+                store_photon(false, ph);
+            }
+        }
+        let bs = bsdf_sample(material, n, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
+        if (bs.pdf <= 0.0) {
+            break;
+        }
+        let next = beta * bs.weight;
+        let q = min(max(next.x, max(next.y, next.z)) / max(beta.x, max(beta.y, beta.z)), 1.0);
+        if (rng_f32(key, base + PDIM_ROULETTE) >= q) {
+            break;
+        }
+        beta = next / q;
+        all_specular = all_specular && bs.delta;
+        ray = spawn_ray(s.p, s.n, bs.wi);
+    }
+    atomicAdd(&counters[2], rays);
+}

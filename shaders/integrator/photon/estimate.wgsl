@@ -1,0 +1,69 @@
+// Density estimates and irradiance records, twin of
+// src/integrator/photon/estimate.rs (box kernel for the global map, cone
+// filter for caustics, normal test; records after Christensen 1999).
+#import integrator/photon/grid.wgsl
+#import shared/sampling.wgsl
+
+fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
+    let g = params.grids[gi];
+    let cells = grid_cells(g, x, r);
+    let r2 = r * r;
+    var sum = vec3<f32>(0.0);
+    for (var c = 0u; c < cells.count; c++) {
+        let range = bucket_range(g, cells.bucket[c]);
+        for (var k = range.x; k < range.y; k++) {
+            let p = grid_items[g.item_off + k];
+            let d = v3(p.pos) - x;
+            if (dot(d, d) < r2 && dot(n, v3(p.normal)) >= NORMAL_COS) {
+                sum += v3(p.power);
+            }
+        }
+    }
+    return sum * (1.0 / (PI * r * r));
+}
+
+fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
+    let g = params.grids[gi];
+    let cells = grid_cells(g, x, r);
+    let r2 = r * r;
+    var sum = vec3<f32>(0.0);
+    for (var c = 0u; c < cells.count; c++) {
+        let range = bucket_range(g, cells.bucket[c]);
+        for (var k = range.x; k < range.y; k++) {
+            let p = grid_items[g.item_off + k];
+            let d = v3(p.pos) - x;
+            let d2 = dot(d, d);
+            if (d2 < r2 && dot(n, v3(p.normal)) >= NORMAL_COS) {
+                sum += v3(p.power) * (1.0 - sqrt(d2) / r);
+            }
+        }
+    }
+    return sum * (3.0 / (PI * r * r));
+}
+
+fn carries_record(seed: u32, pass_index: u32, id: u32, fraction: f32) -> bool {
+    return rng_f32(rng_key(seed ^ STREAM_RECORD, id, pass_index), 0u) < fraction;
+}
+
+fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
+    let g = params.grids[GRID_RECORDS];
+    let cells = grid_cells(g, x, r);
+    var best = F32_MAX;
+    var e = vec3<f32>(0.0);
+    for (var c = 0u; c < cells.count; c++) {
+        let range = bucket_range(g, cells.bucket[c]);
+        for (var k = range.x; k < range.y; k++) {
+            let rec = grid_items[g.item_off + k];
+            let d = v3(rec.pos) - x;
+            let d2 = dot(d, d);
+            if (d2 < r * r && d2 < best && dot(n, v3(rec.normal)) >= NORMAL_COS) {
+                best = d2;
+                e = v3(rec.power);
+            }
+        }
+    }
+    if (best < F32_MAX) {
+        return e;
+    }
+    return irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, r);
+}

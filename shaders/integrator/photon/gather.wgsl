@@ -1,0 +1,164 @@
+// The photon integrator's camera pass, twin of
+// src/integrator/photon/gather.rs (the decomposition is described there and
+// in docs/photon-mapping.md). One invocation per pixel of rows
+// frame.row_start .. + frame.row_count adds frame.sample_count samples from
+// frame.sample_start to the film, in sample order, as the path kernel does.
+#import integrator/photon/estimate.wgsl
+#import shared/sampling.wgsl
+#import geometry/ray.wgsl
+#import bvh/traverse.wgsl
+#import lights/lights.wgsl
+#import bsdf/bsdf.wgsl
+#import camera.wgsl
+#import integrator/surface.wgsl
+
+struct Vertex {
+    s: SurfaceHit,
+    n: vec3<f32>,
+    wo: vec3<f32>,
+    front: bool,
+    t: f32,
+    found: bool,
+}
+
+struct Chain {
+    v: Vertex,
+    beta: vec3<f32>,
+    l: vec3<f32>,
+    rays: u32,
+}
+
+fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: u32, rays: ptr<function, u32>) -> vec3<f32> {
+    if (frame.num_lights == 0u) {
+        return vec3<f32>(0.0);
+    }
+    let ls = sample_light(s.p, rng_f32(key, d), rng_f32(key, d + 1u), rng_f32(key, d + 2u));
+    if (ls.pdf <= 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let f = bsdf_eval(m, n, wo, ls.wi);
+    if (max(f.x, max(f.y, f.z)) <= 0.0) {
+        return vec3<f32>(0.0);
+    }
+    *rays += 1u;
+    if (occluded(spawn_ray(s.p, s.n, ls.wi), ls.dist * (1.0 - SHADOW_EPS))) {
+        return vec3<f32>(0.0);
+    }
+    return f * ls.radiance / ls.pdf;
+}
+
+fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max_chain: u32) -> Chain {
+    var out: Chain;
+    out.beta = beta0;
+    out.l = vec3<f32>(0.0);
+    out.rays = 0u;
+    out.v.found = false;
+    var ray = ray0;
+    var k = 0u;
+    loop {
+        let hit = intersect_scene(ray, F32_MAX);
+        out.rays++;
+        if (hit.prim == NONE) {
+#ifdef HAS_SKY
+            if (camera && frame.sky_light != NONE) {
+                out.l += out.beta * v3(lights[frame.sky_light].emission);
+            }
+#endif
+            return out;
+        }
+        let s = surface_hit(hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+        let wo = -ray.dir;
+        let cos_o = dot(s.n, wo);
+        if (camera && s.light != NONE && cos_o > 0.0) {
+            out.l += out.beta * v3(lights[s.light].emission);
+        }
+        let n = select(-s.n, s.n, cos_o >= 0.0);
+        let m = materials[s.material];
+        if (!bsdf_is_delta(m)) {
+            out.v = Vertex(s, n, wo, cos_o >= 0.0, hit.t, true);
+            return out;
+        }
+        if (k >= max_chain) {
+            return out;
+        }
+        let bs = bsdf_sample(m, n, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        if (bs.pdf <= 0.0) {
+            return out;
+        }
+        out.beta *= bs.weight;
+        ray = spawn_ray(s.p, s.n, bs.wi);
+        k++;
+    }
+    return out;
+}
+
+struct Sample {
+    l: vec3<f32>,
+    rays: u32,
+}
+
+fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
+    let key = rng_key(frame.seed, py * frame.width + px, sample);
+    let ray = camera_ray(f32(px) + rng_f32(key, GDIM_PIXEL), f32(py) + rng_f32(key, GDIM_PIXEL + 1u));
+    let c = follow_chain(ray, vec3<f32>(1.0), true, key, GDIM_CAMERA_CHAIN, MAX_CAMERA_CHAIN);
+    var beta = c.beta;
+    var l = c.l;
+    var rays = c.rays;
+    if (!c.v.found) {
+        return Sample(l, rays);
+    }
+    var v = c.v;
+    let r = params.radius;
+    let rc = params.caustic_radius;
+    let m = materials[v.s.material];
+    if (params.final_gather == 0u) {
+        let e = irradiance_box(GRID_GLOBAL, v.s.p, v.n, r) + irradiance_box(GRID_CAUSTIC, v.s.p, v.n, r);
+        return Sample(l + beta * m.albedo.xyz * FRAC_1_PI * e, rays);
+    }
+    l += beta * direct(v.s, v.n, v.wo, m, key, GDIM_NEE, &rays);
+    l += beta * m.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, v.s.p, v.n, rc);
+    for (var level = 0u; level <= MAX_CORNER_LEVELS; level++) {
+        let base = GDIM_LEVEL + level * GDIM_PER_LEVEL;
+        let mv = materials[v.s.material];
+        let bs = bsdf_sample(mv, v.n, v.wo, v.front, true, rng_f32(key, base + GDIM_BSDF_UV), rng_f32(key, base + GDIM_BSDF_UV + 1u));
+        if (bs.pdf <= 0.0) {
+            break;
+        }
+        beta *= bs.weight;
+        let g = follow_chain(spawn_ray(v.s.p, v.s.n, bs.wi), beta, false, key, base + GDIM_CHAIN, MAX_GATHER_CHAIN);
+        beta = g.beta;
+        rays += g.rays;
+        if (!g.v.found) {
+            break;
+        }
+        let y = g.v;
+        let my = materials[y.s.material];
+        if (y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS) {
+            l += beta * direct(y.s, y.n, y.wo, my, key, base + GDIM_CORNER_NEE, &rays);
+            l += beta * my.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, y.s.p, y.n, rc);
+            v = y;
+            continue;
+        }
+        l += beta * my.albedo.xyz * FRAC_1_PI * cached_irradiance(y.s.p, y.n, r);
+        break;
+    }
+    return Sample(l, rays);
+}
+
+@compute @workgroup_size(PATH_WG_X, PATH_WG_Y, 1)
+fn photon_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let y = frame.row_start + gid.y;
+    if (gid.x >= frame.width || gid.y >= frame.row_count || y >= frame.height) {
+        return;
+    }
+    let pixel = y * frame.width + gid.x;
+    var sum = film[2u * pixel];
+    var sq = film[2u * pixel + 1u];
+    for (var k = 0u; k < frame.sample_count; k++) {
+        let s = photon_sample(gid.x, y, frame.sample_start + k);
+        sum += vec4<f32>(s.l, f32(s.rays));
+        sq += vec4<f32>(s.l * s.l, 0.0);
+    }
+    film[2u * pixel] = sum;
+    film[2u * pixel + 1u] = sq;
+}

@@ -1,0 +1,205 @@
+// Building one photon grid (params.build_grid, from params.build_n source
+// items): the GPU side of PhotonGrid::build (src/integrator/photon/grid.rs;
+// host steps in src/gpu/photon_grid.rs). A counting sort:
+//   grid_clear  - zero the bucket counts
+//   grid_count  - each item's bucket; count per bucket (atomic adds commute)
+//   grid_scan_* - exclusive prefix sum of the counts into grid_start
+//   grid_clear, grid_place - an item's slot is its bucket start plus a cursor
+//   grid_sort   - each bucket's slots sorted by photon id (Shell sort; ids
+//                 are unique), then the items copied into grid_items.
+// The cursor order of grid_place depends on thread timing; the sort by id
+// removes it, so the grid is the same, bit for bit, on every run.
+#import integrator/photon/grid.wgsl
+
+const SCAN_WG: u32 = 256u;
+
+fn src_item(i: u32) -> Photon {
+    switch params.build_grid {
+        case GRID_CAUSTIC: {
+            return raw_caustic[i];
+        }
+        case GRID_GLOBAL: {
+            return raw_global[i];
+        }
+        default: {
+            return records[i];
+        }
+    }
+}
+
+fn build_range() -> GridRange {
+    return params.grids[params.build_grid];
+}
+
+fn linear_id(gid: vec3<u32>, groups: vec3<u32>, wg: u32) -> u32 {
+    return gid.y * groups.x * wg + gid.x;
+}
+
+@compute @workgroup_size(256, 1, 1)
+fn grid_clear(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = linear_id(gid, groups, 256u);
+    if (b <= build_range().mask) {
+        atomicStore(&scratch_count[b], 0u);
+    }
+}
+
+@compute @workgroup_size(256, 1, 1)
+fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = linear_id(gid, groups, 256u);
+    if (i >= params.build_n) {
+        return;
+    }
+    let item = src_item(i);
+    if (item.id == NONE) {
+        scratch_bucket[i] = NONE;
+        return;
+    }
+    let g = build_range();
+    let b = cell_bucket(cell_of(v3(item.pos), g.inv_cell), g.mask);
+    scratch_bucket[i] = b;
+    atomicAdd(&scratch_count[b], 1u);
+}
+
+var<workgroup> scan_tmp: array<u32, 256>;
+
+// Inclusive scan of scan_tmp by the workgroup (Hillis-Steele).
+fn workgroup_scan(lid: u32) {
+    for (var off = 1u; off < SCAN_WG; off *= 2u) {
+        workgroupBarrier();
+        var v = 0u;
+        if (lid >= off) {
+            v = scan_tmp[lid - off];
+        }
+        workgroupBarrier();
+        scan_tmp[lid] += v;
+    }
+    workgroupBarrier();
+}
+
+// Per block of 256 buckets: exclusive prefix within the block, block total.
+@compute @workgroup_size(256, 1, 1)
+fn grid_scan_blocks(@builtin(local_invocation_id) lid3: vec3<u32>, @builtin(workgroup_id) wid3: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let lid = lid3.x;
+    let block = wid3.y * groups.x + wid3.x;
+    let g = build_range();
+    if (block * SCAN_WG > g.mask) {
+        return;
+    }
+    let b = block * SCAN_WG + lid;
+    var c = 0u;
+    if (b <= g.mask) {
+        c = atomicLoad(&scratch_count[b]);
+    }
+    scan_tmp[lid] = c;
+    workgroup_scan(lid);
+    if (b <= g.mask) {
+        grid_start[g.start_off + b] = scan_tmp[lid] - c;
+    }
+    if (lid == SCAN_WG - 1u) {
+        block_sums[block] = scan_tmp[lid];
+    }
+}
+
+// One workgroup: exclusive prefix of the block sums; the grand total ends
+// the grid's starts.
+@compute @workgroup_size(256, 1, 1)
+fn grid_scan_top(@builtin(local_invocation_id) lid3: vec3<u32>) {
+    let lid = lid3.x;
+    let g = build_range();
+    let blocks = (g.mask + 1u + SCAN_WG - 1u) / SCAN_WG;
+    let per = (blocks + SCAN_WG - 1u) / SCAN_WG;
+    let first = lid * per;
+    var total = 0u;
+    for (var k = 0u; k < per; k++) {
+        if (first + k < blocks) {
+            total += block_sums[first + k];
+        }
+    }
+    scan_tmp[lid] = total;
+    workgroup_scan(lid);
+    var acc = scan_tmp[lid] - total;
+    for (var k = 0u; k < per; k++) {
+        if (first + k < blocks) {
+            let v = block_sums[first + k];
+            block_sums[first + k] = acc;
+            acc += v;
+        }
+    }
+    if (lid == SCAN_WG - 1u) {
+        grid_start[g.start_off + g.mask + 1u] = scan_tmp[lid];
+    }
+}
+
+@compute @workgroup_size(256, 1, 1)
+fn grid_scan_add(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = linear_id(gid, groups, 256u);
+    let g = build_range();
+    if (b <= g.mask) {
+        grid_start[g.start_off + b] += block_sums[b / SCAN_WG];
+    }
+}
+
+@compute @workgroup_size(256, 1, 1)
+fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = linear_id(gid, groups, 256u);
+    if (i >= params.build_n) {
+        return;
+    }
+    let b = scratch_bucket[i];
+    if (b == NONE) {
+        return;
+    }
+    let g = build_range();
+    let slot = grid_start[g.start_off + b] + atomicAdd(&scratch_count[b], 1u);
+    scratch_idx[slot] = i;
+    scratch_key[slot] = src_item(i).id;
+}
+
+// One invocation per bucket: Shell sort (Ciura's gaps) of its slots by id,
+// then the items in that order.
+@compute @workgroup_size(64, 1, 1)
+fn grid_sort(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = linear_id(gid, groups, 64u);
+    let g = build_range();
+    if (b > g.mask) {
+        return;
+    }
+    let range = bucket_range(g, b);
+    let n = range.y - range.x;
+    // Ciura's gaps, extended by x 2.25 for large buckets.
+    var gaps = array<u32, 32>(1u, 4u, 10u, 23u, 57u, 132u, 301u, 701u, 1750u, 0u, 0u, 0u, 0u, 0u, 0u, 0u,
+                              0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
+    var top = 8u;
+    while (gaps[top] < n && top < 31u) {
+        gaps[top + 1u] = gaps[top] * 9u / 4u;
+        top++;
+    }
+    for (var gi = i32(top); gi >= 0; gi--) {
+        let gap = gaps[gi];
+        if (gap >= n) {
+            continue;
+        }
+        for (var i = gap; i < n; i++) {
+            let key = scratch_key[range.x + i];
+            let idx = scratch_idx[range.x + i];
+            var j = i;
+            loop {
+                if (j < gap) {
+                    break;
+                }
+                let k = scratch_key[range.x + j - gap];
+                if (k <= key) {
+                    break;
+                }
+                scratch_key[range.x + j] = k;
+                scratch_idx[range.x + j] = scratch_idx[range.x + j - gap];
+                j -= gap;
+            }
+            scratch_key[range.x + j] = key;
+            scratch_idx[range.x + j] = idx;
+        }
+    }
+    for (var k = range.x; k < range.y; k++) {
+        grid_items[g.item_off + k] = src_item(scratch_idx[k]);
+    }
+}

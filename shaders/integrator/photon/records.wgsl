@@ -1,0 +1,23 @@
+// Irradiance records (Christensen 1999): one invocation per global photon
+// in grid order; a selected photon's record holds E from both maps. Twin of
+// make_record in src/integrator/photon/estimate.rs.
+#import integrator/photon/estimate.wgsl
+
+@compute @workgroup_size(64, 1, 1)
+fn make_records(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let slot = gid.y * groups.x * 64u + gid.x;
+    if (slot >= params.num_global) {
+        return;
+    }
+    let p = grid_items[params.grids[GRID_GLOBAL].item_off + slot];
+    var rec = Photon(p.pos, NONE, array<f32, 3>(0.0, 0.0, 0.0), 0u, p.normal, 0u);
+    if (carries_record(frame.seed, params.pass_index, p.id, params.record_fraction)) {
+        let x = v3(p.pos);
+        let n = v3(p.normal);
+        let r = params.radius;
+        let e = irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, r);
+        rec.id = slot;
+        rec.power = array<f32, 3>(e.x, e.y, e.z);
+    }
+    records[slot] = rec;
+}

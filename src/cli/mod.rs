@@ -1,0 +1,89 @@
+//! Command-line interface. Exit codes: 0 success, 2 user error (bad scene,
+//! bad option, unavailable backend, a scene too large for the chosen GPU),
+//! 1 failure while rendering or writing.
+
+mod render;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use liar_gpu::gpu::context::adapter_filter;
+use render::{render, RenderArgs};
+
+#[derive(Parser)]
+#[command(name = "liar-gpu", version, about = "A physically based GPU renderer with a CPU reference twin")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a TOML scene to EXR (linear float) and/or PNG (sRGB).
+    Render(RenderArgs),
+    /// Compare two EXRs written by liar-gpu statistically (per pixel, per
+    /// tile, whole image); exit code 1 when they disagree.
+    Compare {
+        /// First image (an EXR with variance channels, as liar-gpu writes).
+        a: PathBuf,
+        /// Second image, same size.
+        b: PathBuf,
+        /// Tile side in pixels for the tile-mean test.
+        #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=4096))]
+        tile: u32,
+    },
+    /// List GPU adapters, the one that would be chosen, its limits and
+    /// features. `--backend auto` renders on a hardware GPU when there is
+    /// one and on the CPU backend otherwise; a software adapter (lavapipe)
+    /// only when asked for (`--backend gpu`, `--adapter`, $LIAR_ADAPTER).
+    Info {
+        /// Choose the adapter whose name contains this (case-insensitive);
+        /// default: $LIAR_ADAPTER, else a real GPU first, then lavapipe.
+        #[arg(long)]
+        adapter: Option<String>,
+    },
+}
+
+pub fn run() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match cli.command {
+        Command::Render(args) => render(args),
+        Command::Compare { a, b, tile } => compare(&a, &b, tile),
+        Command::Info { adapter } => {
+            print!("{}", liar_gpu::gpu::adapter_report(adapter_filter(adapter.as_deref()).as_deref()));
+            0
+        }
+    }
+}
+
+fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32) -> i32 {
+    let load = |p: &std::path::Path| -> Result<liar_gpu::stats::Estimate, String> {
+        let (w, h, mean, var) = liar_gpu::image_io::read_exr(p)?;
+        let var = var.ok_or_else(|| format!("`{}` has no variance channels (not written by liar-gpu?)", p.display()))?;
+        let spp = liar_gpu::image_io::read_exr_spp(p).unwrap_or(0);
+        Ok(liar_gpu::stats::Estimate { width: w, height: h, spp, mean, var_of_mean: var })
+    };
+    let (ea, eb) = match (load(a), load(b)) {
+        (Ok(x), Ok(y)) => (x, y),
+        (Err(e), _) | (_, Err(e)) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    if (ea.width, ea.height) != (eb.width, eb.height) {
+        eprintln!("error: image sizes differ: {}x{} vs {}x{}", ea.width, ea.height, eb.width, eb.height);
+        return 2;
+    }
+    let c = liar_gpu::stats::compare(&ea, &eb, tile);
+    println!("{c}");
+    println!("{}", if c.pass() { "agree" } else { "DISAGREE" });
+    if c.pass() { 0 } else { 1 }
+}

@@ -1,0 +1,314 @@
+//! `liar-gpu render`: options, backend choice, the integrators, outputs and
+//! the summary.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use liar_gpu::cpu::photon::{render_photon_cpu, PhotonStats};
+use liar_gpu::cpu::render_cpu;
+use liar_gpu::film::Film;
+use liar_gpu::gpu::context::{adapter_filter, best_adapter};
+use liar_gpu::gpu::photon_pass::render_photon_gpu;
+use liar_gpu::gpu::{render_gpu, GpuContext, GpuError};
+use liar_gpu::image_io::write_output;
+use liar_gpu::scene::{load_scene, Backend, Integrator, SceneDesc, MAX_PHOTONS, MAX_SPP};
+use liar_gpu::scene_data::{build_scene, SceneData};
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// The scene file (see docs/scene-format.md).
+    scene: PathBuf,
+    /// Output file; format from the extension (.exr or .png). Repeatable.
+    /// Overrides the scene's `render.output`.
+    #[arg(short, long = "output")]
+    output: Vec<PathBuf>,
+    /// Samples per pixel (overrides `render.spp`; path tracer only: the
+    /// photon integrator takes passes × gather rays).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
+    spp: Option<u32>,
+    /// RNG seed (overrides `render.seed`).
+    #[arg(long)]
+    seed: Option<u32>,
+    /// Integrator (overrides `render.integrator`).
+    #[arg(long, value_enum)]
+    integrator: Option<IntegratorArg>,
+    /// Backend (overrides `render.backend`). `auto`: a hardware GPU if there
+    /// is one, else the CPU; lavapipe only with `gpu` or `--adapter`.
+    #[arg(long, value_enum)]
+    backend: Option<BackendArg>,
+    /// CPU worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Option<u32>,
+    /// GPU adapter: a substring of its name (default: $LIAR_ADAPTER, else a
+    /// real GPU first, then lavapipe). See `liar-gpu info`.
+    #[arg(long)]
+    adapter: Option<String>,
+    /// Photon paths per pass (overrides `photons.count`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_PHOTONS as i64))]
+    photons: Option<u32>,
+    /// Progressive photon passes (overrides `photons.passes`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    passes: Option<u32>,
+    /// Camera samples per pixel and pass, one gather ray each (overrides
+    /// `photons.gather_rays`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    gather_rays: Option<u32>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum IntegratorArg {
+    Path,
+    Photon,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BackendArg {
+    Auto,
+    Cpu,
+    Gpu,
+}
+
+/// Applies the command line's overrides to the scene's settings.
+fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
+    if let Some(s) = args.spp {
+        desc.render.spp = s;
+    }
+    if let Some(s) = args.seed {
+        desc.render.seed = s;
+    }
+    match args.integrator {
+        Some(IntegratorArg::Path) => desc.render.integrator = Integrator::Path,
+        Some(IntegratorArg::Photon) => desc.render.integrator = Integrator::Photon,
+        None => {}
+    }
+    if let Some(b) = args.backend {
+        desc.render.backend = match b {
+            BackendArg::Auto => Backend::Auto,
+            BackendArg::Cpu => Backend::Cpu,
+            BackendArg::Gpu => Backend::Gpu,
+        };
+    }
+    let p = &mut desc.photons;
+    p.count = args.photons.unwrap_or(p.count);
+    p.passes = args.passes.unwrap_or(p.passes);
+    p.gather_rays = args.gather_rays.unwrap_or(p.gather_rays);
+    if p.passes as u64 * p.gather_rays as u64 > MAX_SPP as u64 {
+        return Err(format!("--passes × --gather-rays = {} samples per pixel; at most {MAX_SPP}", p.passes as u64 * p.gather_rays as u64));
+    }
+    if !args.output.is_empty() {
+        for o in &args.output {
+            liar_gpu::scene::check_output_ext(&o.to_string_lossy()).map_err(|e| format!("{e}\n   = expected a file name ending in .exr or .png"))?;
+        }
+        desc.render.outputs = args.output.clone();
+    }
+    for o in &desc.render.outputs {
+        check_writable(o)?;
+    }
+    Ok(())
+}
+
+/// Refuses an output that cannot be written, before any rendering.
+fn check_writable(path: &Path) -> Result<(), String> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(format!("cannot write `{}`: directory `{}` does not exist", path.display(), dir.display()));
+    }
+    if path.is_dir() {
+        return Err(format!("cannot write `{}`: it is a directory", path.display()));
+    }
+    let existed = path.exists();
+    match std::fs::OpenOptions::new().append(true).create(true).open(path) {
+        Ok(_) => {
+            if !existed {
+                let _ = std::fs::remove_file(path);
+            }
+            Ok(())
+        }
+        Err(e) => Err(format!("cannot write `{}`: {e}", path.display())),
+    }
+}
+
+/// The GPU to render on, or `None` for the CPU backend (with the note to print).
+fn choose_gpu(backend: Backend, filter: Option<&str>) -> Result<(Option<GpuContext>, Option<String>), String> {
+    match backend {
+        Backend::Cpu => Ok((None, None)),
+        Backend::Gpu => GpuContext::new(filter).map(|c| (Some(c), None)).map_err(|e| format!("--backend gpu: {e}")),
+        // A named adapter is asked for: it must exist.
+        Backend::Auto if filter.is_some() => GpuContext::new(filter).map(|c| (Some(c), None)).map_err(|e| format!("--adapter: {e}")),
+        Backend::Auto => match best_adapter() {
+            None => Ok((None, Some(format!("rendering on the CPU: {}", GpuError::NoAdapter)))),
+            Some(info) if info.device_type == wgpu::DeviceType::Cpu => Ok((
+                None,
+                Some(format!("rendering on the CPU backend: the only GPU adapter is a software one ({}), slower than the CPU backend on the same cores; --backend gpu uses it", info.name)),
+            )),
+            Some(_) => match GpuContext::new(None) {
+                Ok(c) => Ok((Some(c), None)),
+                Err(e) => Ok((None, Some(format!("rendering on the CPU: {e}")))),
+            },
+        },
+    }
+}
+
+struct Rendered {
+    film: Film,
+    samples: u64,
+    rays: u64,
+    seconds: f64,
+    device: String,
+    photons: Option<PhotonStats>,
+}
+
+fn run_cpu(desc: &SceneDesc, scene: &SceneData, threads: Option<usize>, bar: &ProgressBar) -> Result<Rendered, (i32, String)> {
+    let t = threads.unwrap_or_else(rayon::current_num_threads);
+    let device = format!("cpu ({t} threads)");
+    match desc.render.integrator {
+        Integrator::Path => {
+            let (film, s) = render_cpu(scene, 0, desc.render.spp, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
+            Ok(Rendered { film, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None })
+        }
+        Integrator::Photon => {
+            let (film, s) = render_photon_cpu(scene, &desc.photons, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
+            Ok(Rendered { film, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s) })
+        }
+    }
+}
+
+fn run_gpu(desc: &SceneDesc, scene: &SceneData, ctx: &GpuContext, bar: &ProgressBar) -> Result<Rendered, GpuError> {
+    match desc.render.integrator {
+        Integrator::Path => {
+            let (film, s) = render_gpu(ctx, scene, 0, desc.render.spp, &|n| bar.inc(n))?;
+            let gpu_time = s.gpu_seconds.map(|g| format!(", {g:.2} s GPU time")).unwrap_or_default();
+            let device = format!("gpu ({}{gpu_time}, {} dispatches)", ctx.info.name, s.dispatches);
+            Ok(Rendered { film, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None })
+        }
+        Integrator::Photon => {
+            let (film, s) = render_photon_gpu(ctx, scene, &desc.photons, &|n| bar.inc(n))?;
+            let device = format!("gpu ({})", ctx.info.name);
+            Ok(Rendered { film, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s) })
+        }
+    }
+}
+
+pub fn render(args: RenderArgs) -> i32 {
+    let mut desc = match load_scene(&args.scene) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("{e}");
+            return 2;
+        }
+    };
+    if let Err(e) = apply(&args, &mut desc) {
+        eprintln!("error: {e}");
+        return 2;
+    }
+    let filter = adapter_filter(args.adapter.as_deref());
+    let (gpu, note) = match choose_gpu(desc.render.backend, filter.as_deref()) {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    if let Some(n) = note {
+        eprintln!("note: {n}");
+    }
+    let scene = build_scene(&desc);
+    let (w, h) = (desc.camera.width, desc.camera.height);
+    let spp = match desc.render.integrator {
+        Integrator::Path => desc.render.spp,
+        Integrator::Photon => desc.photons.passes * desc.photons.gather_rays,
+    };
+    let bar = progress_bar(w as u64 * h as u64 * spp as u64);
+    let threads = args.threads.map(|t| t as usize);
+    let result = match &gpu {
+        None => run_cpu(&desc, &scene, threads, &bar),
+        Some(ctx) => match run_gpu(&desc, &scene, ctx, &bar) {
+            Ok(r) => Ok(r),
+            // With --backend auto, a scene the device cannot hold goes to the CPU.
+            Err(e @ GpuError::TooLarge { .. }) if desc.render.backend == Backend::Auto => {
+                bar.suspend(|| eprintln!("note: rendering on the CPU: {e}"));
+                bar.reset();
+                run_cpu(&desc, &scene, threads, &bar)
+            }
+            Err(e @ GpuError::TooLarge { .. }) => Err((2, format!("--backend gpu: {e}; use --backend cpu or auto"))),
+            Err(e) => Err((1, format!("GPU render failed: {e}"))),
+        },
+    };
+    bar.finish_and_clear();
+    let r = match result {
+        Ok(r) => r,
+        Err((code, e)) => {
+            eprintln!("error: {e}");
+            return code;
+        }
+    };
+    for out in &desc.render.outputs {
+        if let Err(e) = write_output(out, &r.film) {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    }
+    if let Some(p) = &r.photons {
+        print_passes(p);
+    }
+    let outs: Vec<String> = desc.render.outputs.iter().map(|p| p.display().to_string()).collect();
+    eprintln!(
+        "{w}x{h}, {spp} spp, {:.2} s wall on {}: {:.3} M samples/s, {:.3} M rays/s -> {}",
+        r.seconds,
+        r.device,
+        r.samples as f64 / r.seconds / 1e6,
+        r.rays as f64 / r.seconds / 1e6,
+        outs.join(", ")
+    );
+    if !r.film.all_finite_non_negative() {
+        eprintln!("warning: the image has non-finite or negative values");
+    }
+    0
+}
+
+/// One line per photon pass (the first and last few when there are many).
+fn print_passes(s: &PhotonStats) {
+    let n = s.passes.len();
+    for (k, p) in s.passes.iter().enumerate() {
+        if n > 8 && (3..n - 2).contains(&k) {
+            if k == 3 {
+                eprintln!("  ... {} more passes", n - 5);
+            }
+            continue;
+        }
+        eprintln!(
+            "pass {k}: photons {:.3} s, grids {:.3} s, records {:.3} s, gather {:.3} s; caustic {}, global {}, records {}; {:.1} MiB; r = {:.4}, caustic r = {:.4}",
+            p.trace_seconds,
+            p.grid_seconds,
+            p.record_seconds,
+            p.gather_seconds,
+            p.caustic_photons,
+            p.global_photons,
+            p.records,
+            p.bytes as f64 / (1 << 20) as f64,
+            p.radius,
+            p.caustic_radius
+        );
+    }
+    let sum = |f: fn(&liar_gpu::cpu::photon::PassStats) -> f64| s.passes.iter().map(f).sum::<f64>();
+    eprintln!(
+        "photon passes: {n}; photons {:.2} s, grids {:.2} s, records {:.2} s, gather {:.2} s",
+        sum(|p| p.trace_seconds),
+        sum(|p| p.grid_seconds),
+        sum(|p| p.record_seconds),
+        sum(|p| p.gather_seconds)
+    );
+}
+
+fn progress_bar(total: u64) -> ProgressBar {
+    let target = if std::io::stderr().is_terminal() { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() };
+    let bar = ProgressBar::with_draw_target(Some(total), target);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {percent:>3}% {human_pos}/{human_len} samples, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}

@@ -1,0 +1,159 @@
+//! The CPU driver of the photon integrator (twin of `src/gpu/photon_pass.rs`):
+//! per progressive pass, trace the photons, build the caustic and global
+//! grids, compute the irradiance records and their grid, then add that
+//! pass's camera samples to the film. Every pass is deterministic for any
+//! thread count: photons are gathered in path order, grids are ranked by id,
+//! and each pixel's samples are summed in sample order.
+
+use rayon::prelude::*;
+use std::time::Instant;
+
+use super::render::{render_tiles, thread_pool};
+use crate::film::Film;
+use crate::integrator::photon::emit::{trace_photon, PhotonMap};
+use crate::integrator::photon::estimate::{carries_record, make_record};
+use crate::integrator::photon::gather::{photon_sample, PhotonMaps};
+use crate::integrator::photon::grid::PhotonGrid;
+use crate::integrator::photon::{auto_radius, pass_radii, PhotonSettings};
+use crate::layout::{Photon, PhotonParams};
+use crate::scene_data::SceneData;
+
+/// Times and sizes of one pass (both backends report these).
+#[derive(Debug, Clone, Default)]
+pub struct PassStats {
+    pub trace_seconds: f64,
+    pub grid_seconds: f64,
+    pub record_seconds: f64,
+    pub gather_seconds: f64,
+    pub caustic_photons: u64,
+    pub global_photons: u64,
+    pub records: u64,
+    /// Bytes held by the pass's photon data (maps, grids, records).
+    pub bytes: u64,
+    pub radius: f32,
+    pub caustic_radius: f32,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct PhotonStats {
+    pub passes: Vec<PassStats>,
+    pub samples: u64,
+    pub rays: u64,
+    pub seconds: f64,
+}
+
+/// Scene bounding sphere (centre, radius ≥ 1e-3) for sky photons.
+pub fn scene_sphere(scene: &SceneData) -> [f32; 4] {
+    if scene.bvh.prim_refs.is_empty() {
+        return [0.0, 0.0, 0.0, 1.0];
+    }
+    let n = &scene.bvh.nodes[0];
+    let c = (glam::Vec3::from(n.min) + glam::Vec3::from(n.max)) * 0.5;
+    [c.x, c.y, c.z, scene.bvh.bounds_radius().max(1e-3)]
+}
+
+/// The pass constants shared by both backends.
+pub fn pass_params(scene: &SceneData, s: &PhotonSettings, pass: u32) -> PhotonParams {
+    let sphere = scene_sphere(scene);
+    let r0 = s.radius.unwrap_or_else(|| auto_radius(sphere[3], s.count));
+    let (radius, caustic_radius) = pass_radii(r0, s.caustic_quality, s.alpha, pass);
+    PhotonParams {
+        scene_sphere: sphere,
+        pass_index: pass,
+        paths: s.count,
+        q: s.caustic_quality,
+        radius,
+        caustic_radius,
+        record_fraction: s.irradiance_fraction,
+        final_gather: s.final_gather as u32,
+        ..Default::default()
+    }
+}
+
+/// Photon paths per parallel job.
+const PATHS_PER_JOB: u32 = 4096;
+
+/// Traces pass `params.pass_index` and builds its grids.
+pub fn build_maps(scene: &SceneData, params: &PhotonParams, pool: &rayon::ThreadPool, st: &mut PassStats) -> (PhotonMaps, u64) {
+    let t = Instant::now();
+    let jobs: Vec<u32> = (0..params.paths.div_ceil(PATHS_PER_JOB)).collect();
+    let traced: Vec<(Vec<Photon>, Vec<Photon>, u64)> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&j| {
+                let (mut caustic, mut global, mut rays) = (Vec::new(), Vec::new(), 0u64);
+                for i in j * PATHS_PER_JOB..((j + 1) * PATHS_PER_JOB).min(params.paths) {
+                    rays += trace_photon(scene, params, i, &mut |map, p| match map {
+                        PhotonMap::Caustic => caustic.push(p),
+                        PhotonMap::Global => global.push(p),
+                    }) as u64;
+                }
+                (caustic, global, rays)
+            })
+            .collect()
+    });
+    let (mut caustic, mut global, mut rays) = (Vec::new(), Vec::new(), 0);
+    for (c, g, r) in traced {
+        caustic.extend(c);
+        global.extend(g);
+        rays += r;
+    }
+    st.trace_seconds = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let caustic = PhotonGrid::build(&caustic, params.caustic_radius);
+    let global = PhotonGrid::build(&global, params.radius);
+    st.grid_seconds = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let seed = scene.frame.seed;
+    let records: Vec<Photon> = pool.install(|| {
+        global
+            .items
+            .par_iter()
+            .enumerate()
+            .map(|(slot, p)| {
+                let selected = carries_record(seed, params.pass_index, p.id, params.record_fraction);
+                make_record(&global, &caustic, p, slot as u32, params.radius, selected)
+            })
+            .collect()
+    });
+    let records = PhotonGrid::build(&records, params.radius);
+    st.record_seconds = t.elapsed().as_secs_f64();
+    st.caustic_photons = caustic.items.len() as u64;
+    st.global_photons = global.items.len() as u64;
+    st.records = records.items.len() as u64;
+    let grid_bytes = |g: &PhotonGrid| (g.items.len() * std::mem::size_of::<Photon>() + g.start.len() * 4) as u64;
+    st.bytes = grid_bytes(&caustic) + grid_bytes(&global) + grid_bytes(&records);
+    st.radius = params.radius;
+    st.caustic_radius = params.caustic_radius;
+    let maps = PhotonMaps { caustic, global, records, radius: params.radius, caustic_radius: params.caustic_radius, final_gather: params.final_gather != 0 };
+    (maps, rays)
+}
+
+/// Renders all passes; pass k adds camera samples k·G .. (k+1)·G, G =
+/// `gather_rays`. `progress` counts pixel-samples.
+pub fn render_photon_cpu(
+    scene: &SceneData,
+    settings: &PhotonSettings,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Film, PhotonStats), String> {
+    let pool = thread_pool(threads)?;
+    let start = Instant::now();
+    let mut film = Film::new(scene.frame.width, scene.frame.height);
+    let mut stats = PhotonStats::default();
+    let g = settings.gather_rays;
+    for pass in 0..settings.passes {
+        let mut st = PassStats::default();
+        let params = pass_params(scene, settings, pass);
+        let (maps, photon_rays) = build_maps(scene, &params, &pool, &mut st);
+        let t = Instant::now();
+        let rays = render_tiles(scene, &mut film, pass * g, g, &pool, progress, &|x, y, s| photon_sample(scene, &maps, x, y, s));
+        st.gather_seconds = t.elapsed().as_secs_f64();
+        stats.rays += rays + photon_rays;
+        stats.passes.push(st);
+    }
+    film.spp = settings.passes * g;
+    let (w, h) = (scene.frame.width as u64, scene.frame.height as u64);
+    stats.samples = w * h * film.spp as u64;
+    stats.seconds = start.elapsed().as_secs_f64();
+    Ok((film, stats))
+}

@@ -1,0 +1,88 @@
+//! The photon passes' buffers (bindings 8 ..= 20 of
+//! `shaders/integrator/photon/bindings.wgsl`, in this order) and their one
+//! bind group. Buffers grow on demand; each size is checked against the
+//! device's storage-binding limit first, so a photon count too large for the
+//! device is refused with the numbers instead of a device loss.
+
+use super::upload::{output_buffer, SceneBuffers};
+use super::{GpuContext, GpuError};
+
+/// Binding order after the scene's.
+pub const PARAMS: usize = 0;
+pub const COUNTERS: usize = 1;
+pub const RAW_CAUSTIC: usize = 2;
+pub const RAW_GLOBAL: usize = 3;
+pub const GRID_START: usize = 4;
+pub const GRID_ITEMS: usize = 5;
+pub const RECORDS: usize = 6;
+pub const FILM: usize = 7;
+pub const SCRATCH_BUCKET: usize = 8;
+pub const SCRATCH_COUNT: usize = 9;
+pub const SCRATCH_IDX: usize = 10;
+pub const SCRATCH_KEY: usize = 11;
+pub const BLOCK_SUMS: usize = 12;
+pub const COUNT: usize = 13;
+
+const LABELS: [&str; COUNT] = [
+    "photon params",
+    "photon counters",
+    "caustic photons",
+    "global photons",
+    "photon grid starts",
+    "photon grid items",
+    "irradiance records",
+    "film",
+    "grid scratch: buckets",
+    "grid scratch: counts",
+    "grid scratch: indices",
+    "grid scratch: keys",
+    "grid scratch: block sums",
+];
+
+pub struct PhotonBuffers {
+    pub buffers: Vec<wgpu::Buffer>,
+    sizes: Vec<u64>,
+    pub bind_group: wgpu::BindGroup,
+}
+
+impl PhotonBuffers {
+    /// Minimal buffers and a film of `film_bytes`.
+    pub fn new(ctx: &GpuContext, scene: &SceneBuffers, film_bytes: u64) -> Result<Self, GpuError> {
+        let mut sizes = vec![256u64; COUNT];
+        sizes[PARAMS] = std::mem::size_of::<crate::layout::PhotonParams>() as u64;
+        sizes[FILM] = film_bytes;
+        let buffers = (0..COUNT).map(|i| output_buffer(ctx, LABELS[i], sizes[i])).collect::<Result<Vec<_>, _>>()?;
+        let bind_group = Self::bind(ctx, scene, &buffers);
+        Ok(Self { buffers, sizes, bind_group })
+    }
+
+    fn bind(ctx: &GpuContext, scene: &SceneBuffers, buffers: &[wgpu::Buffer]) -> wgpu::BindGroup {
+        let refs: Vec<&wgpu::Buffer> = buffers.iter().collect();
+        scene.bind_group(ctx, &refs)
+    }
+
+    /// Makes buffer `which` at least `bytes` long (its contents are lost if
+    /// it grows); rebinds when anything grew. Returns whether it grew.
+    pub fn ensure(&mut self, ctx: &GpuContext, scene: &SceneBuffers, sizes: &[(usize, u64)]) -> Result<bool, GpuError> {
+        let mut grew = false;
+        for &(which, bytes) in sizes {
+            if bytes > self.sizes[which] {
+                // Grow by half again, so a slowly rising count rebinds rarely.
+                let limit = ctx.max_storage_binding();
+                let want = ((bytes + bytes / 2).min(limit.max(bytes)) + 15) / 16 * 16;
+                self.buffers[which] = output_buffer(ctx, LABELS[which], want)?;
+                self.sizes[which] = want;
+                grew = true;
+            }
+        }
+        if grew {
+            self.bind_group = Self::bind(ctx, scene, &self.buffers);
+        }
+        Ok(grew)
+    }
+
+    /// Bytes held by the photon data (everything but the film and params).
+    pub fn bytes(&self) -> u64 {
+        self.sizes.iter().enumerate().filter(|(i, _)| *i != FILM && *i != PARAMS).map(|(_, s)| s).sum()
+    }
+}

@@ -1,0 +1,214 @@
+//! The photon integrator on the GPU, pass by pass as `crate::cpu::photon`
+//! does on the CPU: emission (`emit.wgsl`), the caustic and global grids
+//! (`grid_build.wgsl`, see [`super::photon_grid`]), irradiance records
+//! (`records.wgsl`) and their grid, then the camera pass (`gather.wgsl`) in
+//! time-sized dispatches. Raw photon storage starts at an estimate and, if
+//! a pass stores more, grows and the emission is run again, so what is
+//! stored never depends on capacity or thread timing.
+
+use std::time::Instant;
+
+use super::compose::{compose, Features};
+use super::kernels;
+use super::path_pass::sample_loop;
+use super::photon_buffers::{self as pb, PhotonBuffers};
+use super::photon_grid::{build_grid, groups_2d, GridPipelines};
+use super::readback::{read_buffer, read_film};
+use super::upload::upload_scene;
+use super::{GpuContext, GpuError};
+use crate::cpu::photon::{pass_params, PassStats, PhotonStats};
+use crate::film::Film;
+use crate::integrator::photon::{PhotonSettings, CELL_RADII};
+use crate::layout::{tags, GridRange, Photon, PhotonParams};
+use crate::scene_data::SceneData;
+
+/// Photon paths per emission dispatch (keeps submissions short).
+pub const EMIT_CHUNK: u32 = 1 << 18;
+const PHOTON_BYTES: u64 = std::mem::size_of::<Photon>() as u64;
+
+struct Pipelines {
+    emit: wgpu::ComputePipeline,
+    grid: GridPipelines,
+    records: wgpu::ComputePipeline,
+    gather: wgpu::ComputePipeline,
+}
+
+fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayout) -> Result<Pipelines, GpuError> {
+    let one = |k: (&str, &str)| -> Result<wgpu::ComputePipeline, GpuError> {
+        let wgsl = compose(k.0, features).map_err(GpuError::Compose)?;
+        Ok(ctx.pipelines(k.0, &wgsl, &[k.1], layout)?.remove(0))
+    };
+    let wgsl = compose(kernels::GRID_BUILD, features).map_err(GpuError::Compose)?;
+    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_sort"];
+    let mut g = ctx.pipelines(kernels::GRID_BUILD, &wgsl, &names, layout)?.into_iter();
+    let mut next = || g.next().unwrap();
+    let grid = GridPipelines {
+        clear: next(),
+        count: next(),
+        scan_blocks: next(),
+        scan_top: next(),
+        scan_add: next(),
+        place: next(),
+        sort: next(),
+    };
+    Ok(Pipelines { emit: one(kernels::EMIT)?, grid, records: one(kernels::RECORDS)?, gather: one(kernels::GATHER)? })
+}
+
+fn dispatch(ctx: &GpuContext, pipeline: &wgpu::ComputePipeline, bufs: &PhotonBuffers, groups: (u32, u32), what: &str) -> Result<(), GpuError> {
+    let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
+    {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(what), timestamp_writes: None });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &bufs.bind_group, &[]);
+        pass.dispatch_workgroups(groups.0, groups.1, 1);
+    }
+    let sub = ctx.queue.submit([enc.finish()]);
+    ctx.wait(sub, what)
+}
+
+fn write_params(ctx: &GpuContext, bufs: &PhotonBuffers, p: &PhotonParams) {
+    ctx.queue.write_buffer(&bufs.buffers[pb::PARAMS], 0, bytemuck::bytes_of(p));
+}
+
+fn read_u32s(ctx: &GpuContext, buffer: &wgpu::Buffer, offset_words: u64, count: u64) -> Result<Vec<u32>, GpuError> {
+    // read_buffer copies from offset 0; read the prefix and slice.
+    let bytes = read_buffer(ctx, buffer, (offset_words + count) * 4)?;
+    Ok(bytemuck::cast_slice::<u8, u32>(&bytes)[offset_words as usize..].to_vec())
+}
+
+/// Emits the pass's photons; grows the raw maps and re-emits until they fit.
+/// Returns (caustic photons, global photons, photon rays).
+fn emit(ctx: &GpuContext, p: &Pipelines, scene_bufs: &super::upload::SceneBuffers, bufs: &mut PhotonBuffers, params: &mut PhotonParams) -> Result<(u32, u32, u64), GpuError> {
+    loop {
+        params.capacity = ((bufs_capacity(bufs)) as u32).max(1);
+        let counters = &bufs.buffers[pb::COUNTERS];
+        ctx.queue.write_buffer(counters, 0, &[0u8; 16]);
+        let mut base = 0;
+        while base < params.paths {
+            params.emit_base = base;
+            write_params(ctx, bufs, params);
+            let n = EMIT_CHUNK.min(params.paths - base);
+            dispatch(ctx, &p.emit, bufs, groups_2d(n.div_ceil(64)), "photon emission")?;
+            base += n;
+        }
+        let c = read_u32s(ctx, &bufs.buffers[pb::COUNTERS], 0, 3)?;
+        let need = c[0].max(c[1]) as u64;
+        if need <= params.capacity as u64 {
+            return Ok((c[0], c[1], c[2] as u64));
+        }
+        let bytes = need * PHOTON_BYTES;
+        bufs.ensure(ctx, scene_bufs, &[(pb::RAW_CAUSTIC, bytes), (pb::RAW_GLOBAL, bytes)])?;
+    }
+}
+
+/// Slots in the smaller of the two raw maps.
+fn bufs_capacity(bufs: &PhotonBuffers) -> u64 {
+    bufs.buffers[pb::RAW_CAUSTIC].size().min(bufs.buffers[pb::RAW_GLOBAL].size()) / PHOTON_BYTES
+}
+
+fn buckets(n: u32) -> u32 {
+    n.max(1).next_power_of_two()
+}
+
+pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonSettings, progress: &dyn Fn(u64)) -> Result<(Film, PhotonStats), GpuError> {
+    let start = Instant::now();
+    let features = Features::of_scene(scene);
+    let scene_bufs = upload_scene(ctx, scene, &features, pb::COUNT as u32)?;
+    let pipes = pipelines(ctx, &features, &scene_bufs.pipeline_layout)?;
+    scene_bufs.write_frame(ctx, &scene.frame);
+    let (w, h) = (scene.frame.width, scene.frame.height);
+    let mut bufs = PhotonBuffers::new(ctx, &scene_bufs, w as u64 * h as u64 * 32)?;
+    // A first guess at the raw maps: two stored photons per path.
+    let guess = (settings.count as u64 * 2).max(1024) * PHOTON_BYTES;
+    bufs.ensure(ctx, &scene_bufs, &[(pb::RAW_CAUSTIC, guess), (pb::RAW_GLOBAL, guess)])?;
+    let mut stats = PhotonStats::default();
+    let g = settings.gather_rays;
+    for pass in 0..settings.passes {
+        let mut st = PassStats::default();
+        let mut params = pass_params(scene, settings, pass);
+        let t = Instant::now();
+        let (nc, ng, photon_rays) = emit(ctx, &pipes, &scene_bufs, &mut bufs, &mut params)?;
+        st.trace_seconds = t.elapsed().as_secs_f64();
+        stats.rays += photon_rays;
+        params.num_caustic = nc;
+        params.num_global = ng;
+        let (bc, bg) = (buckets(nc), buckets(ng));
+        params.grids[tags::GRID_CAUSTIC as usize] = GridRange { start_off: 0, item_off: 0, mask: bc - 1, inv_cell: 1.0 / (CELL_RADII * params.caustic_radius) };
+        let global = GridRange { start_off: bc + 1, item_off: nc, mask: bg - 1, inv_cell: 1.0 / (CELL_RADII * params.radius) };
+        params.grids[tags::GRID_GLOBAL as usize] = global;
+        params.grids[tags::GRID_RECORDS as usize] = GridRange { start_off: bc + 1 + bg + 1, item_off: nc + ng, ..global };
+        let items = nc.max(ng).max(1) as u64;
+        let max_buckets = bc.max(bg) as u64;
+        bufs.ensure(
+            ctx,
+            &scene_bufs,
+            &[
+                (pb::GRID_START, (bc as u64 + 1 + 2 * (bg as u64 + 1)) * 4),
+                (pb::GRID_ITEMS, (nc as u64 + 2 * ng as u64).max(1) * PHOTON_BYTES),
+                (pb::RECORDS, (ng as u64).max(1) * PHOTON_BYTES),
+                (pb::SCRATCH_BUCKET, items * 4),
+                (pb::SCRATCH_COUNT, max_buckets * 4),
+                (pb::SCRATCH_IDX, items * 4),
+                (pb::SCRATCH_KEY, items * 4),
+                (pb::BLOCK_SUMS, max_buckets.div_ceil(256) * 4),
+            ],
+        )?;
+        let t = Instant::now();
+        for (grid, n) in [(tags::GRID_CAUSTIC, nc), (tags::GRID_GLOBAL, ng)] {
+            params.build_grid = grid;
+            params.build_n = n;
+            write_params(ctx, &bufs, &params);
+            build_grid(ctx, &pipes.grid, &bufs, n, params.grids[grid as usize].mask + 1)?;
+        }
+        st.grid_seconds = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        dispatch(ctx, &pipes.records, &bufs, groups_2d(ng.max(1).div_ceil(64)), "irradiance records")?;
+        params.build_grid = tags::GRID_RECORDS;
+        params.build_n = ng;
+        write_params(ctx, &bufs, &params);
+        build_grid(ctx, &pipes.grid, &bufs, ng, bg)?;
+        let rec = params.grids[tags::GRID_RECORDS as usize];
+        st.records = read_u32s(ctx, &bufs.buffers[pb::GRID_START], (rec.start_off + rec.mask + 1) as u64, 1)?[0] as u64;
+        st.record_seconds = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        stats_passes_gather(ctx, scene, &scene_bufs, &bufs, &pipes, pass * g, g, progress)?;
+        st.gather_seconds = t.elapsed().as_secs_f64();
+        // The camera pass moved the frame's sample range; photons read the seed only.
+        scene_bufs.write_frame(ctx, &scene.frame);
+        st.caustic_photons = nc as u64;
+        st.global_photons = ng as u64;
+        st.bytes = bufs.bytes();
+        st.radius = params.radius;
+        st.caustic_radius = params.caustic_radius;
+        stats.passes.push(st);
+    }
+    let spp = settings.passes * g;
+    let (film, rays) = read_film(ctx, &bufs.buffers[pb::FILM], w, h, spp)?;
+    stats.rays += rays;
+    stats.samples = w as u64 * h as u64 * spp as u64;
+    stats.seconds = start.elapsed().as_secs_f64();
+    Ok((film, stats))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn stats_passes_gather(
+    ctx: &GpuContext,
+    scene: &SceneData,
+    scene_bufs: &super::upload::SceneBuffers,
+    bufs: &PhotonBuffers,
+    pipes: &Pipelines,
+    first: u32,
+    count: u32,
+    progress: &dyn Fn(u64),
+) -> Result<(), GpuError> {
+    sample_loop(ctx, scene, scene_bufs, first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"))?;
+    Ok(())
+}
+
+/// The grids of the last pass, read back (tests compare them with the CPU's).
+pub fn read_photon_grid(ctx: &GpuContext, bufs: &PhotonBuffers, range: GridRange, n: u32) -> Result<(Vec<u32>, Vec<Photon>), GpuError> {
+    let starts = read_u32s(ctx, &bufs.buffers[pb::GRID_START], range.start_off as u64, range.mask as u64 + 2)?;
+    let bytes = read_buffer(ctx, &bufs.buffers[pb::GRID_ITEMS], (range.item_off as u64 + n as u64) * PHOTON_BYTES)?;
+    let items: &[Photon] = bytemuck::cast_slice(&bytes);
+    Ok((starts, items[range.item_off as usize..].to_vec()))
+}

@@ -1,0 +1,116 @@
+//! Photon emission and tracing, one photon path per call (one invocation per
+//! path on the GPU: `shaders/integrator/photon/emit.wgsl`).
+//!
+//! A light is picked by the power CDF, a point uniformly on it and a
+//! direction cosine-weighted on its emitting side; the sky emits through a
+//! disk covering the scene's bounding sphere, from a uniform direction. The
+//! photon's flux is Φ/(pdf · paths). At each non-delta hit the photon is
+//! stored: in the caustic map when every earlier bounce was specular and
+//! there was one (L S+ D), else in the global map with probability 1/Q and
+//! flux ×Q. Scattering samples the full BSDF (flux transport: no η²), and
+//! Russian roulette keeps the flux close to constant: survival probability
+//! max(β')/max(β), capped at 1. At most `MAX_PHOTON_BOUNCES` bounces.
+
+use glam::Vec3;
+use std::f32::consts::PI;
+
+use super::MAX_PHOTON_BOUNCES;
+use crate::bsdf::bsdf_sample;
+use crate::bvh::intersect_scene;
+use crate::geometry::ray::spawn_ray;
+use crate::geometry::sphere::sphere_normal_and_point;
+use crate::geometry::triangle::{triangle_normal, triangle_point};
+use crate::geometry::Ray;
+use crate::integrator::path::surface_hit;
+use crate::layout::{tags, Photon, PhotonParams};
+use crate::lights::select_light;
+use crate::rng::{photon_dims as dims, photon_key, rng_f32};
+use crate::sampling::{cosine_hemisphere, onb, uniform_sphere, uniform_triangle};
+use crate::scene_data::SceneData;
+
+/// The two maps a photon can go to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhotonMap {
+    Caustic,
+    Global,
+}
+
+/// A photon's starting ray and flux.
+pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, Vec3) {
+    let u = |d: u32| rng_f32(key, d);
+    let li = select_light(&scene.light_cdf, u(dims::LIGHT_SELECT));
+    let light = &scene.lights[li as usize];
+    let le = Vec3::from(light.emission);
+    let scale = 1.0 / (light.select_pdf * params.paths as f32);
+    if light.kind == tags::LIGHT_SKY {
+        // Travel along d; start on a disk of radius R facing d, behind the scene.
+        let d = -uniform_sphere(u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
+        let c = Vec3::new(params.scene_sphere[0], params.scene_sphere[1], params.scene_sphere[2]);
+        let r = params.scene_sphere[3];
+        let (t, b) = onb(d);
+        let disk = cosine_hemisphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
+        let o = c - d * r + (t * disk.x + b * disk.y) * r;
+        return (Ray { origin: o, dir: d }, le * (PI * r * r * 4.0 * PI * scale));
+    }
+    let (p, n) = if light.kind == tags::LIGHT_TRIANGLE {
+        let tri = &scene.triangles[light.prim as usize];
+        let (b1, b2) = uniform_triangle(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
+        (triangle_point(tri, b1, b2), triangle_normal(tri))
+    } else {
+        let s = &scene.spheres[light.prim as usize];
+        let (n, p) = sphere_normal_and_point(s, Vec3::from(s.center) + uniform_sphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1)) * s.radius);
+        (p, n)
+    };
+    let l = cosine_hemisphere(u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
+    let (t, b) = onb(n);
+    let d = (t * l.x + b * l.y + n * l.z).normalize();
+    // Φ = π A Le for a one-sided Lambertian emitter.
+    (spawn_ray(p, n, d), le * (PI * light.area * scale))
+}
+
+/// Traces photon path `index` of the pass and hands every stored photon to
+/// `store`, in bounce order.
+pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store: &mut impl FnMut(PhotonMap, Photon)) -> u32 {
+    let key = photon_key(scene.frame.seed, params.pass_index, index);
+    let (mut ray, mut beta) = emit_photon(scene, params, key);
+    let mut all_specular = true;
+    let mut rays = 0;
+    for bounce in 0..MAX_PHOTON_BOUNCES {
+        if beta.max_element() <= 0.0 {
+            break;
+        }
+        let hit = intersect_scene(scene, &ray, f32::MAX);
+        rays += 1;
+        if hit.prim == tags::NONE {
+            break;
+        }
+        let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+        let wo = -ray.dir;
+        let cos_o = s.n.dot(wo);
+        let n = if cos_o >= 0.0 { s.n } else { -s.n };
+        let material = &scene.materials[s.material as usize];
+        let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
+        if !crate::bsdf::bsdf_is_delta(material) {
+            let id = index * MAX_PHOTON_BOUNCES + bounce;
+            let photon = |power: Vec3| Photon { pos: s.p.into(), id, power: power.into(), normal: n.into(), ..Default::default() };
+            if all_specular && bounce > 0 {
+                store(PhotonMap::Caustic, photon(beta));
+            } else if rng_f32(key, base + dims::STORE) * params.q < 1.0 {
+                store(PhotonMap::Global, photon(beta * params.q));
+            }
+        }
+        let bs = bsdf_sample(material, n, wo, cos_o >= 0.0, false, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        if bs.pdf <= 0.0 {
+            break;
+        }
+        let next = beta * bs.weight;
+        let q = (next.max_element() / beta.max_element()).min(1.0);
+        if rng_f32(key, base + dims::ROULETTE) >= q {
+            break;
+        }
+        beta = next / q;
+        all_specular &= bs.delta;
+        ray = spawn_ray(s.p, s.n, bs.wi);
+    }
+    rays
+}

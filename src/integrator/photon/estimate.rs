@@ -1,0 +1,74 @@
+//! Density estimates over the photon grids and the irradiance records
+//! (Christensen 1999), twin of `shaders/integrator/photon/estimate.wgsl`.
+//!
+//! - Global map: box kernel, E = Σ Φ / (π r²).
+//! - Caustic map at the camera vertex: Jensen's cone filter (k = 1),
+//!   E = Σ Φ (1 − d/r) / ((1 − 2/3) π r²), sharper edges, no extra bias in
+//!   flat regions.
+//! - Only photons whose stored normal agrees with the query's
+//!   (n·nₚ ≥ `NORMAL_COS`) count: no light leaks through thin walls or
+//!   round corners from the other side.
+//! - An irradiance record holds E (global + caustic map, box kernel) at a
+//!   global photon; a lookup takes the nearest record within r whose normal
+//!   agrees, and falls back to the direct estimate where there is none.
+
+use glam::Vec3;
+use std::f32::consts::PI;
+
+use super::grid::PhotonGrid;
+use super::NORMAL_COS;
+use crate::layout::{tags, Photon};
+use crate::rng::{rng_f32, rng_key, streams};
+
+/// Irradiance from `grid` at `x` (normal `n`), box kernel of radius `r`.
+pub fn irradiance_box(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    grid.for_each_near(x, r, |p, _| {
+        if n.dot(Vec3::from(p.normal)) >= NORMAL_COS {
+            sum += Vec3::from(p.power);
+        }
+    });
+    sum * (1.0 / (PI * r * r))
+}
+
+/// Irradiance from `grid` at `x`, cone filter of radius `r` (k = 1).
+pub fn irradiance_cone(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    grid.for_each_near(x, r, |p, d2| {
+        if n.dot(Vec3::from(p.normal)) >= NORMAL_COS {
+            sum += Vec3::from(p.power) * (1.0 - d2.sqrt() / r);
+        }
+    });
+    sum * (3.0 / (PI * r * r))
+}
+
+/// Whether global photon `id` of pass `pass` carries a record.
+#[inline]
+pub fn carries_record(seed: u32, pass: u32, id: u32, fraction: f32) -> bool {
+    rng_f32(rng_key(seed ^ streams::RECORD, id, pass), 0) < fraction
+}
+
+/// The record of global photon `p` (in grid slot `slot`), or an unused slot.
+pub fn make_record(global: &PhotonGrid, caustic: &PhotonGrid, p: &Photon, slot: u32, r: f32, selected: bool) -> Photon {
+    if !selected {
+        return Photon { id: tags::NONE, ..Default::default() };
+    }
+    let (x, n) = (Vec3::from(p.pos), Vec3::from(p.normal));
+    let e = irradiance_box(global, x, n, r) + irradiance_box(caustic, x, n, r);
+    Photon { pos: p.pos, id: slot, power: e.into(), normal: p.normal, ..Default::default() }
+}
+
+/// Cached irradiance at `x`: the nearest agreeing record within `r`, else
+/// the direct estimate from both maps.
+pub fn cached_irradiance(records: &PhotonGrid, global: &PhotonGrid, caustic: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
+    let mut best = (f32::MAX, Vec3::ZERO);
+    records.for_each_near(x, r, |rec, d2| {
+        if d2 < best.0 && n.dot(Vec3::from(rec.normal)) >= NORMAL_COS {
+            best = (d2, Vec3::from(rec.power));
+        }
+    });
+    if best.0 < f32::MAX {
+        return best.1;
+    }
+    irradiance_box(global, x, n, r) + irradiance_box(caustic, x, n, r)
+}

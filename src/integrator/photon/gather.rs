@@ -1,0 +1,161 @@
+//! The camera pass of the photon integrator: one camera sample, twin of
+//! `shaders/integrator/photon/gather.wgsl`.
+//!
+//! The camera ray follows specular chains (emission seen along them counts
+//! fully) to the first non-delta vertex x. There
+//! L = NEE(x) + caustic(x) + gather(x):
+//! - NEE: direct light by light sampling alone (gather rays never count
+//!   emission, so there is nothing to weight against);
+//! - caustic: the caustic map at x (cone filter), L S+ x paths;
+//! - gather: one BSDF-sampled ray per camera sample, following specular
+//!   chains to a non-delta vertex y, which returns ρ(y)/π · E(y) from the
+//!   irradiance records (both maps, so every path with a diffuse vertex
+//!   before x). Where that last segment is shorter than `CORNER_FACTOR`·r
+//!   (corners, contact shadows), the photon estimate at y would see photons
+//!   around x itself; there y is treated like x (NEE + caustics + another
+//!   gather ray), up to `MAX_CORNER_LEVELS` times.
+//! With `final_gather = false`, x returns ρ(x)/π · E(x) from both maps and
+//! nothing else: the photon maps shown directly.
+
+use glam::Vec3;
+use std::f32::consts::FRAC_1_PI;
+
+use super::estimate::{cached_irradiance, irradiance_box, irradiance_cone};
+use super::grid::PhotonGrid;
+use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
+use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_sample};
+use crate::bvh::{intersect_scene, occluded};
+use crate::camera::camera_ray;
+use crate::geometry::ray::spawn_ray;
+use crate::geometry::Ray;
+use crate::integrator::path::{surface_hit, SurfaceHit, SHADOW_EPS};
+use crate::layout::{tags, Material};
+use crate::lights::sample_light;
+use crate::rng::{gather_dims as dims, rng_f32, rng_key};
+use crate::scene_data::SceneData;
+
+/// The three grids of one pass and their radii.
+#[derive(Clone, Debug)]
+pub struct PhotonMaps {
+    pub caustic: PhotonGrid,
+    pub global: PhotonGrid,
+    pub records: PhotonGrid,
+    pub radius: f32,
+    pub caustic_radius: f32,
+    pub final_gather: bool,
+}
+
+/// Direct light at a non-delta vertex by light sampling alone.
+fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, key: u32, d: u32, rays: &mut u32) -> Vec3 {
+    if scene.frame.num_lights == 0 {
+        return Vec3::ZERO;
+    }
+    let ls = sample_light(scene, s.p, rng_f32(key, d), rng_f32(key, d + 1), rng_f32(key, d + 2));
+    if ls.pdf <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let f = bsdf_eval(m, n, wo, ls.wi);
+    if f.max_element() <= 0.0 {
+        return Vec3::ZERO;
+    }
+    *rays += 1;
+    if occluded(scene, &spawn_ray(s.p, s.n, ls.wi), ls.dist * (1.0 - SHADOW_EPS)) {
+        return Vec3::ZERO;
+    }
+    f * ls.radiance / ls.pdf
+}
+
+fn albedo(m: &Material) -> Vec3 {
+    Vec3::new(m.albedo[0], m.albedo[1], m.albedo[2])
+}
+
+/// A non-delta vertex reached by a ray.
+struct Vertex {
+    s: SurfaceHit,
+    n: Vec3,
+    wo: Vec3,
+    front: bool,
+    t: f32,
+}
+
+/// Follows `ray` through at most `max_chain` delta vertices, drawing the lobe
+/// choices from dimensions `d ..`; `camera` adds emission seen on the way.
+fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, key: u32, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
+    let f = &scene.frame;
+    let mut k = 0;
+    loop {
+        let hit = intersect_scene(scene, &ray, f32::MAX);
+        *rays += 1;
+        if hit.prim == tags::NONE {
+            if camera && f.sky_light != tags::NONE {
+                *l += *beta * Vec3::from(scene.lights[f.sky_light as usize].emission);
+            }
+            return None;
+        }
+        let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+        let wo = -ray.dir;
+        let cos_o = s.n.dot(wo);
+        if camera && s.light != tags::NONE && cos_o > 0.0 {
+            *l += *beta * Vec3::from(scene.lights[s.light as usize].emission);
+        }
+        let n = if cos_o >= 0.0 { s.n } else { -s.n };
+        let m = &scene.materials[s.material as usize];
+        if !bsdf_is_delta(m) {
+            return Some(Vertex { s, n, wo, front: cos_o >= 0.0, t: hit.t });
+        }
+        if k >= max_chain {
+            return None;
+        }
+        let bs = bsdf_sample(m, n, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        if bs.pdf <= 0.0 {
+            return None;
+        }
+        *beta *= bs.weight;
+        ray = spawn_ray(s.p, s.n, bs.wi);
+        k += 1;
+    }
+}
+
+/// Radiance of camera sample `sample` through pixel (px, py), and the rays cast.
+pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sample: u32) -> (Vec3, u32) {
+    let f = &scene.frame;
+    let key = rng_key(f.seed, py * f.width + px, sample);
+    let ray = camera_ray(f, px as f32 + rng_f32(key, dims::PIXEL), py as f32 + rng_f32(key, dims::PIXEL + 1));
+    let (mut beta, mut l, mut rays) = (Vec3::ONE, Vec3::ZERO, 0u32);
+    let Some(mut v) = follow_chain(scene, ray, &mut beta, &mut l, true, key, dims::CAMERA_CHAIN, MAX_CAMERA_CHAIN, &mut rays) else {
+        return (l, rays);
+    };
+    let (r, rc) = (maps.radius, maps.caustic_radius);
+    let m = &scene.materials[v.s.material as usize];
+    if !maps.final_gather {
+        let e = irradiance_box(&maps.global, v.s.p, v.n, r) + irradiance_box(&maps.caustic, v.s.p, v.n, r);
+        return (l + beta * albedo(m) * FRAC_1_PI * e, rays);
+    }
+    l += beta * direct(scene, &v.s, v.n, v.wo, m, key, dims::NEE, &mut rays);
+    l += beta * albedo(m) * FRAC_1_PI * irradiance_cone(&maps.caustic, v.s.p, v.n, rc);
+    for level in 0..=MAX_CORNER_LEVELS {
+        let base = dims::LEVEL + level * dims::PER_LEVEL;
+        let m = &scene.materials[v.s.material as usize];
+        let bs = bsdf_sample(m, v.n, v.wo, v.front, true, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        if bs.pdf <= 0.0 {
+            break;
+        }
+        beta *= bs.weight;
+        let ray = spawn_ray(v.s.p, v.s.n, bs.wi);
+        let Some(y) = follow_chain(scene, ray, &mut beta, &mut l, false, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
+            break;
+        };
+        let my = &scene.materials[y.s.material as usize];
+        if y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS {
+            // A corner: trace this segment instead of reading the cache.
+            l += beta * direct(scene, &y.s, y.n, y.wo, my, key, base + dims::CORNER_NEE, &mut rays);
+            l += beta * albedo(my) * FRAC_1_PI * irradiance_cone(&maps.caustic, y.s.p, y.n, rc);
+            v = y;
+            continue;
+        }
+        let e = cached_irradiance(&maps.records, &maps.global, &maps.caustic, y.s.p, y.n, r);
+        l += beta * albedo(my) * FRAC_1_PI * e;
+        break;
+    }
+    (l, rays)
+}

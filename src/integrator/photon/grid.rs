@@ -1,0 +1,119 @@
+//! The reproducible photon hash grid, twin of
+//! `shaders/integrator/photon/grid.wgsl` (lookups) and of the GPU build in
+//! `src/gpu/photon_grid.rs` (kernels in `shaders/integrator/photon/grid_build.wgsl`).
+//!
+//! Cells are `CELL_RADII`·r wide, so a lookup sphere of radius r touches at
+//! most 2 cells per axis. A cell (i, j, k) = ⌊p / cell⌋ hashes into one of
+//! 2ᵏ ≥ n buckets; `start[b] .. start[b + 1]` are bucket b's photons,
+//! ordered by photon id. The build is a counting sort ranked by id: count
+//! per bucket, exclusive prefix sum, place. It never depends on the order in
+//! which photons were produced (the GPU appends them atomically and ranks
+//! them by id within their bucket), so a seed gives the same grid, bit for
+//! bit, on every run. Several cells may share a bucket; a lookup visits each
+//! bucket once.
+
+use glam::Vec3;
+
+use super::CELL_RADII;
+use crate::layout::{tags, Photon};
+use crate::rng::pcg_hash;
+
+/// Cell width and bucket mask of one grid (`GridInfo` in WGSL).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridInfo {
+    /// 1 / cell width.
+    pub inv_cell: f32,
+    /// Bucket count − 1 (a power of two minus one).
+    pub mask: u32,
+}
+
+impl GridInfo {
+    pub fn new(radius: f32, items: usize) -> Self {
+        let buckets = (items.max(1) as u32).next_power_of_two();
+        Self { inv_cell: 1.0 / (CELL_RADII * radius), mask: buckets - 1 }
+    }
+
+    pub fn buckets(&self) -> usize {
+        self.mask as usize + 1
+    }
+}
+
+#[inline]
+pub fn cell_of(p: Vec3, inv_cell: f32) -> [i32; 3] {
+    [(p.x * inv_cell).floor() as i32, (p.y * inv_cell).floor() as i32, (p.z * inv_cell).floor() as i32]
+}
+
+#[inline]
+pub fn cell_bucket(c: [i32; 3], mask: u32) -> u32 {
+    pcg_hash((c[0] as u32).wrapping_add(pcg_hash((c[1] as u32).wrapping_add(pcg_hash(c[2] as u32))))) & mask
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhotonGrid {
+    pub info: GridInfo,
+    /// Bucket ranges: `buckets + 1` entries.
+    pub start: Vec<u32>,
+    /// The items in bucket order, by id within a bucket.
+    pub items: Vec<Photon>,
+}
+
+impl PhotonGrid {
+    /// Builds the grid over the items whose id is not `tags::NONE`, for
+    /// lookups of radius `radius`. `items` may come in any order.
+    pub fn build(items: &[Photon], radius: f32) -> Self {
+        // Buckets from the source length, dead slots included (as on the GPU).
+        let info = GridInfo::new(radius, items.len());
+        let live: Vec<&Photon> = items.iter().filter(|p| p.id != tags::NONE).collect();
+        let bucket = |p: &Photon| cell_bucket(cell_of(Vec3::from(p.pos), info.inv_cell), info.mask) as usize;
+        let mut start = vec![0u32; info.buckets() + 1];
+        for p in &live {
+            start[bucket(p) + 1] += 1;
+        }
+        for b in 0..info.buckets() {
+            start[b + 1] += start[b];
+        }
+        // Rank by id: place the items in id order.
+        let mut by_id = live;
+        by_id.sort_by_key(|p| p.id);
+        let mut cursor = start.clone();
+        let mut out = vec![Photon::default(); by_id.len()];
+        for p in by_id {
+            let b = bucket(p);
+            out[cursor[b] as usize] = *p;
+            cursor[b] += 1;
+        }
+        Self { info, start, items: out }
+    }
+
+    /// Calls `f` with every item within `radius` of `x` (squared distance),
+    /// each once, in grid order.
+    #[inline]
+    pub fn for_each_near(&self, x: Vec3, radius: f32, mut f: impl FnMut(&Photon, f32)) {
+        if self.items.is_empty() {
+            return;
+        }
+        let r2 = radius * radius;
+        let lo = cell_of(x - Vec3::splat(radius), self.info.inv_cell);
+        let hi = cell_of(x + Vec3::splat(radius), self.info.inv_cell);
+        let mut seen = [tags::NONE; 8];
+        let mut count = 0;
+        for dz in 0..=(hi[2] - lo[2]).min(1) {
+            for dy in 0..=(hi[1] - lo[1]).min(1) {
+                for dx in 0..=(hi[0] - lo[0]).min(1) {
+                    let b = cell_bucket([lo[0] + dx, lo[1] + dy, lo[2] + dz], self.info.mask);
+                    if seen[..count].contains(&b) {
+                        continue;
+                    }
+                    seen[count] = b;
+                    count += 1;
+                    for p in &self.items[self.start[b as usize] as usize..self.start[b as usize + 1] as usize] {
+                        let d2 = (Vec3::from(p.pos) - x).length_squared();
+                        if d2 < r2 {
+                            f(p, d2);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
