@@ -203,3 +203,22 @@ mod tests {
         assert!(!c.whole_pass() && !c.pass(), "{c}");
     }
 }
+
+/// relMSE of `x` against `reference` (TESTING.md §7): the mean over pixels
+/// and channels of (x − ref)² / (ref² + 0.01).
+pub fn rel_mse(x: &[[f32; 3]], reference: &[[f32; 3]]) -> f64 {
+    rel_mse_where(x, reference, |_| true)
+}
+
+/// relMSE over the pixels `keep(i)` selects.
+pub fn rel_mse_where(x: &[[f32; 3]], reference: &[[f32; 3]], keep: impl Fn(usize) -> bool) -> f64 {
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    for (i, (a, r)) in x.iter().zip(reference).enumerate().filter(|(i, _)| keep(*i)) {
+        for c in 0..3 {
+            let d = a[c] as f64 - r[c] as f64;
+            sum += d * d / (r[c] as f64 * r[c] as f64 + 0.01);
+            n += 1;
+        }
+    }
+    sum / n.max(1) as f64
+}

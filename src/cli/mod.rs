@@ -32,6 +32,11 @@ enum Command {
         /// Tile side in pixels for the tile-mean test.
         #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=4096))]
         tile: u32,
+        /// Also write a PNG of the signed relative difference (A − B)/(B + 0.01)
+        /// of the luminance: red where A is brighter, blue where darker,
+        /// full intensity at ±25 %.
+        #[arg(long)]
+        diff: Option<PathBuf>,
     },
     /// List GPU adapters, the one that would be chosen, its limits and
     /// features. `--backend auto` renders on a hardware GPU when there is
@@ -56,7 +61,7 @@ pub fn run() -> i32 {
     };
     match cli.command {
         Command::Render(args) => render(args),
-        Command::Compare { a, b, tile } => compare(&a, &b, tile),
+        Command::Compare { a, b, tile, diff } => compare(&a, &b, tile, diff.as_deref()),
         Command::Info { adapter } => {
             print!("{}", liar_gpu::gpu::adapter_report(adapter_filter(adapter.as_deref()).as_deref()));
             0
@@ -64,7 +69,7 @@ pub fn run() -> i32 {
     }
 }
 
-fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32) -> i32 {
+fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32, diff: Option<&std::path::Path>) -> i32 {
     let load = |p: &std::path::Path| -> Result<liar_gpu::stats::Estimate, String> {
         let (w, h, mean, var) = liar_gpu::image_io::read_exr(p)?;
         let var = var.ok_or_else(|| format!("`{}` has no variance channels (not written by liar-gpu?)", p.display()))?;
@@ -82,8 +87,25 @@ fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32) -> i32 {
         eprintln!("error: image sizes differ: {}x{} vs {}x{}", ea.width, ea.height, eb.width, eb.height);
         return 2;
     }
+    if let Some(d) = diff {
+        let lum = |p: &[f32; 3]| liar_gpu::scene_data::luminance(*p);
+        let rgb: Vec<[f32; 3]> = ea
+            .mean
+            .iter()
+            .zip(&eb.mean)
+            .map(|(x, y)| {
+                let r = (lum(x) - lum(y)) / (lum(y) + 0.01) * 4.0;
+                [r.max(0.0), 0.0, (-r).max(0.0)]
+            })
+            .collect();
+        if let Err(e) = liar_gpu::image_io::write_png(d, ea.width, ea.height, &rgb) {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    }
     let c = liar_gpu::stats::compare(&ea, &eb, tile);
     println!("{c}");
+    println!("relMSE of A against B: {:.4e}", liar_gpu::stats::rel_mse(&ea.mean, &eb.mean));
     println!("{}", if c.pass() { "agree" } else { "DISAGREE" });
     if c.pass() { 0 } else { 1 }
 }

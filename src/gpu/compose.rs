@@ -10,8 +10,9 @@
 //!   can never drift.
 //!
 //! Features are chosen per scene ([`Features::of_scene`]): a scene without
-//! spheres compiles no sphere code, a scene without a sky no sky code, and
-//! only the materials it uses. `BVH_CWBVH` selects the compressed wide BVH
+//! spheres compiles no sphere code, a scene without a sky no sky code, only
+//! the materials it uses, and without a delta material (`HAS_CAUSTICS`) no
+//! caustic-map code. `BVH_CWBVH` selects the compressed wide BVH
 //! (the GPU default: faster on lavapipe, see docs/architecture.md); without
 //! it the kernel traverses the BVH2, as the CPU reference does.
 
@@ -23,7 +24,7 @@ use crate::rng::dims;
 use crate::scene_data::SceneData;
 
 /// Every feature switch the shaders know.
-pub const FEATURES: &[&str] = &["HAS_SPHERES", "HAS_SKY", "MAT_DIFFUSE", "MAT_MIRROR", "MAT_DIELECTRIC", "BVH_CWBVH"];
+pub const FEATURES: &[&str] = &["HAS_SPHERES", "HAS_SKY", "MAT_DIFFUSE", "MAT_MIRROR", "MAT_DIELECTRIC", "HAS_CAUSTICS", "BVH_CWBVH"];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Features(pub BTreeSet<&'static str>);
@@ -45,6 +46,10 @@ impl Features {
             if scene.materials.iter().any(|m| m.kind == kind) {
                 f.insert(name);
             }
+        }
+        // Caustic photons need a delta surface to leave a light path.
+        if scene.materials.iter().any(crate::bsdf::bsdf_is_delta) {
+            f.insert("HAS_CAUSTICS");
         }
         // Measured faster on lavapipe (docs/architecture.md).
         f.insert("BVH_CWBVH");

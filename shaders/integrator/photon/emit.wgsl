@@ -96,12 +96,17 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         let material = materials[s.material];
         let base = PDIM_BOUNCE + bounce * PDIM_PER_BOUNCE;
         if (!bsdf_is_delta(material)) {
+            var stored_caustic = false;
             let id = index * MAX_PHOTON_BOUNCES + bounce;
             var ph = Photon(array<f32, 3>(s.p.x, s.p.y, s.p.z), id, array<f32, 3>(0.0, 0.0, 0.0), 0u, array<f32, 3>(n.x, n.y, n.z), 0u);
+#ifdef HAS_CAUSTICS
             if (all_specular && bounce > 0u) {
                 ph.power = array<f32, 3>(beta.x, beta.y, beta.z);
                 store_photon(true, ph);
-            } else if (rng_f32(key, base + PDIM_STORE) * params.q < 1.0) {
+                stored_caustic = true;
+            }
+#endif
+            if (!stored_caustic && rng_f32(key, base + PDIM_STORE) * params.q < 1.0) {
                 let pw = beta * params.q;
                 ph.power = array<f32, 3>(pw.x, pw.y, pw.z);
                 store_photon(false, ph);

@@ -22,6 +22,16 @@ fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     return sum * (1.0 / (PI * r * r));
 }
 
+// Global map plus caustic map (where the scene can have caustics).
+fn irradiance_both(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
+#ifdef HAS_CAUSTICS
+    return irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, r);
+#else
+    return irradiance_box(GRID_GLOBAL, x, n, r);
+#endif
+}
+
+#ifdef HAS_CAUSTICS
 fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     let g = params.grids[gi];
     let cells = grid_cells(g, x, r);
@@ -40,6 +50,7 @@ fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     }
     return sum * (3.0 / (PI * r * r));
 }
+#endif
 
 fn carries_record(seed: u32, pass_index: u32, id: u32, fraction: f32) -> bool {
     return rng_f32(rng_key(seed ^ STREAM_RECORD, id, pass_index), 0u) < fraction;
@@ -65,5 +76,5 @@ fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     if (best < F32_MAX) {
         return e;
     }
-    return irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, r);
+    return irradiance_both(x, n, r);
 }

@@ -112,11 +112,13 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     let rc = params.caustic_radius;
     let m = materials[v.s.material];
     if (params.final_gather == 0u) {
-        let e = irradiance_box(GRID_GLOBAL, v.s.p, v.n, r) + irradiance_box(GRID_CAUSTIC, v.s.p, v.n, r);
+        let e = irradiance_both(v.s.p, v.n, r);
         return Sample(l + beta * m.albedo.xyz * FRAC_1_PI * e, rays);
     }
     l += beta * direct(v.s, v.n, v.wo, m, key, GDIM_NEE, &rays);
+#ifdef HAS_CAUSTICS
     l += beta * m.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, v.s.p, v.n, rc);
+#endif
     for (var level = 0u; level <= MAX_CORNER_LEVELS; level++) {
         let base = GDIM_LEVEL + level * GDIM_PER_LEVEL;
         let mv = materials[v.s.material];
@@ -135,7 +137,9 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
         let my = materials[y.s.material];
         if (y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS) {
             l += beta * direct(y.s, y.n, y.wo, my, key, base + GDIM_CORNER_NEE, &rays);
+#ifdef HAS_CAUSTICS
             l += beta * my.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, y.s.p, y.n, rc);
+#endif
             v = y;
             continue;
         }

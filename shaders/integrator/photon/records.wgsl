@@ -15,7 +15,7 @@ fn make_records(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         let x = v3(p.pos);
         let n = v3(p.normal);
         let r = params.radius;
-        let e = irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, r);
+        let e = irradiance_both(x, n, r);
         rec.id = slot;
         rec.power = array<f32, 3>(e.x, e.y, e.z);
     }

@@ -63,7 +63,7 @@ impl Default for PhotonSettings {
 
 /// `radius = "auto"`: a disk holding ~`AUTO_PHOTONS` photons if `count`
 /// photons spread over the scene's bounding sphere of radius `scene_radius`.
-pub const AUTO_PHOTONS: f32 = 400.0;
+pub const AUTO_PHOTONS: f32 = 64.0;
 
 pub fn auto_radius(scene_radius: f32, count: u32) -> f32 {
     scene_radius.max(1e-30) * (AUTO_PHOTONS / count.max(1) as f32).sqrt()
