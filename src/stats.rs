@@ -213,7 +213,7 @@ pub fn rel_mse(x: &[[f32; 3]], reference: &[[f32; 3]]) -> f64 {
 /// relMSE over the pixels `keep(i)` selects.
 pub fn rel_mse_where(x: &[[f32; 3]], reference: &[[f32; 3]], keep: impl Fn(usize) -> bool) -> f64 {
     let (mut sum, mut n) = (0.0f64, 0usize);
-    for (i, (a, r)) in x.iter().zip(reference).enumerate().filter(|(i, _)| keep(*i)) {
+    for (_, (a, r)) in x.iter().zip(reference).enumerate().filter(|(i, _)| keep(*i)) {
         for c in 0..3 {
             let d = a[c] as f64 - r[c] as f64;
             sum += d * d / (r[c] as f64 * r[c] as f64 + 0.01);

@@ -32,6 +32,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("tests/rng_test.wgsl", include_str!("../../shaders/tests/rng_test.wgsl")),
     ("tests/primary_hits.wgsl", include_str!("../../shaders/tests/primary_hits.wgsl")),
     ("tests/functions.wgsl", include_str!("../../shaders/tests/functions.wgsl")),
+    ("tests/photon_lookup.wgsl", include_str!("../../shaders/tests/photon_lookup.wgsl")),
 ];
 
 /// Kernels (composition roots) and their entry points.
@@ -53,9 +54,10 @@ pub const GRID_PLACE: (&str, &str) = (GRID_BUILD, "grid_place");
 pub const GRID_SORT: (&str, &str) = (GRID_BUILD, "grid_sort");
 pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_records");
 pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gather");
+pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
 pub const ALL: &[(&str, &str)] = &[
     PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
-    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_SORT, RECORDS, GATHER,
+    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_SORT, RECORDS, GATHER, PHOTON_LOOKUP,
 ];
 
 pub fn source(path: &str) -> Option<&'static str> {

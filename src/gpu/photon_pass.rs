@@ -14,10 +14,12 @@ use super::path_pass::sample_loop;
 use super::photon_buffers::{self as pb, PhotonBuffers};
 use super::photon_grid::{build_grid, groups_2d, GridPipelines};
 use super::readback::{read_buffer, read_film};
-use super::upload::upload_scene;
+use super::upload::{upload_scene, SceneBuffers};
 use super::{GpuContext, GpuError};
 use crate::cpu::photon::{pass_params, PassStats, PhotonStats};
 use crate::film::Film;
+use crate::integrator::photon::gather::PhotonMaps;
+use crate::integrator::photon::grid::{GridInfo, PhotonGrid};
 use crate::integrator::photon::{PhotonSettings, CELL_RADII};
 use crate::layout::{tags, GridRange, Photon, PhotonParams};
 use crate::scene_data::SceneData;
@@ -78,7 +80,7 @@ fn read_u32s(ctx: &GpuContext, buffer: &wgpu::Buffer, offset_words: u64, count: 
 
 /// Emits the pass's photons; grows the raw maps and re-emits until they fit.
 /// Returns (caustic photons, global photons, photon rays).
-fn emit(ctx: &GpuContext, p: &Pipelines, scene_bufs: &super::upload::SceneBuffers, bufs: &mut PhotonBuffers, params: &mut PhotonParams) -> Result<(u32, u32, u64), GpuError> {
+fn emit(ctx: &GpuContext, p: &Pipelines, scene_bufs: &SceneBuffers, bufs: &mut PhotonBuffers, params: &mut PhotonParams) -> Result<(u32, u32, u64), GpuError> {
     loop {
         params.capacity = ((bufs_capacity(bufs)) as u32).max(1);
         let counters = &bufs.buffers[pb::COUNTERS];
@@ -110,26 +112,36 @@ fn buckets(n: u32) -> u32 {
     n.max(1).next_power_of_two()
 }
 
-pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonSettings, progress: &dyn Fn(u64)) -> Result<(Film, PhotonStats), GpuError> {
-    let start = Instant::now();
-    let features = Features::of_scene(scene);
-    let scene_bufs = upload_scene(ctx, scene, &features, pb::COUNT as u32)?;
-    let pipes = pipelines(ctx, &features, &scene_bufs.pipeline_layout)?;
-    scene_bufs.write_frame(ctx, &scene.frame);
-    let (w, h) = (scene.frame.width, scene.frame.height);
-    let mut bufs = PhotonBuffers::new(ctx, &scene_bufs, w as u64 * h as u64 * 32)?;
-    // A first guess at the raw maps: two stored photons per path.
-    let guess = (settings.count as u64 * 2).max(1024) * PHOTON_BYTES;
-    bufs.ensure(ctx, &scene_bufs, &[(pb::RAW_CAUSTIC, guess), (pb::RAW_GLOBAL, guess)])?;
-    let mut stats = PhotonStats::default();
-    let g = settings.gather_rays;
-    for pass in 0..settings.passes {
-        let mut st = PassStats::default();
-        let mut params = pass_params(scene, settings, pass);
+/// The photon passes bound to one scene on one device.
+pub struct GpuPhotonMapper<'a> {
+    ctx: &'a GpuContext,
+    scene: &'a SceneData,
+    scene_bufs: SceneBuffers,
+    pipes: Pipelines,
+    pub bufs: PhotonBuffers,
+}
+
+impl<'a> GpuPhotonMapper<'a> {
+    pub fn new(ctx: &'a GpuContext, scene: &'a SceneData, settings: &PhotonSettings) -> Result<Self, GpuError> {
+        let features = Features::of_scene(scene);
+        let scene_bufs = upload_scene(ctx, scene, &features, pb::COUNT as u32)?;
+        let pipes = pipelines(ctx, &features, &scene_bufs.pipeline_layout)?;
+        let (w, h) = (scene.frame.width, scene.frame.height);
+        let mut bufs = PhotonBuffers::new(ctx, &scene_bufs, w as u64 * h as u64 * 32)?;
+        // A first guess at the raw maps: two stored photons per path.
+        let guess = (settings.count as u64 * 2).max(1024) * PHOTON_BYTES;
+        bufs.ensure(ctx, &scene_bufs, &[(pb::RAW_CAUSTIC, guess), (pb::RAW_GLOBAL, guess)])?;
+        Ok(Self { ctx, scene, scene_bufs, pipes, bufs })
+    }
+
+    /// Traces pass `params.pass_index` and builds its three grids; fills in
+    /// the counts and grid ranges of `params` and the pass's stats.
+    pub fn build_maps(&mut self, params: &mut PhotonParams, st: &mut PassStats) -> Result<u64, GpuError> {
+        let (ctx, scene_bufs) = (self.ctx, &self.scene_bufs);
+        scene_bufs.write_frame(ctx, &self.scene.frame);
         let t = Instant::now();
-        let (nc, ng, photon_rays) = emit(ctx, &pipes, &scene_bufs, &mut bufs, &mut params)?;
+        let (nc, ng, photon_rays) = emit(ctx, &self.pipes, scene_bufs, &mut self.bufs, params)?;
         st.trace_seconds = t.elapsed().as_secs_f64();
-        stats.rays += photon_rays;
         params.num_caustic = nc;
         params.num_global = ng;
         let (bc, bg) = (buckets(nc), buckets(ng));
@@ -139,9 +151,9 @@ pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonS
         params.grids[tags::GRID_RECORDS as usize] = GridRange { start_off: bc + 1 + bg + 1, item_off: nc + ng, ..global };
         let items = nc.max(ng).max(1) as u64;
         let max_buckets = bc.max(bg) as u64;
-        bufs.ensure(
+        self.bufs.ensure(
             ctx,
-            &scene_bufs,
+            scene_bufs,
             &[
                 (pb::GRID_START, (bc as u64 + 1 + 2 * (bg as u64 + 1)) * 4),
                 (pb::GRID_ITEMS, (nc as u64 + 2 * ng as u64).max(1) * PHOTON_BYTES),
@@ -157,58 +169,95 @@ pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonS
         for (grid, n) in [(tags::GRID_CAUSTIC, nc), (tags::GRID_GLOBAL, ng)] {
             params.build_grid = grid;
             params.build_n = n;
-            write_params(ctx, &bufs, &params);
-            build_grid(ctx, &pipes.grid, &bufs, n, params.grids[grid as usize].mask + 1)?;
+            write_params(ctx, &self.bufs, params);
+            build_grid(ctx, &self.pipes.grid, &self.bufs, n, params.grids[grid as usize].mask + 1)?;
         }
         st.grid_seconds = t.elapsed().as_secs_f64();
         let t = Instant::now();
-        dispatch(ctx, &pipes.records, &bufs, groups_2d(ng.max(1).div_ceil(64)), "irradiance records")?;
+        dispatch(ctx, &self.pipes.records, &self.bufs, groups_2d(ng.max(1).div_ceil(64)), "irradiance records")?;
         params.build_grid = tags::GRID_RECORDS;
         params.build_n = ng;
-        write_params(ctx, &bufs, &params);
-        build_grid(ctx, &pipes.grid, &bufs, ng, bg)?;
+        write_params(ctx, &self.bufs, params);
+        build_grid(ctx, &self.pipes.grid, &self.bufs, ng, bg)?;
         let rec = params.grids[tags::GRID_RECORDS as usize];
-        st.records = read_u32s(ctx, &bufs.buffers[pb::GRID_START], (rec.start_off + rec.mask + 1) as u64, 1)?[0] as u64;
+        st.records = read_u32s(ctx, &self.bufs.buffers[pb::GRID_START], (rec.start_off + rec.mask + 1) as u64, 1)?[0] as u64;
         st.record_seconds = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        stats_passes_gather(ctx, scene, &scene_bufs, &bufs, &pipes, pass * g, g, progress)?;
-        st.gather_seconds = t.elapsed().as_secs_f64();
-        // The camera pass moved the frame's sample range; photons read the seed only.
-        scene_bufs.write_frame(ctx, &scene.frame);
         st.caustic_photons = nc as u64;
         st.global_photons = ng as u64;
-        st.bytes = bufs.bytes();
+        st.bytes = self.bufs.bytes();
         st.radius = params.radius;
         st.caustic_radius = params.caustic_radius;
+        Ok(photon_rays)
+    }
+
+    /// Adds camera samples `first .. first + count` to the film.
+    pub fn gather(&self, first: u32, count: u32, progress: &dyn Fn(u64)) -> Result<(), GpuError> {
+        let (ctx, bufs, pipes) = (self.ctx, &self.bufs, &self.pipes);
+        sample_loop(ctx, self.scene, &self.scene_bufs, first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"))?;
+        Ok(())
+    }
+
+    /// The grids of the last `build_maps`, read back as the CPU's structures.
+    pub fn read_maps(&self, params: &PhotonParams) -> Result<PhotonMaps, GpuError> {
+        let grid = |g: u32, n: u32| -> Result<PhotonGrid, GpuError> {
+            let range = params.grids[g as usize];
+            let start = read_u32s(self.ctx, &self.bufs.buffers[pb::GRID_START], range.start_off as u64, range.mask as u64 + 2)?;
+            let n = n.min(start[start.len() - 1]);
+            let bytes = read_buffer(self.ctx, &self.bufs.buffers[pb::GRID_ITEMS], (range.item_off as u64 + n as u64).max(1) * PHOTON_BYTES)?;
+            let items: &[Photon] = bytemuck::cast_slice(&bytes);
+            let info = GridInfo { inv_cell: range.inv_cell, mask: range.mask };
+            Ok(PhotonGrid { info, start, items: items[range.item_off as usize..(range.item_off + n) as usize].to_vec() })
+        };
+        Ok(PhotonMaps {
+            caustic: grid(tags::GRID_CAUSTIC, params.num_caustic)?,
+            global: grid(tags::GRID_GLOBAL, params.num_global)?,
+            records: grid(tags::GRID_RECORDS, params.num_global)?,
+            radius: params.radius,
+            caustic_radius: params.caustic_radius,
+            final_gather: params.final_gather != 0,
+        })
+    }
+
+    /// Runs the grid-lookup test kernel over `queries` (see
+    /// `shaders/tests/photon_lookup.wgsl`) against the grids of `params`.
+    pub fn lookup_test(&mut self, params: &PhotonParams, queries: &[Photon]) -> Result<Vec<[f32; 4]>, GpuError> {
+        let (ctx, scene_bufs) = (self.ctx, &self.scene_bufs);
+        let n = queries.len() as u32;
+        self.bufs.ensure(ctx, scene_bufs, &[(pb::RECORDS, (n as u64).max(1) * PHOTON_BYTES), (pb::FILM, (n as u64).max(1) * 16)])?;
+        ctx.queue.write_buffer(&self.bufs.buffers[pb::RECORDS], 0, bytemuck::cast_slice(queries));
+        let mut p = *params;
+        p.build_n = n;
+        write_params(ctx, &self.bufs, &p);
+        let wgsl = compose(kernels::PHOTON_LOOKUP.0, &Features::of_scene(self.scene)).map_err(GpuError::Compose)?;
+        let pipeline = ctx.pipelines(kernels::PHOTON_LOOKUP.0, &wgsl, &[kernels::PHOTON_LOOKUP.1], &scene_bufs.pipeline_layout)?.remove(0);
+        dispatch(ctx, &pipeline, &self.bufs, groups_2d(n.div_ceil(64)), "photon lookup test")?;
+        let bytes = read_buffer(ctx, &self.bufs.buffers[pb::FILM], n as u64 * 16)?;
+        Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+
+    pub fn read_film(&self, spp: u32) -> Result<(Film, u64), GpuError> {
+        read_film(self.ctx, &self.bufs.buffers[pb::FILM], self.scene.frame.width, self.scene.frame.height, spp)
+    }
+}
+
+pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonSettings, progress: &dyn Fn(u64)) -> Result<(Film, PhotonStats), GpuError> {
+    let start = Instant::now();
+    let mut mapper = GpuPhotonMapper::new(ctx, scene, settings)?;
+    let mut stats = PhotonStats::default();
+    let g = settings.gather_rays;
+    for pass in 0..settings.passes {
+        let mut st = PassStats::default();
+        let mut params = pass_params(scene, settings, pass);
+        stats.rays += mapper.build_maps(&mut params, &mut st)?;
+        let t = Instant::now();
+        mapper.gather(pass * g, g, progress)?;
+        st.gather_seconds = t.elapsed().as_secs_f64();
         stats.passes.push(st);
     }
     let spp = settings.passes * g;
-    let (film, rays) = read_film(ctx, &bufs.buffers[pb::FILM], w, h, spp)?;
+    let (film, rays) = mapper.read_film(spp)?;
     stats.rays += rays;
-    stats.samples = w as u64 * h as u64 * spp as u64;
+    stats.samples = scene.frame.width as u64 * scene.frame.height as u64 * spp as u64;
     stats.seconds = start.elapsed().as_secs_f64();
     Ok((film, stats))
-}
-
-#[allow(clippy::too_many_arguments)]
-fn stats_passes_gather(
-    ctx: &GpuContext,
-    scene: &SceneData,
-    scene_bufs: &super::upload::SceneBuffers,
-    bufs: &PhotonBuffers,
-    pipes: &Pipelines,
-    first: u32,
-    count: u32,
-    progress: &dyn Fn(u64),
-) -> Result<(), GpuError> {
-    sample_loop(ctx, scene, scene_bufs, first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"))?;
-    Ok(())
-}
-
-/// The grids of the last pass, read back (tests compare them with the CPU's).
-pub fn read_photon_grid(ctx: &GpuContext, bufs: &PhotonBuffers, range: GridRange, n: u32) -> Result<(Vec<u32>, Vec<Photon>), GpuError> {
-    let starts = read_u32s(ctx, &bufs.buffers[pb::GRID_START], range.start_off as u64, range.mask as u64 + 2)?;
-    let bytes = read_buffer(ctx, &bufs.buffers[pb::GRID_ITEMS], (range.item_off as u64 + n as u64) * PHOTON_BYTES)?;
-    let items: &[Photon] = bytemuck::cast_slice(&bytes);
-    Ok((starts, items[range.item_off as usize..].to_vec()))
 }

@@ -18,7 +18,7 @@ use liar_gpu::stats::{compare, Estimate};
 
 use crate::common::*;
 
-fn gpu() -> Option<&'static GpuContext> {
+pub fn gpu() -> Option<&'static GpuContext> {
     static CTX: OnceLock<Option<GpuContext>> = OnceLock::new();
     let ctx = CTX.get_or_init(|| match GpuContext::new(None) {
         Ok(c) => {

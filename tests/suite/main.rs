@@ -11,4 +11,5 @@ mod robustness;
 mod sampling;
 mod scene_errors;
 mod shaders;
+mod photon;
 mod specular;

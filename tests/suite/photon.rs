@@ -1,0 +1,263 @@
+//! Photon mapping on both backends: the hash grid against brute force, the
+//! same seed giving the same grids and images, CPU and GPU holding the same
+//! photons, photon mapping against path tracing (stated bias bound), the
+//! progressive mode's convergence rate, and caustic code only where a scene
+//! can have caustics.
+
+use glam::Vec3;
+use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, PassStats};
+use liar_gpu::cpu::thread_pool;
+use liar_gpu::film::Film;
+use liar_gpu::gpu::compose::{compose, Features};
+use liar_gpu::gpu::photon_pass::{render_photon_gpu, GpuPhotonMapper};
+use liar_gpu::integrator::photon::gather::PhotonMaps;
+use liar_gpu::integrator::photon::grid::{cell_bucket, cell_of, PhotonGrid};
+use liar_gpu::integrator::photon::PhotonSettings;
+use liar_gpu::layout::{tags, Photon};
+use liar_gpu::rng::{rng_f32, rng_key};
+use liar_gpu::scene_data::SceneData;
+use liar_gpu::stats::{compare, rel_mse, Estimate};
+
+use crate::common::*;
+use crate::gpu::gpu;
+
+fn settings(count: u32, passes: u32, gather_rays: u32) -> PhotonSettings {
+    PhotonSettings { count, passes, gather_rays, ..Default::default() }
+}
+
+fn cpu_maps(scene: &SceneData, s: &PhotonSettings, pass: u32) -> PhotonMaps {
+    let pool = thread_pool(Some(2)).unwrap();
+    build_maps(scene, &pass_params(scene, s, pass), &pool, &mut PassStats::default()).0
+}
+
+/// Query points: photon positions (dense regions) and uniform points in the box.
+fn queries(grid: &PhotonGrid, count: u32) -> Vec<Vec3> {
+    (0..count)
+        .map(|i| {
+            let k = rng_key(5, i, 0);
+            if i % 2 == 0 && !grid.items.is_empty() {
+                Vec3::from(grid.items[(rng_f32(k, 0) * grid.items.len() as f32) as usize].pos)
+            } else {
+                Vec3::new(rng_f32(k, 1), rng_f32(k, 2), rng_f32(k, 3)) * 2.0 - 1.0
+            }
+        })
+        .collect()
+}
+
+/// The grid's structure: items in their buckets, ids rising within each.
+fn check_structure(name: &str, g: &PhotonGrid) {
+    assert_eq!(g.start.len(), g.info.buckets() + 1, "{name}");
+    assert_eq!(*g.start.last().unwrap() as usize, g.items.len(), "{name}");
+    for b in 0..g.info.buckets() {
+        let items = &g.items[g.start[b] as usize..g.start[b + 1] as usize];
+        for p in items {
+            assert_eq!(cell_bucket(cell_of(Vec3::from(p.pos), g.info.inv_cell), g.info.mask) as usize, b, "{name}: photon in the wrong bucket");
+            assert_ne!(p.id, tags::NONE);
+        }
+        assert!(items.windows(2).all(|w| w[0].id < w[1].id), "{name}: bucket {b} not ordered by id");
+    }
+}
+
+/// Neighbour lists (sorted ids) by the grid and by brute force.
+fn check_lookups(name: &str, g: &PhotonGrid, r: f32) -> usize {
+    let mut total = 0;
+    for x in queries(g, 1500) {
+        let mut found = Vec::new();
+        g.for_each_near(x, r, |p, _| found.push(p.id));
+        let count = found.len();
+        found.sort();
+        found.dedup();
+        assert_eq!(found.len(), count, "{name}: a photon was visited twice");
+        let mut brute: Vec<u32> = g.items.iter().filter(|p| (Vec3::from(p.pos) - x).length_squared() < r * r).map(|p| p.id).collect();
+        brute.sort();
+        assert_eq!(found, brute, "{name}: lookup at {x} differs from brute force");
+        total += count;
+    }
+    total
+}
+
+fn check_maps(name: &str, m: &PhotonMaps) {
+    for (map, g, r) in [("caustic", &m.caustic, m.caustic_radius), ("global", &m.global, m.radius), ("records", &m.records, m.radius)] {
+        check_structure(&format!("{name} {map}"), g);
+        let found = check_lookups(&format!("{name} {map}"), g, r);
+        assert!(g.items.is_empty() || found > 1000, "{name} {map}: the queries found only {found} neighbours");
+    }
+}
+
+#[test]
+fn cpu_grid_lookups_equal_brute_force() {
+    let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 3);
+    let m = cpu_maps(&scene, &settings(20_000, 1, 1), 0);
+    assert!(m.caustic.items.len() > 500 && m.global.items.len() > 2000 && m.records.items.len() > 300);
+    check_maps("cpu", &m);
+}
+
+#[test]
+fn cpu_photon_images_are_bitwise_deterministic_for_any_thread_count() {
+    let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 4);
+    let s = settings(10_000, 2, 2);
+    let a = render_photon_cpu(&scene, &s, Some(1), &|_| {}).unwrap().0;
+    let b = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+    let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+    assert_eq!(a, b);
+    assert_eq!(b, c);
+    assert!(a.all_finite_non_negative());
+}
+
+#[test]
+fn a_scene_without_specular_surfaces_stores_no_caustics_and_compiles_no_caustic_code() {
+    let (_, scene) = small(load("scenes/cornell_box.toml"), 16, 1, 5);
+    let m = cpu_maps(&scene, &settings(20_000, 1, 1), 0);
+    assert!(m.caustic.items.is_empty() && !m.global.items.is_empty());
+    let f = Features::of_scene(&scene);
+    assert!(!f.0.contains("HAS_CAUSTICS"));
+    for k in ["integrator/photon/gather.wgsl", "integrator/photon/records.wgsl", "integrator/photon/emit.wgsl"] {
+        let wgsl = compose(k, &f).unwrap();
+        assert!(!wgsl.contains("irradiance_cone") && !wgsl.contains("all_specular && bounce"), "{k} has caustic code");
+    }
+    let glass = liar_gpu::scene_data::build_scene(&load("scenes/cornell_glass.toml"));
+    assert!(compose("integrator/photon/gather.wgsl", &Features::of_scene(&glass)).unwrap().contains("fn irradiance_cone"));
+}
+
+/// Path-traced reference of `scene` (CPU, `spp` samples, its own seed).
+fn path_reference(scene: &SceneData, spp: u32) -> Film {
+    let mut s = scene.clone();
+    s.frame.seed ^= 0x5eed;
+    render_cpu(&s, spp, 2)
+}
+
+fn mean_luminance(f: &Film) -> f64 {
+    f.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).sum::<f64>() / (f.width * f.height) as f64
+}
+
+/// Bias bound. A density estimate of radius r is exact where the irradiance
+/// is linear across the disk; its bias is O(r²) inside a surface and O(r)
+/// along its edges, where part of the disk has no photons (the Cornell
+/// box's walls are L = 2 wide, so about 4r/L of a wall is within r of an
+/// edge). With the default radius (r ≈ 0.031 here: 4r/L ≈ 6 %) and indirect
+/// light about half of the image, the estimate may lose up to about 1.5 % of
+/// the whole image's mean; we allow 2 %. The whole-image and tile tests of
+/// TESTING.md must pass too: at 32 × 32 their noise is far above that bias.
+#[test]
+fn photon_mapping_agrees_with_path_tracing_on_the_cornell_box() {
+    let (_, scene) = small(load("scenes/cornell_box.toml"), 32, 1, 6);
+    let pm = render_photon_cpu(&scene, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
+    let pt = path_reference(&scene, 1024);
+    let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
+    let rel = (a - b) / b;
+    eprintln!("photon {a:.5} vs path {b:.5}: relative difference {:.3} %", 100.0 * rel);
+    assert!(rel.abs() < 0.02, "photon mapping differs from path tracing by {:.2} % of the mean", 100.0 * rel);
+    let c = compare(&Estimate::from_film(&pm), &Estimate::from_film(&pt), 8);
+    if !c.pass() {
+        dump("photon_box_pm", &pm);
+        dump("photon_box_pt", &pt);
+    }
+    assert!(c.pass(), "photon vs path: {c}");
+}
+
+/// Progressive photon mapping (Knaus & Zwicker 2011): with r²ₖ ∝ k^(α−1)
+/// the variance of the average of N passes falls as N^(−α) and the squared
+/// bias as N^(−(1−α)) (edges, bias ∝ r) to N^(−2(1−α)) (interiors, ∝ r²).
+/// So the log–log slope of relMSE against passes lies in [−1, −(1−α)] =
+/// [−1, −0.3] for α = 0.7; we fit it over 1 … 16 passes and allow ±0.2 for
+/// the fit's own noise.
+#[test]
+fn progressive_error_falls_at_the_predicted_rate() {
+    let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 7);
+    let reference = path_reference(&scene, 8192).mean();
+    let mut points = Vec::new();
+    for passes in [1u32, 2, 4, 8, 16] {
+        let f = render_photon_cpu(&scene, &PhotonSettings { count: 20_000, passes, gather_rays: 4, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
+        let e = rel_mse(&f.mean(), &reference);
+        eprintln!("{passes} passes: relMSE {e:.4e}");
+        points.push(((passes as f64).ln(), e.ln()));
+    }
+    let n = points.len() as f64;
+    let (mx, my) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
+    let slope = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    eprintln!("log-log slope {slope:.3}");
+    assert!((-1.2..=-0.1).contains(&slope), "relMSE falls with slope {slope:.3}, outside [-1.2, -0.1]");
+    assert!(points[4].1 < points[0].1 + (0.5f64).ln(), "16 passes should at least halve the error of 1");
+}
+
+// ---- GPU ----
+
+#[test]
+fn gpu_grids_equal_brute_force_and_are_the_same_run_to_run() {
+    let Some(ctx) = gpu() else { return };
+    let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 3);
+    let s = settings(20_000, 1, 1);
+    let build = || {
+        let mut m = GpuPhotonMapper::new(ctx, &scene, &s).unwrap();
+        let mut params = pass_params(&scene, &s, 0);
+        m.build_maps(&mut params, &mut PassStats::default()).unwrap();
+        let maps = m.read_maps(&params).unwrap();
+        (m, params, maps)
+    };
+    let (mut mapper, params, a) = build();
+    let (_, _, b) = build();
+    for (x, y) in [(&a.caustic, &b.caustic), (&a.global, &b.global), (&a.records, &b.records)] {
+        assert_eq!(x, y, "two GPU builds with the same seed differ");
+    }
+    check_maps("gpu", &a);
+    // The GPU's own lookup code against brute force on the GPU's grid.
+    for (gi, g, r) in [(tags::GRID_CAUSTIC, &a.caustic, a.caustic_radius), (tags::GRID_GLOBAL, &a.global, a.radius)] {
+        let qs: Vec<Photon> = queries(g, 2000)
+            .iter()
+            .map(|x| Photon { pos: (*x).into(), id: gi, power: [r, 0.0, 0.0], normal: [0.0, 1.0, 0.0], ..Default::default() })
+            .collect();
+        let out = mapper.lookup_test(&params, &qs).unwrap();
+        for (q, o) in qs.iter().zip(&out) {
+            let x = Vec3::from(q.pos);
+            let near: Vec<&Photon> = g.items.iter().filter(|p| (Vec3::from(p.pos) - x).length_squared() < r * r).collect();
+            let ids = near.iter().fold(0u32, |s, p| s.wrapping_add(p.id));
+            assert_eq!((o[0] as usize, o[1].to_bits()), (near.len(), ids), "GPU lookup at {x} (grid {gi})");
+            let e = liar_gpu::integrator::photon::estimate::irradiance_box(g, x, Vec3::Y, r).x;
+            assert!((e - o[2]).abs() <= 1e-4 * e.abs().max(1e-6), "GPU box estimate {} vs CPU {e}", o[2]);
+        }
+    }
+}
+
+#[test]
+fn cpu_and_gpu_store_the_same_photons() {
+    let Some(ctx) = gpu() else { return };
+    let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 8);
+    let s = settings(20_000, 1, 1);
+    let cpu = cpu_maps(&scene, &s, 0);
+    let mut m = GpuPhotonMapper::new(ctx, &scene, &s).unwrap();
+    let mut params = pass_params(&scene, &s, 0);
+    m.build_maps(&mut params, &mut PassStats::default()).unwrap();
+    let gpu = m.read_maps(&params).unwrap();
+    for (name, c, g) in [("caustic", &cpu.caustic, &gpu.caustic), ("global", &cpu.global, &gpu.global)] {
+        let by_id: std::collections::HashMap<u32, &Photon> = g.items.iter().map(|p| (p.id, p)).collect();
+        let same = c
+            .items
+            .iter()
+            .filter(|p| by_id.get(&p.id).is_some_and(|q| (Vec3::from(p.pos) - Vec3::from(q.pos)).abs().max_element() <= 1e-4))
+            .count();
+        let frac = same as f64 / c.items.len().max(1) as f64;
+        eprintln!("{name}: CPU {} GPU {} photons, {:.3} % the same", c.items.len(), g.items.len(), 100.0 * frac);
+        assert!(frac >= 0.99, "{name}: only {:.2} % of the CPU's photons are on the GPU", 100.0 * frac);
+        let diff = (c.items.len() as f64 - g.items.len() as f64).abs();
+        assert!(diff <= 0.01 * c.items.len() as f64, "{name}: {} vs {} photons", c.items.len(), g.items.len());
+    }
+}
+
+#[test]
+fn gpu_photon_images_match_the_cpu_and_repeat_bit_for_bit() {
+    let Some(ctx) = gpu() else { return };
+    let (_, scene) = small(load("scenes/cornell_glass.toml"), 24, 1, 9);
+    let s = settings(20_000, 2, 8);
+    let g1 = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
+    let g2 = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
+    assert_eq!(g1, g2, "same seed, same GPU: bitwise identical");
+    assert!(g1.all_finite_non_negative());
+    let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+    let (mc, mg) = (c.mean(), g1.mean());
+    let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
+    let frac = close as f64 / mc.len() as f64;
+    eprintln!("{:.2} % of pixels agree to 1e-3", 100.0 * frac);
+    assert!(frac >= 0.97, "only {:.2} % of pixels agree", 100.0 * frac);
+    let cmp = compare(&Estimate::from_film(&c), &Estimate::from_film(&g1), 8);
+    assert!(cmp.pass(), "CPU vs GPU photon mapping: {cmp}");
+}
