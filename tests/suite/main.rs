@@ -12,4 +12,5 @@ mod sampling;
 mod scene_errors;
 mod shaders;
 mod photon;
+mod references;
 mod specular;
