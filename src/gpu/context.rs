@@ -26,7 +26,29 @@ pub struct GpuContext {
     errors: Arc<Mutex<Vec<String>>>,
 }
 
+/// Mesa's Vulkan drivers (lavapipe included) print "XDG_RUNTIME_DIR is
+/// invalid or not set" on headless machines without a session directory.
+/// Give them a private one (mode 0700) when it is unset, once, before the
+/// first instance; nothing of ours uses it.
+pub fn quiet_headless_mesa() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        #[cfg(unix)]
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+            let uid = std::fs::metadata("/proc/self").map(|m| m.uid()).unwrap_or(0);
+            let dir = std::env::temp_dir().join(format!("liar-gpu-runtime-{uid}"));
+            let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+            let ok = std::fs::metadata(&dir).is_ok_and(|m| m.is_dir() && m.uid() == uid && m.permissions().mode() & 0o777 == 0o700);
+            if ok {
+                std::env::set_var("XDG_RUNTIME_DIR", &dir);
+            }
+        }
+    });
+}
+
 fn instance() -> wgpu::Instance {
+    quiet_headless_mesa();
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
     desc.backends = wgpu::Backends::PRIMARY;
     desc.flags = wgpu::InstanceFlags::from_build_config();
@@ -205,7 +227,8 @@ pub fn adapter_report(filter: Option<&str>) -> String {
                 l.max_compute_workgroups_per_dimension,
                 l.max_compute_invocations_per_workgroup
             );
-            s += &format!("features: {:?}\n", a.features());
+            let names: Vec<String> = a.features().iter_names().map(|(n, _)| n.to_lowercase().replace('_', "-")).collect();
+            s += &format!("features: {}\n", names.join(", "));
         }
     }
     s

@@ -323,6 +323,9 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
         load_mesh(&full).map_err(|e| SpanError { span: f.span(), message: e, expected: Some("a readable .ply or .obj file".into()) })?
     } else {
         let vs = t.array("vertices", "[[x, y, z], ...]")?;
+        if vs.is_empty() {
+            return err(t.get("vertices").unwrap().span(), "the mesh has no vertices", "at least three points [[x, y, z], ...]");
+        }
         let positions = vs.iter().map(|p| vec3(p, "vertices", -COORD, COORD).map(v3)).collect::<Result<Vec<_>>>()?;
         let idx = t.array("indices", "[[i, j, k], ...] or a flat list of indices")?;
         let max = positions.len() as i64 - 1;
@@ -339,6 +342,9 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
                 }
                 _ => flat.push(integer(item, "indices", 0, max)? as u32),
             }
+        }
+        if flat.is_empty() {
+            return err(t.get("indices").unwrap().span(), "the mesh has no triangles", "at least one triangle [i, j, k]");
         }
         if flat.len() % 3 != 0 {
             return err(t.get("indices").unwrap().span(), format!("{} indices is not a whole number of triangles", flat.len()), "a multiple of 3");

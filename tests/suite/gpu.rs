@@ -327,10 +327,12 @@ fn without_an_adapter_gpu_is_an_error_and_auto_falls_back_to_the_cpu() {
 
 #[test]
 fn a_scene_too_large_for_the_gpu_falls_back_to_the_cpu_under_auto() {
-    let Some(_) = gpu() else { return };
+    let Some(ctx) = gpu() else { return };
     let scene = repo().join("scenes/furnace.toml");
     let out = output_dir().join("too_large.png");
-    let args = |b: &'static str| vec!["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--spp", "1", "--backend", b];
+    // Name the adapter: `auto` only uses a software one when asked for.
+    let name = ctx.info.name.clone();
+    let args = |b: &'static str| vec!["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--spp", "1", "--backend", b, "--adapter", &name];
     let small = [("LIAR_MAX_STORAGE_BINDING", "64")];
     let (code, err) = cli(&args("gpu"), &small);
     assert_eq!(code, Some(2), "{err}");

@@ -1,5 +1,6 @@
 //! One integration-test binary (one link of wgpu for all of them).
 
+mod cli_render;
 mod common;
 
 mod bvh;

@@ -57,6 +57,7 @@ const CASES: &[(&str, &str, &str)] = &[
     ("camera_up_parallel", "look_at = [0, 0, 0]", "look_at = [0, 0, 0]\nup = [0, 0, 1]"),
     ("missing_key", "resolution = [16, 16]\n", ""),
     ("mesh_index_out_of_range", "type = \"sphere\"\nradius = 1", "type = \"mesh\"\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\nindices = [[0, 1, 3]]"),
+    ("empty_inline_mesh", "type = \"sphere\"\nradius = 1", "type = \"mesh\"\nvertices = []\nindices = []"),
     ("sphere_shear", "radius = 1", "radius = 1\ntransform = { scale = [1, 2, 1] }"),
     ("unknown_transform_key", "radius = 1", "radius = 1\ntransform = { translat = [1, 2, 1] }"),
 ];

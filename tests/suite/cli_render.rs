@@ -1,0 +1,58 @@
+//! `liar-gpu render` as a user runs it: the backend `auto` picks, refusals
+//! before any rendering, and the photon integrator's summary.
+
+use crate::common::*;
+
+fn cli(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String) {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_liar-gpu"));
+    cmd.args(args).env_remove("LIAR_ADAPTER");
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let out = cmd.output().unwrap();
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout))
+}
+
+fn furnace() -> String {
+    repo().join("scenes/furnace.toml").to_string_lossy().into_owned()
+}
+
+#[test]
+fn an_unwritable_output_is_refused_before_rendering() {
+    let (code, err) = cli(&["render", &furnace(), "-o", "no_such_dir/x.exr", "--backend", "cpu"], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no_such_dir") && err.contains("does not exist") && !err.contains("samples/s"), "{err}");
+}
+
+#[test]
+fn a_named_adapter_that_does_not_exist_is_a_user_error_under_auto() {
+    let out = output_dir().join("adapter.png");
+    let (code, err) = cli(&["render", &furnace(), "-o", out.to_str().unwrap(), "--spp", "1", "--adapter", "no-such-gpu"], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no-such-gpu"), "{err}");
+}
+
+#[test]
+fn auto_renders_on_the_cpu_when_the_only_adapter_is_software() {
+    let out = output_dir().join("auto.png");
+    let (code, err) = cli(&["render", &furnace(), "-o", out.to_str().unwrap(), "--spp", "1"], &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let software_only = liar_gpu::gpu::context::best_adapter().is_none_or(|a| a.device_type == wgpu::DeviceType::Cpu);
+    if software_only {
+        assert!(err.contains("on cpu"), "auto should render on the CPU backend here: {err}");
+    } else {
+        assert!(err.contains("on gpu"), "auto should render on the hardware GPU: {err}");
+    }
+}
+
+#[test]
+fn the_photon_integrator_prints_its_passes() {
+    let out = output_dir().join("photon_cli.exr");
+    let scene = repo().join("scenes/cornell_glass.toml");
+    let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--integrator", "photon", "--backend", "cpu", "--photons", "5000", "--passes", "2", "--gather-rays", "1"];
+    let (code, err) = cli(&args, &[]);
+    assert_eq!(code, Some(0), "{err}");
+    for want in ["pass 0: photons", "pass 1: photons", "grids", "records", "gather", "caustic", "MiB", "2 spp"] {
+        assert!(err.contains(want), "no `{want}` in: {err}");
+    }
+}
