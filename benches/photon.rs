@@ -10,7 +10,7 @@
 //!    whole image and for the caustic under the glass sphere, and the time
 //!    each needs to reach the path tracer's error at its largest budget.
 //!
-//! `cargo bench --bench photon [-- PHOTONS]`
+//! `cargo bench --bench photon [-- PHOTONS] [rates]` (`rates`: part 1 only)
 
 use std::path::Path;
 use std::time::Instant;
@@ -84,8 +84,15 @@ fn main() {
         let _ = m.lookup_test(&p, &qs).unwrap();
         // Each test query walks its neighbours twice (count, box estimate).
         rates(gpu, count, &st, Some((2 * qs.len() as u64, t.elapsed().as_secs_f64())));
+        let steps = m.profile_global_grid(&p).unwrap();
+        let total: f64 = steps.iter().map(|s| s.1).sum();
+        let list: Vec<String> = steps.iter().map(|(n, t)| format!("{n} {:.1} ms", t * 1e3)).collect();
+        println!("{gpu}: global grid of {} photons, one dispatch per submission: {} (total {:.1} ms, {:.2} M photons/s)", p.num_global, list.join(", "), total * 1e3, p.num_global as f64 / total / 1e6);
     }
 
+    if std::env::args().any(|a| a == "rates") {
+        return;
+    }
     println!("\n== equal-error time, cornell_glass 64x64, against Mitsuba 16384 spp ==");
     let (w, h, reference, _) = liar_gpu::image_io::read_exr(&root.join("tests/references/cornell_glass_64.exr")).expect("reference");
     let scene = load(root, w);

@@ -14,6 +14,7 @@ pub struct GridPipelines {
     pub scan_add: wgpu::ComputePipeline,
     pub place: wgpu::ComputePipeline,
     pub sort: wgpu::ComputePipeline,
+    pub copy: wgpu::ComputePipeline,
 }
 
 /// Workgroups for `total` groups as a 2D grid (at most 65535 per side).
@@ -25,19 +26,28 @@ pub fn groups_2d(total: u32) -> (u32, u32) {
 /// Records the dispatches that build grid `params.build_grid` from
 /// `n` source items into `buckets` buckets (the params must be written).
 pub fn encode_grid_build(enc: &mut wgpu::CommandEncoder, p: &GridPipelines, bufs: &PhotonBuffers, n: u32, buckets: u32) {
+    encode_steps(enc, &steps(p, n, buckets), bufs);
+}
+
+/// The build's dispatches: (name, pipeline, workgroups).
+fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::ComputePipeline, (u32, u32)); 9] {
     let over_buckets = groups_2d(buckets.div_ceil(256));
     let over_items = groups_2d(n.div_ceil(256));
-    let steps: [(&wgpu::ComputePipeline, (u32, u32)); 8] = [
-        (&p.clear, over_buckets),
-        (&p.count, over_items),
-        (&p.scan_blocks, over_buckets),
-        (&p.scan_top, (1, 1)),
-        (&p.scan_add, over_buckets),
-        (&p.clear, over_buckets),
-        (&p.place, over_items),
-        (&p.sort, groups_2d(buckets.div_ceil(64))),
-    ];
-    for (pipeline, (x, y)) in steps {
+    [
+        ("clear", &p.clear, over_buckets),
+        ("count", &p.count, over_items),
+        ("scan blocks", &p.scan_blocks, over_buckets),
+        ("scan top", &p.scan_top, (1, 1)),
+        ("scan add", &p.scan_add, over_buckets),
+        ("clear", &p.clear, over_buckets),
+        ("place", &p.place, over_items),
+        ("sort", &p.sort, groups_2d(buckets.div_ceil(64))),
+        ("copy", &p.copy, over_items),
+    ]
+}
+
+fn encode_steps(enc: &mut wgpu::CommandEncoder, steps: &[(&'static str, &wgpu::ComputePipeline, (u32, u32))], bufs: &PhotonBuffers) {
+    for &(_, pipeline, (x, y)) in steps {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("grid build"), timestamp_writes: None });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &bufs.bind_group, &[]);
@@ -51,4 +61,18 @@ pub fn build_grid(ctx: &GpuContext, p: &GridPipelines, bufs: &PhotonBuffers, n: 
     encode_grid_build(&mut enc, p, bufs, n, buckets);
     let sub = ctx.queue.submit([enc.finish()]);
     ctx.wait(sub, "building a photon grid")
+}
+
+/// [`build_grid`] one dispatch per submission, timed (for the benchmark).
+pub fn build_grid_profiled(ctx: &GpuContext, p: &GridPipelines, bufs: &PhotonBuffers, n: u32, buckets: u32) -> Result<Vec<(&'static str, f64)>, GpuError> {
+    let mut times = Vec::new();
+    for step in steps(p, n, buckets) {
+        let t = std::time::Instant::now();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("grid build step") });
+        encode_steps(&mut enc, &[step], bufs);
+        let sub = ctx.queue.submit([enc.finish()]);
+        ctx.wait(sub, "building a photon grid")?;
+        times.push((step.0, t.elapsed().as_secs_f64()));
+    }
+    Ok(times)
 }

@@ -41,7 +41,7 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         Ok(ctx.pipelines(k.0, &wgsl, &[k.1], layout)?.remove(0))
     };
     let wgsl = compose(kernels::GRID_BUILD, features).map_err(GpuError::Compose)?;
-    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_sort"];
+    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_sort", "grid_copy"];
     let mut g = ctx.pipelines(kernels::GRID_BUILD, &wgsl, &names, layout)?.into_iter();
     let mut next = || g.next().unwrap();
     let grid = GridPipelines {
@@ -52,6 +52,7 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         scan_add: next(),
         place: next(),
         sort: next(),
+        copy: next(),
     };
     Ok(Pipelines { emit: one(kernels::EMIT)?, grid, records: one(kernels::RECORDS)?, gather: one(kernels::GATHER)? })
 }
@@ -233,6 +234,17 @@ impl<'a> GpuPhotonMapper<'a> {
         dispatch(ctx, &pipeline, &self.bufs, groups_2d(n.div_ceil(64)), "photon lookup test")?;
         let bytes = read_buffer(ctx, &self.bufs.buffers[pb::FILM], n as u64 * 16)?;
         Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+
+    /// Rebuilds the global grid of the last `build_maps` one dispatch at a
+    /// time and returns each step's wall time (for the benchmark).
+    pub fn profile_global_grid(&self, params: &PhotonParams) -> Result<Vec<(&'static str, f64)>, GpuError> {
+        let mut p = *params;
+        p.build_grid = tags::GRID_GLOBAL;
+        p.build_n = p.num_global;
+        write_params(self.ctx, &self.bufs, &p);
+        let buckets = p.grids[tags::GRID_GLOBAL as usize].mask + 1;
+        super::photon_grid::build_grid_profiled(self.ctx, &self.pipes.grid, &self.bufs, p.num_global, buckets)
     }
 
     pub fn read_film(&self, spp: u32) -> Result<(Film, u64), GpuError> {

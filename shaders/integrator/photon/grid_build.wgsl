@@ -5,8 +5,9 @@
 //   grid_count  - each item's bucket; count per bucket (atomic adds commute)
 //   grid_scan_* - exclusive prefix sum of the counts into grid_start
 //   grid_clear, grid_place - an item's slot is its bucket start plus a cursor
-//   grid_sort   - each bucket's slots sorted by photon id (Shell sort; ids
-//                 are unique), then the items copied into grid_items.
+//   grid_sort   - each bucket's slots sorted by photon id (insertion or
+//                 Shell sort; ids are unique)
+//   grid_copy   - each slot's item copied into grid_items.
 // The cursor order of grid_place depends on thread timing; the sort by id
 // removes it, so the grid is the same, bit for bit, on every run.
 #import integrator/photon/grid.wgsl
@@ -155,8 +156,31 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     scratch_key[slot] = src_item(i).id;
 }
 
-// One invocation per bucket: Shell sort (Ciura's gaps) of its slots by id,
-// then the items in that order.
+// One invocation per bucket: its slots sorted by id (insertion sort for
+// the usual few; Shell sort with gaps h -> 4h/9 for a crowded bucket, such
+// as a caustic's focus), then the items in that order.
+fn sort_slots(first: u32, n: u32, gap: u32) {
+    for (var i = gap; i < n; i++) {
+        let key = scratch_key[first + i];
+        let idx = scratch_idx[first + i];
+        var j = i;
+        loop {
+            if (j < gap) {
+                break;
+            }
+            let k = scratch_key[first + j - gap];
+            if (k <= key) {
+                break;
+            }
+            scratch_key[first + j] = k;
+            scratch_idx[first + j] = scratch_idx[first + j - gap];
+            j -= gap;
+        }
+        scratch_key[first + j] = key;
+        scratch_idx[first + j] = idx;
+    }
+}
+
 @compute @workgroup_size(64, 1, 1)
 fn grid_sort(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let b = linear_id(gid, groups, 64u);
@@ -166,40 +190,28 @@ fn grid_sort(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     }
     let range = bucket_range(g, b);
     let n = range.y - range.x;
-    // Ciura's gaps, extended by x 2.25 for large buckets.
-    var gaps = array<u32, 32>(1u, 4u, 10u, 23u, 57u, 132u, 301u, 701u, 1750u, 0u, 0u, 0u, 0u, 0u, 0u, 0u,
-                              0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
-    var top = 8u;
-    while (gaps[top] < n && top < 31u) {
-        gaps[top + 1u] = gaps[top] * 9u / 4u;
-        top++;
-    }
-    for (var gi = i32(top); gi >= 0; gi--) {
-        let gap = gaps[gi];
-        if (gap >= n) {
-            continue;
+    if (n > 16u) {
+        var gap = 1u;
+        while (gap * 9u / 4u + 1u < n / 2u) {
+            gap = gap * 9u / 4u + 1u;
         }
-        for (var i = gap; i < n; i++) {
-            let key = scratch_key[range.x + i];
-            let idx = scratch_idx[range.x + i];
-            var j = i;
-            loop {
-                if (j < gap) {
-                    break;
-                }
-                let k = scratch_key[range.x + j - gap];
-                if (k <= key) {
-                    break;
-                }
-                scratch_key[range.x + j] = k;
-                scratch_idx[range.x + j] = scratch_idx[range.x + j - gap];
-                j -= gap;
-            }
-            scratch_key[range.x + j] = key;
-            scratch_idx[range.x + j] = idx;
+        while (gap > 1u) {
+            sort_slots(range.x, n, gap);
+            gap = gap * 4u / 9u;
         }
     }
-    for (var k = range.x; k < range.y; k++) {
-        grid_items[g.item_off + k] = src_item(scratch_idx[k]);
+    if (n > 1u) {
+        sort_slots(range.x, n, 1u);
     }
+}
+
+// One invocation per grid slot: the item in that slot, from its source.
+@compute @workgroup_size(256, 1, 1)
+fn grid_copy(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let slot = linear_id(gid, groups, 256u);
+    let g = build_range();
+    if (slot >= grid_start[g.start_off + g.mask + 1u]) {
+        return;
+    }
+    grid_items[g.item_off + slot] = src_item(scratch_idx[slot]);
 }
