@@ -228,12 +228,12 @@ pub fn render(args: RenderArgs) -> i32 {
         Some(ctx) => match run_gpu(&desc, &scene, ctx, &bar) {
             Ok(r) => Ok(r),
             // With --backend auto, a scene the device cannot hold goes to the CPU.
-            Err(e @ GpuError::TooLarge { .. }) if desc.render.backend == Backend::Auto => {
+            Err(e @ (GpuError::TooLarge { .. } | GpuError::PhotonsTooLarge { .. })) if desc.render.backend == Backend::Auto => {
                 bar.suspend(|| eprintln!("note: rendering on the CPU: {e}"));
                 bar.reset();
                 run_cpu(&desc, &scene, threads, &bar)
             }
-            Err(e @ GpuError::TooLarge { .. }) => Err((2, format!("--backend gpu: {e}; use --backend cpu or auto"))),
+            Err(e @ (GpuError::TooLarge { .. } | GpuError::PhotonsTooLarge { .. })) => Err((2, format!("--backend gpu: {e}; or use --backend cpu"))),
             Err(e) => Err((1, format!("GPU render failed: {e}"))),
         },
     };

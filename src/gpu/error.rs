@@ -16,6 +16,10 @@ pub enum GpuError {
     Device(String),
     #[error("the scene's {what} need {size} bytes, more than this device's storage-binding limit of {limit} bytes ({adapter})")]
     TooLarge { what: &'static str, size: u64, limit: u64, adapter: String },
+    #[error(
+        "one photon pass needs {size} bytes of {what}, more than this device's storage-binding limit of {limit} bytes ({adapter}); lower [photons] count (or --photons) and raise passes"
+    )]
+    PhotonsTooLarge { what: &'static str, size: u64, limit: u64, adapter: String },
     #[error("GPU validation error: {0}")]
     Validation(String),
     #[error("the GPU device was lost: {0}")]

@@ -70,7 +70,11 @@ impl PhotonBuffers {
                 // Grow by half again, so a slowly rising count rebinds rarely.
                 let limit = ctx.max_storage_binding();
                 let want = ((bytes + bytes / 2).min(limit.max(bytes)) + 15) / 16 * 16;
-                self.buffers[which] = output_buffer(ctx, LABELS[which], want)?;
+                self.buffers[which] = output_buffer(ctx, LABELS[which], want).map_err(|e| match e {
+                    // Name the remedy: the photons of one pass must fit one binding.
+                    GpuError::TooLarge { what, size, limit, adapter } if which != FILM => GpuError::PhotonsTooLarge { what, size, limit, adapter },
+                    e => e,
+                })?;
                 self.sizes[which] = want;
                 grew = true;
             }

@@ -130,7 +130,7 @@ impl<'a> GpuPhotonMapper<'a> {
         let (w, h) = (scene.frame.width, scene.frame.height);
         let mut bufs = PhotonBuffers::new(ctx, &scene_bufs, w as u64 * h as u64 * 32)?;
         // A first guess at the raw maps: two stored photons per path.
-        let guess = (settings.count as u64 * 2).max(1024) * PHOTON_BYTES;
+        let guess = ((settings.count as u64 * 2).max(1024) * PHOTON_BYTES).min(ctx.max_storage_binding() / PHOTON_BYTES * PHOTON_BYTES);
         bufs.ensure(ctx, &scene_bufs, &[(pb::RAW_CAUSTIC, guess), (pb::RAW_GLOBAL, guess)])?;
         Ok(Self { ctx, scene, scene_bufs, pipes, bufs })
     }

@@ -56,3 +56,14 @@ fn the_photon_integrator_prints_its_passes() {
         assert!(err.contains(want), "no `{want}` in: {err}");
     }
 }
+
+#[test]
+fn a_photon_pass_too_large_for_the_device_is_refused_with_the_numbers() {
+    let Some(ctx) = crate::gpu::gpu() else { return };
+    let out = output_dir().join("photon_big.exr");
+    let scene = repo().join("scenes/cornell_glass.toml");
+    let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--integrator", "photon", "--backend", "gpu", "--adapter", &ctx.info.name, "--photons", "1000000", "--passes", "1", "--gather-rays", "1"];
+    let (code, err) = cli(&args, &[("LIAR_MAX_STORAGE_BINDING", "4000000")]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("4000000 bytes") && err.contains("photons") && err.contains("raise passes"), "{err}");
+}

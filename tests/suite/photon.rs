@@ -159,25 +159,36 @@ fn photon_mapping_agrees_with_path_tracing_on_the_cornell_box() {
 /// the variance of the average of N passes falls as N^(−α) and the squared
 /// bias as N^(−(1−α)) (edges, bias ∝ r) to N^(−2(1−α)) (interiors, ∝ r²).
 /// So the log–log slope of relMSE against passes lies in [−1, −(1−α)] =
-/// [−1, −0.3] for α = 0.7; we fit it over 1 … 16 passes and allow ±0.2 for
-/// the fit's own noise.
+/// [−1, −0.3] for α = 0.7. We fit it over 1 … 16 passes on both Cornell
+/// scenes against the independent Mitsuba references (64 × 64, 16384 spp),
+/// allowing 0.2 on each side for the fit's own noise. Each point is the mean
+/// relMSE of three seeds: one render's relMSE is itself heavy-tailed (a
+/// single-pass caustic estimate from few photons can spike).
 #[test]
 fn progressive_error_falls_at_the_predicted_rate() {
-    let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 7);
-    let reference = path_reference(&scene, 8192).mean();
-    let mut points = Vec::new();
-    for passes in [1u32, 2, 4, 8, 16] {
-        let f = render_photon_cpu(&scene, &PhotonSettings { count: 20_000, passes, gather_rays: 4, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
-        let e = rel_mse(&f.mean(), &reference);
-        eprintln!("{passes} passes: relMSE {e:.4e}");
-        points.push(((passes as f64).ln(), e.ln()));
+    for name in ["cornell_box", "cornell_glass"] {
+        let path = repo().join(format!("tests/references/{name}_64.exr"));
+        let (_, _, reference, _) = liar_gpu::image_io::read_exr(&path).unwrap();
+        let mut points = Vec::new();
+        for passes in [1u32, 2, 4, 8, 16] {
+            let s = PhotonSettings { count: 20_000, passes, gather_rays: 2, ..Default::default() };
+            let mut e = 0.0;
+            for seed in [7, 8, 9] {
+                let (_, scene) = small(load(&format!("scenes/{name}.toml")), 64, 1, seed);
+                let f = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+                assert!(f.all_finite_non_negative());
+                e += rel_mse(&f.mean(), &reference) / 3.0;
+            }
+            eprintln!("{name}, {passes} passes: relMSE {e:.4e}");
+            points.push(((passes as f64).ln(), e.ln()));
+        }
+        let n = points.len() as f64;
+        let (mx, my) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
+        let slope = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+        eprintln!("{name}: log-log slope {slope:.3}");
+        assert!((-1.2..=-0.1).contains(&slope), "{name}: relMSE falls with slope {slope:.3}, outside [-1.2, -0.1]");
+        assert!(points[4].1 < points[0].1 + 0.5f64.ln(), "{name}: 16 passes should at least halve the error of 1");
     }
-    let n = points.len() as f64;
-    let (mx, my) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
-    let slope = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
-    eprintln!("log-log slope {slope:.3}");
-    assert!((-1.2..=-0.1).contains(&slope), "relMSE falls with slope {slope:.3}, outside [-1.2, -0.1]");
-    assert!(points[4].1 < points[0].1 + (0.5f64).ln(), "16 passes should at least halve the error of 1");
 }
 
 // ---- GPU ----
