@@ -204,6 +204,9 @@ pub fn render(args: RenderArgs) -> i32 {
         eprintln!("error: {e}");
         return 2;
     }
+    if args.spp.is_some() && desc.render.integrator == Integrator::Photon {
+        eprintln!("note: --spp does not apply to the photon integrator: it takes passes × gather rays samples per pixel (--passes, --gather-rays)");
+    }
     let filter = adapter_filter(args.adapter.as_deref());
     let (gpu, note) = match choose_gpu(desc.render.backend, filter.as_deref()) {
         Ok(g) => g,
