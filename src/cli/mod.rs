@@ -63,7 +63,8 @@ pub fn run() -> i32 {
         Command::Render(args) => render(args),
         Command::Compare { a, b, tile, diff } => compare(&a, &b, tile, diff.as_deref()),
         Command::Info { adapter } => {
-            print!("{}", liar_gpu::gpu::adapter_report(adapter_filter(adapter.as_deref()).as_deref()));
+            use std::io::Write;
+            let _ = write!(std::io::stdout().lock(), "{}", liar_gpu::gpu::adapter_report(adapter_filter(adapter.as_deref()).as_deref()));
             0
         }
     }
@@ -104,8 +105,11 @@ fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32, diff: Option<&st
         }
     }
     let c = liar_gpu::stats::compare(&ea, &eb, tile);
-    println!("{c}");
-    println!("relMSE of A against B: {:.4e}", liar_gpu::stats::rel_mse(&ea.mean, &eb.mean));
-    println!("{}", if c.pass() { "agree" } else { "DISAGREE" });
+    // A closed pipe (`| head`) is not an error worth a panic.
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{c}");
+    let _ = writeln!(out, "relMSE of A against B: {:.4e}", liar_gpu::stats::rel_mse(&ea.mean, &eb.mean));
+    let _ = writeln!(out, "{}", if c.pass() { "agree" } else { "DISAGREE" });
     if c.pass() { 0 } else { 1 }
 }

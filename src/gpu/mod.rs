@@ -10,6 +10,7 @@ mod error;
 pub mod kernels;
 pub mod path_pass;
 pub mod photon_buffers;
+pub mod photon_emit;
 pub mod photon_grid;
 pub mod photon_pass;
 pub mod readback;

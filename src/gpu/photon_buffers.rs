@@ -4,8 +4,12 @@
 //! device's storage-binding limit first, so a photon count too large for the
 //! device is refused with the numbers instead of a device loss.
 
+use super::readback::read_buffer;
 use super::upload::{output_buffer, SceneBuffers};
 use super::{GpuContext, GpuError};
+use crate::layout::{Photon, PhotonParams};
+
+pub const PHOTON_BYTES: u64 = std::mem::size_of::<Photon>() as u64;
 
 /// Binding order after the scene's.
 pub const PARAMS: usize = 0;
@@ -49,7 +53,7 @@ impl PhotonBuffers {
     /// Minimal buffers and a film of `film_bytes`.
     pub fn new(ctx: &GpuContext, scene: &SceneBuffers, film_bytes: u64) -> Result<Self, GpuError> {
         let mut sizes = vec![256u64; COUNT];
-        sizes[PARAMS] = std::mem::size_of::<crate::layout::PhotonParams>() as u64;
+        sizes[PARAMS] = std::mem::size_of::<PhotonParams>() as u64;
         sizes[FILM] = film_bytes;
         let buffers = (0..COUNT).map(|i| output_buffer(ctx, LABELS[i], sizes[i])).collect::<Result<Vec<_>, _>>()?;
         let bind_group = Self::bind(ctx, scene, &buffers);
@@ -89,4 +93,28 @@ impl PhotonBuffers {
     pub fn bytes(&self) -> u64 {
         self.sizes.iter().enumerate().filter(|(i, _)| *i != FILM && *i != PARAMS).map(|(_, s)| s).sum()
     }
+}
+
+/// One dispatch of a photon kernel with the photon bind group, waited for.
+pub fn dispatch(ctx: &GpuContext, pipeline: &wgpu::ComputePipeline, bufs: &PhotonBuffers, groups: (u32, u32), what: &str) -> Result<(), GpuError> {
+    let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
+    {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(what), timestamp_writes: None });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &bufs.bind_group, &[]);
+        pass.dispatch_workgroups(groups.0, groups.1, 1);
+    }
+    let sub = ctx.queue.submit([enc.finish()]);
+    ctx.wait(sub, what)
+}
+
+pub fn write_params(ctx: &GpuContext, bufs: &PhotonBuffers, p: &PhotonParams) {
+    ctx.queue.write_buffer(&bufs.buffers[PARAMS], 0, bytemuck::bytes_of(p));
+}
+
+/// `count` words of `buffer` from word `offset_words`.
+pub fn read_u32s(ctx: &GpuContext, buffer: &wgpu::Buffer, offset_words: u64, count: u64) -> Result<Vec<u32>, GpuError> {
+    // read_buffer copies from offset 0; read the prefix and slice.
+    let bytes = read_buffer(ctx, buffer, (offset_words + count) * 4)?;
+    Ok(bytemuck::cast_slice::<u8, u32>(&bytes)[offset_words as usize..].to_vec())
 }

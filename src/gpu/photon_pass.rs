@@ -11,7 +11,8 @@ use std::time::Instant;
 use super::compose::{compose, Features};
 use super::kernels;
 use super::path_pass::sample_loop;
-use super::photon_buffers::{self as pb, PhotonBuffers};
+use super::photon_buffers::{self as pb, dispatch, read_u32s, write_params, PhotonBuffers};
+use super::photon_emit::emit;
 use super::photon_grid::{build_grid, groups_2d, GridPipelines};
 use super::readback::{read_buffer, read_film};
 use super::upload::{upload_scene, SceneBuffers};
@@ -24,9 +25,7 @@ use crate::integrator::photon::{PhotonSettings, CELL_RADII};
 use crate::layout::{tags, GridRange, Photon, PhotonParams};
 use crate::scene_data::SceneData;
 
-/// Photon paths per emission dispatch (keeps submissions short).
-pub const EMIT_CHUNK: u32 = 1 << 18;
-const PHOTON_BYTES: u64 = std::mem::size_of::<Photon>() as u64;
+use super::photon_buffers::PHOTON_BYTES;
 
 struct Pipelines {
     emit: wgpu::ComputePipeline,
@@ -55,58 +54,6 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         copy: next(),
     };
     Ok(Pipelines { emit: one(kernels::EMIT)?, grid, records: one(kernels::RECORDS)?, gather: one(kernels::GATHER)? })
-}
-
-fn dispatch(ctx: &GpuContext, pipeline: &wgpu::ComputePipeline, bufs: &PhotonBuffers, groups: (u32, u32), what: &str) -> Result<(), GpuError> {
-    let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
-    {
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(what), timestamp_writes: None });
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, &bufs.bind_group, &[]);
-        pass.dispatch_workgroups(groups.0, groups.1, 1);
-    }
-    let sub = ctx.queue.submit([enc.finish()]);
-    ctx.wait(sub, what)
-}
-
-fn write_params(ctx: &GpuContext, bufs: &PhotonBuffers, p: &PhotonParams) {
-    ctx.queue.write_buffer(&bufs.buffers[pb::PARAMS], 0, bytemuck::bytes_of(p));
-}
-
-fn read_u32s(ctx: &GpuContext, buffer: &wgpu::Buffer, offset_words: u64, count: u64) -> Result<Vec<u32>, GpuError> {
-    // read_buffer copies from offset 0; read the prefix and slice.
-    let bytes = read_buffer(ctx, buffer, (offset_words + count) * 4)?;
-    Ok(bytemuck::cast_slice::<u8, u32>(&bytes)[offset_words as usize..].to_vec())
-}
-
-/// Emits the pass's photons; grows the raw maps and re-emits until they fit.
-/// Returns (caustic photons, global photons, photon rays).
-fn emit(ctx: &GpuContext, p: &Pipelines, scene_bufs: &SceneBuffers, bufs: &mut PhotonBuffers, params: &mut PhotonParams) -> Result<(u32, u32, u64), GpuError> {
-    loop {
-        params.capacity = ((bufs_capacity(bufs)) as u32).max(1);
-        let counters = &bufs.buffers[pb::COUNTERS];
-        ctx.queue.write_buffer(counters, 0, &[0u8; 16]);
-        let mut base = 0;
-        while base < params.paths {
-            params.emit_base = base;
-            write_params(ctx, bufs, params);
-            let n = EMIT_CHUNK.min(params.paths - base);
-            dispatch(ctx, &p.emit, bufs, groups_2d(n.div_ceil(64)), "photon emission")?;
-            base += n;
-        }
-        let c = read_u32s(ctx, &bufs.buffers[pb::COUNTERS], 0, 3)?;
-        let need = c[0].max(c[1]) as u64;
-        if need <= params.capacity as u64 {
-            return Ok((c[0], c[1], c[2] as u64));
-        }
-        let bytes = need * PHOTON_BYTES;
-        bufs.ensure(ctx, scene_bufs, &[(pb::RAW_CAUSTIC, bytes), (pb::RAW_GLOBAL, bytes)])?;
-    }
-}
-
-/// Slots in the smaller of the two raw maps.
-fn bufs_capacity(bufs: &PhotonBuffers) -> u64 {
-    bufs.buffers[pb::RAW_CAUSTIC].size().min(bufs.buffers[pb::RAW_GLOBAL].size()) / PHOTON_BYTES
 }
 
 fn buckets(n: u32) -> u32 {
@@ -141,7 +88,7 @@ impl<'a> GpuPhotonMapper<'a> {
         let (ctx, scene_bufs) = (self.ctx, &self.scene_bufs);
         scene_bufs.write_frame(ctx, &self.scene.frame);
         let t = Instant::now();
-        let (nc, ng, photon_rays) = emit(ctx, &self.pipes, scene_bufs, &mut self.bufs, params)?;
+        let (nc, ng, photon_rays) = emit(ctx, &self.pipes.emit, scene_bufs, &mut self.bufs, params)?;
         st.trace_seconds = t.elapsed().as_secs_f64();
         params.num_caustic = nc;
         params.num_global = ng;
