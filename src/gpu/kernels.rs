@@ -51,6 +51,7 @@ pub const GRID_SCAN_BLOCKS: (&str, &str) = (GRID_BUILD, "grid_scan_blocks");
 pub const GRID_SCAN_TOP: (&str, &str) = (GRID_BUILD, "grid_scan_top");
 pub const GRID_SCAN_ADD: (&str, &str) = (GRID_BUILD, "grid_scan_add");
 pub const GRID_PLACE: (&str, &str) = (GRID_BUILD, "grid_place");
+pub const GRID_RANK: (&str, &str) = (GRID_BUILD, "grid_rank");
 pub const GRID_SORT: (&str, &str) = (GRID_BUILD, "grid_sort");
 pub const GRID_COPY: (&str, &str) = (GRID_BUILD, "grid_copy");
 pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_records");
@@ -58,7 +59,7 @@ pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gathe
 pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
 pub const ALL: &[(&str, &str)] = &[
     PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
-    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP,
+    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP,
 ];
 
 pub fn source(path: &str) -> Option<&'static str> {

@@ -1,4 +1,4 @@
-//! The photon passes' buffers (bindings 8 ..= 20 of
+//! The photon passes' buffers (bindings 8 ..= 21 of
 //! `shaders/integrator/photon/bindings.wgsl`, in this order) and their one
 //! bind group. Buffers grow on demand; each size is checked against the
 //! device's storage-binding limit first, so a photon count too large for the
@@ -25,7 +25,8 @@ pub const SCRATCH_COUNT: usize = 9;
 pub const SCRATCH_IDX: usize = 10;
 pub const SCRATCH_KEY: usize = 11;
 pub const BLOCK_SUMS: usize = 12;
-pub const COUNT: usize = 13;
+pub const SCRATCH_SORTED: usize = 13;
+pub const COUNT: usize = 14;
 
 const LABELS: [&str; COUNT] = [
     "photon params",
@@ -41,6 +42,7 @@ const LABELS: [&str; COUNT] = [
     "grid scratch: indices",
     "grid scratch: keys",
     "grid scratch: block sums",
+    "grid scratch: sorted indices",
 ];
 
 pub struct PhotonBuffers {

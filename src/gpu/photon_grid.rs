@@ -13,6 +13,7 @@ pub struct GridPipelines {
     pub scan_top: wgpu::ComputePipeline,
     pub scan_add: wgpu::ComputePipeline,
     pub place: wgpu::ComputePipeline,
+    pub rank: wgpu::ComputePipeline,
     pub sort: wgpu::ComputePipeline,
     pub copy: wgpu::ComputePipeline,
 }
@@ -30,7 +31,7 @@ pub fn encode_grid_build(enc: &mut wgpu::CommandEncoder, p: &GridPipelines, bufs
 }
 
 /// The build's dispatches: (name, pipeline, workgroups).
-fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::ComputePipeline, (u32, u32)); 9] {
+fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::ComputePipeline, (u32, u32)); 10] {
     let over_buckets = groups_2d(buckets.div_ceil(256));
     let over_items = groups_2d(n.div_ceil(256));
     [
@@ -41,6 +42,7 @@ fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::Comp
         ("scan add", &p.scan_add, over_buckets),
         ("clear", &p.clear, over_buckets),
         ("place", &p.place, over_items),
+        ("rank", &p.rank, over_items),
         ("sort", &p.sort, groups_2d(buckets.div_ceil(64))),
         ("copy", &p.copy, over_items),
     ]

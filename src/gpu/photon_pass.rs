@@ -40,7 +40,7 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         Ok(ctx.pipelines(k.0, &wgsl, &[k.1], layout)?.remove(0))
     };
     let wgsl = compose(kernels::GRID_BUILD, features).map_err(GpuError::Compose)?;
-    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_sort", "grid_copy"];
+    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_rank", "grid_sort", "grid_copy"];
     let mut g = ctx.pipelines(kernels::GRID_BUILD, &wgsl, &names, layout)?.into_iter();
     let mut next = || g.next().unwrap();
     let grid = GridPipelines {
@@ -50,6 +50,7 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         scan_top: next(),
         scan_add: next(),
         place: next(),
+        rank: next(),
         sort: next(),
         copy: next(),
     };
@@ -57,7 +58,7 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
 }
 
 fn buckets(n: u32) -> u32 {
-    n.max(1).next_power_of_two()
+    crate::integrator::photon::grid::bucket_count(n as usize)
 }
 
 /// The photon passes bound to one scene on one device.
@@ -110,6 +111,7 @@ impl<'a> GpuPhotonMapper<'a> {
                 (pb::SCRATCH_COUNT, max_buckets * 4),
                 (pb::SCRATCH_IDX, items * 4),
                 (pb::SCRATCH_KEY, items * 4),
+                (pb::SCRATCH_SORTED, items * 4),
                 (pb::BLOCK_SUMS, max_buckets.div_ceil(256) * 4),
             ],
         )?;

@@ -194,6 +194,29 @@ fn progressive_error_falls_at_the_predicted_rate() {
 // ---- GPU ----
 
 #[test]
+fn gpu_grids_with_crowded_buckets_are_sorted_and_repeat() {
+    // A radius as large as the scene puts every photon in a few cells, so
+    // buckets exceed the ranking kernel's limit and take the sorting path.
+    let Some(ctx) = gpu() else { return };
+    let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 3);
+    let s = PhotonSettings { radius: Some(2.0), ..settings(20_000, 1, 1) };
+    let build = || {
+        let mut m = GpuPhotonMapper::new(ctx, &scene, &s).unwrap();
+        let mut params = pass_params(&scene, &s, 0);
+        m.build_maps(&mut params, &mut PassStats::default()).unwrap();
+        m.read_maps(&params).unwrap()
+    };
+    let (a, b) = (build(), build());
+    assert_eq!((&a.global, &a.caustic), (&b.global, &b.caustic), "two GPU builds with the same seed differ");
+    let largest = (0..a.global.info.buckets()).map(|k| a.global.start[k + 1] - a.global.start[k]).max().unwrap();
+    assert!(largest > 512, "no crowded bucket ({largest})");
+    check_structure("gpu crowded global", &a.global);
+    check_structure("gpu crowded caustic", &a.caustic);
+    let cpu = cpu_maps(&scene, &s, 0);
+    assert_eq!(cpu.global.start, a.global.start, "bucket ranges differ from the CPU's");
+}
+
+#[test]
 fn gpu_grids_equal_brute_force_and_are_the_same_run_to_run() {
     let Some(ctx) = gpu() else { return };
     let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 3);

@@ -21,3 +21,5 @@
 @group(0) @binding(18) var<storage, read_write> scratch_idx: array<u32>;
 @group(0) @binding(19) var<storage, read_write> scratch_key: array<u32>;
 @group(0) @binding(20) var<storage, read_write> block_sums: array<u32>;
+// The bucket-ordered item indices after ranking by id.
+@group(0) @binding(21) var<storage, read_write> scratch_sorted: array<u32>;

@@ -5,8 +5,9 @@
 //   grid_count  - each item's bucket; count per bucket (atomic adds commute)
 //   grid_scan_* - exclusive prefix sum of the counts into grid_start
 //   grid_clear, grid_place - an item's slot is its bucket start plus a cursor
-//   grid_sort   - each bucket's slots sorted by photon id (insertion or
-//                 Shell sort; ids are unique)
+//   grid_rank   - each slot's rank by photon id within its bucket (ids are
+//                 unique) gives its place, for buckets of up to RANK_MAX
+//   grid_sort   - a larger bucket sorted by one invocation (Shell sort)
 //   grid_copy   - each slot's item copied into grid_items.
 // The cursor order of grid_place depends on thread timing; the sort by id
 // removes it, so the grid is the same, bit for bit, on every run.
@@ -156,9 +157,33 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     scratch_key[slot] = src_item(i).id;
 }
 
-// One invocation per bucket: its slots sorted by id (insertion sort for
-// the usual few; Shell sort with gaps h -> 4h/9 for a crowded bucket, such
-// as a caustic's focus), then the items in that order.
+// Buckets of at most RANK_MAX items are put in id order by grid_rank, one
+// invocation per item; larger ones (a caustic's focus) by grid_sort.
+const RANK_MAX: u32 = 512u;
+
+// One invocation per slot: the slot's rank among its bucket's ids is where
+// its item goes.
+@compute @workgroup_size(256, 1, 1)
+fn grid_rank(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let slot = linear_id(gid, groups, 256u);
+    let g = build_range();
+    if (slot >= grid_start[g.start_off + g.mask + 1u]) {
+        return;
+    }
+    let idx = scratch_idx[slot];
+    let range = bucket_range(g, scratch_bucket[idx]);
+    if (range.y - range.x > RANK_MAX) {
+        return;
+    }
+    let key = scratch_key[slot];
+    var rank = 0u;
+    for (var j = range.x; j < range.y; j++) {
+        rank += select(0u, 1u, scratch_key[j] < key);
+    }
+    scratch_sorted[range.x + rank] = idx;
+}
+
+// Insertion sort with stride `gap` of a bucket's slots by id.
 fn sort_slots(first: u32, n: u32, gap: u32) {
     for (var i = gap; i < n; i++) {
         let key = scratch_key[first + i];
@@ -181,6 +206,8 @@ fn sort_slots(first: u32, n: u32, gap: u32) {
     }
 }
 
+// One invocation per bucket larger than RANK_MAX: Shell sort (gaps
+// h -> 4h/9) of its slots by id, then the indices in that order.
 @compute @workgroup_size(64, 1, 1)
 fn grid_sort(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let b = linear_id(gid, groups, 64u);
@@ -190,6 +217,9 @@ fn grid_sort(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     }
     let range = bucket_range(g, b);
     let n = range.y - range.x;
+    if (n <= RANK_MAX) {
+        return;
+    }
     if (n > 16u) {
         var gap = 1u;
         while (gap * 9u / 4u + 1u < n / 2u) {
@@ -200,8 +230,9 @@ fn grid_sort(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
             gap = gap * 4u / 9u;
         }
     }
-    if (n > 1u) {
-        sort_slots(range.x, n, 1u);
+    sort_slots(range.x, n, 1u);
+    for (var k = range.x; k < range.y; k++) {
+        scratch_sorted[k] = scratch_idx[k];
     }
 }
 
@@ -213,5 +244,5 @@ fn grid_copy(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     if (slot >= grid_start[g.start_off + g.mask + 1u]) {
         return;
     }
-    grid_items[g.item_off + slot] = src_item(scratch_idx[slot]);
+    grid_items[g.item_off + slot] = src_item(scratch_sorted[slot]);
 }

@@ -5,7 +5,7 @@
 //! Cells are `CELL_RADII`·r wide, so a lookup sphere of radius r touches at
 //! most 2 cells per axis. A cell (i, j, k) = ⌊p / cell⌋ hashes into one of
 //! 2ᵏ ≥ n buckets; `start[b] .. start[b + 1]` are bucket b's photons,
-//! ordered by photon id. The build is a counting sort ranked by id: count
+//! ordered by photon id (2ᵏ ≈ n/16, see [`ITEMS_PER_BUCKET`]). The build is a counting sort ranked by id: count
 //! per bucket, exclusive prefix sum, place. It never depends on the order in
 //! which photons were produced (the GPU appends them atomically and ranks
 //! them by id within their bucket), so a seed gives the same grid, bit for
@@ -27,9 +27,20 @@ pub struct GridInfo {
     pub mask: u32,
 }
 
+/// Items per bucket the table is sized for. A cell (2.002 r wide) holds
+/// tens of photons at the default radius, so most cells are empty and a
+/// table of n/16 buckets still has few collisions, while the build (clear,
+/// scan, one sorting invocation per bucket) scales with the bucket count.
+pub const ITEMS_PER_BUCKET: u32 = 16;
+
+/// Buckets of a grid over `items` source items: a power of two.
+pub fn bucket_count(items: usize) -> u32 {
+    ((items.min(u32::MAX as usize) as u32) / ITEMS_PER_BUCKET).max(1).next_power_of_two()
+}
+
 impl GridInfo {
     pub fn new(radius: f32, items: usize) -> Self {
-        let buckets = (items.max(1) as u32).next_power_of_two();
+        let buckets = bucket_count(items);
         Self { inv_cell: 1.0 / (CELL_RADII * radius), mask: buckets - 1 }
     }
 
