@@ -9,6 +9,7 @@
 //!    photon mapper's and the path tracer's relMSE against seconds, for the
 //!    whole image and for the caustic under the glass sphere, and the time
 //!    each needs to reach the path tracer's error at its largest budget.
+//!    GPU times leave out shader compilation and upload (both methods).
 //!
 //! `cargo bench --bench photon [-- PHOTONS] [rates]` (`rates`: part 1 only)
 
@@ -120,15 +121,14 @@ fn main() {
     if let (Some(ctx), Some(gpu)) = (&ctx, &gpu) {
         backends.push((
             gpu.clone(),
+            // Both GPU rows leave out shader compilation and upload.
             Box::new(move |spp| {
-                let t = Instant::now();
-                let f = render_gpu(ctx, sc, 0, spp, &|_| {}).unwrap().0;
-                (t.elapsed().as_secs_f64(), f.mean())
+                let (f, st) = render_gpu(ctx, sc, 0, spp, &|_| {}).unwrap();
+                (st.seconds, f.mean())
             }),
             Box::new(move |passes| {
-                let t = Instant::now();
-                let f = render_photon_gpu(ctx, sc, &PhotonSettings { passes, gather_rays: 16, ..Default::default() }, &|_| {}).unwrap().0;
-                (t.elapsed().as_secs_f64(), f.mean())
+                let (f, st) = render_photon_gpu(ctx, sc, &PhotonSettings { passes, gather_rays: 16, ..Default::default() }, &|_| {}).unwrap();
+                (st.seconds, f.mean())
             }),
         ));
     }

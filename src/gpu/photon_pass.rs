@@ -201,9 +201,11 @@ impl<'a> GpuPhotonMapper<'a> {
     }
 }
 
+/// Renders all passes. `PhotonStats::seconds` counts the passes, not the
+/// shader compilation and scene upload before them (as for the path pass).
 pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonSettings, progress: &dyn Fn(u64)) -> Result<(Film, PhotonStats), GpuError> {
-    let start = Instant::now();
     let mut mapper = GpuPhotonMapper::new(ctx, scene, settings)?;
+    let start = Instant::now();
     let mut stats = PhotonStats::default();
     let g = settings.gather_rays;
     for pass in 0..settings.passes {
