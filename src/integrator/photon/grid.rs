@@ -4,9 +4,9 @@
 //!
 //! Cells are `CELL_RADII`·r wide, so a lookup sphere of radius r touches at
 //! most 2 cells per axis. A cell (i, j, k) = ⌊p / cell⌋ hashes into one of
-//! 2ᵏ ≥ n buckets; `start[b] .. start[b + 1]` are bucket b's photons,
-//! ordered by photon id (2ᵏ ≈ n/16, see [`ITEMS_PER_BUCKET`]). The build is a counting sort ranked by id: count
-//! per bucket, exclusive prefix sum, place. It never depends on the order in
+//! 2ᵏ ≈ n/16 buckets (see [`ITEMS_PER_BUCKET`]); `start[b] .. start[b + 1]`
+//! are bucket b's photons, ordered by photon id. The build is a counting
+//! sort ranked by id: count per bucket, exclusive prefix sum, place. It never depends on the order in
 //! which photons were produced (the GPU appends them atomically and ranks
 //! them by id within their bucket), so a seed gives the same grid, bit for
 //! bit, on every run. Several cells may share a bucket; a lookup visits each
