@@ -18,8 +18,12 @@ fn photon_lookup(@builtin(global_invocation_id) gid: vec3<u32>) {
     let cells = grid_cells(g, x, r);
     var count = 0u;
     var ids = 0u;
-    for (var c = 0u; c < cells.count; c++) {
-        let range = bucket_range(g, cells.bucket[c]);
+    for (var c = 0u; c < 8u; c++) {
+        let b = cell_bucket_at(g, cells, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
             let p = grid_items[g.item_off + k];
             let d = v3(p.pos) - x;

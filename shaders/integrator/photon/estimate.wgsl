@@ -9,8 +9,12 @@ fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     let cells = grid_cells(g, x, r);
     let r2 = r * r;
     var sum = vec3<f32>(0.0);
-    for (var c = 0u; c < cells.count; c++) {
-        let range = bucket_range(g, cells.bucket[c]);
+    for (var c = 0u; c < 8u; c++) {
+        let b = cell_bucket_at(g, cells, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
             let p = grid_items[g.item_off + k];
             let d = v3(p.pos) - x;
@@ -37,8 +41,12 @@ fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     let cells = grid_cells(g, x, r);
     let r2 = r * r;
     var sum = vec3<f32>(0.0);
-    for (var c = 0u; c < cells.count; c++) {
-        let range = bucket_range(g, cells.bucket[c]);
+    for (var c = 0u; c < 8u; c++) {
+        let b = cell_bucket_at(g, cells, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
             let p = grid_items[g.item_off + k];
             let d = v3(p.pos) - x;
@@ -61,8 +69,12 @@ fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     let cells = grid_cells(g, x, r);
     var best = F32_MAX;
     var e = vec3<f32>(0.0);
-    for (var c = 0u; c < cells.count; c++) {
-        let range = bucket_range(g, cells.bucket[c]);
+    for (var c = 0u; c < 8u; c++) {
+        let b = cell_bucket_at(g, cells, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
             let rec = grid_items[g.item_off + k];
             let d = v3(rec.pos) - x;
