@@ -295,3 +295,58 @@ fn gpu_photon_images_match_the_cpu_and_repeat_bit_for_bit() {
     let cmp = compare(&Estimate::from_film(&c), &Estimate::from_film(&g1), 8);
     assert!(cmp.pass(), "CPU vs GPU photon mapping: {cmp}");
 }
+
+/// A sphere on a floor under the sky: photons from the sky's disk light the
+/// floor, whose light reaches the sphere only through the photon maps.
+const SKY_SCENE: &str = r#"
+[camera]
+position = [0, 1, 4]
+look_at = [0, 0, 0]
+resolution = [24, 24]
+[materials.grey]
+type = "diffuse"
+albedo = [0.8, 0.8, 0.8]
+[materials.floor]
+type = "diffuse"
+albedo = [0.5, 0.6, 0.7]
+[[shapes]]
+type = "sphere"
+radius = 1
+material = "grey"
+[[shapes]]
+type = "quad"
+material = "floor"
+vertices = [[-3, -1, 3], [3, -1, 3], [3, -1, -3], [-3, -1, -3]]
+[sky]
+radiance = [1, 1, 1]
+"#;
+
+#[test]
+fn sky_photons_light_the_scene_as_path_tracing_does() {
+    let desc = scene_from_str("sky.toml", SKY_SCENE);
+    let (_, scene) = small(desc, 24, 1, 10);
+    let pm = render_photon_cpu(&scene, &settings(50_000, 2, 32), Some(2), &|_| {}).unwrap().0;
+    let pt = path_reference(&scene, 1024);
+    let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
+    eprintln!("sky scene: photon {a:.5} vs path {b:.5}");
+    assert!(((a - b) / b).abs() < 0.02, "photon {a} vs path {b}");
+    assert!(compare(&Estimate::from_film(&pm), &Estimate::from_film(&pt), 8).whole_pass());
+}
+
+#[test]
+fn gpu_sky_photons_and_the_debug_view_match_the_cpu() {
+    let Some(ctx) = gpu() else { return };
+    let desc = scene_from_str("sky.toml", SKY_SCENE);
+    let (_, scene) = small(desc, 24, 1, 11);
+    for final_gather in [true, false] {
+        let s = PhotonSettings { final_gather, ..settings(20_000, 1, 4) };
+        let g = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
+        let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+        assert!(g.all_finite_non_negative());
+        let (mc, mg) = (c.mean(), g.mean());
+        let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
+        let frac = close as f64 / mc.len() as f64;
+        eprintln!("sky scene, final_gather {final_gather}: {:.2} % of pixels agree to 1e-3", 100.0 * frac);
+        assert!(frac >= 0.97, "final_gather {final_gather}: only {:.2} % of pixels agree", 100.0 * frac);
+    }
+}
