@@ -4,39 +4,9 @@
 #import integrator/photon/grid.wgsl
 #import shared/sampling.wgsl
 
-fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
-    let g = params.grids[gi];
-    let cells = grid_cells(g, x, r);
-    let r2 = r * r;
-    var sum = vec3<f32>(0.0);
-    for (var c = 0u; c < 8u; c++) {
-        let b = cell_bucket_at(g, cells, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var k = range.x; k < range.y; k++) {
-            let p = grid_items[g.item_off + k];
-            let d = v3(p.pos) - x;
-            if (dot(d, d) < r2 && dot(n, v3(p.normal)) >= NORMAL_COS) {
-                sum += v3(p.power);
-            }
-        }
-    }
-    return sum * (1.0 / (PI * r * r));
-}
-
-// Global map plus caustic map (where the scene can have caustics).
-fn irradiance_both(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
-#ifdef HAS_CAUSTICS
-    return irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, r);
-#else
-    return irradiance_box(GRID_GLOBAL, x, n, r);
-#endif
-}
-
-#ifdef HAS_CAUSTICS
-fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
+// Irradiance from grid gi at x (normal n), radius r: box kernel, or Jensen's
+// cone filter (k = 1) when `cone`.
+fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) -> vec3<f32> {
     let g = params.grids[gi];
     let cells = grid_cells(g, x, r);
     let r2 = r * r;
@@ -52,11 +22,29 @@ fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
             let d = v3(p.pos) - x;
             let d2 = dot(d, d);
             if (d2 < r2 && dot(n, v3(p.normal)) >= NORMAL_COS) {
-                sum += v3(p.power) * (1.0 - sqrt(d2) / r);
+                sum += v3(p.power) * select(1.0, 1.0 - sqrt(d2) / r, cone);
             }
         }
     }
-    return sum * (3.0 / (PI * r * r));
+    return sum * (select(1.0, 3.0, cone) / (PI * r * r));
+}
+
+fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
+    return irradiance_kernel(gi, x, n, r, false);
+}
+
+// Global map plus caustic map (where the scene can have caustics).
+fn irradiance_both(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
+#ifdef HAS_CAUSTICS
+    return irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, r);
+#else
+    return irradiance_box(GRID_GLOBAL, x, n, r);
+#endif
+}
+
+#ifdef HAS_CAUSTICS
+fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
+    return irradiance_kernel(gi, x, n, r, true);
 }
 #endif
 

@@ -20,26 +20,26 @@ use super::NORMAL_COS;
 use crate::layout::{tags, Photon};
 use crate::rng::{rng_f32, rng_key, streams};
 
-/// Irradiance from `grid` at `x` (normal `n`), box kernel of radius `r`.
-pub fn irradiance_box(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
+/// Irradiance from `grid` at `x` (normal `n`), radius `r`: box kernel, or
+/// the cone filter (k = 1) when `cone`.
+pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, cone: bool) -> Vec3 {
     let mut sum = Vec3::ZERO;
-    grid.for_each_near(x, r, |p, _| {
+    grid.for_each_near(x, r, |p, d2| {
         if n.dot(Vec3::from(p.normal)) >= NORMAL_COS {
-            sum += Vec3::from(p.power);
+            sum += Vec3::from(p.power) * if cone { 1.0 - d2.sqrt() / r } else { 1.0 };
         }
     });
-    sum * (1.0 / (PI * r * r))
+    sum * ((if cone { 3.0 } else { 1.0 }) / (PI * r * r))
+}
+
+/// Irradiance from `grid` at `x`, box kernel of radius `r`.
+pub fn irradiance_box(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
+    irradiance_kernel(grid, x, n, r, false)
 }
 
 /// Irradiance from `grid` at `x`, cone filter of radius `r` (k = 1).
 pub fn irradiance_cone(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
-    let mut sum = Vec3::ZERO;
-    grid.for_each_near(x, r, |p, d2| {
-        if n.dot(Vec3::from(p.normal)) >= NORMAL_COS {
-            sum += Vec3::from(p.power) * (1.0 - d2.sqrt() / r);
-        }
-    });
-    sum * (3.0 / (PI * r * r))
+    irradiance_kernel(grid, x, n, r, true)
 }
 
 /// Whether global photon `id` of pass `pass` carries a record.
