@@ -4,7 +4,7 @@
 //! device's storage-binding limit first, so a photon count too large for the
 //! device is refused with the numbers instead of a device loss.
 
-use super::readback::read_buffer;
+use super::readback::read_range;
 use super::upload::{output_buffer, SceneBuffers};
 use super::{GpuContext, GpuError};
 use crate::layout::{Photon, PhotonParams};
@@ -117,6 +117,6 @@ pub fn write_params(ctx: &GpuContext, bufs: &PhotonBuffers, p: &PhotonParams) {
 /// `count` words of `buffer` from word `offset_words`.
 pub fn read_u32s(ctx: &GpuContext, buffer: &wgpu::Buffer, offset_words: u64, count: u64) -> Result<Vec<u32>, GpuError> {
     // read_buffer copies from offset 0; read the prefix and slice.
-    let bytes = read_buffer(ctx, buffer, (offset_words + count) * 4)?;
-    Ok(bytemuck::cast_slice::<u8, u32>(&bytes)[offset_words as usize..].to_vec())
+    let bytes = read_range(ctx, buffer, offset_words * 4, count * 4)?;
+    Ok(bytemuck::cast_slice::<u8, u32>(&bytes).to_vec())
 }

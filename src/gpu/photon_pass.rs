@@ -14,7 +14,7 @@ use super::path_pass::sample_loop;
 use super::photon_buffers::{self as pb, dispatch, read_u32s, write_params, PhotonBuffers};
 use super::photon_emit::emit;
 use super::photon_grid::{build_grid, groups_2d, GridPipelines};
-use super::readback::{read_buffer, read_film};
+use super::readback::{read_buffer, read_film, read_range};
 use super::upload::{upload_scene, SceneBuffers};
 use super::{GpuContext, GpuError};
 use crate::cpu::photon::{pass_params, PassStats, PhotonStats};
@@ -153,10 +153,14 @@ impl<'a> GpuPhotonMapper<'a> {
             let range = params.grids[g as usize];
             let start = read_u32s(self.ctx, &self.bufs.buffers[pb::GRID_START], range.start_off as u64, range.mask as u64 + 2)?;
             let n = n.min(start[start.len() - 1]);
-            let bytes = read_buffer(self.ctx, &self.bufs.buffers[pb::GRID_ITEMS], (range.item_off as u64 + n as u64).max(1) * PHOTON_BYTES)?;
-            let items: &[Photon] = bytemuck::cast_slice(&bytes);
+            let items = if n == 0 {
+                Vec::new()
+            } else {
+                let bytes = read_range(self.ctx, &self.bufs.buffers[pb::GRID_ITEMS], range.item_off as u64 * PHOTON_BYTES, n as u64 * PHOTON_BYTES)?;
+                bytemuck::cast_slice::<u8, Photon>(&bytes).to_vec()
+            };
             let info = GridInfo { inv_cell: range.inv_cell, mask: range.mask };
-            Ok(PhotonGrid { info, start, items: items[range.item_off as usize..(range.item_off + n) as usize].to_vec() })
+            Ok(PhotonGrid { info, start, items })
         };
         Ok(PhotonMaps {
             caustic: grid(tags::GRID_CAUSTIC, params.num_caustic)?,

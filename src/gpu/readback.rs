@@ -10,6 +10,11 @@ use super::{GpuContext, GpuError};
 
 /// Copies `buffer[..bytes]` to the host.
 pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, GpuError> {
+    read_range(ctx, buffer, 0, bytes)
+}
+
+/// Copies `buffer[offset .. offset + bytes]` to the host (both multiples of 4).
+pub fn read_range(ctx: &GpuContext, buffer: &wgpu::Buffer, offset: u64, bytes: u64) -> Result<Vec<u8>, GpuError> {
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
         size: bytes.max(4),
@@ -17,7 +22,7 @@ pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer, bytes: u64) -> Resul
         mapped_at_creation: false,
     });
     let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
-    enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, bytes);
+    enc.copy_buffer_to_buffer(buffer, offset, &staging, 0, bytes);
     let sub = ctx.queue.submit([enc.finish()]);
     let (tx, rx) = mpsc::channel();
     staging.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {

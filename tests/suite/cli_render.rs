@@ -3,16 +3,6 @@
 
 use crate::common::*;
 
-fn cli(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String) {
-    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_liar-gpu"));
-    cmd.args(args).env_remove("LIAR_ADAPTER");
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let out = cmd.output().unwrap();
-    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout))
-}
-
 fn furnace() -> String {
     repo().join("scenes/furnace.toml").to_string_lossy().into_owned()
 }

@@ -51,3 +51,16 @@ pub fn dump(name: &str, film: &Film) {
     let _ = liar_gpu::image_io::write_exr(&path, film);
     eprintln!("wrote {}", path.display());
 }
+
+/// Runs the liar-gpu binary with `args` and extra environment (with
+/// LIAR_ADAPTER removed unless given); returns the exit code and
+/// stderr + stdout.
+pub fn cli(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String) {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_liar-gpu"));
+    cmd.args(args).env_remove("LIAR_ADAPTER");
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let out = cmd.output().unwrap();
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout))
+}

@@ -299,16 +299,6 @@ fn a_scene_too_large_for_a_binding_is_refused_with_the_limit_named() {
     assert!(err.contains("1024 bytes") && err.contains("triangles"), "{err}");
 }
 
-fn cli(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String) {
-    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_liar-gpu"));
-    cmd.args(args);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let out = cmd.output().unwrap();
-    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout))
-}
-
 #[test]
 fn without_an_adapter_gpu_is_an_error_and_auto_falls_back_to_the_cpu() {
     let scene = output_dir().join("no_adapter.toml");

@@ -21,7 +21,7 @@ use crate::geometry::ray::spawn_ray;
 use crate::geometry::sphere::sphere_normal_and_point;
 use crate::geometry::triangle::{triangle_normal, triangle_point};
 use crate::geometry::Ray;
-use crate::integrator::path::surface_hit;
+use crate::integrator::surface::surface_hit;
 use crate::layout::{tags, Photon, PhotonParams};
 use crate::lights::select_light;
 use crate::rng::{photon_dims as dims, photon_key, rng_f32};
