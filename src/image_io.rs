@@ -1,6 +1,6 @@
 //! Output files. EXR: 32-bit float, linear RGB (channels `R`, `G`, `B`) plus
 //! `variance.R/G/B`, the variance of each pixel's mean, and the sample count in
-//! the header attribute `spp`. PNG: 8-bit sRGB (the IEC 61966-2-1 transfer
+//! the header attribute `spp`; the same film always gives the same bytes. PNG: 8-bit sRGB (the IEC 61966-2-1 transfer
 //! curve), values clamped to [0, 1], no tone mapping.
 
 use std::path::Path;
@@ -42,7 +42,10 @@ pub fn write_exr(path: &Path, film: &Film) -> std::result::Result<(), String> {
         channel("variance.G", &var, 1),
         channel("variance.B", &var, 2),
     ]));
-    let mut layer = Layer::new((w, h), LayerAttributes::named("liar-gpu"), Encoding::FAST_LOSSLESS, channels);
+    // Chunks in increasing order: the same film gives the same bytes (with
+    // the default, unspecified order, parallel compression shuffles them).
+    let encoding = Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS };
+    let mut layer = Layer::new((w, h), LayerAttributes::named("liar-gpu"), encoding, channels);
     layer.attributes.other.insert(Text::from("spp"), AttributeValue::I32(film.spp as i32));
     Image::from_layer(layer).write().to_file(path).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }

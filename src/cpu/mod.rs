@@ -5,4 +5,4 @@
 pub mod photon;
 mod render;
 
-pub use render::{render_cpu, render_tiles, thread_pool, RenderStats, SampleFn, TILE};
+pub use render::{render_cpu, render_cpu_exact, render_tiles, thread_pool, RenderStats, SampleFn, TILE};

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 use super::render::{render_tiles, thread_pool};
-use crate::film::Film;
+use crate::film::{Accum, Film};
 use crate::integrator::photon::emit::{trace_photon, PhotonMap};
 use crate::integrator::photon::estimate::{carries_record, make_record};
 use crate::integrator::photon::gather::{photon_sample, PhotonMaps};
@@ -138,20 +138,20 @@ pub fn render_photon_cpu(
 ) -> Result<(Film, PhotonStats), String> {
     let pool = thread_pool(threads)?;
     let start = Instant::now();
-    let mut film = Film::new(scene.frame.width, scene.frame.height);
-    let mut stats = PhotonStats::default();
     let g = settings.gather_rays;
+    let mut acc = Accum::new(scene.frame.width, scene.frame.height, 0, settings.passes * g);
+    let mut stats = PhotonStats::default();
     for pass in 0..settings.passes {
         let mut st = PassStats::default();
         let params = pass_params(scene, settings, pass);
         let (maps, photon_rays) = build_maps(scene, &params, &pool, &mut st);
         let t = Instant::now();
-        let rays = render_tiles(scene, &mut film, pass * g, g, &pool, progress, &|x, y, s| photon_sample(scene, &maps, x, y, s));
+        let rays = render_tiles(scene, &mut acc, pass * g, g, &pool, progress, &|x, y, s| photon_sample(scene, &maps, x, y, s));
         st.gather_seconds = t.elapsed().as_secs_f64();
         stats.rays += rays + photon_rays;
         stats.passes.push(st);
     }
-    film.spp = settings.passes * g;
+    let film = acc.to_film();
     let (w, h) = (scene.frame.width as u64, scene.frame.height as u64);
     stats.samples = w * h * film.spp as u64;
     stats.seconds = start.elapsed().as_secs_f64();

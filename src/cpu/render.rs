@@ -1,11 +1,13 @@
 //! Tile-parallel driver for the CPU reference. Deterministic: every pixel's
-//! samples are accumulated in sample order by one thread, so the image is
-//! bitwise identical for any thread count and any chunking of the samples.
+//! samples are summed per fixed block in sample order by one thread and the
+//! block sums added exactly, so the image is bitwise identical for any
+//! thread count and any split of the sample range at block boundaries.
 
 use rayon::prelude::*;
 use std::time::Instant;
 
-use crate::film::Film;
+use crate::film::accum::blocks;
+use crate::film::{Accum, Film};
 use crate::integrator::path::trace_path;
 use crate::scene_data::SceneData;
 
@@ -28,14 +30,26 @@ pub fn render_cpu(
     threads: Option<usize>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Film, RenderStats), String> {
+    let (acc, stats) = render_cpu_exact(scene, first_sample, spp, threads, progress)?;
+    Ok((acc.to_film(), stats))
+}
+
+/// [`render_cpu`] returning the exact accumulator (for shards and merges).
+pub fn render_cpu_exact(
+    scene: &SceneData,
+    first_sample: u32,
+    spp: u32,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Accum, RenderStats), String> {
     let pool = thread_pool(threads)?;
-    let mut film = Film::new(scene.frame.width, scene.frame.height);
+    let end = first_sample.checked_add(spp).ok_or("sample range overflows u32")?;
+    let mut acc = Accum::new(scene.frame.width, scene.frame.height, first_sample, end);
     let start = Instant::now();
-    let rays = render_tiles(scene, &mut film, first_sample, spp, &pool, progress, &|x, y, s| trace_path(scene, x, y, s));
-    film.spp = spp;
+    let rays = render_tiles(scene, &mut acc, first_sample, spp, &pool, progress, &|x, y, s| trace_path(scene, x, y, s));
     let (w, h) = (scene.frame.width as u64, scene.frame.height as u64);
     let stats = RenderStats { samples: w * h * spp as u64, rays, seconds: start.elapsed().as_secs_f64() };
-    Ok((film, stats))
+    Ok((acc, stats))
 }
 
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
@@ -46,11 +60,12 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> 
 pub type SampleFn<'a> = dyn Fn(u32, u32, u32) -> (glam::Vec3, u32) + Sync + 'a;
 
 /// Adds samples `first_sample .. first_sample + spp` of `sample` to every
-/// pixel of `film`, in sample order; returns the rays cast. (`film.spp` is
-/// left to the caller.)
+/// pixel of `acc`: per block of [`crate::film::SAMPLE_BLOCK`] samples, each
+/// pixel's samples are summed in f32 from zero in sample order (as the GPU
+/// kernel sums them), then added exactly. Returns the rays cast.
 pub fn render_tiles(
     scene: &SceneData,
-    film: &mut Film,
+    acc: &mut Accum,
     first_sample: u32,
     spp: u32,
     pool: &rayon::ThreadPool,
@@ -60,26 +75,19 @@ pub fn render_tiles(
     let (w, h) = (scene.frame.width, scene.frame.height);
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE)).flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty))).collect();
     let mut rays = 0u64;
-    // Samples per pass: enough work per tile to amortise scheduling, small
-    // enough that progress moves.
-    let pass = (65536 / (w * h).max(1)).clamp(1, 16);
-    let mut done = 0;
-    while done < spp {
-        let n = pass.min(spp - done);
-        let s0 = first_sample + done;
-        let results: Vec<(Vec<[f32; 4]>, Vec<[f32; 4]>, u64)> = pool.install(|| {
+    for (s0, s1) in blocks(first_sample, first_sample + spp) {
+        let n = s1 - s0;
+        let results: Vec<(Vec<[[f32; 4]; 2]>, u64)> = pool.install(|| {
             tiles
                 .par_iter()
                 .map(|&(tx, ty)| {
                     let (x0, y0) = (tx * TILE, ty * TILE);
                     let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-                    let mut sum = Vec::with_capacity((TILE * TILE) as usize);
-                    let mut sq = Vec::with_capacity((TILE * TILE) as usize);
+                    let mut sums = Vec::with_capacity((TILE * TILE) as usize);
                     let mut rays = 0u64;
                     for y in y0..y1 {
                         for x in x0..x1 {
-                            let i = (y * w + x) as usize;
-                            let (mut s, mut q) = (film.sum[i], film.sum_sq[i]);
+                            let (mut s, mut q) = ([0.0f32; 4], [0.0f32; 4]);
                             for k in 0..n {
                                 let (l, r) = sample(x, y, s0 + k);
                                 rays += r as u64;
@@ -90,30 +98,27 @@ pub fn render_tiles(
                                 // As on the GPU: the ray count rides in w.
                                 s[3] += r as f32;
                             }
-                            sum.push(s);
-                            sq.push(q);
+                            sums.push([s, q]);
                         }
                     }
                     progress(((x1 - x0) * (y1 - y0) * n) as u64);
-                    (sum, sq, rays)
+                    (sums, rays)
                 })
                 .collect()
         });
-        for (&(tx, ty), (sum, sq, r)) in tiles.iter().zip(results) {
+        for (&(tx, ty), (sums, r)) in tiles.iter().zip(results) {
             rays += r;
             let (x0, y0) = (tx * TILE, ty * TILE);
             let x1 = (x0 + TILE).min(w);
             let mut k = 0;
             for y in y0..(y0 + TILE).min(h) {
                 for x in x0..x1 {
-                    let i = (y * w + x) as usize;
-                    film.sum[i] = sum[k];
-                    film.sum_sq[i] = sq[k];
+                    let [s, q] = sums[k];
+                    acc.add_block((y * w + x) as usize, s, q);
                     k += 1;
                 }
             }
         }
-        done += n;
     }
     rays
 }

@@ -10,10 +10,10 @@ use std::time::Instant;
 
 use super::compose::{compose, Features};
 use super::kernels;
-use super::readback::{read_buffer, read_film};
+use super::readback::read_buffer;
 use super::upload::{output_buffer, upload_scene, SceneBuffers};
 use super::{GpuContext, GpuError};
-use crate::film::Film;
+use crate::film::{Accum, Film, SAMPLE_BLOCK};
 use crate::scene_data::SceneData;
 
 pub const TARGET_SUBMIT_SECONDS: f64 = 0.5;
@@ -113,7 +113,8 @@ pub fn render_gpu(
     spp: u32,
     progress: &dyn Fn(u64),
 ) -> Result<(Film, GpuStats), GpuError> {
-    render_gpu_with(ctx, scene, &Features::of_scene(scene), first_sample, spp, progress)
+    let (acc, stats) = render_gpu_exact(ctx, scene, &Features::of_scene(scene), first_sample, spp, progress)?;
+    Ok((acc.to_film(), stats))
 }
 
 /// [`render_gpu`] with an explicit feature set (benchmarks, experiments).
@@ -125,6 +126,23 @@ pub fn render_gpu_with(
     spp: u32,
     progress: &dyn Fn(u64),
 ) -> Result<(Film, GpuStats), GpuError> {
+    let (acc, stats) = render_gpu_exact(ctx, scene, features, first_sample, spp, progress)?;
+    Ok((acc.to_film(), stats))
+}
+
+/// The path tracer on the GPU into an exact accumulator: dispatches never
+/// cross a block of [`crate::film::SAMPLE_BLOCK`] samples; the kernel sums
+/// each block in f32 from zero, and when a block is done the host reads the
+/// film buffer, adds it exactly and clears it. Same bits for any dispatch
+/// sizing, and for shards cut at block boundaries.
+pub fn render_gpu_exact(
+    ctx: &GpuContext,
+    scene: &SceneData,
+    features: &Features,
+    first_sample: u32,
+    spp: u32,
+    progress: &dyn Fn(u64),
+) -> Result<(Accum, GpuStats), GpuError> {
     let (w, h) = (scene.frame.width, scene.frame.height);
     let pixels = w as u64 * h as u64;
     let t = Instant::now();
@@ -134,21 +152,46 @@ pub fn render_gpu_with(
     let compile_seconds = t.elapsed().as_secs_f64();
     let timer = Timer::new(ctx);
     let mut stats = GpuStats { compile_seconds, features: features.names(), ..Default::default() };
+    let end = first_sample.checked_add(spp).ok_or_else(|| GpuError::Lost("sample range overflows u32".into()))?;
+    let mut acc = Accum::new(w, h, first_sample, end);
     let start = Instant::now();
     let mut gpu = 0.0f64;
-    stats.dispatches = sample_loop(ctx, scene, &kernel.buffers, first_sample, spp, progress, &mut |groups| {
-        kernel.dispatch(ctx, groups, timer.as_ref())?;
-        if let Some(timer) = &timer {
-            gpu += timer.seconds(ctx)?;
-        }
-        Ok(())
-    })?;
+    let mut fold = |_: (u32, u32)| -> Result<(), GpuError> { fold_block(ctx, &kernel.output, &mut acc) };
+    stats.dispatches = sample_loop(
+        ctx,
+        scene,
+        &kernel.buffers,
+        first_sample,
+        spp,
+        progress,
+        &mut |groups| {
+            kernel.dispatch(ctx, groups, timer.as_ref())?;
+            if let Some(timer) = &timer {
+                gpu += timer.seconds(ctx)?;
+            }
+            Ok(())
+        },
+        Some(&mut fold),
+    )?;
     stats.seconds = start.elapsed().as_secs_f64();
     stats.gpu_seconds = timer.map(|_| gpu);
-    let (film, rays) = read_film(ctx, &kernel.output, w, h, spp)?;
-    stats.rays = rays;
+    stats.rays = acc.total_rays();
     stats.samples = pixels * spp as u64;
-    Ok((film, stats))
+    Ok((acc, stats))
+}
+
+/// Adds the film buffer's block sums to `acc` exactly, then zeroes the buffer.
+fn fold_block(ctx: &GpuContext, film: &wgpu::Buffer, acc: &mut Accum) -> Result<(), GpuError> {
+    let pixels = acc.pixels();
+    let bytes = read_buffer(ctx, film, pixels as u64 * 32)?;
+    let data: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+    for i in 0..pixels {
+        acc.add_block(i, data[2 * i], data[2 * i + 1]);
+    }
+    let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("clear film") });
+    enc.clear_buffer(film, 0, None);
+    let sub = ctx.queue.submit([enc.finish()]);
+    ctx.wait(sub, "clearing the film")
 }
 
 /// Runs `spp` samples from `first_sample` over the image in dispatches of
@@ -156,7 +199,9 @@ pub fn render_gpu_with(
 /// ones are sized from the measured time (samples per dispatch, and bands of
 /// rows where one sample of the whole image is already slow). Writes the
 /// frame's sample and row range before each `dispatch(workgroups)`; returns
-/// the number of dispatches.
+/// the number of dispatches. With `block_done`, no dispatch crosses a
+/// multiple of [`SAMPLE_BLOCK`], and `block_done((start, end))` is called
+/// once every pixel has its samples `start .. end` of a block.
 pub fn sample_loop(
     ctx: &GpuContext,
     scene: &SceneData,
@@ -165,6 +210,7 @@ pub fn sample_loop(
     spp: u32,
     progress: &dyn Fn(u64),
     dispatch: &mut dyn FnMut((u32, u32)) -> Result<(), GpuError>,
+    mut block_done: Option<&mut dyn FnMut((u32, u32)) -> Result<(), GpuError>>,
 ) -> Result<u32, GpuError> {
     let (w, h) = (scene.frame.width, scene.frame.height);
     let pixels = w as u64 * h as u64;
@@ -172,10 +218,15 @@ pub fn sample_loop(
     // Seconds per pixel-sample, once measured.
     let mut per_ps: Option<f64> = None;
     while done < spp {
-        let n = match per_ps {
+        let mut n = match per_ps {
             None => 1,
             Some(t) => ((TARGET_SUBMIT_SECONDS / (pixels as f64 * t)) as u32).clamp(1, MAX_SAMPLES_PER_DISPATCH).min(spp - done),
         };
+        let s0 = first_sample + done;
+        let block_end = (s0 / SAMPLE_BLOCK + 1) * SAMPLE_BLOCK;
+        if block_done.is_some() {
+            n = n.min(block_end - s0);
+        }
         let mut row = 0;
         while row < h {
             let rows = match per_ps {
@@ -198,6 +249,12 @@ pub fn sample_loop(
             row += count;
         }
         done += n;
+        let s1 = first_sample + done;
+        if let Some(f) = block_done.as_mut() {
+            if s1 == block_end || done == spp {
+                f(((block_end - SAMPLE_BLOCK).max(first_sample), s1))?;
+            }
+        }
     }
     Ok(dispatches)
 }

@@ -143,7 +143,7 @@ impl<'a> GpuPhotonMapper<'a> {
     /// Adds camera samples `first .. first + count` to the film.
     pub fn gather(&self, first: u32, count: u32, progress: &dyn Fn(u64)) -> Result<(), GpuError> {
         let (ctx, bufs, pipes) = (self.ctx, &self.bufs, &self.pipes);
-        sample_loop(ctx, self.scene, &self.scene_bufs, first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"))?;
+        sample_loop(ctx, self.scene, &self.scene_bufs, first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"), None)?;
         Ok(())
     }
 

@@ -1,7 +1,13 @@
-//! Per-pixel accumulation: the running sum and sum of squares of the samples,
-//! in sample order, `[f32; 4]` per pixel (rgb, w unused) exactly as the GPU
-//! accumulates into its storage buffers. Every image therefore carries its own
-//! per-pixel variance for the statistical tests.
+//! Per-pixel results: [`Film`] holds each pixel's sum and sum of squares of
+//! its samples as `[f32; 4]` (rgb, w: rays), what images, variances and the
+//! statistical tests are made from. The path tracer accumulates into an
+//! exact [`accum::Accum`] (f32 block sums added exactly, [`exact`]) and
+//! rounds it into a `Film` once at the end, so that shards merge exactly.
+
+pub mod accum;
+pub mod exact;
+
+pub use accum::{Accum, SAMPLE_BLOCK};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Film {
