@@ -15,6 +15,7 @@ pub mod bsdf;
 pub mod bvh;
 pub mod camera;
 pub mod cpu;
+pub mod farm;
 pub mod film;
 pub mod geometry;
 pub mod gpu;

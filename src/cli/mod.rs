@@ -2,6 +2,7 @@
 //! bad option, unavailable backend, a scene too large for the chosen GPU),
 //! 1 failure while rendering or writing.
 
+mod merge;
 mod render;
 
 use std::path::PathBuf;
@@ -9,6 +10,7 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand};
 
 use liar_gpu::gpu::context::adapter_filter;
+use merge::{merge, MergeArgs};
 use render::{render, RenderArgs};
 
 #[derive(Parser)]
@@ -22,6 +24,9 @@ struct Cli {
 enum Command {
     /// Render a TOML scene to EXR (linear float) and/or PNG (sRGB).
     Render(RenderArgs),
+    /// Merge the part files of a sharded render (`render --shard I/N`) into
+    /// the image one machine would have made, bit for bit.
+    Merge(MergeArgs),
     /// Compare two EXRs written by liar-gpu statistically (per pixel, per
     /// tile, whole image); exit code 1 when they disagree.
     Compare {
@@ -61,6 +66,7 @@ pub fn run() -> i32 {
     };
     match cli.command {
         Command::Render(args) => render(args),
+        Command::Merge(args) => merge(args),
         Command::Compare { a, b, tile, diff } => compare(&a, &b, tile, diff.as_deref()),
         Command::Info { adapter } => {
             use std::io::Write;

@@ -8,11 +8,18 @@ use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use liar_gpu::cpu::photon::{render_photon_cpu, PhotonStats};
-use liar_gpu::cpu::render_cpu;
-use liar_gpu::film::Film;
+use liar_gpu::cpu::render_cpu_exact;
+use liar_gpu::farm::{
+    self,
+    part::{write_part, Part, PartHeader},
+    shard::{parse_shard, shard_range, Shard},
+};
+use liar_gpu::film::{Accum, Film, SAMPLE_BLOCK};
 use liar_gpu::gpu::context::{adapter_filter, best_adapter};
 use liar_gpu::gpu::photon_pass::render_photon_gpu;
-use liar_gpu::gpu::{render_gpu, GpuContext, GpuError};
+use liar_gpu::gpu::compose::Features;
+use liar_gpu::gpu::path_pass::render_gpu_exact;
+use liar_gpu::gpu::{GpuContext, GpuError};
 use liar_gpu::image_io::write_output;
 use liar_gpu::scene::{load_scene, Backend, Integrator, SceneDesc, MAX_PHOTONS, MAX_SPP};
 use liar_gpu::scene_data::{build_scene, SceneData};
@@ -56,6 +63,13 @@ pub struct RenderArgs {
     /// `photons.gather_rays`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
     gather_rays: Option<u32>,
+    /// Render only shard I of N (sample indices I·spp/N .. (I+1)·spp/N, in
+    /// whole blocks of 16) and write a part file for `liar-gpu merge`.
+    /// `auto/N` takes I from $JOB_COMPLETION_INDEX (Kubernetes Indexed Job)
+    /// or $SLURM_ARRAY_TASK_ID (Slurm array). `-o` is then the part file
+    /// (`.part`) or a directory for it (default: the current directory).
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -97,6 +111,9 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
     p.gather_rays = args.gather_rays.unwrap_or(p.gather_rays);
     if p.passes as u64 * p.gather_rays as u64 > MAX_SPP as u64 {
         return Err(format!("--passes × --gather-rays = {} samples per pixel; at most {MAX_SPP}", p.passes as u64 * p.gather_rays as u64));
+    }
+    if args.shard.is_some() {
+        return Ok(());
     }
     if !args.output.is_empty() {
         for o in &args.output {
@@ -154,6 +171,10 @@ fn choose_gpu(backend: Backend, filter: Option<&str>) -> Result<(Option<GpuConte
 
 struct Rendered {
     film: Film,
+    /// The exact sums (path tracer), for part files.
+    accum: Option<Accum>,
+    /// The backend as part files name it.
+    backend: String,
     samples: u64,
     rays: u64,
     seconds: f64,
@@ -161,35 +182,65 @@ struct Rendered {
     photons: Option<PhotonStats>,
 }
 
-fn run_cpu(desc: &SceneDesc, scene: &SceneData, threads: Option<usize>, bar: &ProgressBar) -> Result<Rendered, (i32, String)> {
+/// Renders path-tracer samples `range.0 .. range.1` (the whole image
+/// without `--shard`) or the photon integrator.
+fn run_cpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), threads: Option<usize>, bar: &ProgressBar) -> Result<Rendered, (i32, String)> {
     let t = threads.unwrap_or_else(rayon::current_num_threads);
     let device = format!("cpu ({t} threads)");
+    let backend = farm::cpu_backend_name();
     match desc.render.integrator {
         Integrator::Path => {
-            let (film, s) = render_cpu(scene, 0, desc.render.spp, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
-            Ok(Rendered { film, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None })
+            let (acc, s) = render_cpu_exact(scene, range.0, range.1 - range.0, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
+            Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None })
         }
         Integrator::Photon => {
             let (film, s) = render_photon_cpu(scene, &desc.photons, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
-            Ok(Rendered { film, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s) })
+            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s) })
         }
     }
 }
 
-fn run_gpu(desc: &SceneDesc, scene: &SceneData, ctx: &GpuContext, bar: &ProgressBar) -> Result<Rendered, GpuError> {
+fn run_gpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), ctx: &GpuContext, bar: &ProgressBar) -> Result<Rendered, GpuError> {
+    let backend = farm::gpu_backend_name(&ctx.info);
     match desc.render.integrator {
         Integrator::Path => {
-            let (film, s) = render_gpu(ctx, scene, 0, desc.render.spp, &|n| bar.inc(n))?;
+            let (acc, s) = render_gpu_exact(ctx, scene, &Features::of_scene(scene), range.0, range.1 - range.0, &|n| bar.inc(n))?;
             let gpu_time = s.gpu_seconds.map(|g| format!(", {g:.2} s GPU time")).unwrap_or_default();
             let device = format!("gpu ({}{gpu_time}, {} dispatches)", ctx.info.name, s.dispatches);
-            Ok(Rendered { film, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None })
+            Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None })
         }
         Integrator::Photon => {
             let (film, s) = render_photon_gpu(ctx, scene, &desc.photons, &|n| bar.inc(n))?;
             let device = format!("gpu ({})", ctx.info.name);
-            Ok(Rendered { film, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s) })
+            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s) })
         }
     }
+}
+
+/// The shard to render and the part file to write, checked before rendering.
+struct ShardPlan {
+    shard: Shard,
+    range: (u32, u32),
+    path: PathBuf,
+}
+
+fn plan_shard(args: &RenderArgs, desc: &SceneDesc, spec: &str) -> Result<ShardPlan, String> {
+    let shard = parse_shard(spec, &|k| std::env::var(k).ok())?;
+    if desc.render.integrator == Integrator::Photon {
+        return Err("--shard: the photon integrator cannot be sharded yet (its progressive passes would be the shards, and their merge is not built); render it on one machine, or shard the path tracer".into());
+    }
+    let range = shard_range(desc.render.spp, shard.index, shard.count)?;
+    let stem = args.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
+    let default_name = format!("{stem}.shard-{}-of-{}.part", shard.index, shard.count);
+    let path = match args.output.as_slice() {
+        [] => PathBuf::from(default_name),
+        [o] if o.is_dir() => o.join(default_name),
+        [o] if o.extension().is_some_and(|e| e == "part") => o.clone(),
+        [o] => return Err(format!("--shard writes a part file: `-o {}` must end in .part or be an existing directory", o.display())),
+        _ => return Err("--shard writes one part file: give at most one -o".into()),
+    };
+    check_writable(&path)?;
+    Ok(ShardPlan { shard, range, path })
 }
 
 pub fn render(args: RenderArgs) -> i32 {
@@ -203,6 +254,25 @@ pub fn render(args: RenderArgs) -> i32 {
     if let Err(e) = apply(&args, &mut desc) {
         eprintln!("error: {e}");
         return 2;
+    }
+    let plan = match args.shard.as_deref().map(|spec| plan_shard(&args, &desc, spec)).transpose() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    if let Some(p) = &plan {
+        eprintln!(
+            "shard {}/{} (index from {}): samples {} .. {} of {} -> {}",
+            p.shard.index,
+            p.shard.count,
+            p.shard.source.describe(),
+            p.range.0,
+            p.range.1,
+            desc.render.spp,
+            p.path.display()
+        );
     }
     if args.spp.is_some() && desc.render.integrator == Integrator::Photon {
         eprintln!("note: --spp does not apply to the photon integrator: it takes passes × gather rays samples per pixel (--passes, --gather-rays)");
@@ -220,21 +290,22 @@ pub fn render(args: RenderArgs) -> i32 {
     }
     let scene = build_scene(&desc);
     let (w, h) = (desc.camera.width, desc.camera.height);
+    let range = plan.as_ref().map(|p| p.range).unwrap_or((0, desc.render.spp));
     let spp = match desc.render.integrator {
-        Integrator::Path => desc.render.spp,
+        Integrator::Path => range.1 - range.0,
         Integrator::Photon => desc.photons.passes * desc.photons.gather_rays,
     };
     let bar = progress_bar(w as u64 * h as u64 * spp as u64);
     let threads = args.threads.map(|t| t as usize);
     let result = match &gpu {
-        None => run_cpu(&desc, &scene, threads, &bar),
-        Some(ctx) => match run_gpu(&desc, &scene, ctx, &bar) {
+        None => run_cpu(&desc, &scene, range, threads, &bar),
+        Some(ctx) => match run_gpu(&desc, &scene, range, ctx, &bar) {
             Ok(r) => Ok(r),
             // With --backend auto, a scene the device cannot hold goes to the CPU.
             Err(e @ (GpuError::TooLarge { .. } | GpuError::PhotonsTooLarge { .. })) if desc.render.backend == Backend::Auto => {
                 bar.suspend(|| eprintln!("note: rendering on the CPU: {e}"));
                 bar.reset();
-                run_cpu(&desc, &scene, threads, &bar)
+                run_cpu(&desc, &scene, range, threads, &bar)
             }
             Err(e @ (GpuError::TooLarge { .. } | GpuError::PhotonsTooLarge { .. })) => Err((2, format!("--backend gpu: {e}; or use --backend cpu"))),
             Err(e) => Err((1, format!("GPU render failed: {e}"))),
@@ -248,16 +319,48 @@ pub fn render(args: RenderArgs) -> i32 {
             return code;
         }
     };
-    for out in &desc.render.outputs {
-        if let Err(e) = write_output(out, &r.film) {
-            eprintln!("error: {e}");
-            return 1;
+    let outputs: Vec<PathBuf> = match &plan {
+        Some(p) => {
+            let accum = r.accum.clone().expect("the path tracer keeps exact sums");
+            let header = PartHeader {
+                renderer: format!("liar-gpu {}", env!("CARGO_PKG_VERSION")),
+                scene: args.scene.display().to_string(),
+                scene_hash: farm::scene_hash(&scene, "path"),
+                integrator: "path".into(),
+                backend: r.backend.clone(),
+                seed: desc.render.seed,
+                width: w,
+                height: h,
+                max_depth: scene.frame.max_depth,
+                spp: desc.render.spp,
+                block: SAMPLE_BLOCK,
+                shard_index: p.shard.index,
+                shard_count: p.shard.count,
+                shard_source: p.shard.source.describe().into(),
+                sample_start: p.range.0,
+                sample_end: p.range.1,
+                seconds: r.seconds,
+            };
+            if let Err(e) = write_part(&p.path, &Part { header, accum }) {
+                eprintln!("error: {e}");
+                return 1;
+            }
+            vec![p.path.clone()]
         }
-    }
+        None => {
+            for out in &desc.render.outputs {
+                if let Err(e) = write_output(out, &r.film) {
+                    eprintln!("error: {e}");
+                    return 1;
+                }
+            }
+            desc.render.outputs.clone()
+        }
+    };
     if let Some(p) = &r.photons {
         print_passes(p);
     }
-    let outs: Vec<String> = desc.render.outputs.iter().map(|p| p.display().to_string()).collect();
+    let outs: Vec<String> = outputs.iter().map(|p| p.display().to_string()).collect();
     eprintln!(
         "{w}x{h}, {spp} spp, {:.2} s wall on {}: {:.3} M samples/s, {:.3} M rays/s -> {}",
         r.seconds,

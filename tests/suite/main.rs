@@ -6,6 +6,7 @@ mod common;
 mod bvh;
 mod cpu_render;
 mod exr_roundtrip;
+mod farm;
 mod gpu;
 mod layout;
 mod robustness;
