@@ -13,6 +13,10 @@ pub mod tags {
     pub const MATERIAL_DIFFUSE: u32 = 0;
     pub const MATERIAL_MIRROR: u32 = 1;
     pub const MATERIAL_DIELECTRIC: u32 = 2;
+    pub const MATERIAL_CONDUCTOR: u32 = 3;
+    pub const MATERIAL_THIN_DIELECTRIC: u32 = 4;
+    pub const MATERIAL_PLASTIC: u32 = 5;
+    pub const MATERIAL_ASHIKHMIN_SHIRLEY: u32 = 6;
 
     pub const LIGHT_TRIANGLE: u32 = 0;
     pub const LIGHT_SPHERE: u32 = 1;
@@ -62,10 +66,19 @@ pub struct Sphere {
 pub struct Material {
     pub kind: u32,
     pub _pad: [u32; 3],
-    /// Linear RGB reflectance (diffuse albedo, mirror reflectance); `w` unused.
+    /// Linear RGB colour: diffuse albedo, mirror reflectance, conductor η,
+    /// thin-dielectric transmittance τ, plastic albedo, Ashikhmin–Shirley Rd;
+    /// `w` unused.
     pub albedo: [f32; 4],
-    /// Kind-specific parameters: dielectric `[ior inside, ior outside, 0, 0]`.
+    /// Kind-specific numbers: dielectric `[ior inside, ior outside, 0, 0]`,
+    /// conductor `[αu, αv, 0, 0]`, thin dielectric `[ior, 0, 0, 0]`, plastic
+    /// `[ior, α, Fdr inside, 0]`, Ashikhmin–Shirley `[nu, nv, 0, 0]`.
     pub params: [f32; 4],
+    /// A second colour: conductor k, Ashikhmin–Shirley Rs; `w` unused.
+    pub extra: [f32; 4],
+    /// An explicit world-space tangent (anisotropic materials) when `w` = 1;
+    /// otherwise the shape's own parameterisation gives it.
+    pub tangent: [f32; 4],
 }
 
 /// An emitter: an emissive triangle or sphere, or the sky.
@@ -201,7 +214,7 @@ pub struct PhotonParams {
 const _: () = {
     assert!(std::mem::size_of::<Triangle>() == 48);
     assert!(std::mem::size_of::<Sphere>() == 32);
-    assert!(std::mem::size_of::<Material>() == 48);
+    assert!(std::mem::size_of::<Material>() == 80);
     assert!(std::mem::size_of::<Light>() == 32);
     assert!(std::mem::size_of::<BvhNode>() == 32);
     assert!(std::mem::size_of::<Frame>() == 128);

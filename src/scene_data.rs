@@ -37,6 +37,17 @@ impl SceneData {
     }
 }
 
+/// An explicit tangent (normalised, w = 1) or none (w = 0).
+fn tangent_of(t: &Option<[f32; 3]>) -> [f32; 4] {
+    match t {
+        Some(d) => {
+            let v = Vec3::from(*d).normalize();
+            [v.x, v.y, v.z, 1.0]
+        }
+        None => [0.0; 4],
+    }
+}
+
 pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let materials = desc
         .materials
@@ -54,6 +65,34 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 kind: tags::MATERIAL_DIELECTRIC,
                 albedo: [1.0, 1.0, 1.0, 0.0],
                 params: [*ior, *ior_outside, 0.0, 0.0],
+                ..Default::default()
+            },
+            MaterialDesc::Conductor { eta, k, alpha, tangent } => Material {
+                kind: tags::MATERIAL_CONDUCTOR,
+                albedo: [eta[0], eta[1], eta[2], 0.0],
+                params: [alpha[0], alpha[1], 0.0, 0.0],
+                extra: [k[0], k[1], k[2], 0.0],
+                tangent: tangent_of(tangent),
+                ..Default::default()
+            },
+            MaterialDesc::ThinDielectric { ior, transmittance: t } => Material {
+                kind: tags::MATERIAL_THIN_DIELECTRIC,
+                albedo: [t[0], t[1], t[2], 0.0],
+                params: [*ior, 0.0, 0.0, 0.0],
+                ..Default::default()
+            },
+            MaterialDesc::Plastic { albedo, ior, alpha } => Material {
+                kind: tags::MATERIAL_PLASTIC,
+                albedo: [albedo[0], albedo[1], albedo[2], 0.0],
+                params: [*ior, *alpha, crate::bsdf::plastic::plastic_fdr_inside(*ior), 0.0],
+                ..Default::default()
+            },
+            MaterialDesc::AshikhminShirley { diffuse, specular, nu, nv, tangent } => Material {
+                kind: tags::MATERIAL_ASHIKHMIN_SHIRLEY,
+                albedo: [diffuse[0], diffuse[1], diffuse[2], 0.0],
+                params: [*nu, *nv, 0.0, 0.0],
+                extra: [specular[0], specular[1], specular[2], 0.0],
+                tangent: tangent_of(tangent),
                 ..Default::default()
             },
         })

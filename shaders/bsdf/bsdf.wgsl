@@ -16,16 +16,47 @@
 #ifdef MAT_DIELECTRIC
 #import bsdf/dielectric.wgsl
 #endif
+#ifdef MAT_CONDUCTOR
+#import bsdf/conductor.wgsl
+#endif
+#ifdef MAT_THIN_DIELECTRIC
+#import bsdf/thin_dielectric.wgsl
+#endif
+#ifdef MAT_PLASTIC
+#import bsdf/plastic.wgsl
+#endif
+#ifdef MAT_ASHIKHMIN_SHIRLEY
+#import bsdf/ashikhmin_shirley.wgsl
+#endif
 
 fn bsdf_is_delta(m: Material) -> bool {
-    return m.kind == MATERIAL_MIRROR || m.kind == MATERIAL_DIELECTRIC;
+    var smooth_conductor = false;
+#ifdef MAT_CONDUCTOR
+    smooth_conductor = m.kind == MATERIAL_CONDUCTOR && conductor_is_smooth(m);
+#endif
+    return m.kind == MATERIAL_MIRROR || m.kind == MATERIAL_DIELECTRIC || m.kind == MATERIAL_THIN_DIELECTRIC || smooth_conductor;
 }
 
-fn bsdf_eval(m: Material, n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+fn bsdf_eval(m: Material, n: vec3<f32>, dpdu: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     switch m.kind {
 #ifdef MAT_DIFFUSE
         case MATERIAL_DIFFUSE: {
             return diffuse_eval(m, n, wo, wi);
+        }
+#endif
+#ifdef MAT_CONDUCTOR
+        case MATERIAL_CONDUCTOR: {
+            return conductor_eval(m, n, dpdu, wo, wi);
+        }
+#endif
+#ifdef MAT_PLASTIC
+        case MATERIAL_PLASTIC: {
+            return plastic_eval(m, n, wo, wi);
+        }
+#endif
+#ifdef MAT_ASHIKHMIN_SHIRLEY
+        case MATERIAL_ASHIKHMIN_SHIRLEY: {
+            return ashikhmin_shirley_eval(m, n, dpdu, wo, wi);
         }
 #endif
         default: {
@@ -34,11 +65,26 @@ fn bsdf_eval(m: Material, n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f3
     }
 }
 
-fn bsdf_pdf(m: Material, n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+fn bsdf_pdf(m: Material, n: vec3<f32>, dpdu: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     switch m.kind {
 #ifdef MAT_DIFFUSE
         case MATERIAL_DIFFUSE: {
             return diffuse_pdf(m, n, wo, wi);
+        }
+#endif
+#ifdef MAT_CONDUCTOR
+        case MATERIAL_CONDUCTOR: {
+            return conductor_pdf(m, n, dpdu, wo, wi);
+        }
+#endif
+#ifdef MAT_PLASTIC
+        case MATERIAL_PLASTIC: {
+            return plastic_pdf(m, n, wo, wi);
+        }
+#endif
+#ifdef MAT_ASHIKHMIN_SHIRLEY
+        case MATERIAL_ASHIKHMIN_SHIRLEY: {
+            return ashikhmin_shirley_pdf(m, n, dpdu, wo, wi);
         }
 #endif
         default: {
@@ -47,7 +93,7 @@ fn bsdf_pdf(m: Material, n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     }
 }
 
-fn bsdf_sample(m: Material, n: vec3<f32>, wo: vec3<f32>, front: bool, radiance: bool, u: f32, v: f32) -> BsdfSample {
+fn bsdf_sample(m: Material, n: vec3<f32>, dpdu: vec3<f32>, wo: vec3<f32>, front: bool, radiance: bool, u: f32, v: f32) -> BsdfSample {
     switch m.kind {
 #ifdef MAT_DIFFUSE
         case MATERIAL_DIFFUSE: {
@@ -62,6 +108,26 @@ fn bsdf_sample(m: Material, n: vec3<f32>, wo: vec3<f32>, front: bool, radiance: 
 #ifdef MAT_DIELECTRIC
         case MATERIAL_DIELECTRIC: {
             return dielectric_sample(m, n, wo, front, radiance, u);
+        }
+#endif
+#ifdef MAT_CONDUCTOR
+        case MATERIAL_CONDUCTOR: {
+            return conductor_sample(m, n, dpdu, wo, u, v);
+        }
+#endif
+#ifdef MAT_THIN_DIELECTRIC
+        case MATERIAL_THIN_DIELECTRIC: {
+            return thin_dielectric_sample(m, n, wo, u);
+        }
+#endif
+#ifdef MAT_PLASTIC
+        case MATERIAL_PLASTIC: {
+            return plastic_sample(m, n, wo, u, v);
+        }
+#endif
+#ifdef MAT_ASHIKHMIN_SHIRLEY
+        case MATERIAL_ASHIKHMIN_SHIRLEY: {
+            return ashikhmin_shirley_sample(m, n, dpdu, wo, u, v);
         }
 #endif
         default: {

@@ -83,12 +83,12 @@ fn path_step(st: ptr<function, PathState>) {
             rng_f32(key, base + DIM_LIGHT_UV + 1u),
         );
         if (ls.pdf > 0.0) {
-            let fv = bsdf_eval(material, n, wo, ls.wi);
+            let fv = bsdf_eval(material, n, s.dpdu, wo, ls.wi);
             if (max(fv.x, max(fv.y, fv.z)) > 0.0) {
                 let shadow = spawn_ray(s.p, s.n, ls.wi);
                 (*st).rays++;
                 if (!occluded(shadow, ls.dist * (1.0 - SHADOW_EPS))) {
-                    let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, wo, ls.wi));
+                    let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, s.dpdu, wo, ls.wi));
                     (*st).radiance += (*st).beta * fv * ls.radiance * (w / ls.pdf);
                 }
             }
@@ -98,7 +98,7 @@ fn path_step(st: ptr<function, PathState>) {
     // BSDF sampling.
     let bu = rng_f32(key, base + DIM_BSDF_UV);
     let bv = rng_f32(key, base + DIM_BSDF_UV + 1u);
-    let bs = bsdf_sample(material, n, wo, cos_o >= 0.0, true, bu, bv);
+    let bs = bsdf_sample(material, n, s.dpdu, wo, cos_o >= 0.0, true, bu, bv);
     if (bs.pdf <= 0.0) {
         (*st).done = true;
         return;

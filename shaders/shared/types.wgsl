@@ -25,6 +25,8 @@ struct Material {
     _pad: array<u32, 3>,
     albedo: vec4<f32>,
     params: vec4<f32>,
+    extra: vec4<f32>,
+    tangent: vec4<f32>,
 }
 
 struct Light {

@@ -24,7 +24,19 @@ use crate::rng::dims;
 use crate::scene_data::SceneData;
 
 /// Every feature switch the shaders know.
-pub const FEATURES: &[&str] = &["HAS_SPHERES", "HAS_SKY", "MAT_DIFFUSE", "MAT_MIRROR", "MAT_DIELECTRIC", "HAS_CAUSTICS", "BVH_CWBVH"];
+pub const FEATURES: &[&str] = &[
+    "HAS_SPHERES",
+    "HAS_SKY",
+    "MAT_DIFFUSE",
+    "MAT_MIRROR",
+    "MAT_DIELECTRIC",
+    "MAT_CONDUCTOR",
+    "MAT_THIN_DIELECTRIC",
+    "MAT_PLASTIC",
+    "MAT_ASHIKHMIN_SHIRLEY",
+    "HAS_CAUSTICS",
+    "BVH_CWBVH",
+];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Features(pub BTreeSet<&'static str>);
@@ -42,6 +54,10 @@ impl Features {
             (tags::MATERIAL_DIFFUSE, "MAT_DIFFUSE"),
             (tags::MATERIAL_MIRROR, "MAT_MIRROR"),
             (tags::MATERIAL_DIELECTRIC, "MAT_DIELECTRIC"),
+            (tags::MATERIAL_CONDUCTOR, "MAT_CONDUCTOR"),
+            (tags::MATERIAL_THIN_DIELECTRIC, "MAT_THIN_DIELECTRIC"),
+            (tags::MATERIAL_PLASTIC, "MAT_PLASTIC"),
+            (tags::MATERIAL_ASHIKHMIN_SHIRLEY, "MAT_ASHIKHMIN_SHIRLEY"),
         ] {
             if scene.materials.iter().any(|m| m.kind == kind) {
                 f.insert(name);
@@ -87,6 +103,10 @@ pub fn prelude() -> String {
     s += &u("MATERIAL_DIFFUSE", tags::MATERIAL_DIFFUSE);
     s += &u("MATERIAL_MIRROR", tags::MATERIAL_MIRROR);
     s += &u("MATERIAL_DIELECTRIC", tags::MATERIAL_DIELECTRIC);
+    s += &u("MATERIAL_CONDUCTOR", tags::MATERIAL_CONDUCTOR);
+    s += &u("MATERIAL_THIN_DIELECTRIC", tags::MATERIAL_THIN_DIELECTRIC);
+    s += &u("MATERIAL_PLASTIC", tags::MATERIAL_PLASTIC);
+    s += &u("MATERIAL_ASHIKHMIN_SHIRLEY", tags::MATERIAL_ASHIKHMIN_SHIRLEY);
     s += &u("LIGHT_TRIANGLE", tags::LIGHT_TRIANGLE);
     s += &u("LIGHT_SPHERE", tags::LIGHT_SPHERE);
     s += &u("LIGHT_SKY", tags::LIGHT_SKY);

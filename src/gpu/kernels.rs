@@ -17,6 +17,13 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("bsdf/diffuse.wgsl", include_str!("../../shaders/bsdf/diffuse.wgsl")),
     ("bsdf/mirror.wgsl", include_str!("../../shaders/bsdf/mirror.wgsl")),
     ("bsdf/dielectric.wgsl", include_str!("../../shaders/bsdf/dielectric.wgsl")),
+    ("bsdf/frame.wgsl", include_str!("../../shaders/bsdf/frame.wgsl")),
+    ("bsdf/fresnel.wgsl", include_str!("../../shaders/bsdf/fresnel.wgsl")),
+    ("bsdf/microfacet.wgsl", include_str!("../../shaders/bsdf/microfacet.wgsl")),
+    ("bsdf/conductor.wgsl", include_str!("../../shaders/bsdf/conductor.wgsl")),
+    ("bsdf/thin_dielectric.wgsl", include_str!("../../shaders/bsdf/thin_dielectric.wgsl")),
+    ("bsdf/plastic.wgsl", include_str!("../../shaders/bsdf/plastic.wgsl")),
+    ("bsdf/ashikhmin_shirley.wgsl", include_str!("../../shaders/bsdf/ashikhmin_shirley.wgsl")),
     ("camera.wgsl", include_str!("../../shaders/camera.wgsl")),
     ("integrator/surface.wgsl", include_str!("../../shaders/integrator/surface.wgsl")),
     ("integrator/photon/bindings.wgsl", include_str!("../../shaders/integrator/photon/bindings.wgsl")),
@@ -32,6 +39,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("tests/rng_test.wgsl", include_str!("../../shaders/tests/rng_test.wgsl")),
     ("tests/primary_hits.wgsl", include_str!("../../shaders/tests/primary_hits.wgsl")),
     ("tests/functions.wgsl", include_str!("../../shaders/tests/functions.wgsl")),
+    ("tests/bsdf_test.wgsl", include_str!("../../shaders/tests/bsdf_test.wgsl")),
     ("tests/photon_lookup.wgsl", include_str!("../../shaders/tests/photon_lookup.wgsl")),
 ];
 
@@ -40,6 +48,7 @@ pub const PATH: (&str, &str) = ("integrator/path.wgsl", "render_path");
 pub const RNG_TEST: (&str, &str) = ("tests/rng_test.wgsl", "rng_test");
 pub const PRIMARY_HITS: (&str, &str) = ("tests/primary_hits.wgsl", "primary_hits");
 pub const FUNCTIONS: (&str, &str) = ("tests/functions.wgsl", "functions");
+pub const BSDF_TEST: (&str, &str) = ("tests/bsdf_test.wgsl", "bsdf_test");
 pub const WF_START: (&str, &str) = ("integrator/wavefront.wgsl", "wf_start");
 pub const WF_BOUNCE: (&str, &str) = ("integrator/wavefront.wgsl", "wf_bounce");
 pub const WF_FINISH: (&str, &str) = ("integrator/wavefront.wgsl", "wf_finish");
@@ -58,7 +67,7 @@ pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_recor
 pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gather");
 pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
 pub const ALL: &[(&str, &str)] = &[
-    PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
+    PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, BSDF_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
     GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP,
 ];
 

@@ -110,12 +110,12 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
             rng_f32(key, base + dims::LIGHT_UV + 1),
         );
         if ls.pdf > 0.0 {
-            let fv = bsdf_eval(material, n, wo, ls.wi);
+            let fv = bsdf_eval(material, n, s.dpdu, wo, ls.wi);
             if fv.max_element() > 0.0 {
                 let shadow = spawn_ray(s.p, s.n, ls.wi);
                 st.rays += 1;
                 if !occluded(scene, &shadow, ls.dist * (1.0 - SHADOW_EPS)) {
-                    let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, wo, ls.wi));
+                    let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, s.dpdu, wo, ls.wi));
                     st.radiance += st.beta * fv * ls.radiance * (w / ls.pdf);
                 }
             }
@@ -124,7 +124,7 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
 
     // BSDF sampling.
     let (u, v) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
-    let bs = bsdf_sample(material, n, wo, cos_o >= 0.0, true, u, v);
+    let bs = bsdf_sample(material, n, s.dpdu, wo, cos_o >= 0.0, true, u, v);
     if bs.pdf <= 0.0 {
         st.done = true;
         return;

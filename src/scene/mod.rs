@@ -61,6 +61,13 @@ pub enum MaterialDesc {
     Mirror { reflectance: [f32; 3] },
     /// A smooth interface; `ior` inside (opposite the geometric normal).
     Dielectric { ior: f32, ior_outside: f32 },
+    /// Complex index η + ik per channel; GGX α per tangent axis (0: smooth).
+    Conductor { eta: [f32; 3], k: [f32; 3], alpha: [f32; 2], tangent: Option<[f32; 3]> },
+    /// A pane: index `ior`, internal transmittance τ at normal incidence.
+    ThinDielectric { ior: f32, transmittance: [f32; 3] },
+    /// A dielectric coat (GGX α, 0: smooth) over a Lambertian base.
+    Plastic { albedo: [f32; 3], ior: f32, alpha: f32 },
+    AshikhminShirley { diffuse: [f32; 3], specular: [f32; 3], nu: f32, nv: f32, tangent: Option<[f32; 3]> },
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -39,7 +39,7 @@ pub fn gpu() -> Option<&'static GpuContext> {
 }
 
 /// Runs a test kernel over `scene` with `frame` and returns its output.
-fn run(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), frame: liar_gpu::layout::Frame, bytes: u64, groups: (u32, u32)) -> Vec<u8> {
+pub fn run(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), frame: liar_gpu::layout::Frame, bytes: u64, groups: (u32, u32)) -> Vec<u8> {
     run_with(ctx, scene, &Features::of_scene(scene), kernel, frame, bytes, groups)
 }
 

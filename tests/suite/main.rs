@@ -4,11 +4,13 @@ mod cli_render;
 mod common;
 
 mod bvh;
+mod chi2;
 mod cpu_render;
 mod exr_roundtrip;
 mod farm;
 mod gpu;
 mod layout;
+mod materials;
 mod robustness;
 mod sampling;
 mod scene_errors;

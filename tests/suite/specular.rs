@@ -58,21 +58,21 @@ fn delta_lobes_are_never_evaluated() {
     for m in [glass(1.5, 1.0), mirror([1.0; 3])] {
         assert!(bsdf_is_delta(&m));
         for (n, wo) in frames(64, 1) {
-            let bs = bsdf_sample(&m, n, wo, true, true, 0.5, 0.5);
+            let bs = bsdf_sample(&m, n, Vec3::X, wo, true, true, 0.5, 0.5);
             assert!(bs.delta);
-            assert_eq!(bsdf_eval(&m, n, wo, bs.wi), Vec3::ZERO);
-            assert_eq!(bsdf_pdf(&m, n, wo, bs.wi), 0.0);
+            assert_eq!(bsdf_eval(&m, n, Vec3::X, wo, bs.wi), Vec3::ZERO);
+            assert_eq!(bsdf_pdf(&m, n, Vec3::X, wo, bs.wi), 0.0);
         }
     }
     let d = Material { kind: tags::MATERIAL_DIFFUSE, albedo: [0.5; 4], ..Default::default() };
-    assert!(!bsdf_is_delta(&d) && !bsdf_sample(&d, Vec3::Z, Vec3::Z, true, true, 0.3, 0.3).delta);
+    assert!(!bsdf_is_delta(&d) && !bsdf_sample(&d, Vec3::Z, Vec3::X, Vec3::Z, true, true, 0.3, 0.3).delta);
 }
 
 #[test]
 fn mirror_reflects_about_the_normal_with_its_reflectance() {
     let m = mirror([0.9, 0.5, 0.1]);
     for (n, wo) in frames(1000, 2) {
-        let bs = bsdf_sample(&m, n, wo, true, true, 0.1, 0.9);
+        let bs = bsdf_sample(&m, n, Vec3::X, wo, true, true, 0.1, 0.9);
         assert!((bs.wi.dot(n) - wo.dot(n)).abs() < 1e-5, "angle of reflection");
         assert!((bs.wi + wo).cross(n).length() < 1e-4 * (bs.wi + wo).length().max(1e-3), "in the plane of incidence");
         assert!((bs.wi.length() - 1.0).abs() < 1e-5);
@@ -88,7 +88,7 @@ fn refraction_obeys_snell_and_reverses() {
         let mut refracted = 0;
         for (n, wo) in frames(2000, 3) {
             // u = 1 - ε picks refraction whenever F < 1.
-            let bs = bsdf_sample(&m, n, wo, front, false, 0.999_999, 0.0);
+            let bs = bsdf_sample(&m, n, Vec3::X, wo, front, false, 0.999_999, 0.0);
             assert!(bs.wi.is_finite() && bs.weight.is_finite() && bs.pdf.is_finite());
             if bs.wi.dot(n) >= 0.0 {
                 // Total internal reflection.
@@ -102,7 +102,7 @@ fn refraction_obeys_snell_and_reverses() {
             assert!((eta_i * sin_o - eta_t * sin_i).abs() < 2e-4, "Snell: {} vs {}", eta_i * sin_o, eta_t * sin_i);
             // Seen from wi's side (normal -n, the other medium), refraction
             // leads back to wo.
-            let back = bsdf_sample(&m, -n, bs.wi, !front, false, 0.999_999, 0.0);
+            let back = bsdf_sample(&m, -n, Vec3::X, bs.wi, !front, false, 0.999_999, 0.0);
             if back.wi.dot(n) > 0.0 {
                 assert!((back.wi - wo).length() < 1e-3, "reversibility: {} vs {}", back.wi, wo);
             }
@@ -126,7 +126,7 @@ fn lobe_choice_follows_fresnel_and_photons_keep_their_power() {
             let mut reflected = 0u32;
             for s in 0..count {
                 let k = rng_key(40 + i as u32, s, front as u32);
-                let bs = bsdf_sample(&m, n, wo, front, false, rng_f32(k, 0), rng_f32(k, 1));
+                let bs = bsdf_sample(&m, n, Vec3::X, wo, front, false, rng_f32(k, 0), rng_f32(k, 1));
                 assert_eq!(bs.weight, Vec3::ONE);
                 let expected_pdf = if bs.wi.z > 0.0 { f } else { 1.0 - f };
                 assert!((bs.pdf - expected_pdf).abs() < 1e-6);
@@ -145,12 +145,12 @@ fn camera_paths_scale_radiance_by_eta_squared_on_refraction() {
     let n = Vec3::Z;
     let wo = Vec3::new(0.6, 0.0, 0.8);
     // Entering glass from air: (1 / 1.5)²; leaving: 1.5².
-    let into = bsdf_sample(&m, n, wo, true, true, 0.999, 0.0);
+    let into = bsdf_sample(&m, n, Vec3::X, wo, true, true, 0.999, 0.0);
     assert!(into.wi.z < 0.0 && (into.weight.x - 1.0 / 2.25).abs() < 1e-6, "{}", into.weight);
-    let out = bsdf_sample(&m, n, Vec3::new(0.3, 0.0, 0.954).normalize(), false, true, 0.999, 0.0);
+    let out = bsdf_sample(&m, n, Vec3::X, Vec3::new(0.3, 0.0, 0.954).normalize(), false, true, 0.999, 0.0);
     assert!(out.wi.z < 0.0 && (out.weight.x - 2.25).abs() < 1e-5, "{}", out.weight);
     // Reflection is never scaled.
-    assert_eq!(bsdf_sample(&m, n, wo, true, true, 0.0, 0.0).weight, Vec3::ONE);
+    assert_eq!(bsdf_sample(&m, n, Vec3::X, wo, true, true, 0.0, 0.0).weight, Vec3::ONE);
 }
 
 #[test]
@@ -162,7 +162,7 @@ fn total_internal_reflection_and_grazing_stay_finite() {
         for front in [true, false] {
             for u in [0.0, 0.5, 0.999_999] {
                 for radiance in [true, false] {
-                    let bs = bsdf_sample(&m, n, wo, front, radiance, u, 0.5);
+                    let bs = bsdf_sample(&m, n, Vec3::X, wo, front, radiance, u, 0.5);
                     assert!(bs.wi.is_finite() && bs.weight.is_finite() && bs.pdf.is_finite() && bs.pdf > 0.0, "cos {cos_o}: {bs:?}");
                     assert!((bs.wi.length() - 1.0).abs() < 1e-4);
                 }
@@ -172,7 +172,7 @@ fn total_internal_reflection_and_grazing_stay_finite() {
     // From inside beyond the critical angle every sample reflects.
     let wo = Vec3::new(0.9, 0.0, (1.0f32 - 0.81).sqrt());
     for u in [0.0, 0.5, 0.999_999] {
-        let bs = bsdf_sample(&m, n, wo, false, true, u, 0.0);
+        let bs = bsdf_sample(&m, n, Vec3::X, wo, false, true, u, 0.0);
         assert!(bs.wi.z > 0.0 && bs.pdf == 1.0 && bs.weight == Vec3::ONE);
     }
 }

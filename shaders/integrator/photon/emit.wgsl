@@ -112,7 +112,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
                 store_photon(false, ph);
             }
         }
-        let bs = bsdf_sample(material, n, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
+        let bs = bsdf_sample(material, n, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
         if (bs.pdf <= 0.0) {
             break;
         }

@@ -36,7 +36,7 @@ fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: 
     if (ls.pdf <= 0.0) {
         return vec3<f32>(0.0);
     }
-    let f = bsdf_eval(m, n, wo, ls.wi);
+    let f = bsdf_eval(m, n, s.dpdu, wo, ls.wi);
     if (max(f.x, max(f.y, f.z)) <= 0.0) {
         return vec3<f32>(0.0);
     }
@@ -81,7 +81,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         if (k >= max_chain) {
             return out;
         }
-        let bs = bsdf_sample(m, n, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        let bs = bsdf_sample(m, n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
         if (bs.pdf <= 0.0) {
             return out;
         }
@@ -122,7 +122,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     for (var level = 0u; level <= MAX_CORNER_LEVELS; level++) {
         let base = GDIM_LEVEL + level * GDIM_PER_LEVEL;
         let mv = materials[v.s.material];
-        let bs = bsdf_sample(mv, v.n, v.wo, v.front, true, rng_f32(key, base + GDIM_BSDF_UV), rng_f32(key, base + GDIM_BSDF_UV + 1u));
+        let bs = bsdf_sample(mv, v.n, v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + GDIM_BSDF_UV), rng_f32(key, base + GDIM_BSDF_UV + 1u));
         if (bs.pdf <= 0.0) {
             break;
         }

@@ -99,7 +99,7 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
                 store(PhotonMap::Global, photon(beta * params.q));
             }
         }
-        let bs = bsdf_sample(material, n, wo, cos_o >= 0.0, false, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        let bs = bsdf_sample(material, n, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
         if bs.pdf <= 0.0 {
             break;
         }

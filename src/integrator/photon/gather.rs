@@ -55,7 +55,7 @@ fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, ke
     if ls.pdf <= 0.0 {
         return Vec3::ZERO;
     }
-    let f = bsdf_eval(m, n, wo, ls.wi);
+    let f = bsdf_eval(m, n, s.dpdu, wo, ls.wi);
     if f.max_element() <= 0.0 {
         return Vec3::ZERO;
     }
@@ -107,7 +107,7 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
         if k >= max_chain {
             return None;
         }
-        let bs = bsdf_sample(m, n, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        let bs = bsdf_sample(m, n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
         if bs.pdf <= 0.0 {
             return None;
         }
@@ -137,7 +137,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     for level in 0..=MAX_CORNER_LEVELS {
         let base = dims::LEVEL + level * dims::PER_LEVEL;
         let m = &scene.materials[v.s.material as usize];
-        let bs = bsdf_sample(m, v.n, v.wo, v.front, true, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        let bs = bsdf_sample(m, v.n, v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
         if bs.pdf <= 0.0 {
             break;
         }
