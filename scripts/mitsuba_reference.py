@@ -15,8 +15,11 @@ attribute, so `liar-gpu compare` and the tests read it directly.
         --size 64 --spp 16384 -o tests/references/cornell_box_64.exr
 
 Supported: the perspective camera, quads, cubes, spheres, meshes from files
-(PLY/OBJ), `transform` (scale, rotate, translate, matrix), diffuse, mirror
-and dielectric materials, area emission, the constant sky, `max_depth`.
+(PLY/OBJ), `transform` (scale, rotate, translate, matrix), diffuse, mirror,
+dielectric, conductor (smooth or GGX `roughconductor`, presets as liar-gpu's)
+and plastic (`plastic` / `roughplastic`, `nonlinear = true`) materials, area
+emission, the constant sky, `max_depth`. Not supported (no Mitsuba
+counterpart): thin_dielectric with absorption, ashikhmin_shirley.
 """
 
 import argparse
@@ -46,6 +49,15 @@ def transform(mi, t):
     return m
 
 
+# liar-gpu's conductor presets (src/scene/parse.rs), as (eta, k) in RGB.
+PRESETS = {
+    "gold": ([0.143119, 0.374957, 1.44248], [3.98316, 2.38572, 1.60322]),
+    "silver": ([0.155265, 0.116723, 0.138342], [4.82835, 3.12225, 2.14696]),
+    "copper": ([0.200438, 0.924033, 1.10221], [3.91295, 2.45285, 2.14219]),
+    "aluminium": ([1.65746, 0.880369, 0.521229], [9.22387, 6.26952, 4.837]),
+}
+
+
 def bsdf(m):
     kind = m["type"]
     if kind == "diffuse":
@@ -57,6 +69,24 @@ def bsdf(m):
         return {"type": "twosided", "bsdf": inner}
     if kind == "dielectric":
         return {"type": "dielectric", "int_ior": float(m.get("ior", 1.5)), "ext_ior": float(m.get("ior_outside", 1.0))}
+    if kind == "conductor":
+        if "preset" in m:
+            eta, k = PRESETS[m["preset"]]
+        else:
+            eta, k = m["eta"], m["k"]
+        r = m.get("roughness", 0.0)
+        au, av = (r, r) if not isinstance(r, list) else r
+        idx = {"eta": {"type": "rgb", "value": eta}, "k": {"type": "rgb", "value": k}}
+        if au == 0 and av == 0:
+            return {"type": "conductor", **idx}
+        return {"type": "roughconductor", "distribution": "ggx", "alpha_u": float(au), "alpha_v": float(av), "sample_visible": True, **idx}
+    if kind == "plastic":
+        base = {"diffuse_reflectance": {"type": "rgb", "value": m.get("albedo", [0.5] * 3)},
+                "int_ior": float(m.get("ior", 1.5)), "ext_ior": 1.0, "nonlinear": True}
+        r = float(m.get("roughness", 0.0))
+        if r == 0:
+            return {"type": "plastic", **base}
+        return {"type": "roughplastic", "distribution": "ggx", "alpha": r, "sample_visible": True, **base}
     sys.exit(f"material type {kind!r} is not supported by this script")
 
 
@@ -93,7 +123,12 @@ def scene_dict(mi, doc, scene_dir, tmp, size, spp, seed):
         kind = s["type"]
         xf = transform(mi, s.get("transform"))
         if kind == "sphere":
-            shape = {"type": "sphere", "center": s.get("center", [0, 0, 0]), "radius": float(s.get("radius", 1)), "to_world": xf}
+            # Mitsuba's sphere is parameterised about its local +Z, liar-gpu's
+            # about +Y (anisotropic BSDFs follow it): turn local +Z to +Y.
+            T = mi.ScalarTransform4f
+            c, r = s.get("center", [0, 0, 0]), float(s.get("radius", 1))
+            local = T().translate(c) @ T().rotate([1, 0, 0], -90) @ T().scale([r, r, r])
+            shape = {"type": "sphere", "to_world": xf @ local}
         elif kind == "cube":
             shape = {"type": "cube", "to_world": xf}
         elif kind == "quad":

@@ -81,12 +81,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 params: [*ior, 0.0, 0.0, 0.0],
                 ..Default::default()
             },
-            MaterialDesc::Plastic { albedo, ior, alpha } => Material {
-                kind: tags::MATERIAL_PLASTIC,
-                albedo: [albedo[0], albedo[1], albedo[2], 0.0],
-                params: [*ior, *alpha, crate::bsdf::plastic::plastic_fdr_inside(*ior), 0.0],
-                ..Default::default()
-            },
+            MaterialDesc::Plastic { albedo, ior, alpha } => crate::bsdf::plastic::plastic_material(*albedo, *ior, *alpha),
             MaterialDesc::AshikhminShirley { diffuse, specular, nu, nv, tangent } => Material {
                 kind: tags::MATERIAL_ASHIKHMIN_SHIRLEY,
                 albedo: [diffuse[0], diffuse[1], diffuse[2], 0.0],

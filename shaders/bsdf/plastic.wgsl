@@ -1,6 +1,7 @@
 // Plastic: a dielectric coat (smooth: delta lobe; rough: GGX) over a
-// Lambertian base, f_d = (1 - F_i)(1 - F_o) rho / (pi eta^2 (1 - rho F_dr)).
-// albedo = rho, params = [ior, alpha, F_dr inside, 0].
+// Lambertian base, f_d = T_i T_o rho / (pi eta^2 (1 - rho F_dr)), T = 1 - F
+// (smooth) or the host's table of the rough coat's transmittance.
+// albedo = rho, params = [ior, alpha, F_dr inside, 0], extra/tangent = T table.
 // Twin of src/bsdf/plastic.rs.
 #import shared/types.wgsl
 #import shared/sampling.wgsl
@@ -20,13 +21,26 @@ fn plastic_p_specular(m: Material, cos_o: f32) -> f32 {
     return select(1.0, f / total, total > 0.0);
 }
 
+// The coat's transmittance at cos theta: 1 - F when smooth; when rough, the
+// host's table at sqrt(cos) = k/7 in extra and tangent, interpolated.
+fn plastic_transmittance(m: Material, cos: f32) -> f32 {
+    if (!plastic_is_rough(m)) {
+        return 1.0 - fresnel_dielectric(cos, 1.0, m.params.x).x;
+    }
+    let t = array<f32, 8>(m.extra.x, m.extra.y, m.extra.z, m.extra.w, m.tangent.x, m.tangent.y, m.tangent.z, m.tangent.w);
+    let x = sqrt(clamp(cos, 0.0, 1.0)) * 7.0;
+    let k = min(u32(floor(x)), 6u);
+    let f = x - f32(k);
+    return t[k] * (1.0 - f) + t[k + 1u] * f;
+}
+
 fn plastic_diffuse(m: Material, cos_o: f32, cos_i: f32) -> vec3<f32> {
     let ior = m.params.x;
-    let fo = fresnel_dielectric(cos_o, 1.0, ior).x;
-    let fi = fresnel_dielectric(cos_i, 1.0, ior).x;
+    let to = plastic_transmittance(m, cos_o);
+    let ti = plastic_transmittance(m, cos_i);
     let r = m.albedo.xyz;
     let denom = vec3<f32>(1.0) - r * m.params.z;
-    return r / denom * ((1.0 - fi) * (1.0 - fo) / (ior * ior) * FRAC_1_PI * cos_i);
+    return r / denom * (ti * to / (ior * ior) * FRAC_1_PI * cos_i);
 }
 
 fn plastic_specular(m: Material, lo: vec3<f32>, li: vec3<f32>) -> f32 {

@@ -263,6 +263,16 @@ fn cornell_glass_cpu_and_gpu_agree_with_independent_seeds() {
     tier2("cornell_glass", &cpu, &gpu, 64, 8);
 }
 
+/// Every material scene of issue 7 renders the same on both backends.
+#[test]
+fn material_scenes_cpu_and_gpu_agree_with_independent_seeds() {
+    for (k, name) in ["cornell_pane", "metal_spheres", "anisotropic_spheres", "plastic_spheres"].iter().enumerate() {
+        let (_, cpu) = small(load(&format!("scenes/{name}.toml")), 32, 64, 60 + 2 * k as u32);
+        let (_, gpu) = small(load(&format!("scenes/{name}.toml")), 32, 64, 61 + 2 * k as u32);
+        tier2(name, &cpu, &gpu, 64, 8);
+    }
+}
+
 #[test]
 fn furnace_cpu_and_gpu_agree_with_independent_seeds() {
     let (_, cpu) = small(load("scenes/furnace.toml"), 32, 64, 21);

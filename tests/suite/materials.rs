@@ -27,12 +27,7 @@ pub fn conductor(alpha: [f32; 2]) -> Material {
 }
 
 pub fn plastic(albedo: f32, ior: f32, alpha: f32) -> Material {
-    Material {
-        kind: tags::MATERIAL_PLASTIC,
-        albedo: [albedo, albedo * 0.8, albedo * 0.6, 0.0],
-        params: [ior, alpha, liar_gpu::bsdf::plastic::plastic_fdr_inside(ior), 0.0],
-        ..Default::default()
-    }
+    liar_gpu::bsdf::plastic::plastic_material([albedo, albedo * 0.8, albedo * 0.6], ior, alpha)
 }
 
 fn white_plastic(alpha: f32) -> Material {

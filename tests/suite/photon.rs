@@ -350,3 +350,37 @@ fn gpu_sky_photons_and_the_debug_view_match_the_cpu() {
         assert!(frac >= 0.97, "final_gather {final_gather}: only {:.2} % of pixels agree", 100.0 * frac);
     }
 }
+
+/// The thin pane is a delta material, so photons through it land in the
+/// caustic map: photon mapping lights the floor in the pane's shadow as path
+/// tracing does (within the same 2 % bound as the Cornell box), and the
+/// tile and whole-image tests pass.
+#[test]
+fn photon_mapping_agrees_with_path_tracing_through_a_thin_pane() {
+    let (_, scene) = small(load("scenes/cornell_pane.toml"), 32, 1, 8);
+    let pm = render_photon_cpu(&scene, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
+    let pt = path_reference(&scene, 1024);
+    let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
+    let rel = (a - b) / b;
+    eprintln!("pane: photon {a:.5} vs path {b:.5}: relative difference {:.3} %", 100.0 * rel);
+    assert!(rel.abs() < 0.02, "photon mapping differs from path tracing by {:.2} % of the mean", 100.0 * rel);
+    let c = compare(&Estimate::from_film(&pm), &Estimate::from_film(&pt), 8);
+    if !c.pass() {
+        dump("photon_pane_pm", &pm);
+        dump("photon_pane_pt", &pt);
+    }
+    assert!(c.whole_pass() && c.tiles_pass(), "photon vs path: {c}");
+}
+
+/// Glossy materials are refused by the photon integrator, with exit code 2
+/// and the material named, before anything renders.
+#[test]
+fn the_photon_integrator_refuses_glossy_materials() {
+    for (scene, name) in [("metal_spheres", "gold"), ("plastic_spheres", "red_plastic"), ("anisotropic_spheres", "iso")] {
+        let path = repo().join(format!("scenes/{scene}.toml"));
+        let out = output_dir().join("refused.png");
+        let (code, err) = cli(&["render", path.to_str().unwrap(), "--integrator", "photon", "--backend", "cpu", "-o", out.to_str().unwrap()], &[]);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains(&format!("`{name}`")) && err.contains("--integrator path") && !err.contains("samples/s"), "{err}");
+    }
+}

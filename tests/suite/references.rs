@@ -21,7 +21,30 @@ use crate::gpu::gpu;
 /// the per-pixel test is not meaningful (≈2 % of pixels fail at 512 spp
 /// while the 16384-spp renders agree at 100 %) and tiles are 16 × 16; the
 /// whole-image test applies to every scene.
-const SCENES: &[(&str, u32, u32, bool)] = &[("cornell_box", 128, 8, true), ("furnace", 64, 8, true), ("cornell_glass", 512, 16, false)];
+const SCENES: &[(&str, u32, u32, bool)] = &[
+    ("cornell_box", 128, 8, true),
+    ("furnace", 64, 8, true),
+    ("cornell_glass", 512, 16, false),
+    ("metal_spheres", 256, 8, true),
+    ("plastic_smooth", 256, 8, true),
+];
+
+/// The scene a reference was rendered from: its own file, except
+/// `plastic_smooth`, which is scenes/plastic_spheres.toml with both coats
+/// smooth (Mitsuba's `roughplastic` tabulates its coat differently from
+/// ours; docs/scene-format.md gives the measured difference).
+fn scene_for(name: &str) -> liar_gpu::scene::SceneDesc {
+    if name == "plastic_smooth" {
+        let mut d = load("scenes/plastic_spheres.toml");
+        for (_, m) in d.materials.iter_mut() {
+            if let liar_gpu::scene::MaterialDesc::Plastic { alpha, .. } = m {
+                *alpha = 0.0;
+            }
+        }
+        return d;
+    }
+    load(&format!("scenes/{name}.toml"))
+}
 
 fn reference(name: &str) -> Estimate {
     let path = repo().join(format!("tests/references/{name}_64.exr"));
@@ -47,7 +70,7 @@ fn check(name: &str, film: &Film, tag: &str, tile: u32, pixels: bool) {
 #[test]
 fn cpu_path_tracing_matches_mitsuba() {
     for &(name, spp, tile, pixels) in SCENES {
-        let (_, data) = small(load(&format!("scenes/{name}.toml")), 64, spp, 41);
+        let (_, data) = small(scene_for(name), 64, spp, 41);
         check(name, &render_cpu(&data, spp, 2), "cpu", tile, pixels);
     }
 }
@@ -56,7 +79,7 @@ fn cpu_path_tracing_matches_mitsuba() {
 fn gpu_path_tracing_matches_mitsuba() {
     let Some(ctx) = gpu() else { return };
     for &(name, spp, tile, pixels) in SCENES {
-        let (_, data) = small(load(&format!("scenes/{name}.toml")), 64, spp, 42);
+        let (_, data) = small(scene_for(name), 64, spp, 42);
         let (film, _) = render_gpu(ctx, &data, 0, spp, &|_| {}).unwrap();
         check(name, &film, "gpu", tile, pixels);
     }
