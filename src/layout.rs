@@ -21,6 +21,11 @@ pub mod tags {
     pub const LIGHT_TRIANGLE: u32 = 0;
     pub const LIGHT_SPHERE: u32 = 1;
     pub const LIGHT_SKY: u32 = 2;
+    pub const LIGHT_POINT: u32 = 3;
+    pub const LIGHT_SPOT: u32 = 4;
+    pub const LIGHT_DIRECTIONAL: u32 = 5;
+    /// `Light::flags`: an area light emitting on both sides.
+    pub const LIGHT_TWO_SIDED: u32 = 1;
 
     /// Primitive flag: flip the geometric normal.
     pub const FLAG_FLIP_NORMAL: u32 = 1;
@@ -81,21 +86,32 @@ pub struct Material {
     pub tangent: [f32; 4],
 }
 
-/// An emitter: an emissive triangle or sphere, or the sky.
+/// An emitter: an emissive triangle or sphere, the sky, or a point, spot
+/// or directional light.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Light {
-    /// Emitted radiance, linear RGB (W·m⁻²·sr⁻¹ per channel).
+    /// Emitted radiance, linear RGB (W·m⁻²·sr⁻¹ per channel); point and spot:
+    /// intensity (W·sr⁻¹); directional: irradiance (W·m⁻²).
     pub emission: [f32; 3],
     /// `tags::LIGHT_*`.
     pub kind: u32,
-    /// Index of the triangle or sphere (unused for the sky).
+    /// Index of the triangle or sphere (area lights).
     pub prim: u32,
-    /// Surface area in world units² (unused for the sky).
+    /// Surface area in world units² (area lights).
     pub area: f32,
     /// Probability that light sampling picks this light.
     pub select_pdf: f32,
-    pub _pad: u32,
+    /// `tags::LIGHT_TWO_SIDED`.
+    pub flags: u32,
+    /// Point and spot: the position.
+    pub position: [f32; 3],
+    /// Spot: cos of the cone's half-angle (intensity 0 beyond).
+    pub cos_outer: f32,
+    /// Spot, directional: the unit direction the light travels in.
+    pub direction: [f32; 3],
+    /// Spot: cos of the angle where the falloff starts (full intensity within).
+    pub cos_inner: f32,
 }
 
 /// A BVH2 node (32 bytes). Leaf when `count > 0`: primitives
@@ -215,7 +231,7 @@ const _: () = {
     assert!(std::mem::size_of::<Triangle>() == 48);
     assert!(std::mem::size_of::<Sphere>() == 32);
     assert!(std::mem::size_of::<Material>() == 80);
-    assert!(std::mem::size_of::<Light>() == 32);
+    assert!(std::mem::size_of::<Light>() == 64);
     assert!(std::mem::size_of::<BvhNode>() == 32);
     assert!(std::mem::size_of::<Frame>() == 128);
     assert!(std::mem::size_of::<Photon>() == 48);

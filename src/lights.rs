@@ -1,27 +1,42 @@
 //! Light sampling for next-event estimation and the matching pdfs for MIS.
-//! Lights are picked by the precomputed CDF (power-proportional), then a point
-//! is sampled uniformly by area (triangles, spheres) or a direction uniformly
-//! on the sphere (sky). Pdfs are per unit solid angle and include the
-//! selection probability. Twin of `shaders/lights/lights.wgsl`.
+//! Lights are picked by the precomputed CDF (power-proportional). Then:
+//! triangles: a point uniformly by area; spheres seen from outside: a
+//! direction uniformly in the cone they subtend (every sample hits the
+//! sphere's visible side), from inside: a point by area; the sky: a uniform
+//! direction; point, spot and directional lights: their one direction (delta
+//! lights: `delta = true`, pdf = the selection probability, never hit by
+//! BSDF sampling, so no MIS). Area lights emit on the side of the geometric
+//! normal, or both with `LIGHT_TWO_SIDED`. Pdfs are per unit solid angle
+//! and include the selection probability. Twin of `shaders/lights/lights.wgsl`.
 
 use glam::Vec3;
 use std::f32::consts::PI;
 
 use crate::geometry::sphere::sphere_normal_and_point;
 use crate::geometry::triangle::{triangle_normal, triangle_point};
-use crate::layout::{tags, Light};
-use crate::sampling::{uniform_sphere, uniform_triangle};
+use crate::layout::{tags, Light, Sphere};
+use crate::sampling::{onb, uniform_sphere, uniform_triangle};
 use crate::scene_data::SceneData;
 
 #[derive(Clone, Copy, Debug)]
 pub struct LightSample {
     /// Unit direction from the shading point to the light.
     pub wi: Vec3,
-    /// Distance to the sampled point (`f32::MAX` for the sky).
+    /// Distance to the sampled point (`f32::MAX` for the sky and
+    /// directional lights).
     pub dist: f32,
-    /// Radiance arriving along `wi` (zero when the back of a light faces us).
+    /// Radiance arriving along `wi` (zero when the back of a light faces
+    /// us); for delta lights the irradiance-like I/d² or E.
     pub radiance: Vec3,
     pub pdf: f32,
+    /// A point, spot or directional light: no MIS.
+    pub delta: bool,
+}
+
+impl LightSample {
+    fn none(wi: Vec3, dist: f32) -> Self {
+        Self { wi, dist, radiance: Vec3::ZERO, pdf: 0.0, delta: false }
+    }
 }
 
 /// Index of the light whose CDF interval holds `u` (binary search).
@@ -38,36 +53,126 @@ pub fn select_light(cdf: &[f32], u: f32) -> u32 {
     lo
 }
 
+/// Cone sampling applies from points this far outside a sphere (squared
+/// distance to the centre over r²); closer, area sampling.
+pub const CONE_MIN_D2: f32 = 1.0001;
+
+/// 1 − cos θmax of the cone a sphere subtends from `p`, or `None` when `p`
+/// is (nearly) inside it.
+pub fn sphere_cone(s: &Sphere, p: Vec3) -> Option<f32> {
+    let d2 = (Vec3::from(s.center) - p).length_squared();
+    let r2 = s.radius * s.radius;
+    if !(d2 > r2 * CONE_MIN_D2) {
+        return None;
+    }
+    let sin2 = r2 / d2;
+    let cos_max = (1.0 - sin2).max(0.0).sqrt();
+    // 1 − cos θmax without cancellation.
+    Some(sin2 / (1.0 + cos_max))
+}
+
+/// Smooth spot falloff: 0 at and beyond cos_outer, 1 within cos_inner.
+pub fn spot_falloff(light: &Light, cos: f32) -> f32 {
+    let w = light.cos_inner - light.cos_outer;
+    if w <= 1e-6 {
+        return if cos > light.cos_outer { 1.0 } else { 0.0 };
+    }
+    let t = ((cos - light.cos_outer) / w).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+fn two_sided(light: &Light) -> bool {
+    light.flags & tags::LIGHT_TWO_SIDED != 0
+}
+
 pub fn sample_light(scene: &SceneData, p: Vec3, u_select: f32, u: f32, v: f32) -> LightSample {
     let light = &scene.lights[select_light(&scene.light_cdf, u_select) as usize];
     let e = Vec3::from(light.emission);
-    if light.kind == tags::LIGHT_SKY {
-        let wi = uniform_sphere(u, v);
-        return LightSample { wi, dist: f32::MAX, radiance: e, pdf: light.select_pdf / (4.0 * PI) };
+    match light.kind {
+        tags::LIGHT_SKY => {
+            let wi = uniform_sphere(u, v);
+            return LightSample { wi, dist: f32::MAX, radiance: e, pdf: light.select_pdf / (4.0 * PI), delta: false };
+        }
+        tags::LIGHT_POINT | tags::LIGHT_SPOT => {
+            let d = Vec3::from(light.position) - p;
+            let d2 = d.length_squared();
+            let dist = d2.sqrt();
+            let wi = d / dist;
+            if !(d2 > 0.0) {
+                return LightSample::none(wi, dist);
+            }
+            let mut radiance = e / d2;
+            if light.kind == tags::LIGHT_SPOT {
+                radiance *= spot_falloff(light, -wi.dot(Vec3::from(light.direction)));
+            }
+            return LightSample { wi, dist, radiance, pdf: light.select_pdf, delta: true };
+        }
+        tags::LIGHT_DIRECTIONAL => {
+            return LightSample { wi: -Vec3::from(light.direction), dist: f32::MAX, radiance: e, pdf: light.select_pdf, delta: true };
+        }
+        _ => {}
     }
+    let mut cone_pdf = None;
     let (x, n) = if light.kind == tags::LIGHT_TRIANGLE {
         let tri = &scene.triangles[light.prim as usize];
         let (b1, b2) = uniform_triangle(u, v);
         (triangle_point(tri, b1, b2), triangle_normal(tri))
     } else {
         let s = &scene.spheres[light.prim as usize];
-        let (n, x) = sphere_normal_and_point(s, Vec3::from(s.center) + uniform_sphere(u, v) * s.radius);
-        (x, n)
+        let c = Vec3::from(s.center);
+        match sphere_cone(s, p) {
+            Some(one_minus) => {
+                // A direction in the cone about the centre, then the near hit.
+                let dc = c - p;
+                let d2 = dc.length_squared();
+                let axis = dc / d2.sqrt();
+                let q = u * one_minus;
+                let cos_t = 1.0 - q;
+                let sin2_t = (q * (2.0 - q)).max(0.0);
+                let sin_t = sin2_t.sqrt();
+                let phi = 2.0 * PI * v;
+                let (t, b) = onb(axis);
+                let wi = (t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + axis * cos_t).normalize();
+                let ds = d2.sqrt() * cos_t - (s.radius * s.radius - d2 * sin2_t).max(0.0).sqrt();
+                cone_pdf = Some(light.select_pdf / (2.0 * PI * one_minus));
+                let (n, x) = sphere_normal_and_point(s, p + wi * ds);
+                (x, n)
+            }
+            None => {
+                let (n, x) = sphere_normal_and_point(s, c + uniform_sphere(u, v) * s.radius);
+                (x, n)
+            }
+        }
     };
     let d = x - p;
     let d2 = d.length_squared();
     let dist = d2.sqrt();
     let wi = d / dist;
-    let cos_l = -n.dot(wi);
-    if cos_l <= 0.0 || d2 == 0.0 {
-        return LightSample { wi, dist, radiance: Vec3::ZERO, pdf: 0.0 };
+    let mut cos_l = -n.dot(wi);
+    if two_sided(light) {
+        cos_l = cos_l.abs();
     }
-    LightSample { wi, dist, radiance: e, pdf: light.select_pdf * d2 / (cos_l * light.area) }
+    if cos_l <= 0.0 || d2 == 0.0 {
+        return LightSample::none(wi, dist);
+    }
+    let pdf = cone_pdf.unwrap_or(light.select_pdf * d2 / (cos_l * light.area));
+    LightSample { wi, dist, radiance: e, pdf, delta: false }
 }
 
-/// Pdf with which `sample_light` would have produced a hit on area light
-/// `light` at distance `dist`, seen under `cos_l` (> 0) from its front.
-pub fn area_light_pdf(light: &Light, dist: f32, cos_l: f32) -> f32 {
+/// True when a hit on area light `light` at cos θ = `cos_l` (of the
+/// geometric normal with the direction back to the viewer) sees emission.
+pub fn emits_towards(light: &Light, cos_l: f32) -> bool {
+    cos_l > 0.0 || (two_sided(light) && cos_l < 0.0)
+}
+
+/// Pdf with which `sample_light` from `origin` would have produced a hit
+/// on area light `light` at distance `dist`, seen under |cos| = `cos_l`.
+pub fn area_light_pdf(scene: &SceneData, light: &Light, origin: Vec3, dist: f32, cos_l: f32) -> f32 {
+    if light.kind == tags::LIGHT_SPHERE {
+        if let Some(one_minus) = sphere_cone(&scene.spheres[light.prim as usize], origin) {
+            return light.select_pdf / (2.0 * PI * one_minus);
+        }
+    }
     light.select_pdf * dist * dist / (cos_l * light.area)
 }
 

@@ -99,6 +99,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     for shape in &desc.shapes {
         let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
         let emission = shape.emission.filter(|e| e.iter().any(|&c| c > 0.0));
+        // A two-sided emitter sends out twice the power.
+        let (light_flags, sides) = if shape.two_sided { (tags::LIGHT_TWO_SIDED, 2.0) } else { (0, 1.0) };
         match &shape.geometry {
             Geometry::Triangles { positions, indices } => {
                 for t in indices {
@@ -107,8 +109,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                     let mut light = tags::NONE;
                     if let Some(e) = emission.filter(|_| area > 0.0 && area.is_finite()) {
                         light = lights.len() as u32;
-                        lights.push(Light { emission: e, kind: tags::LIGHT_TRIANGLE, prim: triangles.len() as u32, area, ..Default::default() });
-                        weights.push(luminance(e) * area);
+                        lights.push(Light { emission: e, kind: tags::LIGHT_TRIANGLE, prim: triangles.len() as u32, area, flags: light_flags, ..Default::default() });
+                        weights.push(luminance(e) * area * sides);
                     }
                     triangles.push(Triangle {
                         p0: p0.into(),
@@ -125,8 +127,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 let area = 4.0 * std::f32::consts::PI * radius * radius;
                 if let Some(e) = emission.filter(|_| area.is_finite()) {
                     light = lights.len() as u32;
-                    lights.push(Light { emission: e, kind: tags::LIGHT_SPHERE, prim: spheres.len() as u32, area, ..Default::default() });
-                    weights.push(luminance(e) * area);
+                    lights.push(Light { emission: e, kind: tags::LIGHT_SPHERE, prim: spheres.len() as u32, area, flags: light_flags, ..Default::default() });
+                    weights.push(luminance(e) * area * sides);
                 }
                 spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, _pad: 0 });
             }
@@ -144,6 +146,39 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         // Power through the scene's bounding sphere: L·π·(4πR²), R ≥ 1.
         let r = bvh.bounds_radius().max(1.0);
         weights.push(luminance(s) * 4.0 * std::f32::consts::PI * r * r);
+    }
+    // Point, spot and directional lights, weighted by the power they send
+    // out (directional: through the scene's bounding disk).
+    for l in &desc.lights {
+        use crate::scene::LightDesc as L;
+        let (light, power) = match l {
+            L::Point { position, intensity } => (
+                Light { emission: *intensity, kind: tags::LIGHT_POINT, position: (*position).into(), ..Default::default() },
+                4.0 * std::f32::consts::PI * luminance(*intensity),
+            ),
+            L::Spot { position, direction, intensity, cos_outer, cos_inner } => (
+                Light {
+                    emission: *intensity,
+                    kind: tags::LIGHT_SPOT,
+                    position: (*position).into(),
+                    direction: (*direction).into(),
+                    cos_outer: *cos_outer,
+                    cos_inner: *cos_inner,
+                    ..Default::default()
+                },
+                // The cone's solid angle to the middle of the falloff.
+                2.0 * std::f32::consts::PI * (1.0 - 0.5 * (cos_outer + cos_inner)) * luminance(*intensity),
+            ),
+            L::Directional { direction, irradiance } => {
+                let r = bvh.bounds_radius().max(1e-3);
+                let area = std::f32::consts::PI * r * r;
+                (Light { emission: *irradiance, kind: tags::LIGHT_DIRECTIONAL, direction: (*direction).into(), area, ..Default::default() }, area * luminance(*irradiance))
+            }
+        };
+        if light.emission.iter().any(|&c| c > 0.0) {
+            lights.push(light);
+            weights.push(power);
+        }
     }
     let total: f64 = weights.iter().map(|&w| w as f64).sum();
     let mut light_cdf = Vec::with_capacity(lights.len());

@@ -58,11 +58,11 @@ fn path_step(st: ptr<function, PathState>) {
     let s = surface_hit(hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
     let wo = -ray.dir;
     let cos_o = dot(s.n, wo);
-    if (s.light != NONE && cos_o > 0.0) {
+    if (s.light != NONE && emits_towards(lights[s.light], cos_o)) {
         let light = lights[s.light];
         var w = 1.0;
         if (depth != 0u && !(*st).prev_delta) {
-            w = power_heuristic((*st).prev_pdf, area_light_pdf(light, hit.t, cos_o));
+            w = power_heuristic((*st).prev_pdf, area_light_pdf(light, ray.origin, hit.t, abs(cos_o)));
         }
         (*st).radiance += (*st).beta * v3(light.emission) * w;
     }
@@ -88,7 +88,10 @@ fn path_step(st: ptr<function, PathState>) {
                 let shadow = spawn_ray(s.p, s.n, ls.wi);
                 (*st).rays++;
                 if (!occluded(shadow, ls.dist * (1.0 - SHADOW_EPS))) {
-                    let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, s.dpdu, wo, ls.wi));
+                    var w = 1.0;
+                    if (!ls.delta) {
+                        w = power_heuristic(ls.pdf, bsdf_pdf(material, n, s.dpdu, wo, ls.wi));
+                    }
                     (*st).radiance += (*st).beta * fv * ls.radiance * (w / ls.pdf);
                 }
             }

@@ -35,7 +35,11 @@ struct Light {
     prim: u32,
     area: f32,
     select_pdf: f32,
-    _pad: u32,
+    flags: u32,
+    position: array<f32, 3>,
+    cos_outer: f32,
+    direction: array<f32, 3>,
+    cos_inner: f32,
 }
 
 struct BvhNode {

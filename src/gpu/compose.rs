@@ -34,6 +34,7 @@ pub const FEATURES: &[&str] = &[
     "MAT_THIN_DIELECTRIC",
     "MAT_PLASTIC",
     "MAT_ASHIKHMIN_SHIRLEY",
+    "HAS_PUNCTUAL_LIGHTS",
     "HAS_CAUSTICS",
     "BVH_CWBVH",
 ];
@@ -62,6 +63,9 @@ impl Features {
             if scene.materials.iter().any(|m| m.kind == kind) {
                 f.insert(name);
             }
+        }
+        if scene.lights.iter().any(|l| matches!(l.kind, tags::LIGHT_POINT | tags::LIGHT_SPOT | tags::LIGHT_DIRECTIONAL)) {
+            f.insert("HAS_PUNCTUAL_LIGHTS");
         }
         // Caustic photons need a delta surface to leave a light path.
         if scene.materials.iter().any(crate::bsdf::bsdf_is_delta) {
@@ -110,6 +114,10 @@ pub fn prelude() -> String {
     s += &u("LIGHT_TRIANGLE", tags::LIGHT_TRIANGLE);
     s += &u("LIGHT_SPHERE", tags::LIGHT_SPHERE);
     s += &u("LIGHT_SKY", tags::LIGHT_SKY);
+    s += &u("LIGHT_POINT", tags::LIGHT_POINT);
+    s += &u("LIGHT_SPOT", tags::LIGHT_SPOT);
+    s += &u("LIGHT_DIRECTIONAL", tags::LIGHT_DIRECTIONAL);
+    s += &u("LIGHT_TWO_SIDED", tags::LIGHT_TWO_SIDED);
     s += &u("FLAG_FLIP_NORMAL", tags::FLAG_FLIP_NORMAL);
     s += &u("NONE", tags::NONE);
     s += &u("DIM_PIXEL", dims::PIXEL);

@@ -18,7 +18,7 @@ use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
 use crate::geometry::ray::spawn_ray;
 use crate::layout::tags;
-use crate::lights::{area_light_pdf, sample_light, sky_light_pdf};
+use crate::lights::{area_light_pdf, emits_towards, sample_light, sky_light_pdf};
 use crate::rng::{dims, rng_f32, rng_key};
 use crate::sampling::power_heuristic;
 use crate::scene_data::SceneData;
@@ -87,9 +87,9 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
     let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
     let wo = -ray.dir;
     let cos_o = s.n.dot(wo);
-    if s.light != tags::NONE && cos_o > 0.0 {
+    if s.light != tags::NONE && emits_towards(&scene.lights[s.light as usize], cos_o) {
         let light = &scene.lights[s.light as usize];
-        let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, area_light_pdf(light, hit.t, cos_o)) };
+        let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, area_light_pdf(scene, light, ray.origin, hit.t, cos_o.abs())) };
         st.radiance += st.beta * Vec3::from(light.emission) * w;
     }
     if depth + 1 >= f.max_depth {
@@ -115,7 +115,7 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
                 let shadow = spawn_ray(s.p, s.n, ls.wi);
                 st.rays += 1;
                 if !occluded(scene, &shadow, ls.dist * (1.0 - SHADOW_EPS)) {
-                    let w = power_heuristic(ls.pdf, bsdf_pdf(material, n, s.dpdu, wo, ls.wi));
+                    let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(material, n, s.dpdu, wo, ls.wi)) };
                     st.radiance += st.beta * fv * ls.radiance * (w / ls.pdf);
                 }
             }

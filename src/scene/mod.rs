@@ -87,6 +87,22 @@ pub struct ShapeDesc {
     pub emission: Option<[f32; 3]>,
     /// Flip the geometric normal (emission side and shading side).
     pub flip_normals: bool,
+    /// Emit on both sides (an area light seen from behind glows too).
+    pub two_sided: bool,
+}
+
+/// A light that is not a shape: `[[lights]]`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LightDesc {
+    /// Radiant intensity `intensity` (W/sr per channel) from a point.
+    Point { position: Vec3, intensity: [f32; 3] },
+    /// A point light restricted to a cone of half-angle `angle` about
+    /// `direction`, its intensity falling smoothly to 0 over the outer
+    /// `blend` fraction of the angle.
+    Spot { position: Vec3, direction: Vec3, intensity: [f32; 3], cos_outer: f32, cos_inner: f32 },
+    /// Parallel light travelling along `direction`, irradiance `irradiance`
+    /// (W/m² per channel) on a surface facing it.
+    Directional { direction: Vec3, irradiance: [f32; 3] },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -98,6 +114,8 @@ pub struct SceneDesc {
     pub shapes: Vec<ShapeDesc>,
     /// Constant radiance arriving from infinity in every direction.
     pub sky: Option<[f32; 3]>,
+    /// Point, spot and directional lights.
+    pub lights: Vec<LightDesc>,
     /// The `[photons]` table (defaults when absent).
     pub photons: crate::integrator::photon::PhotonSettings,
 }

@@ -24,7 +24,8 @@ const RADIANCE: f64 = 1e12;
 
 /// The keys each table accepts (also checked against docs/scene-format.md).
 pub mod keys {
-    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "sky", "photons"];
+    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "lights", "sky", "photons"];
+    pub const LIGHT: &[&str] = &["type", "position", "look_at", "direction", "intensity", "irradiance", "angle", "blend"];
     pub const PHOTONS: &[&str] =
         &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather"];
     pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
@@ -47,7 +48,7 @@ pub mod keys {
         "nv",
     ];
     pub const SHAPE: &[&str] =
-        &["type", "material", "emission", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file"];
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file"];
     pub const SKY: &[&str] = &["radiance"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -121,8 +122,64 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         }
     };
     let photons = parse_photons(top.get("photons"))?;
+    let lights = match top.get("lights") {
+        None => Vec::new(),
+        Some(v) => {
+            let a = array(v, "lights", "an array of tables: [[lights]]")?;
+            a.iter().enumerate().map(|(i, l)| parse_light(i, l)).collect::<Result<_>>()?
+        }
+    };
     let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
-    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, sky, photons })
+    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, sky, lights, photons })
+}
+
+/// Light types and the keys besides `type` each accepts.
+const LIGHT_KEYS: &[(&str, &[&str])] = &[
+    ("point", &["position", "intensity"]),
+    ("spot", &["position", "look_at", "direction", "intensity", "angle", "blend"]),
+    ("directional", &["direction", "irradiance"]),
+];
+
+fn parse_light(i: usize, v: &Value) -> Result<LightDesc> {
+    let t = Table::from_value(format!("lights[{i}]"), v, LIGHT)?;
+    let names: Vec<&str> = LIGHT_KEYS.iter().map(|k| k.0).collect();
+    let kind = t.choice("type", None, &names)?;
+    let allowed = LIGHT_KEYS.iter().find(|(k, _)| *k == kind.get_ref()).map_or(&[][..], |(_, a)| *a);
+    for key in LIGHT.iter().filter(|k| **k != "type" && !allowed.contains(k)) {
+        if let Some(val) = t.get(key) {
+            let kind = kind.get_ref();
+            return err(val.span(), format!("`{key}` does not apply to a {kind} light"), format!("the keys of {kind}: {}", allowed.join(", ")));
+        }
+    }
+    let pos = |t: &Table| -> Result<Vec3> { Ok(Vec3::from(f32x3(t.vec3("position", None, -COORD, COORD)?))) };
+    let intensity = |t: &Table| -> Result<[f32; 3]> { Ok(f32x3(t.vec3("intensity", None, 0.0, RADIANCE)?)) };
+    // A unit direction from `direction`, or from `position` to `look_at`.
+    let direction = |t: &Table, position: Option<Vec3>| -> Result<Vec3> {
+        let (d, span) = match (t.get("direction"), t.get("look_at"), position) {
+            (Some(v), None, _) => (Vec3::from(f32x3(t.vec3("direction", None, -COORD, COORD)?)), v.span()),
+            (None, Some(v), Some(p)) => (Vec3::from(f32x3(t.vec3("look_at", None, -COORD, COORD)?)) - p, v.span()),
+            (Some(v), Some(_), _) => return err(v.span(), "`direction` and `look_at` both given", "one of them"),
+            _ => return err(t.span.clone(), format!("{} needs a direction", t.name), if position.is_some() { "direction = [x, y, z] or look_at = [x, y, z]" } else { "direction = [x, y, z]" }),
+        };
+        let len = d.length();
+        if !(len > 0.0 && len.is_finite()) {
+            return err(span, "the light's direction is the zero vector", "a non-zero direction");
+        }
+        Ok(d / len)
+    };
+    Ok(match kind.get_ref().as_str() {
+        "point" => LightDesc::Point { position: pos(&t)?, intensity: intensity(&t)? },
+        "spot" => {
+            let position = pos(&t)?;
+            let direction = direction(&t, Some(position))?;
+            let angle = t.number("angle", Some(30.0), 0.01, 90.0)?;
+            let blend = t.number("blend", Some(0.2), 0.0, 1.0)?;
+            let outer = angle.to_radians();
+            let inner = outer * (1.0 - blend);
+            LightDesc::Spot { position, direction, intensity: intensity(&t)?, cos_outer: outer.cos() as f32, cos_inner: inner.cos() as f32 }
+        }
+        _ => LightDesc::Directional { direction: direction(&t, None)?, irradiance: f32x3(t.vec3("irradiance", None, 0.0, RADIANCE)?) },
+    })
 }
 
 fn f32x3(v: [f64; 3]) -> [f32; 3] {
@@ -370,6 +427,10 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
     };
     let emission = if t.has("emission") { Some(f32x3(t.vec3("emission", None, 0.0, RADIANCE)?)) } else { None };
     let flip_normals = t.boolean("flip_normals", false)?;
+    let two_sided = t.boolean("two_sided", false)?;
+    if let (Some(v), None) = (t.get("two_sided"), &emission) {
+        return err(v.span(), "`two_sided` applies to emitting shapes", "an `emission` on this shape, or no `two_sided`");
+    }
     let xf = match t.get("transform") {
         Some(x) => parse_transform(x)?,
         None => Mat4::IDENTITY,
@@ -390,7 +451,7 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
         }
         _ => mesh(&t, dir, &xf)?,
     };
-    Ok(ShapeDesc { geometry, material, emission, flip_normals })
+    Ok(ShapeDesc { geometry, material, emission, flip_normals, two_sided })
 }
 
 fn sphere(t: &Table, xf: &Mat4) -> Result<Geometry> {

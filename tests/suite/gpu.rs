@@ -266,7 +266,7 @@ fn cornell_glass_cpu_and_gpu_agree_with_independent_seeds() {
 /// Every material scene of issue 7 renders the same on both backends.
 #[test]
 fn material_scenes_cpu_and_gpu_agree_with_independent_seeds() {
-    for (k, name) in ["cornell_pane", "metal_spheres", "anisotropic_spheres", "plastic_spheres"].iter().enumerate() {
+    for (k, name) in ["cornell_pane", "metal_spheres", "anisotropic_spheres", "plastic_spheres", "cornell_lights"].iter().enumerate() {
         let (_, cpu) = small(load(&format!("scenes/{name}.toml")), 32, 64, 60 + 2 * k as u32);
         let (_, gpu) = small(load(&format!("scenes/{name}.toml")), 32, 64, 61 + 2 * k as u32);
         tier2(name, &cpu, &gpu, 64, 8);

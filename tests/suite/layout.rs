@@ -19,7 +19,7 @@ fn rust_structs_match_wgsl_structs() {
         rust_layout!(Triangle; p0, material, p1, light, p2, flags),
         rust_layout!(Sphere; center, radius, material, light, flags, _pad),
         rust_layout!(Material; kind, _pad, albedo, params, extra, tangent),
-        rust_layout!(Light; emission, kind, prim, area, select_pdf, _pad),
+        rust_layout!(Light; emission, kind, prim, area, select_pdf, flags, position, cos_outer, direction, cos_inner),
         rust_layout!(BvhNode; min, count, max, first),
         rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
             sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count),

@@ -10,6 +10,7 @@ mod exr_roundtrip;
 mod farm;
 mod gpu;
 mod layout;
+mod lights;
 mod materials;
 mod robustness;
 mod sampling;

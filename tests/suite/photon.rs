@@ -384,3 +384,26 @@ fn the_photon_integrator_refuses_glossy_materials() {
         assert!(err.contains(&format!("`{name}`")) && err.contains("--integrator path") && !err.contains("samples/s"), "{err}");
     }
 }
+
+/// The GPU emits photons from spot, point and two-sided lights as the CPU
+/// does: same seed, the images agree pixel for pixel to 1e-3 (≥ 97 %) and
+/// statistically.
+#[test]
+fn gpu_photons_from_spot_point_and_two_sided_lights_match_the_cpu() {
+    let Some(ctx) = gpu() else { return };
+    let mut desc = load("scenes/cornell_lights.toml");
+    // Make one wall quad a two-sided emitter as well.
+    desc.shapes[2].emission = Some([0.2, 0.2, 0.2]);
+    desc.shapes[2].two_sided = true;
+    let (_, scene) = small(desc, 24, 1, 10);
+    let s = settings(20_000, 2, 8);
+    let g = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
+    let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+    let (mc, mg) = (c.mean(), g.mean());
+    let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
+    let frac = close as f64 / mc.len() as f64;
+    eprintln!("{:.2} % of pixels agree to 1e-3", 100.0 * frac);
+    assert!(frac >= 0.97, "only {:.2} % of pixels agree", 100.0 * frac);
+    let cmp = compare(&Estimate::from_film(&c), &Estimate::from_film(&g), 8);
+    assert!(cmp.pass(), "CPU vs GPU photon mapping: {cmp}");
+}

@@ -45,6 +45,12 @@ const CASES: &[(&str, &str, &str)] = &[
     ("unknown_material_type", "type = \"diffuse\"", "type = \"velvet\""),
     ("key_for_other_material", "type = \"diffuse\"", "type = \"dielectric\""),
     ("ior_out_of_range", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"dielectric\"\nior = 0"),
+    ("unknown_light_type", "[render]", "[[lights]]\ntype = \"laser\"\n[render]"),
+    ("light_key_for_other_type", "[render]", "[[lights]]\ntype = \"point\"\nposition = [0, 1, 0]\nintensity = [1, 1, 1]\nangle = 20\n[render]"),
+    ("spot_without_direction", "[render]", "[[lights]]\ntype = \"spot\"\nposition = [0, 1, 0]\nintensity = [1, 1, 1]\n[render]"),
+    ("spot_angle_range", "[render]", "[[lights]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\nintensity = [1, 1, 1]\nangle = 120\n[render]"),
+    ("directional_zero_direction", "[render]", "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, 0]\nirradiance = [1, 1, 1]\n[render]"),
+    ("two_sided_without_emission", "radius = 1", "radius = 1\ntwo_sided = true"),
     ("unknown_conductor_preset", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"conductor\"\npreset = \"gold2\""),
     ("conductor_without_index", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"conductor\"\nroughness = 0.2"),
     ("conductor_preset_and_eta", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"conductor\"\npreset = \"gold\"\neta = [1, 1, 1]"),
@@ -179,7 +185,7 @@ fn every_scene_key_is_documented() {
     for k in keys::ROTATE {
         assert!(doc.contains(&format!("{k} =")), "docs/scene-format.md does not document rotate's `{k}`");
     }
-    for list in [keys::CAMERA, keys::RENDER, keys::MATERIAL, keys::SHAPE, keys::SKY, keys::TRANSFORM, keys::PHOTONS] {
+    for list in [keys::CAMERA, keys::RENDER, keys::MATERIAL, keys::SHAPE, keys::LIGHT, keys::SKY, keys::TRANSFORM, keys::PHOTONS] {
         for k in list {
             assert!(doc.contains(&format!("`{k}`")), "docs/scene-format.md does not document `{k}`");
         }

@@ -31,6 +31,31 @@ fn emit_photon(key: u32) -> Emitted {
         return Emitted(Ray(o, d), le * (PI * r * r * 4.0 * PI * scale));
     }
 #endif
+#ifdef HAS_PUNCTUAL_LIGHTS
+    if (light.kind == LIGHT_POINT) {
+        let d = uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+        return Emitted(Ray(v3(light.position), d), le * (4.0 * PI * scale));
+    }
+    if (light.kind == LIGHT_SPOT) {
+        let axis = v3(light.direction);
+        let one_minus = 1.0 - light.cos_outer;
+        let cos_t = 1.0 - rng_f32(key, PDIM_LIGHT_DIR) * one_minus;
+        let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
+        let phi = 2.0 * PI * rng_f32(key, PDIM_LIGHT_DIR + 1u);
+        let sb = onb(axis);
+        let d = normalize(sb.t * (sin_t * cos(phi)) + sb.b * (sin_t * sin(phi)) + axis * cos_t);
+        return Emitted(Ray(v3(light.position), d), le * (spot_falloff(light, cos_t) * 2.0 * PI * one_minus * scale));
+    }
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        let d = v3(light.direction);
+        let c = params.scene_sphere.xyz;
+        let r = params.scene_sphere.w;
+        let db = onb(d);
+        let disk = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
+        let o = c - d * r + (db.t * disk.x + db.b * disk.y) * r;
+        return Emitted(Ray(o, d), le * (PI * r * r * scale));
+    }
+#endif
     var p: vec3<f32>;
     var n: vec3<f32>;
     let u0 = rng_f32(key, PDIM_LIGHT_POS);
@@ -48,10 +73,21 @@ fn emit_photon(key: u32) -> Emitted {
         n = surf.n;
 #endif
     }
-    let l = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+    var ud = rng_f32(key, PDIM_LIGHT_DIR);
+    var sides = 1.0;
+    if (light_two_sided(light)) {
+        sides = 2.0;
+        if (ud < 0.5) {
+            ud *= 2.0;
+        } else {
+            ud = 2.0 * ud - 1.0;
+            n = -n;
+        }
+    }
+    let l = cosine_hemisphere(min(ud, 1.0), rng_f32(key, PDIM_LIGHT_DIR + 1u));
     let basis = onb(n);
     let d = normalize(basis.t * l.x + basis.b * l.y + n * l.z);
-    return Emitted(spawn_ray(p, n, d), le * (PI * light.area * scale));
+    return Emitted(spawn_ray(p, n, d), le * (PI * light.area * sides * scale));
 }
 
 fn store_photon(caustic: bool, ph: Photon) {

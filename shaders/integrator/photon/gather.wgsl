@@ -69,7 +69,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         let s = surface_hit(hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
-        if (camera && s.light != NONE && cos_o > 0.0) {
+        if (camera && s.light != NONE && emits_towards(lights[s.light], cos_o)) {
             out.l += out.beta * v3(lights[s.light].emission);
         }
         let n = select(-s.n, s.n, cos_o >= 0.0);

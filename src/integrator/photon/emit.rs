@@ -2,8 +2,11 @@
 //! path on the GPU: `shaders/integrator/photon/emit.wgsl`).
 //!
 //! A light is picked by the power CDF, a point uniformly on it and a
-//! direction cosine-weighted on its emitting side; the sky emits through a
-//! disk covering the scene's bounding sphere, from a uniform direction. The
+//! direction cosine-weighted on its emitting side (a two-sided light picks
+//! a side first); the sky emits through a disk covering the scene's
+//! bounding sphere, from a uniform direction, and a directional light
+//! through the same disk along its direction; a point light in a uniform
+//! direction, a spot light uniformly within its cone (times its falloff). The
 //! photon's flux is Φ/(pdf · paths). At each non-delta hit the photon is
 //! stored: in the caustic map when every earlier bounce was specular and
 //! there was one (L S+ D), else in the global map with probability 1/Q and
@@ -52,6 +55,33 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
         let o = c - d * r + (t * disk.x + b * disk.y) * r;
         return (Ray { origin: o, dir: d }, le * (PI * r * r * 4.0 * PI * scale));
     }
+    match light.kind {
+        tags::LIGHT_POINT => {
+            let d = uniform_sphere(u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
+            return (Ray { origin: Vec3::from(light.position), dir: d }, le * (4.0 * PI * scale));
+        }
+        tags::LIGHT_SPOT => {
+            let axis = Vec3::from(light.direction);
+            let one_minus = 1.0 - light.cos_outer;
+            let cos = 1.0 - u(dims::LIGHT_DIR) * one_minus;
+            let sin = (1.0 - cos * cos).max(0.0).sqrt();
+            let phi = 2.0 * PI * u(dims::LIGHT_DIR + 1);
+            let (t, b) = onb(axis);
+            let d = (t * (sin * phi.cos()) + b * (sin * phi.sin()) + axis * cos).normalize();
+            let power = le * (crate::lights::spot_falloff(light, cos) * 2.0 * PI * one_minus * scale);
+            return (Ray { origin: Vec3::from(light.position), dir: d }, power);
+        }
+        tags::LIGHT_DIRECTIONAL => {
+            let d = Vec3::from(light.direction);
+            let c = Vec3::new(params.scene_sphere[0], params.scene_sphere[1], params.scene_sphere[2]);
+            let r = params.scene_sphere[3];
+            let (t, b) = onb(d);
+            let disk = cosine_hemisphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
+            let o = c - d * r + (t * disk.x + b * disk.y) * r;
+            return (Ray { origin: o, dir: d }, le * (PI * r * r * scale));
+        }
+        _ => {}
+    }
     let (p, n) = if light.kind == tags::LIGHT_TRIANGLE {
         let tri = &scene.triangles[light.prim as usize];
         let (b1, b2) = uniform_triangle(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
@@ -61,11 +91,22 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
         let (n, p) = sphere_normal_and_point(s, Vec3::from(s.center) + uniform_sphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1)) * s.radius);
         (p, n)
     };
-    let l = cosine_hemisphere(u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
+    // A two-sided light picks its side with the first direction number.
+    let (mut ud, mut n, mut sides) = (u(dims::LIGHT_DIR), n, 1.0);
+    if light.flags & tags::LIGHT_TWO_SIDED != 0 {
+        sides = 2.0;
+        if ud < 0.5 {
+            ud *= 2.0;
+        } else {
+            ud = 2.0 * ud - 1.0;
+            n = -n;
+        }
+    }
+    let l = cosine_hemisphere(ud.min(1.0), u(dims::LIGHT_DIR + 1));
     let (t, b) = onb(n);
     let d = (t * l.x + b * l.y + n * l.z).normalize();
-    // Φ = π A Le for a one-sided Lambertian emitter.
-    (spawn_ray(p, n, d), le * (PI * light.area * scale))
+    // Φ = π A Le per emitting side of a Lambertian emitter.
+    (spawn_ray(p, n, d), le * (PI * light.area * sides * scale))
 }
 
 /// Traces photon path `index` of the pass and hands every stored photon to

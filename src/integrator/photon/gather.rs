@@ -96,7 +96,7 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
         let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
         let wo = -ray.dir;
         let cos_o = s.n.dot(wo);
-        if camera && s.light != tags::NONE && cos_o > 0.0 {
+        if camera && s.light != tags::NONE && crate::lights::emits_towards(&scene.lights[s.light as usize], cos_o) {
             *l += *beta * Vec3::from(scene.lights[s.light as usize].emission);
         }
         let n = if cos_o >= 0.0 { s.n } else { -s.n };

@@ -1,0 +1,172 @@
+//! Lights: sphere lights sampled by their subtended cone (uniform in the
+//! cone, every sample on the visible side, the pdf the one MIS uses), point,
+//! spot and directional lights against their closed forms on both
+//! backends, two-sided area lights, and photon emission from every kind
+//! (photon mapping agrees with path tracing).
+
+use glam::Vec3;
+use liar_gpu::layout::tags;
+use liar_gpu::lights::{area_light_pdf, sample_light};
+use liar_gpu::rng::{rng_f32, rng_key};
+use liar_gpu::scene_data::{build_scene, SceneData};
+
+use crate::chi2::chi2_pvalue;
+use crate::common::*;
+
+fn scene(toml: &str) -> SceneData {
+    build_scene(&scene_from_str("lights.toml", toml))
+}
+
+const CAMERA: &str = "[camera]\nposition = [0, 3, 0.001]\nlook_at = [0, 0, 0]\nup = [0, 0, -1]\nfov = 60\nresolution = [32, 32]\n";
+
+#[test]
+fn sphere_lights_are_sampled_uniformly_in_their_cone() {
+    let s = scene(&format!("{CAMERA}[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"sphere\"\ncenter = [0.3, 2, -0.5]\nradius = 0.7\nmaterial = \"m\"\nemission = [1, 1, 1]\n"));
+    let p = Vec3::new(0.1, -0.2, 0.4);
+    let c = Vec3::new(0.3, 2.0, -0.5);
+    let axis = (c - p).normalize();
+    let d2 = (c - p).length_squared();
+    let cos_max = (1.0 - 0.49 / d2).sqrt();
+    let (t, b) = liar_gpu::sampling::onb(axis);
+    let (nc, np) = (20usize, 20usize);
+    let mut counts = vec![0.0f64; nc * np];
+    let n = 200_000u32;
+    for k in 0..n {
+        let key = rng_key(3, k, 0);
+        let ls = sample_light(&s, p, rng_f32(key, 0), rng_f32(key, 1), rng_f32(key, 2));
+        assert!(ls.pdf > 0.0 && ls.radiance.x > 0.0, "every cone sample must see the light: {ls:?}");
+        let cos = ls.wi.dot(axis);
+        assert!(cos >= cos_max - 1e-5, "a sample outside the cone: cos {cos} < {cos_max}");
+        // The pdf MIS uses for a BSDF-sampled hit there is the same.
+        let hit = p + ls.wi * ls.dist;
+        let nrm = (hit - c).normalize();
+        let mis = area_light_pdf(&s, &s.lights[0], p, ls.dist, -nrm.dot(ls.wi));
+        assert!((mis - ls.pdf).abs() <= 1e-4 * ls.pdf, "MIS pdf {mis} vs sampled {}", ls.pdf);
+        let i = (((cos - cos_max) / (1.0 - cos_max)) as f64 * nc as f64).clamp(0.0, nc as f64 - 1.0) as usize;
+        let phi = ls.wi.dot(b).atan2(ls.wi.dot(t)).rem_euclid(std::f32::consts::TAU);
+        let j = ((phi / std::f32::consts::TAU) as f64 * np as f64).min(np as f64 - 1.0) as usize;
+        counts[i * np + j] += 1.0;
+    }
+    let expected = vec![n as f64 / (nc * np) as f64; nc * np];
+    let p_value = chi2_pvalue(&counts, &expected);
+    assert!(p_value > 0.01, "cone samples are not uniform: p = {p_value:.3e}");
+    // Inside the sphere the light falls back to area sampling, still valid.
+    let inside = sample_light(&s, c + Vec3::new(0.1, 0.0, 0.0), 0.5, 0.3, 0.7);
+    assert!(inside.pdf.is_finite());
+}
+
+/// The image of a diffuse floor (albedo 0.5) under one delta light with
+/// `max_depth = 2` (direct light only, 64 spp) against the closed form
+/// L = ρ/π · E(x) averaged over each pixel (8 × 8 positions; the camera's
+/// box filter). The only noise is the pixel jitter: every pixel must agree
+/// within 5 standard errors of its own mean plus 0.2 % (and 1e-4, for
+/// pixels on the spot's edge that no jitter sample reached).
+fn check_direct(name: &str, light: &str, irradiance: &dyn Fn(Vec3) -> f32) {
+    let toml = format!(
+        "{CAMERA}[render]\nspp = 64\nmax_depth = 2\n[materials.m]\ntype = \"diffuse\"\nalbedo = [0.5, 0.5, 0.5]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"m\"\nvertices = [[-4, 0, 4], [4, 0, 4], [4, 0, -4], [-4, 0, -4]]\n{light}"
+    );
+    let s = scene(&toml);
+    let f = s.frame;
+    let check = |film: &liar_gpu::film::Film, tag: &str| {
+        let mean = film.mean();
+        let var = film.variance_of_mean();
+        let mut worst = 0.0f32;
+        for y in 0..f.height {
+            for x in 0..f.width {
+                let mut want = 0.0;
+                for k in 0..64 {
+                    let (sx, sy) = ((k % 8) as f32 + 0.5, (k / 8) as f32 + 0.5);
+                    let ray = liar_gpu::camera::camera_ray(&f, x as f32 + sx / 8.0, y as f32 + sy / 8.0);
+                    let t = -ray.origin.y / ray.dir.y;
+                    want += 0.5 / std::f32::consts::PI * irradiance(ray.origin + ray.dir * t) / 64.0;
+                }
+                let i = (y * f.width + x) as usize;
+                let got = mean[i][0];
+                let tol = 5.0 * var[i][0].sqrt() + 2e-3 * want + 1e-4;
+                let err = (got - want).abs() / tol.max(1e-6);
+                worst = worst.max(err);
+                assert!(err <= 1.0, "{name} ({tag}) pixel ({x}, {y}): {got} vs closed form {want} (tolerance {tol})");
+            }
+        }
+        eprintln!("{name} ({tag}): worst error / tolerance {worst:.3}");
+    };
+    check(&render_cpu(&s, 64, 2), "cpu");
+    if let Some(ctx) = crate::gpu::gpu() {
+        let (film, _) = liar_gpu::gpu::render_gpu(ctx, &s, 0, 64, &|_| {}).unwrap();
+        check(&film, "gpu");
+    }
+}
+
+#[test]
+fn point_spot_and_directional_lights_match_their_closed_forms() {
+    let pl = Vec3::new(0.4, 1.5, -0.2);
+    check_direct("point", "[[lights]]\ntype = \"point\"\nposition = [0.4, 1.5, -0.2]\nintensity = [2, 2, 2]\n", &|x| {
+        let d = pl - x;
+        2.0 * d.y / d.length().powi(3)
+    });
+    // A spot straight down, 30° half-angle, 40 % blend: full inside 18°,
+    // zero beyond 30°, smoothstep in cos θ between.
+    let (co, ci) = (30f32.to_radians().cos(), 18f32.to_radians().cos());
+    check_direct(
+        "spot",
+        "[[lights]]\ntype = \"spot\"\nposition = [0.4, 1.5, -0.2]\ndirection = [0, -1, 0]\nintensity = [2, 2, 2]\nangle = 30\nblend = 0.4\n",
+        &|x| {
+            let d = pl - x;
+            let cos = d.y / d.length();
+            let t = ((cos - co) / (ci - co)).clamp(0.0, 1.0);
+            2.0 * d.y / d.length().powi(3) * t * t * (3.0 - 2.0 * t)
+        },
+    );
+    let dir = Vec3::new(0.3, -1.0, 0.2).normalize();
+    check_direct("directional", "[[lights]]\ntype = \"directional\"\ndirection = [0.3, -1, 0.2]\nirradiance = [1.5, 1.5, 1.5]\n", &|_| 1.5 * -dir.y);
+}
+
+#[test]
+fn two_sided_area_lights_glow_on_both_sides() {
+    // The camera looks at the back of a quad light (its normal points away).
+    let quad = |two: bool| {
+        format!(
+            "{CAMERA}[render]\nspp = 4\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"quad\"\nmaterial = \"m\"\nvertices = [[-4, 0, -4], [4, 0, -4], [4, 0, 4], [-4, 0, 4]]\nemission = [2, 3, 4]\n{}",
+            if two { "two_sided = true\n" } else { "" }
+        )
+    };
+    let one = render_cpu(&scene(&quad(false)), 4, 2);
+    let two = render_cpu(&scene(&quad(true)), 4, 2);
+    let center = (16 * 32 + 16) as usize;
+    assert_eq!(one.mean()[center], [0.0; 3], "a one-sided light is black from behind");
+    assert_eq!(two.mean()[center], [2.0, 3.0, 4.0], "a two-sided light shows its emission from behind");
+    let s = scene(&quad(true));
+    assert_eq!(s.lights[0].flags & tags::LIGHT_TWO_SIDED, tags::LIGHT_TWO_SIDED);
+    // Light sampling from behind sees it too.
+    let ls = sample_light(&s, Vec3::new(0.0, 1.0, 0.0), 0.5, 0.5, 0.5);
+    assert!(ls.pdf > 0.0 && ls.radiance.x == 2.0, "{ls:?}");
+}
+
+fn mean_luminance(f: &liar_gpu::film::Film) -> f64 {
+    f.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).sum::<f64>() / (f.width * f.height) as f64
+}
+
+/// Photons from spot, point, directional and two-sided area lights light
+/// the scene as path tracing does (the 2 % bound of photon.rs).
+#[test]
+fn photons_leave_every_light_kind() {
+    use liar_gpu::cpu::photon::render_photon_cpu;
+    use liar_gpu::integrator::photon::PhotonSettings;
+    let mut cases = vec![("cornell_lights", small(load("scenes/cornell_lights.toml"), 32, 1, 9).1)];
+    cases.push((
+        "directional and two-sided",
+        scene(
+            "[camera]\nposition = [0, 1.5, 4]\nlook_at = [0, 0.3, 0]\nfov = 40\nresolution = [32, 32]\n[materials.m]\ntype = \"diffuse\"\nalbedo = [0.7, 0.7, 0.7]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"m\"\nvertices = [[-2, 0, 2], [2, 0, 2], [2, 0, -2], [-2, 0, -2]]\n[[shapes]]\ntype = \"sphere\"\ncenter = [0, 0.5, 0]\nradius = 0.5\nmaterial = \"m\"\n[[shapes]]\ntype = \"quad\"\nmaterial = \"m\"\nvertices = [[-1.5, 0.2, -1], [-0.5, 0.2, -1], [-0.5, 1.2, -1], [-1.5, 1.2, -1]]\nemission = [1, 0.8, 0.6]\ntwo_sided = true\n[[lights]]\ntype = \"directional\"\ndirection = [0.5, -1, -0.3]\nirradiance = [0.8, 0.8, 1]\n",
+        ),
+    ));
+    for (name, s) in cases {
+        let pm = render_photon_cpu(&s, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
+        let mut ps = s.clone();
+        ps.frame.seed ^= 0x5eed;
+        let pt = render_cpu(&ps, 1024, 2);
+        let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
+        let rel = (a - b) / b;
+        eprintln!("{name}: photon {a:.5} vs path {b:.5}: {:.3} %", 100.0 * rel);
+        assert!(rel.abs() < 0.02, "{name}: photon mapping differs from path tracing by {:.2} %", 100.0 * rel);
+    }
+}
