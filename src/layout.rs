@@ -171,7 +171,9 @@ pub struct Photon {
     pub id: u32,
     /// Flux, W per channel (photons); irradiance E, W·m⁻² (records).
     pub power: [f32; 3],
-    pub _pad0: u32,
+    /// Photons: the direction they arrived from (towards the light),
+    /// octahedral-encoded (`sampling::oct_encode`); records: 0.
+    pub dir: u32,
     /// Unit surface normal turned to the side the photon arrived from
     /// (records: to the side their estimate looked at).
     pub normal: [f32; 3],

@@ -43,6 +43,33 @@ pub fn onb(n: Vec3) -> (Vec3, Vec3) {
 /// written with the ratio of the smaller to the larger pdf so that huge pdfs
 /// (grazing area lights) cannot overflow.
 #[inline]
+/// A unit vector in 32 bits: the octahedral map (Meyer et al. 2010), each
+/// coordinate as WGSL's `pack2x16snorm` stores it (x low, y high).
+pub fn oct_encode(d: Vec3) -> u32 {
+    let l1 = d.x.abs() + d.y.abs() + d.z.abs();
+    let (mut x, mut y) = (d.x / l1, d.y / l1);
+    if d.z < 0.0 {
+        let sx = if x >= 0.0 { 1.0 } else { -1.0 };
+        let sy = if y >= 0.0 { 1.0 } else { -1.0 };
+        (x, y) = ((1.0 - y.abs()) * sx, (1.0 - x.abs()) * sy);
+    }
+    let q = |v: f32| ((v.clamp(-1.0, 1.0) * 32767.0).round_ties_even() as i32 as u32) & 0xffff;
+    q(x) | (q(y) << 16)
+}
+
+/// The inverse of [`oct_encode`] (unit length).
+pub fn oct_decode(e: u32) -> Vec3 {
+    let f = |b: u32| ((b & 0xffff) as u16 as i16 as f32 / 32767.0).max(-1.0);
+    let (mut x, mut y) = (f(e), f(e >> 16));
+    let z = 1.0 - x.abs() - y.abs();
+    if z < 0.0 {
+        let sx = if x >= 0.0 { 1.0 } else { -1.0 };
+        let sy = if y >= 0.0 { 1.0 } else { -1.0 };
+        (x, y) = ((1.0 - y.abs()) * sx, (1.0 - x.abs()) * sy);
+    }
+    Vec3::new(x, y, z).normalize()
+}
+
 pub fn power_heuristic(a: f32, b: f32) -> f32 {
     if a >= b {
         if a == 0.0 {

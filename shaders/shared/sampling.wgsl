@@ -40,6 +40,27 @@ fn onb(n: vec3<f32>) -> Basis {
 // Power heuristic (beta = 2) weight of a sample with pdf a against pdf b,
 // written with the ratio of the smaller to the larger pdf so that huge pdfs
 // (grazing area lights) cannot overflow.
+// A unit vector in 32 bits (octahedral map), twin of sampling.rs.
+fn oct_encode(d: vec3<f32>) -> u32 {
+    let l1 = abs(d.x) + abs(d.y) + abs(d.z);
+    var p = d.xy / l1;
+    if (d.z < 0.0) {
+        let s = select(vec2<f32>(-1.0), vec2<f32>(1.0), p >= vec2<f32>(0.0));
+        p = (vec2<f32>(1.0) - abs(p.yx)) * s;
+    }
+    return pack2x16snorm(p);
+}
+
+fn oct_decode(e: u32) -> vec3<f32> {
+    var p = unpack2x16snorm(e);
+    let z = 1.0 - abs(p.x) - abs(p.y);
+    if (z < 0.0) {
+        let s = select(vec2<f32>(-1.0), vec2<f32>(1.0), p >= vec2<f32>(0.0));
+        p = (vec2<f32>(1.0) - abs(p.yx)) * s;
+    }
+    return normalize(vec3<f32>(p, z));
+}
+
 fn power_heuristic(a: f32, b: f32) -> f32 {
     if (a >= b) {
         if (a == 0.0) {

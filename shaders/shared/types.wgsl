@@ -84,7 +84,7 @@ struct Photon {
     pos: array<f32, 3>,
     id: u32,
     power: array<f32, 3>,
-    _pad0: u32,
+    dir: u32,
     normal: array<f32, 3>,
     _pad1: u32,
 }

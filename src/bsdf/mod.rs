@@ -49,6 +49,12 @@ pub fn bsdf_is_delta(m: &Material) -> bool {
     }
 }
 
+/// True when some lobe of the material is a delta (its photons can start
+/// caustics): the delta materials and the smooth plastic's coat.
+pub fn bsdf_has_delta_lobe(m: &Material) -> bool {
+    bsdf_is_delta(m) || (m.kind == tags::MATERIAL_PLASTIC && m.params[1] < microfacet::MIN_ALPHA)
+}
+
 /// True for the pure Lambertian material, the one the photon mapper's
 /// density estimate ρ/π·E assumes at its gather points.
 pub fn bsdf_is_lambertian(m: &Material) -> bool {

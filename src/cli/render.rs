@@ -274,12 +274,6 @@ pub fn render(args: RenderArgs) -> i32 {
             p.path.display()
         );
     }
-    if desc.render.integrator == Integrator::Photon {
-        if let Some((name, kind)) = liar_gpu::integrator::photon::unsupported_material(&desc) {
-            eprintln!("error: the photon integrator does not support material `{name}` ({kind}) yet: its gather assumes Lambertian surfaces and follows only delta lobes; render this scene with --integrator path");
-            return 2;
-        }
-    }
     if args.spp.is_some() && desc.render.integrator == Integrator::Photon {
         eprintln!("note: --spp does not apply to the photon integrator: it takes passes × gather rays samples per pixel (--passes, --gather-rays)");
     }

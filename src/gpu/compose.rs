@@ -68,7 +68,7 @@ impl Features {
             f.insert("HAS_PUNCTUAL_LIGHTS");
         }
         // Caustic photons need a delta surface to leave a light path.
-        if scene.materials.iter().any(crate::bsdf::bsdf_is_delta) {
+        if scene.materials.iter().any(crate::bsdf::bsdf_has_delta_lobe) {
             f.insert("HAS_CAUSTICS");
         }
         // Measured faster on lavapipe (docs/architecture.md).

@@ -25,7 +25,7 @@ fn rust_structs_match_wgsl_structs() {
             sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count),
     ]);
     check_layouts("integrator/photon/gather.wgsl", vec![
-        rust_layout!(Photon; pos, id, power, _pad0, normal, _pad1),
+        rust_layout!(Photon; pos, id, power, dir, normal, _pad1),
         rust_layout!(GridRange; start_off, item_off, mask, inv_cell),
         rust_layout!(PhotonParams; scene_sphere, pass_index, paths, capacity, q, radius, caustic_radius, record_fraction,
             final_gather, num_caustic, num_global, build_grid, build_n, emit_base, _pad, grids),

@@ -372,38 +372,51 @@ fn photon_mapping_agrees_with_path_tracing_through_a_thin_pane() {
     assert!(c.whole_pass() && c.tiles_pass(), "photon vs path: {c}");
 }
 
-/// Glossy materials are refused by the photon integrator, with exit code 2
-/// and the material named, before anything renders.
+/// Glossy and layered materials in the photon integrator: at a vertex that
+/// is not Lambertian, the estimates weight each photon by the BSDF at its
+/// own arrival direction. On the conductor, plastic and Ashikhmin–Shirley
+/// scenes photon mapping agrees with path tracing within the 2 % bound of
+/// the Cornell box test, and the whole-image and tile tests pass.
 #[test]
-fn the_photon_integrator_refuses_glossy_materials() {
-    for (scene, name) in [("metal_spheres", "gold"), ("plastic_spheres", "red_plastic"), ("anisotropic_spheres", "iso")] {
-        let path = repo().join(format!("scenes/{scene}.toml"));
-        let out = output_dir().join("refused.png");
-        let (code, err) = cli(&["render", path.to_str().unwrap(), "--integrator", "photon", "--backend", "cpu", "-o", out.to_str().unwrap()], &[]);
-        assert_eq!(code, Some(2), "{err}");
-        assert!(err.contains(&format!("`{name}`")) && err.contains("--integrator path") && !err.contains("samples/s"), "{err}");
+fn photon_mapping_agrees_with_path_tracing_on_glossy_materials() {
+    for (k, name) in ["metal_spheres", "plastic_spheres", "anisotropic_spheres"].iter().enumerate() {
+        let (_, scene) = small(load(&format!("scenes/{name}.toml")), 32, 1, 30 + k as u32);
+        let pm = render_photon_cpu(&scene, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
+        let pt = path_reference(&scene, 1024);
+        let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
+        let rel = (a - b) / b;
+        eprintln!("{name}: photon {a:.5} vs path {b:.5}: relative difference {:.3} %", 100.0 * rel);
+        assert!(rel.abs() < 0.02, "{name}: photon mapping differs from path tracing by {:.2} % of the mean", 100.0 * rel);
+        let c = compare(&Estimate::from_film(&pm), &Estimate::from_film(&pt), 8);
+        if !c.pass() {
+            dump(&format!("photon_{name}_pm"), &pm);
+            dump(&format!("photon_{name}_pt"), &pt);
+        }
+        assert!(c.whole_pass() && c.tiles_pass(), "{name}: photon vs path: {c}");
     }
 }
 
-/// The GPU emits photons from spot, point and two-sided lights as the CPU
-/// does: same seed, the images agree pixel for pixel to 1e-3 (≥ 97 %) and
-/// statistically.
+/// The GPU twin of the photon integrator on the new lights (spot, point,
+/// two-sided) and on glossy and layered materials: same seed, the images
+/// agree pixel for pixel to 1e-3 (≥ 97 %) and statistically.
 #[test]
-fn gpu_photons_from_spot_point_and_two_sided_lights_match_the_cpu() {
+fn gpu_photon_mapping_of_new_lights_and_glossy_materials_matches_the_cpu() {
     let Some(ctx) = gpu() else { return };
-    let mut desc = load("scenes/cornell_lights.toml");
+    let mut lights = load("scenes/cornell_lights.toml");
     // Make one wall quad a two-sided emitter as well.
-    desc.shapes[2].emission = Some([0.2, 0.2, 0.2]);
-    desc.shapes[2].two_sided = true;
-    let (_, scene) = small(desc, 24, 1, 10);
-    let s = settings(20_000, 2, 8);
-    let g = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
-    let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
-    let (mc, mg) = (c.mean(), g.mean());
-    let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
-    let frac = close as f64 / mc.len() as f64;
-    eprintln!("{:.2} % of pixels agree to 1e-3", 100.0 * frac);
-    assert!(frac >= 0.97, "only {:.2} % of pixels agree", 100.0 * frac);
-    let cmp = compare(&Estimate::from_film(&c), &Estimate::from_film(&g), 8);
-    assert!(cmp.pass(), "CPU vs GPU photon mapping: {cmp}");
+    lights.shapes[2].emission = Some([0.2, 0.2, 0.2]);
+    lights.shapes[2].two_sided = true;
+    for (name, desc) in [("cornell_lights", lights), ("metal_spheres", load("scenes/metal_spheres.toml")), ("plastic_spheres", load("scenes/plastic_spheres.toml"))] {
+        let (_, scene) = small(desc, 24, 1, 10);
+        let s = settings(20_000, 2, 8);
+        let g = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
+        let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+        let (mc, mg) = (c.mean(), g.mean());
+        let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
+        let frac = close as f64 / mc.len() as f64;
+        eprintln!("{name}: {:.2} % of pixels agree to 1e-3", 100.0 * frac);
+        assert!(frac >= 0.97, "{name}: only {:.2} % of pixels agree", 100.0 * frac);
+        let cmp = compare(&Estimate::from_film(&c), &Estimate::from_film(&g), 8);
+        assert!(cmp.pass(), "{name}: CPU vs GPU photon mapping: {cmp}");
+    }
 }

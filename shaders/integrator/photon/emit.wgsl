@@ -134,7 +134,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         if (!bsdf_is_delta(material)) {
             var stored_caustic = false;
             let id = index * MAX_PHOTON_BOUNCES + bounce;
-            var ph = Photon(array<f32, 3>(s.p.x, s.p.y, s.p.z), id, array<f32, 3>(0.0, 0.0, 0.0), 0u, array<f32, 3>(n.x, n.y, n.z), 0u);
+            var ph = Photon(array<f32, 3>(s.p.x, s.p.y, s.p.z), id, array<f32, 3>(0.0, 0.0, 0.0), oct_encode(wo), array<f32, 3>(n.x, n.y, n.z), 0u);
 #ifdef HAS_CAUSTICS
             if (all_specular && bounce > 0u) {
                 ph.power = array<f32, 3>(beta.x, beta.y, beta.z);

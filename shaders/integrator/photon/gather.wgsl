@@ -97,6 +97,55 @@ struct Sample {
     rays: u32,
 }
 
+// Reflected radiance towards wo from grid gi's photons at s.p: the sum of
+// f(wo, photon direction) * power * kernel / (pi r^2), box or cone filter.
+fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32, cone: bool) -> vec3<f32> {
+    let g = params.grids[gi];
+    let cells = grid_cells(g, s.p, r);
+    let r2 = r * r;
+    var sum = vec3<f32>(0.0);
+    for (var c = 0u; c < 8u; c++) {
+        let b = cell_bucket_at(g, cells, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
+        for (var k = range.x; k < range.y; k++) {
+            let p = grid_items[g.item_off + k];
+            let d = v3(p.pos) - s.p;
+            let d2 = dot(d, d);
+            if (d2 < r2 && dot(n, v3(p.normal)) >= NORMAL_COS) {
+                let wp = oct_decode(p.dir);
+                let cp = dot(n, wp);
+                if (cp > 1e-4) {
+                    let f = bsdf_eval(m, n, s.dpdu, wo, wp) / cp;
+                    sum += v3(p.power) * f * select(1.0, 1.0 - sqrt(d2) / r, cone);
+                }
+            }
+        }
+    }
+    return sum * (select(1.0, 3.0, cone) / (PI * r * r));
+}
+
+// Both maps, box kernel, BSDF-weighted.
+fn radiance_both(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32) -> vec3<f32> {
+#ifdef HAS_CAUSTICS
+    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false) + radiance_kernel(GRID_CAUSTIC, s, n, wo, m, r, false);
+#else
+    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false);
+#endif
+}
+
+#ifdef HAS_CAUSTICS
+// The caustic term at a gather vertex: cone filter of the caustic radius.
+fn caustics(v: Vertex, m: Material) -> vec3<f32> {
+    if (m.kind == MATERIAL_DIFFUSE) {
+        return m.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, v.s.p, v.n, params.caustic_radius);
+    }
+    return radiance_kernel(GRID_CAUSTIC, v.s, v.n, v.wo, m, params.caustic_radius, true);
+}
+#endif
+
 fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     let key = rng_key(frame.seed, py * frame.width + px, sample);
     let ray = camera_ray(f32(px) + rng_f32(key, GDIM_PIXEL), f32(py) + rng_f32(key, GDIM_PIXEL + 1u));
@@ -109,15 +158,17 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     }
     var v = c.v;
     let r = params.radius;
-    let rc = params.caustic_radius;
     let m = materials[v.s.material];
     if (params.final_gather == 0u) {
+        if (m.kind != MATERIAL_DIFFUSE) {
+            return Sample(l + beta * radiance_both(v.s, v.n, v.wo, m, r), rays);
+        }
         let e = irradiance_both(v.s.p, v.n, r);
         return Sample(l + beta * m.albedo.xyz * FRAC_1_PI * e, rays);
     }
     l += beta * direct(v.s, v.n, v.wo, m, key, GDIM_NEE, &rays);
 #ifdef HAS_CAUSTICS
-    l += beta * m.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, v.s.p, v.n, rc);
+    l += beta * caustics(v, m);
 #endif
     for (var level = 0u; level <= MAX_CORNER_LEVELS; level++) {
         let base = GDIM_LEVEL + level * GDIM_PER_LEVEL;
@@ -127,7 +178,8 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
             break;
         }
         beta *= bs.weight;
-        let g = follow_chain(spawn_ray(v.s.p, v.s.n, bs.wi), beta, false, key, base + GDIM_CHAIN, MAX_GATHER_CHAIN);
+        let g = follow_chain(spawn_ray(v.s.p, v.s.n, bs.wi), beta, bs.delta, key, base + GDIM_CHAIN, MAX_GATHER_CHAIN);
+        l += g.l;
         beta = g.beta;
         rays += g.rays;
         if (!g.v.found) {
@@ -138,12 +190,16 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
         if (y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS) {
             l += beta * direct(y.s, y.n, y.wo, my, key, base + GDIM_CORNER_NEE, &rays);
 #ifdef HAS_CAUSTICS
-            l += beta * my.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, y.s.p, y.n, rc);
+            l += beta * caustics(y, my);
 #endif
             v = y;
             continue;
         }
-        l += beta * my.albedo.xyz * FRAC_1_PI * cached_irradiance(y.s.p, y.n, r);
+        if (my.kind == MATERIAL_DIFFUSE) {
+            l += beta * my.albedo.xyz * FRAC_1_PI * cached_irradiance(y.s.p, y.n, r);
+        } else {
+            l += beta * radiance_both(y.s, y.n, y.wo, my, r);
+        }
         break;
     }
     return Sample(l, rays);

@@ -133,7 +133,8 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
         let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
         if !crate::bsdf::bsdf_is_delta(material) {
             let id = index * MAX_PHOTON_BOUNCES + bounce;
-            let photon = |power: Vec3| Photon { pos: s.p.into(), id, power: power.into(), normal: n.into(), ..Default::default() };
+            let dir = crate::sampling::oct_encode(wo);
+            let photon = |power: Vec3| Photon { pos: s.p.into(), id, power: power.into(), dir, normal: n.into(), ..Default::default() };
             if all_specular && bounce > 0 {
                 store(PhotonMap::Caustic, photon(beta));
             } else if rng_f32(key, base + dims::STORE) * params.q < 1.0 {

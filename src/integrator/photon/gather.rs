@@ -16,6 +16,13 @@
 //!   gather ray), up to `MAX_CORNER_LEVELS` times.
 //! With `final_gather = false`, x returns ρ(x)/π · E(x) from both maps and
 //! nothing else: the photon maps shown directly.
+//!
+//! At a vertex whose material is not Lambertian (glossy, layered), every
+//! ρ/π · E above becomes the BSDF-weighted estimate Σ f(wo, ωp) Φp / (π r²)
+//! over the photons' own arrival directions ωp ([`radiance_kernel`]), and
+//! y reads the maps directly (the records hold irradiance only). A gather
+//! ray that took a delta lobe of a mixed material (the smooth plastic's
+//! coat) counts the emission it finds, which no other term covers.
 
 use glam::Vec3;
 use std::f32::consts::FRAC_1_PI;
@@ -23,7 +30,7 @@ use std::f32::consts::FRAC_1_PI;
 use super::estimate::{cached_irradiance, irradiance_box, irradiance_cone};
 use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
-use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_sample};
+use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample};
 use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
 use crate::geometry::ray::spawn_ray;
@@ -117,6 +124,35 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
     }
 }
 
+/// Reflected radiance towards `wo` from `grid`'s photons at `x`: Σ f(wo, ωp)
+/// Φp · kernel / (π r²), box kernel or Jensen's cone filter (k = 1).
+#[allow(clippy::too_many_arguments)]
+pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, r: f32, cone: bool) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    grid.for_each_near(s.p, r, |p, d2| {
+        if n.dot(Vec3::from(p.normal)) < super::NORMAL_COS {
+            return;
+        }
+        let wp = crate::sampling::oct_decode(p.dir);
+        let c = n.dot(wp);
+        if c <= 1e-4 {
+            return;
+        }
+        let f = bsdf_eval(m, n, s.dpdu, wo, wp) / c;
+        sum += Vec3::from(p.power) * f * if cone { 1.0 - d2.sqrt() / r } else { 1.0 };
+    });
+    sum * ((if cone { 3.0 } else { 1.0 }) / (std::f32::consts::PI * r * r))
+}
+
+/// The caustic term at a gather vertex (cone filter, radius `rc`).
+fn caustics(maps: &PhotonMaps, v: &Vertex, m: &Material) -> Vec3 {
+    if bsdf_is_lambertian(m) {
+        albedo(m) * FRAC_1_PI * irradiance_cone(&maps.caustic, v.s.p, v.n, maps.caustic_radius)
+    } else {
+        radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, true)
+    }
+}
+
 /// Radiance of camera sample `sample` through pixel (px, py), and the rays cast.
 pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sample: u32) -> (Vec3, u32) {
     let f = &scene.frame;
@@ -126,14 +162,18 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     let Some(mut v) = follow_chain(scene, ray, &mut beta, &mut l, true, key, dims::CAMERA_CHAIN, MAX_CAMERA_CHAIN, &mut rays) else {
         return (l, rays);
     };
-    let (r, rc) = (maps.radius, maps.caustic_radius);
+    let r = maps.radius;
     let m = &scene.materials[v.s.material as usize];
     if !maps.final_gather {
+        if !bsdf_is_lambertian(m) {
+            let lr = radiance_kernel(&maps.global, &v.s, v.n, v.wo, m, r, false) + radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, r, false);
+            return (l + beta * lr, rays);
+        }
         let e = irradiance_box(&maps.global, v.s.p, v.n, r) + irradiance_box(&maps.caustic, v.s.p, v.n, r);
         return (l + beta * albedo(m) * FRAC_1_PI * e, rays);
     }
     l += beta * direct(scene, &v.s, v.n, v.wo, m, key, dims::NEE, &mut rays);
-    l += beta * albedo(m) * FRAC_1_PI * irradiance_cone(&maps.caustic, v.s.p, v.n, rc);
+    l += beta * caustics(maps, &v, m);
     for level in 0..=MAX_CORNER_LEVELS {
         let base = dims::LEVEL + level * dims::PER_LEVEL;
         let m = &scene.materials[v.s.material as usize];
@@ -143,19 +183,23 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
         }
         beta *= bs.weight;
         let ray = spawn_ray(v.s.p, v.s.n, bs.wi);
-        let Some(y) = follow_chain(scene, ray, &mut beta, &mut l, false, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
+        let Some(y) = follow_chain(scene, ray, &mut beta, &mut l, bs.delta, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
             break;
         };
         let my = &scene.materials[y.s.material as usize];
         if y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS {
             // A corner: trace this segment instead of reading the cache.
             l += beta * direct(scene, &y.s, y.n, y.wo, my, key, base + dims::CORNER_NEE, &mut rays);
-            l += beta * albedo(my) * FRAC_1_PI * irradiance_cone(&maps.caustic, y.s.p, y.n, rc);
+            l += beta * caustics(maps, &y, my);
             v = y;
             continue;
         }
-        let e = cached_irradiance(&maps.records, &maps.global, &maps.caustic, y.s.p, y.n, r);
-        l += beta * albedo(my) * FRAC_1_PI * e;
+        if bsdf_is_lambertian(my) {
+            let e = cached_irradiance(&maps.records, &maps.global, &maps.caustic, y.s.p, y.n, r);
+            l += beta * albedo(my) * FRAC_1_PI * e;
+        } else {
+            l += beta * (radiance_kernel(&maps.global, &y.s, y.n, y.wo, my, r, false) + radiance_kernel(&maps.caustic, &y.s, y.n, y.wo, my, r, false));
+        }
         break;
     }
     (l, rays)

@@ -80,22 +80,3 @@ pub fn pass_radii(r0: f32, q: f32, alpha: f32, k: u32) -> (f32, f32) {
     let r = r2.sqrt() as f32;
     (r, r / q.max(1.0).sqrt())
 }
-
-/// The photon integrator's gather assumes Lambertian surfaces where it stops
-/// (ρ/π·E) and follows delta lobes: a material with a glossy lobe (a rough
-/// conductor, plastic, Ashikhmin–Shirley) is not supported yet. Returns the
-/// name and kind of the first such material a shape uses.
-pub fn unsupported_material(desc: &crate::scene::SceneDesc) -> Option<(String, &'static str)> {
-    use crate::scene::MaterialDesc as M;
-    desc.shapes.iter().find_map(|s| {
-        let (name, m) = &desc.materials[s.material as usize];
-        let min = crate::bsdf::microfacet::MIN_ALPHA;
-        let kind = match m {
-            M::Conductor { alpha, .. } if alpha[0] >= min || alpha[1] >= min => "rough conductor",
-            M::Plastic { .. } => "plastic",
-            M::AshikhminShirley { .. } => "ashikhmin_shirley",
-            _ => return None,
-        };
-        Some((name.clone(), kind))
-    })
-}
