@@ -18,7 +18,7 @@ Supported: the perspective camera, quads, cubes, spheres, meshes from files
 (PLY/OBJ), `transform` (scale, rotate, translate, matrix), diffuse, mirror,
 dielectric, conductor (smooth or GGX `roughconductor`, presets as liar-gpu's)
 and plastic (`plastic` / `roughplastic`, `nonlinear = true`) materials, area
-emission, the constant sky, `max_depth`. Not supported (no Mitsuba
+emission, the constant sky, lat-long environment maps (`envmap`), `max_depth`. Not supported (no Mitsuba
 counterpart): thin_dielectric with absorption, ashikhmin_shirley.
 """
 
@@ -152,7 +152,15 @@ def scene_dict(mi, doc, scene_dir, tmp, size, spp, seed):
         if "emission" in s:
             shape["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": s["emission"]}}
         d[f"shape{i}"] = shape
-    if "sky" in doc:
+    if "sky" in doc and "map" in doc["sky"]:
+        sky = doc["sky"]
+        if sky.get("mapping", "latlong") != "latlong":
+            sys.exit("only lat-long environment maps are supported by this script")
+        env = {"type": "envmap", "filename": os.path.join(scene_dir, sky["map"]), "scale": float(sky.get("scale", 1.0))}
+        if "rotate" in sky:
+            env["to_world"] = mi.ScalarTransform4f().rotate(sky["rotate"]["axis"], sky["rotate"]["angle"])
+        d["sky"] = env
+    elif "sky" in doc:
         d["sky"] = {"type": "constant", "radiance": {"type": "rgb", "value": doc["sky"]["radiance"]}}
     return d
 

@@ -23,6 +23,10 @@ pub struct SceneData {
     pub cwbvh: Option<crate::bvh::cwbvh::CwBvh>,
     /// Frame constants for sample range 0..0; the renderer fills the range.
     pub frame: Frame,
+    /// The environment map's block (`lights::envmap`), empty without one;
+    /// uploaded after `light_cdf` in the same buffer (the sky light's
+    /// `prim` is its offset there).
+    pub env_data: Vec<f32>,
 }
 
 impl SceneData {
@@ -139,13 +143,30 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let bvh = build_bvh(&triangles, &spheres);
     let mut sky_light = tags::NONE;
     let mut sky = [0.0; 4];
-    if let Some(s) = desc.sky.filter(|s| s.iter().any(|&c| c > 0.0)) {
-        sky = [s[0], s[1], s[2], 1.0];
-        sky_light = lights.len() as u32;
-        lights.push(Light { emission: s, kind: tags::LIGHT_SKY, ..Default::default() });
-        // Power through the scene's bounding sphere: L·π·(4πR²), R ≥ 1.
-        let r = bvh.bounds_radius().max(1.0);
-        weights.push(luminance(s) * 4.0 * std::f32::consts::PI * r * r);
+    let mut env_data = Vec::new();
+    // ∫ luminance dω of the sky; its selection weight is set below.
+    let mut sky_integral = 0.0f64;
+    match &desc.sky {
+        Some(crate::scene::SkyDesc::Constant(s)) if s.iter().any(|&c| c > 0.0) => {
+            sky = [s[0], s[1], s[2], 1.0];
+            sky_light = lights.len() as u32;
+            lights.push(Light { emission: *s, kind: tags::LIGHT_SKY, prim: tags::NONE, ..Default::default() });
+            sky_integral = luminance(*s) as f64 * 4.0 * std::f64::consts::PI;
+            weights.push(0.0);
+        }
+        Some(crate::scene::SkyDesc::Map { width, height, texels, mapping, map_to_world, scale }) => {
+            let block = crate::lights::envmap::build_env_block(*width, *height, texels, *mapping, *map_to_world, *scale);
+            sky_integral = crate::lights::envmap::env_luminance_integral(&block);
+            if sky_integral > 0.0 {
+                sky = [*scale, *scale, *scale, 1.0];
+                sky_light = lights.len() as u32;
+                // prim is fixed up to the block's offset once the CDF is known.
+                lights.push(Light { emission: [*scale; 3], kind: tags::LIGHT_SKY, prim: 0, ..Default::default() });
+                weights.push(0.0);
+                env_data = block;
+            }
+        }
+        _ => {}
     }
     // Point, spot and directional lights, weighted by the power they send
     // out (directional: through the scene's bounding disk).
@@ -180,23 +201,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
             weights.push(power);
         }
     }
-    let total: f64 = weights.iter().map(|&w| w as f64).sum();
-    let mut light_cdf = Vec::with_capacity(lights.len());
-    let mut acc = 0.0f64;
-    for (l, w) in lights.iter_mut().zip(&weights) {
-        // Selection by power (luminance × area). A light whose weight
-        // underflows to 0 is never picked by NEE; BSDF sampling still finds
-        // it, with full MIS weight since its light pdf is 0, so the image
-        // stays unbiased. (Zero-area triangles and all-zero emission are not
-        // lights at all, see above.)
-        let p = if total > 0.0 { *w as f64 / total } else { 1.0 / weights.len() as f64 };
-        l.select_pdf = p as f32;
-        acc += p;
-        light_cdf.push(acc as f32);
-    }
-    if let Some(last) = light_cdf.last_mut() {
-        *last = 1.0;
-    }
+    let light_cdf = select_by_power(&mut lights, &weights);
     let mut frame = camera_frame(&desc.camera);
     frame.sky = sky;
     frame.sky_light = sky_light;
@@ -206,7 +211,81 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.max_depth = desc.render.max_depth;
     frame.row_count = desc.camera.height;
     frame.seed = desc.render.seed;
-    SceneData { triangles, spheres, materials, lights, light_cdf, bvh, cwbvh: None, frame }
+    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh, cwbvh: None, frame, env_data };
+    if sky_light != tags::NONE {
+        // The sky's power over the scene: ∫L dω times the scene's mean
+        // projected area (measured by parallel rays), not the bounding
+        // sphere's.
+        weights[sky_light as usize] = (sky_integral * mean_projected_area(&scene)) as f32;
+        scene.light_cdf = select_by_power(&mut scene.lights, &weights);
+        if !scene.env_data.is_empty() {
+            scene.lights[sky_light as usize].prim = scene.light_cdf.len() as u32;
+        }
+    }
+    scene
+}
+
+/// Selection by power: sets each light's `select_pdf` from `weights` and
+/// returns the inclusive CDF. A light whose weight underflows to 0 is never
+/// picked by NEE; BSDF sampling still finds it, with full MIS weight since
+/// its light pdf is 0, so the image stays unbiased. (Zero-area triangles and
+/// all-zero emission are not lights at all.)
+fn select_by_power(lights: &mut [Light], weights: &[f32]) -> Vec<f32> {
+    let total: f64 = weights.iter().map(|&w| w as f64).sum();
+    let mut light_cdf = Vec::with_capacity(lights.len());
+    let mut acc = 0.0f64;
+    for (l, w) in lights.iter_mut().zip(weights) {
+        let p = if total > 0.0 { *w as f64 / total } else { 1.0 / weights.len() as f64 };
+        l.select_pdf = p as f32;
+        acc += p;
+        light_cdf.push(acc as f32);
+    }
+    if let Some(last) = light_cdf.last_mut() {
+        *last = 1.0;
+    }
+    light_cdf
+}
+
+/// The scene's projected area averaged over directions: for 64 directions
+/// (a spherical Fibonacci set) the fraction of 16 × 16 parallel rays
+/// through the bounding disk that hit anything, times the disk's area.
+fn mean_projected_area(scene: &SceneData) -> f64 {
+    if scene.num_prims() == 0 {
+        return 0.0;
+    }
+    let n = &scene.bvh.nodes[0];
+    let c = (Vec3::from(n.min) + Vec3::from(n.max)) * 0.5;
+    let r = scene.bvh.bounds_radius().max(1e-3) * 1.001;
+    let (dirs, grid) = (64u32, 16u32);
+    let mut hits = 0u64;
+    for k in 0..dirs {
+        let z = 1.0 - (2.0 * k as f32 + 1.0) / dirs as f32;
+        let phi = k as f32 * 2.399_963_2;
+        let s = (1.0 - z * z).max(0.0).sqrt();
+        let d = Vec3::new(s * phi.cos(), s * phi.sin(), z);
+        let (t, b) = crate::sampling::onb(d);
+        for i in 0..grid {
+            for j in 0..grid {
+                let (x, y) = (2.0 * (i as f32 + 0.5) / grid as f32 - 1.0, 2.0 * (j as f32 + 0.5) / grid as f32 - 1.0);
+                if x * x + y * y > 1.0 {
+                    continue;
+                }
+                let o = c - d * r + (t * x + b * y) * r;
+                let ray = crate::geometry::Ray { origin: o, dir: d };
+                if crate::bvh::occluded(scene, &ray, 2.0 * r) {
+                    hits += 1;
+                }
+            }
+        }
+    }
+    // Rays per direction: those inside the disk (π/4 of the grid).
+    let inside = (0..grid * grid)
+        .filter(|&q| {
+            let (x, y) = (2.0 * ((q / grid) as f32 + 0.5) / grid as f32 - 1.0, 2.0 * ((q % grid) as f32 + 0.5) / grid as f32 - 1.0);
+            x * x + y * y <= 1.0
+        })
+        .count() as f64;
+    hits as f64 / (inside * dirs as f64) * std::f64::consts::PI * (r as f64) * (r as f64)
 }
 
 pub fn luminance(c: [f32; 3]) -> f32 {

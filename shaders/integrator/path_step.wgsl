@@ -47,9 +47,9 @@ fn path_step(st: ptr<function, PathState>) {
             let sky = lights[frame.sky_light];
             var w = 1.0;
             if (depth != 0u && !(*st).prev_delta) {
-                w = power_heuristic((*st).prev_pdf, sky_light_pdf(sky));
+                w = power_heuristic((*st).prev_pdf, sky_light_pdf(sky, ray.dir));
             }
-            (*st).radiance += (*st).beta * v3(sky.emission) * w;
+            (*st).radiance += (*st).beta * sky_radiance(sky, ray.dir) * w;
         }
 #endif
         (*st).done = true;

@@ -11,6 +11,9 @@
 #ifdef HAS_SPHERES
 #import geometry/sphere.wgsl
 #endif
+#ifdef HAS_ENVMAP
+#import lights/envmap.wgsl
+#endif
 
 struct LightSample {
     wi: vec3<f32>,
@@ -76,6 +79,15 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
     let e = v3(light.emission);
 #ifdef HAS_SKY
     if (light.kind == LIGHT_SKY) {
+#ifdef HAS_ENVMAP
+        if (light.prim != NONE) {
+            let es = env_sample(light.prim, u, v);
+            if (!(es.pdf > 0.0)) {
+                return LightSample(es.dir, F32_MAX, vec3<f32>(0.0), 0.0, false);
+            }
+            return LightSample(es.dir, F32_MAX, env_eval(light.prim, es.dir), light.select_pdf * es.pdf, false);
+        }
+#endif
         return LightSample(uniform_sphere(u, v), F32_MAX, e, light.select_pdf / (4.0 * PI), false);
     }
 #endif
@@ -162,6 +174,20 @@ fn area_light_pdf(light: Light, origin: vec3<f32>, dist: f32, cos_l: f32) -> f32
     return light.select_pdf * dist * dist / (cos_l * light.area);
 }
 
-fn sky_light_pdf(light: Light) -> f32 {
+fn sky_light_pdf(light: Light, dir: vec3<f32>) -> f32 {
+#ifdef HAS_ENVMAP
+    if (light.prim != NONE) {
+        return light.select_pdf * env_pdf(light.prim, dir);
+    }
+#endif
     return light.select_pdf / (4.0 * PI);
+}
+
+fn sky_radiance(light: Light, dir: vec3<f32>) -> vec3<f32> {
+#ifdef HAS_ENVMAP
+    if (light.prim != NONE) {
+        return env_eval(light.prim, dir);
+    }
+#endif
+    return v3(light.emission);
 }

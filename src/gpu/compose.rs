@@ -35,6 +35,7 @@ pub const FEATURES: &[&str] = &[
     "MAT_PLASTIC",
     "MAT_ASHIKHMIN_SHIRLEY",
     "HAS_PUNCTUAL_LIGHTS",
+    "HAS_ENVMAP",
     "HAS_CAUSTICS",
     "BVH_CWBVH",
 ];
@@ -63,6 +64,9 @@ impl Features {
             if scene.materials.iter().any(|m| m.kind == kind) {
                 f.insert(name);
             }
+        }
+        if !scene.env_data.is_empty() {
+            f.insert("HAS_ENVMAP");
         }
         if scene.lights.iter().any(|l| matches!(l.kind, tags::LIGHT_POINT | tags::LIGHT_SPOT | tags::LIGHT_DIRECTIONAL)) {
             f.insert("HAS_PUNCTUAL_LIGHTS");

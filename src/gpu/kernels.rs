@@ -12,6 +12,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("bvh/traverse.wgsl", include_str!("../../shaders/bvh/traverse.wgsl")),
     ("bvh/cwbvh.wgsl", include_str!("../../shaders/bvh/cwbvh.wgsl")),
     ("lights/lights.wgsl", include_str!("../../shaders/lights/lights.wgsl")),
+    ("lights/envmap.wgsl", include_str!("../../shaders/lights/envmap.wgsl")),
     ("bsdf/sample.wgsl", include_str!("../../shaders/bsdf/sample.wgsl")),
     ("bsdf/bsdf.wgsl", include_str!("../../shaders/bsdf/bsdf.wgsl")),
     ("bsdf/diffuse.wgsl", include_str!("../../shaders/bsdf/diffuse.wgsl")),

@@ -18,7 +18,7 @@ use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
 use crate::geometry::ray::spawn_ray;
 use crate::layout::tags;
-use crate::lights::{area_light_pdf, emits_towards, sample_light, sky_light_pdf};
+use crate::lights::{area_light_pdf, emits_towards, sample_light, sky_light_pdf, sky_radiance};
 use crate::rng::{dims, rng_f32, rng_key};
 use crate::sampling::power_heuristic;
 use crate::scene_data::SceneData;
@@ -78,8 +78,8 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
     if hit.prim == tags::NONE {
         if f.sky_light != tags::NONE {
             let sky = &scene.lights[f.sky_light as usize];
-            let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, sky_light_pdf(sky)) };
-            st.radiance += st.beta * Vec3::from(sky.emission) * w;
+            let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, sky_light_pdf(scene, sky, ray.dir)) };
+            st.radiance += st.beta * sky_radiance(scene, sky, ray.dir) * w;
         }
         st.done = true;
         return;

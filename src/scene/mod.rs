@@ -91,6 +91,16 @@ pub struct ShapeDesc {
     pub two_sided: bool,
 }
 
+/// The `[sky]`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SkyDesc {
+    /// The same radiance from every direction.
+    Constant([f32; 3]),
+    /// An environment map (texels row-major, row 0 at the top), turned by
+    /// `map_to_world`, its radiance times `scale`.
+    Map { width: u32, height: u32, texels: std::sync::Arc<Vec<[f32; 3]>>, mapping: u32, map_to_world: glam::Mat3, scale: f32 },
+}
+
 /// A light that is not a shape: `[[lights]]`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum LightDesc {
@@ -112,8 +122,8 @@ pub struct SceneDesc {
     pub render: RenderSettings,
     pub materials: Vec<(String, MaterialDesc)>,
     pub shapes: Vec<ShapeDesc>,
-    /// Constant radiance arriving from infinity in every direction.
-    pub sky: Option<[f32; 3]>,
+    /// Radiance arriving from infinity: constant, or an environment map.
+    pub sky: Option<SkyDesc>,
     /// Point, spot and directional lights.
     pub lights: Vec<LightDesc>,
     /// The `[photons]` table (defaults when absent).

@@ -49,7 +49,7 @@ pub mod keys {
     ];
     pub const SHAPE: &[&str] =
         &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file"];
-    pub const SKY: &[&str] = &["radiance"];
+    pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
 }
@@ -116,10 +116,7 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
     };
     let sky = match top.get("sky") {
         None => None,
-        Some(v) => {
-            let t = Table::from_value("[sky]", v, SKY)?;
-            Some(f32x3(t.vec3("radiance", None, 0.0, RADIANCE)?))
-        }
+        Some(v) => Some(parse_sky(v, path.parent().unwrap_or(Path::new(".")))?),
     };
     let photons = parse_photons(top.get("photons"))?;
     let lights = match top.get("lights") {
@@ -180,6 +177,45 @@ fn parse_light(i: usize, v: &Value) -> Result<LightDesc> {
         }
         _ => LightDesc::Directional { direction: direction(&t, None)?, irradiance: f32x3(t.vec3("irradiance", None, 0.0, RADIANCE)?) },
     })
+}
+
+fn parse_sky(v: &Value, dir: &Path) -> Result<SkyDesc> {
+    let t = Table::from_value("[sky]", v, SKY)?;
+    let Some(map) = t.get("map") else {
+        for key in ["mapping", "rotate", "scale"] {
+            if let Some(k) = t.get(key) {
+                return err(k.span(), format!("`{key}` applies to an environment map"), format!("a `map` in [sky], or no `{key}`"));
+            }
+        }
+        return Ok(SkyDesc::Constant(f32x3(t.vec3("radiance", None, 0.0, RADIANCE)?)));
+    };
+    if let Some(r) = t.get("radiance") {
+        return err(r.span(), "`radiance` and `map` both given", "either a constant `radiance` or a `map`");
+    }
+    let file = t.string("map", None)?;
+    let full = dir.join(file.get_ref());
+    let (width, height, texels) = crate::lights::envmap::load_env_image(&full).map_err(|e| SpanError { span: map.span(), message: e, expected: Some("a readable .hdr or .exr lat-long or light-probe image".into()) })?;
+    if width == 0 || height == 0 || texels.iter().any(|p| p.iter().any(|c| !c.is_finite() || *c < 0.0)) {
+        return err(map.span(), format!("`{}` has non-finite or negative texels (or no pixels)", file.get_ref()), "finite, non-negative radiance");
+    }
+    let mapping = match t.choice("mapping", Some("latlong"), &["latlong", "probe"])?.get_ref().as_str() {
+        "latlong" => crate::lights::envmap::MAPPING_LATLONG,
+        _ => crate::lights::envmap::MAPPING_PROBE,
+    };
+    let map_to_world = match t.get("rotate") {
+        None => glam::Mat3::IDENTITY,
+        Some(r) => {
+            let r = Table::from_value("[sky].rotate", r, ROTATE)?;
+            let axis = Vec3::from(f32x3(r.vec3("axis", None, -COORD, COORD)?));
+            if !(axis.length() > 0.0) {
+                return err(r.get("axis").map(|a| a.span()).unwrap_or(r.span.clone()), "rotation axis has zero length", "a non-zero axis");
+            }
+            let angle = r.number("angle", None, -1e6, 1e6)?;
+            glam::Mat3::from_axis_angle(axis.normalize(), (angle as f32).to_radians())
+        }
+    };
+    let scale = t.number("scale", Some(1.0), 0.0, RADIANCE)? as f32;
+    Ok(SkyDesc::Map { width, height, texels: std::sync::Arc::new(texels), mapping, map_to_world, scale })
 }
 
 fn f32x3(v: [f64; 3]) -> [f32; 3] {

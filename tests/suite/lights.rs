@@ -146,8 +146,9 @@ fn mean_luminance(f: &liar_gpu::film::Film) -> f64 {
     f.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).sum::<f64>() / (f.width * f.height) as f64
 }
 
-/// Photons from spot, point, directional and two-sided area lights light
-/// the scene as path tracing does (the 2 % bound of photon.rs).
+/// Photons from spot, point, directional and two-sided area lights and an
+/// environment map (importance-sampled) light the scene as path tracing
+/// does (the 2 % bound of photon.rs).
 #[test]
 fn photons_leave_every_light_kind() {
     use liar_gpu::cpu::photon::render_photon_cpu;
@@ -159,6 +160,9 @@ fn photons_leave_every_light_kind() {
             "[camera]\nposition = [0, 1.5, 4]\nlook_at = [0, 0.3, 0]\nfov = 40\nresolution = [32, 32]\n[materials.m]\ntype = \"diffuse\"\nalbedo = [0.7, 0.7, 0.7]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"m\"\nvertices = [[-2, 0, 2], [2, 0, 2], [2, 0, -2], [-2, 0, -2]]\n[[shapes]]\ntype = \"sphere\"\ncenter = [0, 0.5, 0]\nradius = 0.5\nmaterial = \"m\"\n[[shapes]]\ntype = \"quad\"\nmaterial = \"m\"\nvertices = [[-1.5, 0.2, -1], [-0.5, 0.2, -1], [-0.5, 1.2, -1], [-1.5, 1.2, -1]]\nemission = [1, 0.8, 0.6]\ntwo_sided = true\n[[lights]]\ntype = \"directional\"\ndirection = [0.5, -1, -0.3]\nirradiance = [0.8, 0.8, 1]\n",
         ),
     ));
+    let mut sun = load("scenes/sunrise_glass.toml");
+    sun.shapes.remove(1);
+    cases.push(("environment map", small(sun, 32, 1, 11).1));
     for (name, s) in cases {
         let pm = render_photon_cpu(&s, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
         let mut ps = s.clone();

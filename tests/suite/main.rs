@@ -6,6 +6,7 @@ mod common;
 mod bvh;
 mod chi2;
 mod cpu_render;
+mod envmap;
 mod exr_roundtrip;
 mod farm;
 mod gpu;

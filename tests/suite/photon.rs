@@ -397,7 +397,7 @@ fn photon_mapping_agrees_with_path_tracing_on_glossy_materials() {
 }
 
 /// The GPU twin of the photon integrator on the new lights (spot, point,
-/// two-sided) and on glossy and layered materials: same seed, the images
+/// two-sided, an environment map) and on glossy materials: same seed, the images
 /// agree pixel for pixel to 1e-3 (≥ 97 %) and statistically.
 #[test]
 fn gpu_photon_mapping_of_new_lights_and_glossy_materials_matches_the_cpu() {
@@ -406,7 +406,9 @@ fn gpu_photon_mapping_of_new_lights_and_glossy_materials_matches_the_cpu() {
     // Make one wall quad a two-sided emitter as well.
     lights.shapes[2].emission = Some([0.2, 0.2, 0.2]);
     lights.shapes[2].two_sided = true;
-    for (name, desc) in [("cornell_lights", lights), ("metal_spheres", load("scenes/metal_spheres.toml")), ("plastic_spheres", load("scenes/plastic_spheres.toml"))] {
+    let mut sun = load("scenes/sunrise_glass.toml");
+    sun.shapes.remove(1);
+    for (name, desc) in [("cornell_lights", lights), ("metal_spheres", load("scenes/metal_spheres.toml")), ("sunrise", sun)] {
         let (_, scene) = small(desc, 24, 1, 10);
         let s = settings(20_000, 2, 8);
         let g = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;

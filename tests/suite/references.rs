@@ -27,13 +27,22 @@ const SCENES: &[(&str, u32, u32, bool)] = &[
     ("cornell_glass", 512, 16, false),
     ("metal_spheres", 256, 8, true),
     ("plastic_smooth", 256, 8, true),
+    ("sunrise_clay", 256, 8, true),
 ];
 
 /// The scene a reference was rendered from: its own file, except
 /// `plastic_smooth`, which is scenes/plastic_spheres.toml with both coats
 /// smooth (Mitsuba's `roughplastic` tabulates its coat differently from
-/// ours; docs/scene-format.md gives the measured difference).
+/// ours; docs/scene-format.md gives the measured difference), and
+/// `sunrise_clay`, scenes/sunrise_glass.toml without its glass sphere (the
+/// sun's caustic under it is far too heavy-tailed for path tracers at a few
+/// hundred spp; the environment map itself is what this compares).
 fn scene_for(name: &str) -> liar_gpu::scene::SceneDesc {
+    if name == "sunrise_clay" {
+        let mut d = load("scenes/sunrise_glass.toml");
+        d.shapes.remove(1);
+        return d;
+    }
     if name == "plastic_smooth" {
         let mut d = load("scenes/plastic_spheres.toml");
         for (_, m) in d.materials.iter_mut() {

@@ -22,9 +22,23 @@ fn emit_photon(key: u32) -> Emitted {
     let scale = 1.0 / (light.select_pdf * f32(params.paths));
 #ifdef HAS_SKY
     if (light.kind == LIGHT_SKY) {
-        let d = -uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
         let c = params.scene_sphere.xyz;
         let r = params.scene_sphere.w;
+#ifdef HAS_ENVMAP
+        if (light.prim != NONE) {
+            let es = env_sample(light.prim, rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+            let d = -es.dir;
+            let eb = onb(d);
+            let disk = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
+            let o = c - d * r + (eb.t * disk.x + eb.b * disk.y) * r;
+            var flux = vec3<f32>(0.0);
+            if (es.pdf > 0.0) {
+                flux = env_eval(light.prim, es.dir) * (PI * r * r / es.pdf * scale);
+            }
+            return Emitted(Ray(o, d), flux);
+        }
+#endif
+        let d = -uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
         let basis = onb(d);
         let disk = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
         let o = c - d * r + (basis.t * disk.x + basis.b * disk.y) * r;

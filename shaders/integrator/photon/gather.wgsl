@@ -61,7 +61,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         if (hit.prim == NONE) {
 #ifdef HAS_SKY
             if (camera && frame.sky_light != NONE) {
-                out.l += out.beta * v3(lights[frame.sky_light].emission);
+                out.l += out.beta * sky_radiance(lights[frame.sky_light], ray.dir);
             }
 #endif
             return out;

@@ -47,9 +47,20 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
     let scale = 1.0 / (light.select_pdf * params.paths as f32);
     if light.kind == tags::LIGHT_SKY {
         // Travel along d; start on a disk of radius R facing d, behind the scene.
-        let d = -uniform_sphere(u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
         let c = Vec3::new(params.scene_sphere[0], params.scene_sphere[1], params.scene_sphere[2]);
         let r = params.scene_sphere[3];
+        if light.prim != tags::NONE {
+            // An environment map: the direction it arrives from by its own
+            // distribution, flux L(ω)/pdf(ω) through the disk.
+            let (w, pdf) = crate::lights::envmap::env_sample(&scene.env_data, u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
+            let d = -w;
+            let (t, b) = onb(d);
+            let disk = cosine_hemisphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
+            let o = c - d * r + (t * disk.x + b * disk.y) * r;
+            let flux = if pdf > 0.0 { crate::lights::envmap::env_eval(&scene.env_data, w) * (PI * r * r / pdf * scale) } else { Vec3::ZERO };
+            return (Ray { origin: o, dir: d }, flux);
+        }
+        let d = -uniform_sphere(u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
         let (t, b) = onb(d);
         let disk = cosine_hemisphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
         let o = c - d * r + (t * disk.x + b * disk.y) * r;

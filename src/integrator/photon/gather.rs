@@ -96,7 +96,7 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
         *rays += 1;
         if hit.prim == tags::NONE {
             if camera && f.sky_light != tags::NONE {
-                *l += *beta * Vec3::from(scene.lights[f.sky_light as usize].emission);
+                *l += *beta * crate::lights::sky_radiance(scene, &scene.lights[f.sky_light as usize], ray.dir);
             }
             return None;
         }

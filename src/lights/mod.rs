@@ -9,6 +9,8 @@
 //! normal, or both with `LIGHT_TWO_SIDED`. Pdfs are per unit solid angle
 //! and include the selection probability. Twin of `shaders/lights/lights.wgsl`.
 
+pub mod envmap;
+
 use glam::Vec3;
 use std::f32::consts::PI;
 
@@ -90,6 +92,13 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_select: f32, u: f32, v: f32) -
     let e = Vec3::from(light.emission);
     match light.kind {
         tags::LIGHT_SKY => {
+            if light.prim != tags::NONE {
+                let (wi, pdf) = envmap::env_sample(&scene.env_data, u, v);
+                if !(pdf > 0.0) {
+                    return LightSample::none(wi, f32::MAX);
+                }
+                return LightSample { wi, dist: f32::MAX, radiance: envmap::env_eval(&scene.env_data, wi), pdf: light.select_pdf * pdf, delta: false };
+            }
             let wi = uniform_sphere(u, v);
             return LightSample { wi, dist: f32::MAX, radiance: e, pdf: light.select_pdf / (4.0 * PI), delta: false };
         }
@@ -176,7 +185,19 @@ pub fn area_light_pdf(scene: &SceneData, light: &Light, origin: Vec3, dist: f32,
     light.select_pdf * dist * dist / (cos_l * light.area)
 }
 
-/// Pdf of sampling the sky in any direction.
-pub fn sky_light_pdf(light: &Light) -> f32 {
+/// Pdf of sampling the sky in direction `dir` (uniform for a constant sky,
+/// the map's own distribution for an environment map).
+pub fn sky_light_pdf(scene: &SceneData, light: &Light, dir: Vec3) -> f32 {
+    if light.prim != tags::NONE {
+        return light.select_pdf * envmap::env_pdf(&scene.env_data, dir);
+    }
     light.select_pdf / (4.0 * PI)
+}
+
+/// Radiance of the sky arriving from direction `dir`.
+pub fn sky_radiance(scene: &SceneData, light: &Light, dir: Vec3) -> Vec3 {
+    if light.prim != tags::NONE {
+        return envmap::env_eval(&scene.env_data, dir);
+    }
+    Vec3::from(light.emission)
 }
