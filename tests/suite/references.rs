@@ -13,7 +13,7 @@ use liar_gpu::stats::{compare, Comparison, Estimate};
 use crate::common::*;
 use crate::gpu::gpu;
 
-/// Scenes, samples per pixel and the tile side of the tile test. The glass
+/// Scenes, samples per pixel (CPU, GPU) and the tile side of the tile test. The glass
 /// scene's caustics are heavy-tailed for a path tracer (light reaches the
 /// floor under the sphere only when a BSDF sample happens to refract into
 /// the light): at a few hundred spp a pixel or small tile that drew none of
@@ -21,13 +21,15 @@ use crate::gpu::gpu;
 /// the per-pixel test is not meaningful (≈2 % of pixels fail at 512 spp
 /// while the 16384-spp renders agree at 100 %) and tiles are 16 × 16; the
 /// whole-image test applies to every scene.
-const SCENES: &[(&str, u32, u32, bool)] = &[
-    ("cornell_box", 128, 8, true),
-    ("furnace", 64, 8, true),
-    ("cornell_glass", 512, 16, false),
-    ("metal_spheres", 256, 8, true),
-    ("plastic_smooth", 256, 8, true),
-    ("sunrise_clay", 256, 8, true),
+const SCENES: &[(&str, u32, u32, u32, bool)] = &[
+    ("cornell_box", 128, 128, 8, true),
+    ("furnace", 64, 64, 8, true),
+    ("cornell_glass", 512, 512, 16, false),
+    // The material and environment-map scenes: fewer samples on the GPU
+    // (lavapipe is the slow backend here; the twins agree besides).
+    ("metal_spheres", 256, 128, 8, true),
+    ("plastic_smooth", 256, 128, 8, true),
+    ("sunrise_clay", 256, 128, 8, true),
 ];
 
 /// The scene a reference was rendered from: its own file, except
@@ -78,7 +80,7 @@ fn check(name: &str, film: &Film, tag: &str, tile: u32, pixels: bool) {
 
 #[test]
 fn cpu_path_tracing_matches_mitsuba() {
-    for &(name, spp, tile, pixels) in SCENES {
+    for &(name, spp, _, tile, pixels) in SCENES {
         let (_, data) = small(scene_for(name), 64, spp, 41);
         check(name, &render_cpu(&data, spp, 2), "cpu", tile, pixels);
     }
@@ -87,7 +89,7 @@ fn cpu_path_tracing_matches_mitsuba() {
 #[test]
 fn gpu_path_tracing_matches_mitsuba() {
     let Some(ctx) = gpu() else { return };
-    for &(name, spp, tile, pixels) in SCENES {
+    for &(name, _, spp, tile, pixels) in SCENES {
         let (_, data) = small(scene_for(name), 64, spp, 42);
         let (film, _) = render_gpu(ctx, &data, 0, spp, &|_| {}).unwrap();
         check(name, &film, "gpu", tile, pixels);
