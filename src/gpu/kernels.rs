@@ -41,6 +41,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("tests/primary_hits.wgsl", include_str!("../../shaders/tests/primary_hits.wgsl")),
     ("tests/functions.wgsl", include_str!("../../shaders/tests/functions.wgsl")),
     ("tests/bsdf_test.wgsl", include_str!("../../shaders/tests/bsdf_test.wgsl")),
+    ("tests/light_test.wgsl", include_str!("../../shaders/tests/light_test.wgsl")),
     ("tests/photon_lookup.wgsl", include_str!("../../shaders/tests/photon_lookup.wgsl")),
 ];
 
@@ -50,6 +51,7 @@ pub const RNG_TEST: (&str, &str) = ("tests/rng_test.wgsl", "rng_test");
 pub const PRIMARY_HITS: (&str, &str) = ("tests/primary_hits.wgsl", "primary_hits");
 pub const FUNCTIONS: (&str, &str) = ("tests/functions.wgsl", "functions");
 pub const BSDF_TEST: (&str, &str) = ("tests/bsdf_test.wgsl", "bsdf_test");
+pub const LIGHT_TEST: (&str, &str) = ("tests/light_test.wgsl", "light_test");
 pub const WF_START: (&str, &str) = ("integrator/wavefront.wgsl", "wf_start");
 pub const WF_BOUNCE: (&str, &str) = ("integrator/wavefront.wgsl", "wf_bounce");
 pub const WF_FINISH: (&str, &str) = ("integrator/wavefront.wgsl", "wf_finish");
@@ -68,7 +70,7 @@ pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_recor
 pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gather");
 pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
 pub const ALL: &[(&str, &str)] = &[
-    PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, BSDF_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
+    PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, BSDF_TEST, LIGHT_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
     GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP,
 ];
 

@@ -174,3 +174,87 @@ fn photons_leave_every_light_kind() {
         assert!(rel.abs() < 0.02, "{name}: photon mapping differs from path tracing by {:.2} %", 100.0 * rel);
     }
 }
+
+/// The WGSL twin of light sampling, from one point: a sphere light seen
+/// from outside (cone sampling), a random environment map and the sunrise
+/// map (importance sampling). Each GPU sample equals the CPU's (tier 1),
+/// and the GPU's own directions pass the chi-square test against the CPU
+/// pdf (the sunrise map's sun is too small for the bins: there the
+/// comparison is per sample only).
+#[test]
+fn the_wgsl_light_sampler_agrees_and_matches_its_pdf() {
+    use crate::chi2::{alpha, bin, expected_counts, PHI_BINS, THETA_BINS};
+    use liar_gpu::gpu::kernels;
+    use liar_gpu::scene::SkyDesc;
+    let Some(ctx) = crate::gpu::gpu() else { return };
+    let sphere = scene(&format!("{CAMERA}[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"sphere\"\ncenter = [0.3, 2, -0.5]\nradius = 0.7\nmaterial = \"m\"\nemission = [1, 2, 3]\n"));
+    let random_sky = |w: u32, h: u32| -> SkyDesc {
+        let texels = (0..w * h).map(|i| {
+            let k = rng_key(21, i, 0);
+            // Moderate contrast: the bins' expected counts come from
+            // sub-sampling the pdf, which is discontinuous at pixel edges.
+            let b = if i % 37 == 5 { 8.0 } else { 1.0 };
+            [b * rng_f32(k, 0), b * rng_f32(k, 1), b * rng_f32(k, 2)]
+        });
+        SkyDesc::Map { width: w, height: h, texels: std::sync::Arc::new(texels.collect()), mapping: liar_gpu::lights::envmap::MAPPING_LATLONG, map_to_world: glam::Mat3::from_axis_angle(Vec3::new(0.3, 1.0, 0.2).normalize(), 0.4), scale: 1.5 }
+    };
+    let mut env = load("scenes/furnace.toml");
+    env.sky = Some(random_sky(32, 16));
+    let env = build_scene(&env);
+    let mut sun = load("scenes/sunrise_glass.toml");
+    sun.shapes.remove(1);
+    let sun = build_scene(&sun);
+    let p = Vec3::new(0.1, -0.2, 0.4);
+    for (name, s, chi) in [("sphere cone", &sphere, true), ("random map", &env, true), ("sunrise", &sun, false)] {
+        let n = 200_000u32;
+        let mut frame = s.frame;
+        frame.width = n;
+        frame.seed = 31;
+        frame.cam_pos = [p.x, p.y, p.z, 0.0];
+        let out = crate::gpu::run(ctx, s, kernels::LIGHT_TEST, frame, n as u64 * 32, (n.div_ceil(64), 1));
+        let g: &[[f32; 4]] = bytemuck::cast_slice(&out);
+        let mut observed = vec![0.0; THETA_BINS * PHI_BINS];
+        let mut compared = 0;
+        for i in 0..n {
+            let key = rng_key(frame.seed, i, 0);
+            let c = sample_light(s, p, rng_f32(key, 0), rng_f32(key, 1), rng_f32(key, 2));
+            let (gw, gp) = (Vec3::new(g[2 * i as usize][0], g[2 * i as usize][1], g[2 * i as usize][2]), g[2 * i as usize][3]);
+            if gp > 0.0 {
+                observed[bin(Vec3::Y, gw)] += 1.0;
+            }
+            // Tier 1; an environment sample on a pixel boundary may land in
+            // the neighbour on one side.
+            let same = (gw - c.wi).abs().max_element() <= 2e-3 && (gp - c.pdf).abs() <= 2e-3 * c.pdf.max(1e-3);
+            if same {
+                compared += 1;
+            }
+        }
+        assert!(compared as f64 >= 0.999 * n as f64, "{name}: only {compared} of {n} GPU light samples equal the CPU's");
+        if chi && s.lights[0].kind != liar_gpu::layout::tags::LIGHT_SKY {
+            // Uniform in the cone: 20 × 20 cells in (cos θ, φ) about its axis.
+            let c = Vec3::new(0.3, 2.0, -0.5);
+            let axis = (c - p).normalize();
+            let cos_max = (1.0 - 0.49 / (c - p).length_squared()).sqrt();
+            let (t, b) = liar_gpu::sampling::onb(axis);
+            let mut counts = vec![0.0f64; 400];
+            for i in 0..n as usize {
+                let d = Vec3::new(g[2 * i][0], g[2 * i][1], g[2 * i][2]);
+                let ci = (((d.dot(axis) - cos_max) / (1.0 - cos_max)) as f64 * 20.0).clamp(0.0, 19.0) as usize;
+                let phi = d.dot(b).atan2(d.dot(t)).rem_euclid(std::f32::consts::TAU);
+                let pj = ((phi / std::f32::consts::TAU) as f64 * 20.0).min(19.0) as usize;
+                counts[ci * 20 + pj] += 1.0;
+            }
+            let pv = crate::chi2::chi2_pvalue(&counts, &vec![n as f64 / 400.0; 400]);
+            assert!(pv > alpha(2), "{name}: chi-square of the GPU's cone samples p = {pv:.3e}");
+            continue;
+        }
+        if chi {
+            let light = &s.lights[0];
+            let pdf = |d: Vec3| liar_gpu::lights::sky_light_pdf(s, light, d) as f64;
+            // 16 × 16 sub-samples: the pdf jumps at the map's pixel edges.
+            let e = expected_counts(Vec3::Y, pdf, n, 16);
+            let pv = crate::chi2::chi2_pvalue(&observed, &e);
+            assert!(pv > alpha(2), "{name}: chi-square of the GPU's samples p = {pv:.3e}");
+        }
+    }
+}
