@@ -29,6 +29,8 @@ pub mod tags {
 
     /// Primitive flag: flip the geometric normal.
     pub const FLAG_FLIP_NORMAL: u32 = 1;
+    /// `Triangle::flags`: n0, n1, n2 hold vertex normals to interpolate.
+    pub const FLAG_SHADING_NORMALS: u32 = 2;
     /// Photon grids, in `PhotonParams::grids` order.
     pub const GRID_CAUSTIC: u32 = 0;
     pub const GRID_GLOBAL: u32 = 1;
@@ -51,6 +53,12 @@ pub struct Triangle {
     pub light: u32,
     pub p2: [f32; 3],
     pub flags: u32,
+    /// Vertex normals, octahedral-encoded (`sampling::oct_encode`), when
+    /// `flags & FLAG_SHADING_NORMALS`.
+    pub n0: u32,
+    pub n1: u32,
+    pub n2: u32,
+    pub _pad: u32,
 }
 
 /// An analytic sphere; geometric normal points outward unless flipped.
@@ -230,7 +238,7 @@ pub struct PhotonParams {
 }
 
 const _: () = {
-    assert!(std::mem::size_of::<Triangle>() == 48);
+    assert!(std::mem::size_of::<Triangle>() == 64);
     assert!(std::mem::size_of::<Sphere>() == 32);
     assert!(std::mem::size_of::<Material>() == 80);
     assert!(std::mem::size_of::<Light>() == 64);

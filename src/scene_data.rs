@@ -106,7 +106,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         // A two-sided emitter sends out twice the power.
         let (light_flags, sides) = if shape.two_sided { (tags::LIGHT_TWO_SIDED, 2.0) } else { (0, 1.0) };
         match &shape.geometry {
-            Geometry::Triangles { positions, indices } => {
+            Geometry::Triangles { positions, indices, normals } => {
                 for t in indices {
                     let [p0, p1, p2] = t.map(|i| positions[i as usize]);
                     let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
@@ -116,13 +116,22 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                         lights.push(Light { emission: e, kind: tags::LIGHT_TRIANGLE, prim: triangles.len() as u32, area, flags: light_flags, ..Default::default() });
                         weights.push(luminance(e) * area * sides);
                     }
+                    let (mut tflags, mut n) = (flags, [0u32; 3]);
+                    if let Some(ns) = normals {
+                        tflags |= tags::FLAG_SHADING_NORMALS;
+                        n = t.map(|i| crate::sampling::oct_encode(ns[i as usize]));
+                    }
                     triangles.push(Triangle {
                         p0: p0.into(),
                         p1: p1.into(),
                         p2: p2.into(),
                         material: shape.material,
                         light,
-                        flags,
+                        flags: tflags,
+                        n0: n[0],
+                        n1: n[1],
+                        n2: n[2],
+                        _pad: 0,
                     });
                 }
             }

@@ -37,6 +37,10 @@ fn bsdf_is_delta(m: Material) -> bool {
     return m.kind == MATERIAL_MIRROR || m.kind == MATERIAL_DIELECTRIC || m.kind == MATERIAL_THIN_DIELECTRIC || smooth_conductor;
 }
 
+fn bsdf_transmits(m: Material) -> bool {
+    return m.kind == MATERIAL_DIELECTRIC || m.kind == MATERIAL_THIN_DIELECTRIC;
+}
+
 fn bsdf_eval(m: Material, n: vec3<f32>, dpdu: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     switch m.kind {
 #ifdef MAT_DIFFUSE

@@ -71,6 +71,7 @@ fn path_step(st: ptr<function, PathState>) {
         return;
     }
     let n = select(-s.n, s.n, cos_o >= 0.0);
+    let ns = turned_shading_normal(s, n);
     let material = materials[s.material];
     let base = DIM_BOUNCE + depth * DIM_PER_BOUNCE;
 
@@ -82,15 +83,15 @@ fn path_step(st: ptr<function, PathState>) {
             rng_f32(key, base + DIM_LIGHT_UV),
             rng_f32(key, base + DIM_LIGHT_UV + 1u),
         );
-        if (ls.pdf > 0.0) {
-            let fv = bsdf_eval(material, n, s.dpdu, wo, ls.wi);
+        if (ls.pdf > 0.0 && dot(ls.wi, n) > 0.0) {
+            let fv = bsdf_eval(material, ns, s.dpdu, wo, ls.wi);
             if (max(fv.x, max(fv.y, fv.z)) > 0.0) {
                 let shadow = spawn_ray(s.p, s.n, ls.wi);
                 (*st).rays++;
                 if (!occluded(shadow, ls.dist * (1.0 - SHADOW_EPS))) {
                     var w = 1.0;
                     if (!ls.delta) {
-                        w = power_heuristic(ls.pdf, bsdf_pdf(material, n, s.dpdu, wo, ls.wi));
+                        w = power_heuristic(ls.pdf, bsdf_pdf(material, ns, s.dpdu, wo, ls.wi));
                     }
                     (*st).radiance += (*st).beta * fv * ls.radiance * (w / ls.pdf);
                 }
@@ -101,8 +102,8 @@ fn path_step(st: ptr<function, PathState>) {
     // BSDF sampling.
     let bu = rng_f32(key, base + DIM_BSDF_UV);
     let bv = rng_f32(key, base + DIM_BSDF_UV + 1u);
-    let bs = bsdf_sample(material, n, s.dpdu, wo, cos_o >= 0.0, true, bu, bv);
-    if (bs.pdf <= 0.0) {
+    let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, true, bu, bv);
+    if (bs.pdf <= 0.0 || (dot(bs.wi, n) <= 0.0 && !bsdf_transmits(material))) {
         (*st).done = true;
         return;
     }

@@ -9,6 +9,10 @@ struct Triangle {
     light: u32,
     p2: array<f32, 3>,
     flags: u32,
+    n0: u32,
+    n1: u32,
+    n2: u32,
+    _pad: u32,
 }
 
 struct Sphere {

@@ -55,6 +55,12 @@ pub fn bsdf_has_delta_lobe(m: &Material) -> bool {
     bsdf_is_delta(m) || (m.kind == tags::MATERIAL_PLASTIC && m.params[1] < microfacet::MIN_ALPHA)
 }
 
+/// True when the material can transmit (a sampled direction below the
+/// geometric surface is then legitimate, not a shading-normal leak).
+pub fn bsdf_transmits(m: &Material) -> bool {
+    matches!(m.kind, tags::MATERIAL_DIELECTRIC | tags::MATERIAL_THIN_DIELECTRIC)
+}
+
 /// True for the pure Lambertian material, the one the photon mapper's
 /// density estimate ρ/π·E assumes at its gather points.
 pub fn bsdf_is_lambertian(m: &Material) -> bool {

@@ -13,7 +13,7 @@
 
 use glam::Vec3;
 
-use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_pdf, bsdf_sample};
+use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_pdf, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
 use crate::geometry::ray::spawn_ray;
@@ -28,7 +28,7 @@ pub const RR_DEPTH: u32 = 5;
 /// Shadow rays stop this fraction short of the sampled light point.
 pub const SHADOW_EPS: f32 = 1e-4;
 
-pub use super::surface::{surface_hit, SurfaceHit};
+pub use super::surface::{surface_hit, turned_shading_normal, SurfaceHit};
 
 /// The state of one path between bounces: what the megakernel keeps in
 /// registers and the wavefront variant in a buffer (`PathState` in WGSL).
@@ -97,6 +97,9 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
         return;
     }
     let n = if cos_o >= 0.0 { s.n } else { -s.n };
+    // BSDFs see the shading normal; the geometric one decides which side a
+    // direction is on (no light through the surface from a shading normal).
+    let ns = turned_shading_normal(&s, n);
     let material = &scene.materials[s.material as usize];
     let base = dims::BOUNCE + depth * dims::PER_BOUNCE;
 
@@ -109,13 +112,13 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
             rng_f32(key, base + dims::LIGHT_UV),
             rng_f32(key, base + dims::LIGHT_UV + 1),
         );
-        if ls.pdf > 0.0 {
-            let fv = bsdf_eval(material, n, s.dpdu, wo, ls.wi);
+        if ls.pdf > 0.0 && ls.wi.dot(n) > 0.0 {
+            let fv = bsdf_eval(material, ns, s.dpdu, wo, ls.wi);
             if fv.max_element() > 0.0 {
                 let shadow = spawn_ray(s.p, s.n, ls.wi);
                 st.rays += 1;
                 if !occluded(scene, &shadow, ls.dist * (1.0 - SHADOW_EPS)) {
-                    let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(material, n, s.dpdu, wo, ls.wi)) };
+                    let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(material, ns, s.dpdu, wo, ls.wi)) };
                     st.radiance += st.beta * fv * ls.radiance * (w / ls.pdf);
                 }
             }
@@ -124,8 +127,8 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
 
     // BSDF sampling.
     let (u, v) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
-    let bs = bsdf_sample(material, n, s.dpdu, wo, cos_o >= 0.0, true, u, v);
-    if bs.pdf <= 0.0 {
+    let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, true, u, v);
+    if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !bsdf_transmits(material)) {
         st.done = true;
         return;
     }

@@ -10,6 +10,8 @@ use glam::Vec3;
 pub struct MeshData {
     pub positions: Vec<Vec3>,
     pub indices: Vec<[u32; 3]>,
+    /// Per-vertex normals (PLY `nx ny nz`, OBJ `vn`), when the file has them.
+    pub normals: Option<Vec<Vec3>>,
 }
 
 /// Loads a mesh; the error is one line naming the file (and line for PLY).
@@ -35,17 +37,34 @@ fn validate(mesh: &MeshData) -> Result<(), String> {
     if let Some((i, t)) = mesh.indices.iter().enumerate().find(|(_, t)| t.iter().any(|&v| v >= n)) {
         return Err(format!("triangle {i} refers to vertex {:?}, but there are only {n} vertices", t));
     }
+    if let Some(ns) = &mesh.normals {
+        if ns.len() != mesh.positions.len() {
+            return Err(format!("{} normals for {} vertices", ns.len(), mesh.positions.len()));
+        }
+        if let Some(p) = ns.iter().position(|v| !v.is_finite() || v.length_squared() == 0.0) {
+            return Err(format!("the normal of vertex {p} is zero or not finite"));
+        }
+    }
     Ok(())
 }
 
 fn load_obj(path: &Path) -> Result<MeshData, String> {
-    let opts = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
+    // One index per vertex (tobj splits vertices whose normals differ).
+    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
     let (models, _) = tobj::load_obj(path, &opts).map_err(|e| format!("cannot read mesh file `{}`: {e}", path.display()))?;
-    let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new() };
+    let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new(), normals: None };
+    let all_normals = !models.is_empty() && models.iter().all(|m| m.mesh.normals.len() == m.mesh.positions.len());
+    let mut normals = Vec::new();
     for m in models {
         let base = mesh.positions.len() as u32;
         mesh.positions.extend(m.mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])));
         mesh.indices.extend(m.mesh.indices.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
+        if all_normals {
+            normals.extend(m.mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2])));
+        }
+    }
+    if all_normals {
+        mesh.normals = Some(normals);
     }
     Ok(mesh)
 }
@@ -205,7 +224,10 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
     }
     let line = header.lines().count() + 2;
     let mut body = Body { format, bytes, pos: pos + 1, line };
-    let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new() };
+    let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new(), normals: None };
+    let has = |n: &str| elements.iter().any(|e| e.name == "vertex" && e.props.iter().any(|p| matches!(p, Property::Scalar(name, _) if name == n)));
+    let with_normals = has("nx") && has("ny") && has("nz");
+    let mut normals = Vec::new();
     for el in &elements {
         // Guard against absurd counts before allocating anything.
         if el.count > bytes.len() {
@@ -213,6 +235,7 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
         }
         for _ in 0..el.count {
             let mut xyz = [0.0f32; 3];
+            let mut nxyz = [0.0f32; 3];
             for p in &el.props {
                 match p {
                     Property::Scalar(name, t) => {
@@ -221,6 +244,9 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
                             ("vertex", "x") => xyz[0] = v as f32,
                             ("vertex", "y") => xyz[1] = v as f32,
                             ("vertex", "z") => xyz[2] = v as f32,
+                            ("vertex", "nx") => nxyz[0] = v as f32,
+                            ("vertex", "ny") => nxyz[1] = v as f32,
+                            ("vertex", "nz") => nxyz[2] = v as f32,
                             _ => {}
                         }
                     }
@@ -247,8 +273,14 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
             }
             if el.name == "vertex" {
                 mesh.positions.push(glam::Vec3::from(xyz));
+                if with_normals {
+                    normals.push(glam::Vec3::from(nxyz));
+                }
             }
         }
+    }
+    if with_normals {
+        mesh.normals = Some(normals);
     }
     Ok(mesh)
 }

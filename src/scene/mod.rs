@@ -4,8 +4,8 @@
 //! `docs/scene-format.md`; every key there is parsed in `parse.rs`.
 
 mod error;
-mod mesh_file;
-mod parse;
+pub mod mesh_file;
+pub mod parse;
 mod reader;
 mod transform;
 
@@ -74,7 +74,8 @@ pub enum MaterialDesc {
 pub enum Geometry {
     Sphere { center: Vec3, radius: f32 },
     /// Triangles in world space (quads, cubes and meshes all end up here).
-    Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]> },
+    /// Optional per-vertex shading normals (world space, unit).
+    Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normals: Option<Vec<Vec3>> },
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -48,7 +48,7 @@ pub mod keys {
         "nv",
     ];
     pub const SHAPE: &[&str] =
-        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file"];
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file", "smooth"];
     pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -444,9 +444,9 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
         "sphere" => &["center", "radius"],
         "quad" => &["vertices"],
         "cube" => &[],
-        _ => &["vertices", "indices", "file"],
+        _ => &["vertices", "indices", "file", "smooth"],
     };
-    for key in ["center", "radius", "vertices", "indices", "file"] {
+    for key in ["center", "radius", "vertices", "indices", "file", "smooth"] {
         if let (Some(val), false) = (t.get(key), allowed.contains(&key)) {
             let exp = if allowed.is_empty() { "no geometry keys".to_string() } else { allowed.join(", ") };
             return err(val.span(), format!("`{key}` does not apply to a {}", kind.get_ref()), exp);
@@ -545,14 +545,45 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
             return err(t.get("indices").unwrap().span(), format!("{} indices is not a whole number of triangles", flat.len()), "a multiple of 3");
         }
         // Indices were range-checked and vertices finite-checked above.
-        MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() }
+        MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(), normals: None }
     };
-    Ok(triangles(data.positions, data.indices, xf))
+    // Shading normals: the file's, unless `smooth = false`; with `smooth =
+    // true` and none in the file, angle-weighted vertex normals.
+    let smooth = if t.has("smooth") { Some(t.boolean("smooth", false)?) } else { None };
+    let normals = match (smooth, data.normals) {
+        (Some(false), _) => None,
+        (_, Some(n)) => Some(n),
+        (Some(true), None) => Some(smooth_normals(&data.positions, &data.indices)),
+        (None, None) => None,
+    };
+    let Geometry::Triangles { positions, indices, .. } = triangles(data.positions, data.indices, xf) else { unreachable!() };
+    // Normals transform by the inverse transpose.
+    let nm = glam::Mat3::from_mat4(*xf).inverse().transpose();
+    let normals = normals.map(|ns| ns.into_iter().map(|n| (nm * n).normalize_or(Vec3::Z)).collect());
+    Ok(Geometry::Triangles { positions, indices, normals })
+}
+
+/// Angle-weighted vertex normals (Thürmer and Wüthrich 1998).
+pub fn smooth_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut n = vec![Vec3::ZERO; positions.len()];
+    for t in indices {
+        let p = t.map(|i| positions[i as usize]);
+        let face = (p[1] - p[0]).cross(p[2] - p[0]);
+        if face.length_squared() == 0.0 {
+            continue;
+        }
+        let face = face.normalize();
+        for k in 0..3 {
+            let (a, b) = ((p[(k + 1) % 3] - p[k]).normalize_or_zero(), (p[(k + 2) % 3] - p[k]).normalize_or_zero());
+            n[t[k] as usize] += face * a.dot(b).clamp(-1.0, 1.0).acos();
+        }
+    }
+    n.into_iter().map(|v| v.normalize_or(Vec3::Z)).collect()
 }
 
 fn triangles(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, xf: &Mat4) -> Geometry {
     let positions = positions.into_iter().map(|p| xf.transform_point3(p)).collect();
-    Geometry::Triangles { positions, indices }
+    Geometry::Triangles { positions, indices, normals: None }
 }
 
 /// The cube [-1, 1]³ with outward-facing triangles.

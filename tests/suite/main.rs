@@ -17,6 +17,7 @@ mod robustness;
 mod sampling;
 mod scene_errors;
 mod shaders;
+mod shading_normals;
 mod photon;
 mod references;
 mod specular;

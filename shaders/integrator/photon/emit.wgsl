@@ -162,11 +162,16 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
                 store_photon(false, ph);
             }
         }
-        let bs = bsdf_sample(material, n, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
-        if (bs.pdf <= 0.0) {
+        let ns = turned_shading_normal(s, n);
+        let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
+        if (bs.pdf <= 0.0 || (dot(bs.wi, n) <= 0.0 && !bsdf_transmits(material))) {
             break;
         }
-        let next = beta * bs.weight;
+        var adjoint = 1.0;
+        if (any(ns != n)) {
+            adjoint = adjoint_shading_correction(n, ns, wo, bs.wi);
+        }
+        let next = beta * bs.weight * adjoint;
         let q = min(max(next.x, max(next.y, next.z)) / max(beta.x, max(beta.y, beta.z)), 1.0);
         if (rng_f32(key, base + PDIM_ROULETTE) >= q) {
             break;

@@ -33,10 +33,10 @@ fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: 
         return vec3<f32>(0.0);
     }
     let ls = sample_light(s.p, rng_f32(key, d), rng_f32(key, d + 1u), rng_f32(key, d + 2u));
-    if (ls.pdf <= 0.0) {
+    if (ls.pdf <= 0.0 || dot(ls.wi, n) <= 0.0) {
         return vec3<f32>(0.0);
     }
-    let f = bsdf_eval(m, n, s.dpdu, wo, ls.wi);
+    let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, ls.wi);
     if (max(f.x, max(f.y, f.z)) <= 0.0) {
         return vec3<f32>(0.0);
     }
@@ -81,8 +81,8 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         if (k >= max_chain) {
             return out;
         }
-        let bs = bsdf_sample(m, n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
-        if (bs.pdf <= 0.0) {
+        let bs = bsdf_sample(m, turned_shading_normal(s, n), s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        if (bs.pdf <= 0.0 || (dot(bs.wi, n) <= 0.0 && !bsdf_transmits(m))) {
             return out;
         }
         out.beta *= bs.weight;
@@ -95,6 +95,11 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
 struct Sample {
     l: vec3<f32>,
     rays: u32,
+}
+
+// rho/pi E serves: Lambertian and no shading normal.
+fn lambert_estimate(s: SurfaceHit, m: Material) -> bool {
+    return m.kind == MATERIAL_DIFFUSE && all(s.ns == s.n);
 }
 
 // Reflected radiance towards wo from grid gi's photons at s.p: the sum of
@@ -116,9 +121,10 @@ fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Mater
             let d2 = dot(d, d);
             if (d2 < r2 && dot(n, v3(p.normal)) >= NORMAL_COS) {
                 let wp = oct_decode(p.dir);
+                // Flux per geometric area: eval(ns) / |ng . wp|.
                 let cp = dot(n, wp);
                 if (cp > 1e-4) {
-                    let f = bsdf_eval(m, n, s.dpdu, wo, wp) / cp;
+                    let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / cp;
                     sum += v3(p.power) * f * select(1.0, 1.0 - sqrt(d2) / r, cone);
                 }
             }
@@ -139,7 +145,7 @@ fn radiance_both(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32
 #ifdef HAS_CAUSTICS
 // The caustic term at a gather vertex: cone filter of the caustic radius.
 fn caustics(v: Vertex, m: Material) -> vec3<f32> {
-    if (m.kind == MATERIAL_DIFFUSE) {
+    if (lambert_estimate(v.s, m)) {
         return m.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, v.s.p, v.n, params.caustic_radius);
     }
     return radiance_kernel(GRID_CAUSTIC, v.s, v.n, v.wo, m, params.caustic_radius, true);
@@ -160,7 +166,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     let r = params.radius;
     let m = materials[v.s.material];
     if (params.final_gather == 0u) {
-        if (m.kind != MATERIAL_DIFFUSE) {
+        if (!lambert_estimate(v.s, m)) {
             return Sample(l + beta * radiance_both(v.s, v.n, v.wo, m, r), rays);
         }
         let e = irradiance_both(v.s.p, v.n, r);
@@ -173,8 +179,8 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     for (var level = 0u; level <= MAX_CORNER_LEVELS; level++) {
         let base = GDIM_LEVEL + level * GDIM_PER_LEVEL;
         let mv = materials[v.s.material];
-        let bs = bsdf_sample(mv, v.n, v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + GDIM_BSDF_UV), rng_f32(key, base + GDIM_BSDF_UV + 1u));
-        if (bs.pdf <= 0.0) {
+        let bs = bsdf_sample(mv, turned_shading_normal(v.s, v.n), v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + GDIM_BSDF_UV), rng_f32(key, base + GDIM_BSDF_UV + 1u));
+        if (bs.pdf <= 0.0 || (dot(bs.wi, v.n) <= 0.0 && !bsdf_transmits(mv))) {
             break;
         }
         beta *= bs.weight;
@@ -195,7 +201,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
             v = y;
             continue;
         }
-        if (my.kind == MATERIAL_DIFFUSE) {
+        if (lambert_estimate(y.s, my)) {
             l += beta * my.albedo.xyz * FRAC_1_PI * cached_irradiance(y.s.p, y.n, r);
         } else {
             l += beta * radiance_both(y.s, y.n, y.wo, my, r);

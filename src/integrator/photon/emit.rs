@@ -152,11 +152,14 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
                 store(PhotonMap::Global, photon(beta * params.q));
             }
         }
-        let bs = bsdf_sample(material, n, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
-        if bs.pdf <= 0.0 {
+        let ns = crate::integrator::surface::turned_shading_normal(&s, n);
+        let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !crate::bsdf::bsdf_transmits(material)) {
             break;
         }
-        let next = beta * bs.weight;
+        // Shading normals make the BSDF non-symmetric: the adjoint's factor.
+        let adjoint = if ns == n { 1.0 } else { crate::integrator::surface::adjoint_shading_correction(n, ns, wo, bs.wi) };
+        let next = beta * bs.weight * adjoint;
         let q = (next.max_element() / beta.max_element()).min(1.0);
         if rng_f32(key, base + dims::ROULETTE) >= q {
             break;

@@ -30,13 +30,13 @@ use std::f32::consts::FRAC_1_PI;
 use super::estimate::{cached_irradiance, irradiance_box, irradiance_cone};
 use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
-use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample};
+use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
 use crate::geometry::ray::spawn_ray;
 use crate::geometry::Ray;
 use crate::integrator::path::SHADOW_EPS;
-use crate::integrator::surface::{surface_hit, SurfaceHit};
+use crate::integrator::surface::{surface_hit, turned_shading_normal, SurfaceHit};
 use crate::layout::{tags, Material};
 use crate::lights::sample_light;
 use crate::rng::{gather_dims as dims, rng_f32, rng_key};
@@ -59,10 +59,10 @@ fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, ke
         return Vec3::ZERO;
     }
     let ls = sample_light(scene, s.p, rng_f32(key, d), rng_f32(key, d + 1), rng_f32(key, d + 2));
-    if ls.pdf <= 0.0 {
+    if ls.pdf <= 0.0 || ls.wi.dot(n) <= 0.0 {
         return Vec3::ZERO;
     }
-    let f = bsdf_eval(m, n, s.dpdu, wo, ls.wi);
+    let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, ls.wi);
     if f.max_element() <= 0.0 {
         return Vec3::ZERO;
     }
@@ -114,8 +114,8 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
         if k >= max_chain {
             return None;
         }
-        let bs = bsdf_sample(m, n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
-        if bs.pdf <= 0.0 {
+        let bs = bsdf_sample(m, turned_shading_normal(&s, n), s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !bsdf_transmits(m)) {
             return None;
         }
         *beta *= bs.weight;
@@ -134,19 +134,27 @@ pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: 
             return;
         }
         let wp = crate::sampling::oct_decode(p.dir);
+        // Photon density is flux per geometric area (|ng·ωp| built in); the
+        // BSDF integrand wants f·|ns·ωp|: eval(ns) / |ng·ωp|.
         let c = n.dot(wp);
         if c <= 1e-4 {
             return;
         }
-        let f = bsdf_eval(m, n, s.dpdu, wo, wp) / c;
+        let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / c;
         sum += Vec3::from(p.power) * f * if cone { 1.0 - d2.sqrt() / r } else { 1.0 };
     });
     sum * ((if cone { 3.0 } else { 1.0 }) / (std::f32::consts::PI * r * r))
 }
 
+/// Whether ρ/π · E serves at vertex `s`: a Lambertian material without
+/// shading normals (else the BSDF-weighted estimate).
+fn lambert_estimate(s: &SurfaceHit, m: &Material) -> bool {
+    bsdf_is_lambertian(m) && s.ns == s.n
+}
+
 /// The caustic term at a gather vertex (cone filter, radius `rc`).
 fn caustics(maps: &PhotonMaps, v: &Vertex, m: &Material) -> Vec3 {
-    if bsdf_is_lambertian(m) {
+    if lambert_estimate(&v.s, m) {
         albedo(m) * FRAC_1_PI * irradiance_cone(&maps.caustic, v.s.p, v.n, maps.caustic_radius)
     } else {
         radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, true)
@@ -165,7 +173,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     let r = maps.radius;
     let m = &scene.materials[v.s.material as usize];
     if !maps.final_gather {
-        if !bsdf_is_lambertian(m) {
+        if !lambert_estimate(&v.s, m) {
             let lr = radiance_kernel(&maps.global, &v.s, v.n, v.wo, m, r, false) + radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, r, false);
             return (l + beta * lr, rays);
         }
@@ -177,8 +185,8 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     for level in 0..=MAX_CORNER_LEVELS {
         let base = dims::LEVEL + level * dims::PER_LEVEL;
         let m = &scene.materials[v.s.material as usize];
-        let bs = bsdf_sample(m, v.n, v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
-        if bs.pdf <= 0.0 {
+        let bs = bsdf_sample(m, turned_shading_normal(&v.s, v.n), v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        if bs.pdf <= 0.0 || (bs.wi.dot(v.n) <= 0.0 && !bsdf_transmits(m)) {
             break;
         }
         beta *= bs.weight;
@@ -194,7 +202,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
             v = y;
             continue;
         }
-        if bsdf_is_lambertian(my) {
+        if lambert_estimate(&y.s, my) {
             let e = cached_irradiance(&maps.records, &maps.global, &maps.caustic, y.s.p, y.n, r);
             l += beta * albedo(my) * FRAC_1_PI * e;
         } else {
