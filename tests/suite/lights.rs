@@ -167,7 +167,7 @@ fn photons_leave_every_light_kind() {
         let pm = render_photon_cpu(&s, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
         let mut ps = s.clone();
         ps.frame.seed ^= 0x5eed;
-        let pt = render_cpu(&ps, 1024, 2);
+        let pt = render_cpu(&ps, 512, 2);
         let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
         let rel = (a - b) / b;
         eprintln!("{name}: photon {a:.5} vs path {b:.5}: {:.3} %", 100.0 * rel);

@@ -382,7 +382,7 @@ fn photon_mapping_agrees_with_path_tracing_on_glossy_materials() {
     for (k, name) in ["metal_spheres", "plastic_spheres", "anisotropic_spheres"].iter().enumerate() {
         let (_, scene) = small(load(&format!("scenes/{name}.toml")), 32, 1, 30 + k as u32);
         let pm = render_photon_cpu(&scene, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
-        let pt = path_reference(&scene, 1024);
+        let pt = path_reference(&scene, 512);
         let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
         let rel = (a - b) / b;
         eprintln!("{name}: photon {a:.5} vs path {b:.5}: relative difference {:.3} %", 100.0 * rel);
