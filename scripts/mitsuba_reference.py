@@ -14,7 +14,7 @@ attribute, so `liar-gpu compare` and the tests read it directly.
         python3 scripts/mitsuba_reference.py scenes/cornell_box.toml \\
         --size 64 --spp 16384 -o tests/references/cornell_box_64.exr
 
-Supported: the perspective camera, quads, cubes, spheres, meshes from files
+Supported: the perspective camera, quads, cubes, disks (analytic in Mitsuba), spheres, meshes from files
 (PLY/OBJ), `transform` (scale, rotate, translate, matrix), diffuse, mirror,
 dielectric, conductor (smooth or GGX `roughconductor`, presets as liar-gpu's)
 and plastic (`plastic` / `roughplastic`, `nonlinear = true`) materials, area
@@ -131,6 +131,14 @@ def scene_dict(mi, doc, scene_dir, tmp, size, spp, seed):
             shape = {"type": "sphere", "to_world": xf @ local}
         elif kind == "cube":
             shape = {"type": "cube", "to_world": xf}
+        elif kind == "disk":
+            # Mitsuba's unit disk lies in z = 0 facing +Z: turn +Z to the normal.
+            T = mi.ScalarTransform4f
+            c, r = s.get("center", [0, 0, 0]), float(s.get("radius", 1))
+            nrm = s.get("normal", [0, 0, 1])
+            up = [0, 1, 0] if abs(nrm[1]) < 0.9 * (sum(x * x for x in nrm) ** 0.5) else [1, 0, 0]
+            local = T().look_at(origin=c, target=[c[i] + nrm[i] for i in range(3)], up=up) @ T().scale([r, r, r])
+            shape = {"type": "disk", "to_world": xf @ local}
         elif kind == "quad":
             path = os.path.join(tmp, f"shape{i}.ply")
             write_ply(path, s["vertices"], [[0, 1, 2], [0, 2, 3]])

@@ -48,7 +48,7 @@ pub mod keys {
         "nv",
     ];
     pub const SHAPE: &[&str] =
-        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "vertices", "indices", "file", "smooth"];
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth"];
     pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -439,14 +439,15 @@ fn parse_tangent(t: &Table) -> Result<Option<[f32; 3]>> {
 
 fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> Result<ShapeDesc> {
     let t = Table::from_value(format!("shapes[{i}]"), v, SHAPE)?;
-    let kind = t.choice("type", None, &["sphere", "quad", "cube", "mesh"])?;
+    let kind = t.choice("type", None, &["sphere", "quad", "cube", "disk", "mesh"])?;
     let allowed: &[&str] = match kind.get_ref().as_str() {
         "sphere" => &["center", "radius"],
         "quad" => &["vertices"],
         "cube" => &[],
+        "disk" => &["center", "radius", "normal", "segments"],
         _ => &["vertices", "indices", "file", "smooth"],
     };
-    for key in ["center", "radius", "vertices", "indices", "file", "smooth"] {
+    for key in ["center", "radius", "vertices", "indices", "file", "smooth", "normal", "segments"] {
         if let (Some(val), false) = (t.get(key), allowed.contains(&key)) {
             let exp = if allowed.is_empty() { "no geometry keys".to_string() } else { allowed.join(", ") };
             return err(val.span(), format!("`{key}` does not apply to a {}", kind.get_ref()), exp);
@@ -483,6 +484,17 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
         }
         "cube" => {
             let (p, idx) = unit_cube();
+            triangles(p, idx, &xf)
+        }
+        "disk" => {
+            let center = v3(t.vec3("center", Some([0.0; 3]), -COORD, COORD)?);
+            let radius = t.number("radius", Some(1.0), 1e-30, COORD)? as f32;
+            let normal = v3(t.vec3("normal", Some([0.0, 0.0, 1.0]), -COORD, COORD)?);
+            if !(normal.length() > 0.0) {
+                return err(t.get("normal").map(|n| n.span()).unwrap_or(t.span.clone()), "the disk's normal is the zero vector", "a non-zero direction");
+            }
+            let segments = t.integer("segments", Some(128), 3, 65536)? as u32;
+            let (p, idx) = disk(center, radius, normal.normalize(), segments);
             triangles(p, idx, &xf)
         }
         _ => mesh(&t, dir, &xf)?,
@@ -584,6 +596,19 @@ pub fn smooth_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
 fn triangles(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, xf: &Mat4) -> Geometry {
     let positions = positions.into_iter().map(|p| xf.transform_point3(p)).collect();
     Geometry::Triangles { positions, indices, normals: None }
+}
+
+/// A disk as a regular polygon of `segments` sides inscribed in the circle
+/// (a fan about the centre), its geometric normal `normal`.
+pub fn disk(center: Vec3, radius: f32, normal: Vec3, segments: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let (t, b) = crate::sampling::onb(normal);
+    let mut p = vec![center];
+    for k in 0..segments {
+        let a = 2.0 * std::f32::consts::PI * k as f32 / segments as f32;
+        p.push(center + (t * a.cos() + b * a.sin()) * radius);
+    }
+    let idx = (0..segments).map(|k| [0, 1 + k, 1 + (k + 1) % segments]).collect();
+    (p, idx)
 }
 
 /// The cube [-1, 1]³ with outward-facing triangles.

@@ -258,3 +258,27 @@ fn the_wgsl_light_sampler_agrees_and_matches_its_pdf() {
         }
     }
 }
+
+/// A disk area light (a 128-gon) on the axis above a point gives the
+/// closed-form irradiance of a Lambertian disk, E = π L r² / (r² + h²),
+/// by light sampling, within the polygon's area deficit and the noise.
+#[test]
+fn disk_lights_give_the_closed_form_irradiance() {
+    let s = scene(&format!("{CAMERA}[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0, 1.5, 0]\nradius = 0.8\nnormal = [0, -1, 0]\nmaterial = \"m\"\nemission = [2, 2, 2]\n"));
+    assert_eq!(s.triangles.len(), 128);
+    assert!((liar_gpu::geometry::triangle::triangle_normal(&s.triangles[0]) - Vec3::new(0.0, -1.0, 0.0)).length() < 1e-5, "the disk faces its normal");
+    let p = Vec3::ZERO;
+    let n = 400_000u32;
+    let mut e = 0.0f64;
+    for k in 0..n {
+        let key = rng_key(4, k, 0);
+        let ls = sample_light(&s, p, rng_f32(key, 0), rng_f32(key, 1), rng_f32(key, 2));
+        if ls.pdf > 0.0 {
+            e += (ls.radiance.x * ls.wi.y.max(0.0) / ls.pdf) as f64;
+        }
+    }
+    e /= n as f64;
+    let (r, h) = (0.8f64, 1.5f64);
+    let want = std::f64::consts::PI * 2.0 * r * r / (r * r + h * h);
+    assert!((e / want - 1.0).abs() < 0.005, "disk irradiance {e} vs closed form {want}");
+}
