@@ -4,6 +4,7 @@
 
 mod merge;
 mod render;
+mod subdivide;
 
 use std::path::PathBuf;
 
@@ -12,6 +13,7 @@ use clap::{Parser, Subcommand};
 use liar_gpu::gpu::context::adapter_filter;
 use merge::{merge, MergeArgs};
 use render::{render, RenderArgs};
+use subdivide::{subdivide_cmd, SubdivideArgs};
 
 #[derive(Parser)]
 #[command(name = "liar-gpu", version, about = "A physically based GPU renderer with a CPU reference twin")]
@@ -27,6 +29,9 @@ enum Command {
     /// Merge the part files of a sharded render (`render --shard I/N`) into
     /// the image one machine would have made, bit for bit.
     Merge(MergeArgs),
+    /// Loop-subdivide a triangle mesh (creases from an OBJ's OpenSubdiv
+    /// tags) and write the final level as OBJ or PLY.
+    Subdivide(SubdivideArgs),
     /// Compare two EXRs written by liar-gpu statistically (per pixel, per
     /// tile, whole image); exit code 1 when they disagree.
     Compare {
@@ -67,6 +72,7 @@ pub fn run() -> i32 {
     match cli.command {
         Command::Render(args) => render(args),
         Command::Merge(args) => merge(args),
+        Command::Subdivide(args) => subdivide_cmd(args),
         Command::Compare { a, b, tile, diff } => compare(&a, &b, tile, diff.as_deref()),
         Command::Info { adapter } => {
             use std::io::Write;

@@ -2,6 +2,7 @@
 
 pub mod ray;
 pub mod sphere;
+pub mod subdivision;
 pub mod triangle;
 
 pub use ray::{offset_ray_origin, Ray};

@@ -48,7 +48,7 @@ pub mod keys {
         "nv",
     ];
     pub const SHAPE: &[&str] =
-        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth"];
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "subdivision"];
     pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -445,9 +445,9 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
         "quad" => &["vertices"],
         "cube" => &[],
         "disk" => &["center", "radius", "normal", "segments"],
-        _ => &["vertices", "indices", "file", "smooth"],
+        _ => &["vertices", "indices", "file", "smooth", "subdivision"],
     };
-    for key in ["center", "radius", "vertices", "indices", "file", "smooth", "normal", "segments"] {
+    for key in ["center", "radius", "vertices", "indices", "file", "smooth", "normal", "segments", "subdivision"] {
         if let (Some(val), false) = (t.get(key), allowed.contains(&key)) {
             let exp = if allowed.is_empty() { "no geometry keys".to_string() } else { allowed.join(", ") };
             return err(val.span(), format!("`{key}` does not apply to a {}", kind.get_ref()), exp);
@@ -529,35 +529,11 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
         let full = dir.join(name.get_ref());
         load_mesh(&full).map_err(|e| SpanError { span: f.span(), message: e, expected: Some("a readable .ply or .obj file".into()) })?
     } else {
-        let vs = t.array("vertices", "[[x, y, z], ...]")?;
-        if vs.is_empty() {
-            return err(t.get("vertices").unwrap().span(), "the mesh has no vertices", "at least three points [[x, y, z], ...]");
-        }
-        let positions = vs.iter().map(|p| vec3(p, "vertices", -COORD, COORD).map(v3)).collect::<Result<Vec<_>>>()?;
-        let idx = t.array("indices", "[[i, j, k], ...] or a flat list of indices")?;
-        let max = positions.len() as i64 - 1;
-        let mut flat = Vec::new();
-        for item in idx {
-            match item.get_ref() {
-                DeValue::Array(tri) => {
-                    if tri.len() != 3 {
-                        return err(item.span(), format!("a triangle needs 3 indices, found {}", tri.len()), "[i, j, k]");
-                    }
-                    for x in tri.iter() {
-                        flat.push(integer(x, "indices", 0, max)? as u32);
-                    }
-                }
-                _ => flat.push(integer(item, "indices", 0, max)? as u32),
-            }
-        }
-        if flat.is_empty() {
-            return err(t.get("indices").unwrap().span(), "the mesh has no triangles", "at least one triangle [i, j, k]");
-        }
-        if flat.len() % 3 != 0 {
-            return err(t.get("indices").unwrap().span(), format!("{} indices is not a whole number of triangles", flat.len()), "a multiple of 3");
-        }
-        // Indices were range-checked and vertices finite-checked above.
-        MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(), normals: None }
+        inline_mesh(t)?
+    };
+    let data = match t.get("subdivision") {
+        None => data,
+        Some(sv) => subdivide_mesh(t, sv, dir, data)?,
     };
     // Shading normals: the file's, unless `smooth = false`; with `smooth =
     // true` and none in the file, angle-weighted vertex normals.
@@ -573,6 +549,92 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
     let nm = glam::Mat3::from_mat4(*xf).inverse().transpose();
     let normals = normals.map(|ns| ns.into_iter().map(|n| (nm * n).normalize_or(Vec3::Z)).collect());
     Ok(Geometry::Triangles { positions, indices, normals })
+}
+
+
+/// `subdivision = { levels, creases = [[v0, v1, level], …], auto_crease =
+/// { level, max_angle }, boundary }`: Loop subdivision on the host, creases
+/// also from an OBJ file's `t crease` / `t corner` / `t interpolateboundary`
+/// tags. File normals do not survive it (use `smooth = true`).
+fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<MeshData> {
+    use crate::geometry::subdivision::{read_obj_with_tags, subdivide, Boundary, SubdivMesh};
+    let st = Table::from_value("subdivision", sv, &["levels", "creases", "auto_crease", "boundary"])?;
+    let levels = st.integer("levels", None, 0, 8)? as u32;
+    let mut m = SubdivMesh { positions: data.positions, triangles: data.indices, creases: Default::default(), corners: Default::default(), boundary: Boundary::EdgeOnly };
+    // An OBJ's own tags (its vertex order, not tobj's).
+    if let Some(f) = t.get("file") {
+        let name = super::reader::string(f, "file")?;
+        if name.get_ref().to_ascii_lowercase().ends_with(".obj") {
+            let text = std::fs::read_to_string(dir.join(name.get_ref())).map_err(|e| SpanError { span: f.span(), message: format!("cannot read `{}`: {e}", name.get_ref()), expected: None })?;
+            m = read_obj_with_tags(&text).map_err(|e| SpanError { span: f.span(), message: format!("{}: {e}", name.get_ref()), expected: Some("a triangle mesh for Loop subdivision".into()) })?;
+        }
+    }
+    if let Some(b) = st.get("boundary") {
+        let _ = b;
+        m.boundary = match st.choice("boundary", None, &["edge_only", "edge_and_corner"])?.get_ref().as_str() {
+            "edge_only" => Boundary::EdgeOnly,
+            _ => Boundary::EdgeAndCorner,
+        };
+    }
+    let n = m.positions.len() as i64;
+    if let Some(c) = st.get("creases") {
+        for item in array(c, "creases", "[[v0, v1, level], ...]")? {
+            let e = array(item, "creases", "[v0, v1, level]")?;
+            if e.len() != 3 {
+                return err(item.span(), format!("a crease has {} numbers", e.len()), "[v0, v1, level]: two vertex indices and a crease level");
+            }
+            let (a, b) = (integer(&e[0], "creases", 0, n - 1)? as u32, integer(&e[1], "creases", 0, n - 1)? as u32);
+            let level = super::reader::number(&e[2], "creases", 0.0, 1e3)? as f32;
+            let key = (a.min(b), a.max(b));
+            if !m.triangles.iter().any(|t| (0..3).any(|k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3])) == key)) {
+                return err(item.span(), format!("vertices {a} and {b} share no edge"), "two vertices of one triangle edge");
+            }
+            m.creases.insert(key, level);
+        }
+    }
+    if let Some(ac) = st.get("auto_crease") {
+        let at = Table::from_value("subdivision.auto_crease", ac, &["level", "max_angle"])?;
+        let level = at.number("level", None, 0.0, 1e3)? as f32;
+        let max_angle = (at.number("max_angle", None, 0.0, 180.0)? as f32).to_radians();
+        for k in crate::geometry::subdivision::dihedral_edges(&m, max_angle) {
+            m.creases.entry(k).or_insert(level);
+        }
+    }
+    let s = subdivide(&m, levels).map_err(|e| SpanError { span: sv.span(), message: format!("cannot subdivide: {e}"), expected: Some("a manifold triangle mesh".into()) })?;
+    Ok(MeshData { positions: s.positions, indices: s.triangles, normals: None })
+}
+
+fn inline_mesh(t: &Table) -> Result<MeshData> {
+    let vs = t.array("vertices", "[[x, y, z], ...]")?;
+    if vs.is_empty() {
+        return err(t.get("vertices").unwrap().span(), "the mesh has no vertices", "at least three points [[x, y, z], ...]");
+    }
+    let positions = vs.iter().map(|p| vec3(p, "vertices", -COORD, COORD).map(v3)).collect::<Result<Vec<_>>>()?;
+    let idx = t.array("indices", "[[i, j, k], ...] or a flat list of indices")?;
+    let max = positions.len() as i64 - 1;
+    let mut flat = Vec::new();
+    for item in idx {
+        match item.get_ref() {
+            DeValue::Array(tri) => {
+                if tri.len() != 3 {
+                    return err(item.span(), format!("a triangle needs 3 indices, found {}", tri.len()), "[i, j, k]");
+                }
+                for x in tri.iter() {
+                    flat.push(integer(x, "indices", 0, max)? as u32);
+                }
+            }
+            _ => flat.push(integer(item, "indices", 0, max)? as u32),
+        }
+    }
+    if flat.is_empty() {
+        return err(t.get("indices").unwrap().span(), "the mesh has no triangles", "at least one triangle [i, j, k]");
+    }
+    if flat.len() % 3 != 0 {
+        return err(t.get("indices").unwrap().span(), format!("{} indices is not a whole number of triangles", flat.len()), "a multiple of 3");
+    }
+    // Indices were range-checked and vertices finite-checked above.
+    let m = MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(), normals: None };
+    Ok(m)
 }
 
 /// Angle-weighted vertex normals (Thürmer and Wüthrich 1998).

@@ -21,3 +21,4 @@ mod shading_normals;
 mod photon;
 mod references;
 mod specular;
+mod subdivision;

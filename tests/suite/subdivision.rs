@@ -1,0 +1,115 @@
+//! Loop subdivision against OpenSubdiv's reference implementation (Hbr):
+//! the regression shapes of ../shared/assets/subdiv/opensubdiv after 1–4
+//! steps (`levelN` is after N + 1 steps), compared as point sets, for the
+//! smooth, boundary (edge-only, edge-and-corner), integer and fractional
+//! (semi-sharp) crease shapes.
+
+use glam::Vec3;
+use liar_gpu::geometry::subdivision::{loop_beta, read_obj_with_tags, subdivide, subdivide_once};
+
+use crate::common::*;
+
+fn read_points(text: &str) -> Vec<Vec3> {
+    text.lines()
+        .filter(|l| l.starts_with("v "))
+        .map(|l| {
+            let c: Vec<f32> = l.split_whitespace().skip(1).take(3).map(|x| x.parse().unwrap()).collect();
+            Vec3::new(c[0], c[1], c[2])
+        })
+        .collect()
+}
+
+/// Largest distance from a point of `a` to its nearest point of `b` (and back).
+fn point_set_distance(a: &[Vec3], b: &[Vec3]) -> f32 {
+    let one = |x: &[Vec3], y: &[Vec3]| x.iter().map(|p| y.iter().map(|q| (*p - *q).length()).fold(f32::MAX, f32::min)).fold(0.0f32, f32::max);
+    one(a, b).max(one(b, a))
+}
+
+#[test]
+fn loop_matches_hbr_on_the_regression_shapes() {
+    let Some(assets) = shared_assets() else {
+        eprintln!("skipped: ../shared/assets not found");
+        return;
+    };
+    let dir = assets.join("subdiv/opensubdiv");
+    let shapes = [
+        ("loop_cube", 3),
+        ("loop_icosahedron", 3),
+        ("loop_triangle_edgeonly", 3),
+        ("loop_triangle_edgecorner", 3),
+        ("loop_saddle_edgeonly", 3),
+        ("loop_saddle_edgecorner", 3),
+        ("loop_cube_creases0", 4), // sharpness 2.8: semi-sharp
+        ("loop_cube_creases1", 4), // sharpness 5
+    ];
+    for (name, max_level) in shapes {
+        let base = read_obj_with_tags(&std::fs::read_to_string(dir.join(format!("obj/{name}.obj"))).unwrap()).unwrap();
+        let scale = base.positions.iter().map(|p| p.abs().max_element()).fold(0.0f32, f32::max);
+        let mut cur = base.clone();
+        for level in 0..=max_level {
+            cur = subdivide_once(&cur).unwrap();
+            let want = read_points(&std::fs::read_to_string(dir.join(format!("hbr_baseline/{name}_level{level}.obj"))).unwrap());
+            assert_eq!(cur.positions.len(), want.len(), "{name} level {level}: vertex count");
+            let d = point_set_distance(&cur.positions, &want);
+            eprintln!("{name} level {level}: {} vertices, max distance {d:.2e}", want.len());
+            assert!(d <= 2e-6 * scale.max(1.0), "{name} level {level}: {d} from Hbr");
+        }
+        assert_eq!(cur.triangles.len(), base.triangles.len() * 4usize.pow(max_level + 1));
+    }
+}
+
+#[test]
+fn loop_rules_and_limits() {
+    // Loop's original β: 3/16 at valence 3, 1/16 at the regular valence 6.
+    assert!((loop_beta(3) - 3.0 / 16.0).abs() < 1e-7);
+    assert!((loop_beta(6) - 1.0 / 16.0).abs() < 1e-7);
+    // A flat grid stays flat, and its interior vertices stay put (affine
+    // invariance of the masks).
+    let text = "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\nf 1 2 5\nf 1 5 4\nf 2 3 6\nf 2 6 5\n";
+    let m = read_obj_with_tags(text).unwrap();
+    let s = subdivide(&m, 3).unwrap();
+    assert!(s.positions.iter().all(|p| p.z == 0.0));
+    // On a sharp edge the new point is the midpoint; on a smooth one it is
+    // ⅜(a + b) + ⅛(c + d). (Tetrahedron, edge 0–1 sharp.)
+    let tet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\nt crease 2/1/0 0 1 10\n";
+    let s = subdivide_once(&read_obj_with_tags(tet).unwrap()).unwrap();
+    assert!(s.positions.iter().any(|p| (*p - Vec3::new(0.5, 0.0, 0.0)).length() < 1e-6), "the sharp edge's midpoint");
+    let smooth = Vec3::new(0.0, 0.0, 0.0) * 0.375 + Vec3::new(0.0, 1.0, 0.0) * 0.375 + (Vec3::new(1.0, 0.0, 0.0) + Vec3::new(0.0, 0.0, 1.0)) * 0.125;
+    assert!(s.positions.iter().any(|p| (*p - smooth).length() < 1e-6), "a smooth edge's point");
+    // And the sharp edge's children stay sharp for the next 9 steps.
+    assert_eq!(s.creases.len(), 2);
+    assert!(s.creases.values().all(|&c| c == 9.0));
+    // Errors: non-triangles, Chaikin.
+    assert!(read_obj_with_tags("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n").unwrap_err().contains("triangles"));
+    assert!(read_obj_with_tags("t creasemethod 0/0/1 chaikin\n").unwrap_err().contains("Chaikin"));
+}
+
+#[test]
+fn the_subdivide_command_writes_what_hbr_makes() {
+    let Some(assets) = shared_assets() else { return };
+    let dir = assets.join("subdiv/opensubdiv");
+    let out = output_dir().join("creases1_l2.obj");
+    let (code, err) = cli(&["subdivide", &dir.join("obj/loop_cube_creases1.obj").to_string_lossy(), "--levels", "2", "-o", &out.to_string_lossy()], &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let got = read_points(&std::fs::read_to_string(&out).unwrap());
+    let want = read_points(&std::fs::read_to_string(dir.join("hbr_baseline/loop_cube_creases1_level1.obj")).unwrap());
+    assert!(point_set_distance(&got, &want) < 1e-5, "the written mesh is not Hbr's");
+    let (code, err) = cli(&["subdivide", "no_such.obj", "--levels", "1"], &[]);
+    assert_eq!(code, Some(2), "{err}");
+}
+
+#[test]
+fn scenes_subdivide_meshes_with_crease_levels() {
+    let cube = "vertices = [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1], [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]]\nindices = [[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4], [3, 7, 6], [3, 6, 2], [0, 4, 7], [0, 7, 3], [1, 2, 6], [1, 6, 5]]\n";
+    let scene = |sub: &str| format!("[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nmaterial = \"m\"\n{cube}subdivision = {sub}\n");
+    let d = liar_gpu::scene_data::build_scene(&scene_from_str("s.toml", &scene("{ levels = 2 }")));
+    assert_eq!(d.triangles.len(), 12 * 16);
+    // Creases keep the cube's corners out further than the smooth surface.
+    let extent = |d: &liar_gpu::scene_data::SceneData| d.triangles.iter().flat_map(|t| [t.p0, t.p1, t.p2]).map(|p| Vec3::from(p).length()).fold(0.0f32, f32::max);
+    let smooth = extent(&d);
+    let creased = extent(&liar_gpu::scene_data::build_scene(&scene_from_str("s.toml", &scene("{ levels = 2, auto_crease = { level = 10, max_angle = 60 } }"))));
+    assert!(creased > smooth + 0.2, "auto_crease keeps the cube's edges: {creased} vs {smooth}");
+    // A crease between vertices that share no edge is a located error.
+    let e = liar_gpu::scene::parse_scene(std::path::Path::new("s.toml"), &scene("{ levels = 1, creases = [[0, 6, 2]] }")).unwrap_err().to_string();
+    assert!(e.contains("share no edge") && e.contains("s.toml:"), "{e}");
+}
