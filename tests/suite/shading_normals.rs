@@ -130,3 +130,57 @@ fn gpu_photon_mapping_with_shading_normals_matches_the_cpu() {
     let cmp = compare(&Estimate::from_film(&c), &Estimate::from_film(&g), 8);
     assert!(cmp.pass(), "CPU vs GPU photon mapping with shading normals: {cmp}");
 }
+
+/// The PLY reader is fuzzed like the scene parser: every prefix and
+/// thousands of byte-mangled variants of an ASCII and a binary file with
+/// normals give a result or an error, never a panic; and the OBJ tag reader
+/// of the subdivision code the same.
+#[test]
+fn mangled_mesh_files_never_panic() {
+    let ascii = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0 0 0 1\n1 0 0 0.6 0 0.8\n0 1 0 0 0.6 0.8\n3 0 1 2\n".as_bytes().to_vec();
+    let mut binary = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+    for v in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+        for c in v {
+            binary.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    binary.push(3);
+    for i in [0i32, 1, 2] {
+        binary.extend_from_slice(&i.to_le_bytes());
+    }
+    use liar_gpu::scene::mesh_file::parse_ply;
+    assert!(parse_ply(&ascii).unwrap().normals.is_some());
+    assert_eq!(parse_ply(&binary).unwrap().indices.len(), 1);
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nt crease 2/1/0 0 1 2.5\nt corner 1/1/0 3 1\n".as_bytes().to_vec();
+    let mut x = 777u32;
+    for (name, good) in [("ascii", &ascii), ("binary", &binary), ("obj", &obj)] {
+        for end in 0..good.len() {
+            let r = std::panic::catch_unwind(|| {
+                if name == "obj" {
+                    let _ = liar_gpu::geometry::subdivision::read_obj_with_tags(&String::from_utf8_lossy(&good[..end]));
+                } else {
+                    let _ = parse_ply(&good[..end]);
+                }
+            });
+            assert!(r.is_ok(), "{name}: a prefix of {end} bytes panicked");
+        }
+        for i in 0..3000 {
+            let mut bytes = good.clone();
+            for _ in 0..1 + i % 6 {
+                x = liar_gpu::rng::pcg_hash(x);
+                let at = x as usize % bytes.len();
+                bytes[at] = if x & 1 == 0 { (x >> 8) as u8 } else { b" \n0-9.e/tfv"[(x >> 20) as usize % 11] };
+            }
+            let r = std::panic::catch_unwind(|| {
+                if name == "obj" {
+                    if let Ok(m) = liar_gpu::geometry::subdivision::read_obj_with_tags(&String::from_utf8_lossy(&bytes)) {
+                        let _ = liar_gpu::geometry::subdivision::subdivide(&m, 1);
+                    }
+                } else {
+                    let _ = parse_ply(&bytes);
+                }
+            });
+            assert!(r.is_ok(), "{name}: mangled variant {i} panicked");
+        }
+    }
+}
