@@ -107,7 +107,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         let (light_flags, sides) = if shape.two_sided { (tags::LIGHT_TWO_SIDED, 2.0) } else { (0, 1.0) };
         match &shape.geometry {
             Geometry::Triangles { positions, indices, normals } => {
-                for t in indices {
+                for (k, t) in indices.iter().enumerate() {
                     let [p0, p1, p2] = t.map(|i| positions[i as usize]);
                     let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
                     let mut light = tags::NONE;
@@ -119,7 +119,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                     let (mut tflags, mut n) = (flags, [0u32; 3]);
                     if let Some(ns) = normals {
                         tflags |= tags::FLAG_SHADING_NORMALS;
-                        n = t.map(|i| crate::sampling::oct_encode(ns[i as usize]));
+                        n = ns[k].map(crate::sampling::oct_encode);
                     }
                     triangles.push(Triangle {
                         p0: p0.into(),

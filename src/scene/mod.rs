@@ -74,8 +74,8 @@ pub enum MaterialDesc {
 pub enum Geometry {
     Sphere { center: Vec3, radius: f32 },
     /// Triangles in world space (quads, cubes and meshes all end up here).
-    /// Optional per-vertex shading normals (world space, unit).
-    Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normals: Option<Vec<Vec3>> },
+    /// Optional shading normals per triangle corner (world space, unit).
+    Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normals: Option<Vec<[Vec3; 3]>> },
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -48,7 +48,7 @@ pub mod keys {
         "nv",
     ];
     pub const SHAPE: &[&str] =
-        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "subdivision"];
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision"];
     pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -445,9 +445,9 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
         "quad" => &["vertices"],
         "cube" => &[],
         "disk" => &["center", "radius", "normal", "segments"],
-        _ => &["vertices", "indices", "file", "smooth", "subdivision"],
+        _ => &["vertices", "indices", "file", "smooth", "max_angle", "subdivision"],
     };
-    for key in ["center", "radius", "vertices", "indices", "file", "smooth", "normal", "segments", "subdivision"] {
+    for key in ["center", "radius", "vertices", "indices", "file", "smooth", "max_angle", "normal", "segments", "subdivision"] {
         if let (Some(val), false) = (t.get(key), allowed.contains(&key)) {
             let exp = if allowed.is_empty() { "no geometry keys".to_string() } else { allowed.join(", ") };
             return err(val.span(), format!("`{key}` does not apply to a {}", kind.get_ref()), exp);
@@ -536,18 +536,23 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
         Some(sv) => subdivide_mesh(t, sv, dir, data)?,
     };
     // Shading normals: the file's, unless `smooth = false`; with `smooth =
-    // true` and none in the file, angle-weighted vertex normals.
+    // true` and none in the file, angle-weighted ones, split where faces
+    // meet at more than `max_angle`.
     let smooth = if t.has("smooth") { Some(t.boolean("smooth", false)?) } else { None };
-    let normals = match (smooth, data.normals) {
+    if let (Some(v), false) = (t.get("max_angle"), smooth == Some(true)) {
+        return err(v.span(), "`max_angle` applies to computed smooth normals", "smooth = true, or no `max_angle`");
+    }
+    let max_angle = (t.number("max_angle", Some(180.0), 0.0, 180.0)? as f32).to_radians();
+    let normals: Option<Vec<[Vec3; 3]>> = match (smooth, data.normals) {
         (Some(false), _) => None,
-        (_, Some(n)) => Some(n),
-        (Some(true), None) => Some(smooth_normals(&data.positions, &data.indices)),
+        (_, Some(n)) => Some(data.indices.iter().map(|tri| tri.map(|i| n[i as usize])).collect()),
+        (Some(true), None) => Some(smooth_corner_normals(&data.positions, &data.indices, max_angle)),
         (None, None) => None,
     };
     let Geometry::Triangles { positions, indices, .. } = triangles(data.positions, data.indices, xf) else { unreachable!() };
     // Normals transform by the inverse transpose.
     let nm = glam::Mat3::from_mat4(*xf).inverse().transpose();
-    let normals = normals.map(|ns| ns.into_iter().map(|n| (nm * n).normalize_or(Vec3::Z)).collect());
+    let normals = normals.map(|ns| ns.into_iter().map(|c| c.map(|n| (nm * n).normalize_or(Vec3::Z))).collect());
     Ok(Geometry::Triangles { positions, indices, normals })
 }
 
@@ -635,6 +640,41 @@ fn inline_mesh(t: &Table) -> Result<MeshData> {
     // Indices were range-checked and vertices finite-checked above.
     let m = MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(), normals: None };
     Ok(m)
+}
+
+/// Angle-weighted normals per triangle corner: at each corner, the faces
+/// around its vertex whose normals are within `max_angle` of this face's
+/// (π: all of them, plain smooth vertex normals).
+pub fn smooth_corner_normals(positions: &[Vec3], indices: &[[u32; 3]], max_angle: f32) -> Vec<[Vec3; 3]> {
+    let face: Vec<Vec3> = indices.iter().map(|t| {
+        let p = t.map(|i| positions[i as usize]);
+        (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
+    }).collect();
+    // Faces around each vertex with the corner angle there.
+    let mut around: Vec<Vec<(u32, f32)>> = vec![Vec::new(); positions.len()];
+    for (f, t) in indices.iter().enumerate() {
+        let p = t.map(|i| positions[i as usize]);
+        for k in 0..3 {
+            let (a, b) = ((p[(k + 1) % 3] - p[k]).normalize_or_zero(), (p[(k + 2) % 3] - p[k]).normalize_or_zero());
+            around[t[k] as usize].push((f as u32, a.dot(b).clamp(-1.0, 1.0).acos()));
+        }
+    }
+    let cos_max = max_angle.cos();
+    indices
+        .iter()
+        .enumerate()
+        .map(|(f, t)| {
+            t.map(|v| {
+                let mut n = Vec3::ZERO;
+                for &(g, angle) in &around[v as usize] {
+                    if max_angle >= std::f32::consts::PI || face[g as usize].dot(face[f]) >= cos_max {
+                        n += face[g as usize] * angle;
+                    }
+                }
+                n.normalize_or(face[f])
+            })
+        })
+        .collect()
 }
 
 /// Angle-weighted vertex normals (Thürmer and Wüthrich 1998).

@@ -184,3 +184,25 @@ fn mangled_mesh_files_never_panic() {
         }
     }
 }
+
+/// `max_angle` splits smooth normals where faces meet at a sharper angle:
+/// a cube with `max_angle = 45` keeps its face normals (its two triangles
+/// per face are coplanar, its faces meet at 90°); without it the corners
+/// average the three faces.
+#[test]
+fn smooth_normals_split_at_max_angle() {
+    let cube = "vertices = [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1], [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]]\nindices = [[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4], [3, 7, 6], [3, 6, 2], [0, 4, 7], [0, 7, 3], [1, 2, 6], [1, 6, 5]]\n";
+    let scene = |extra: &str| format!("[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nmaterial = \"m\"\n{cube}smooth = true\n{extra}");
+    let split = liar_gpu::scene_data::build_scene(&scene_from_str("c.toml", &scene("max_angle = 45\n")));
+    for t in &split.triangles {
+        let n = liar_gpu::geometry::triangle::triangle_normal(t);
+        for e in [t.n0, t.n1, t.n2] {
+            assert!((liar_gpu::sampling::oct_decode(e) - n).length() < 1e-3, "a split normal is the face's");
+        }
+    }
+    let smooth = liar_gpu::scene_data::build_scene(&scene_from_str("c.toml", &scene("")));
+    let d = liar_gpu::sampling::oct_decode(smooth.triangles[0].n0);
+    assert!((d.abs() - Vec3::splat(1.0 / 3f32.sqrt())).length() < 1e-3, "a corner averages three faces: {d}");
+    let e = liar_gpu::scene::parse_scene(std::path::Path::new("c.toml"), &scene("").replace("smooth = true\n", "max_angle = 30\n")).unwrap_err().to_string();
+    assert!(e.contains("max_angle") && e.contains("c.toml:"), "{e}");
+}
