@@ -560,11 +560,13 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
 /// `subdivision = { levels, creases = [[v0, v1, level], …], auto_crease =
 /// { level, max_angle }, boundary }`: Loop subdivision on the host, creases
 /// also from an OBJ file's `t crease` / `t corner` / `t interpolateboundary`
-/// tags. File normals do not survive it (use `smooth = true`).
+/// tags. A file's vertex normals are carried through with the same masks
+/// (the stencils depend only on topology and sharpness), then normalised.
 fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<MeshData> {
     use crate::geometry::subdivision::{read_obj_with_tags, subdivide, Boundary, SubdivMesh};
     let st = Table::from_value("subdivision", sv, &["levels", "creases", "auto_crease", "boundary"])?;
     let levels = st.integer("levels", None, 0, 8)? as u32;
+    let file_normals = data.normals;
     let mut m = SubdivMesh { positions: data.positions, triangles: data.indices, creases: Default::default(), corners: Default::default(), boundary: Boundary::EdgeOnly };
     // An OBJ's own tags (its vertex order, not tobj's).
     if let Some(f) = t.get("file") {
@@ -606,7 +608,16 @@ fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<M
         }
     }
     let s = subdivide(&m, levels).map_err(|e| SpanError { span: sv.span(), message: format!("cannot subdivide: {e}"), expected: Some("a manifold triangle mesh".into()) })?;
-    Ok(MeshData { positions: s.positions, indices: s.triangles, normals: None })
+    // Vertex normals through the same stencils (the OBJ reread above keeps
+    // the file's vertex order only when tobj did not split vertices).
+    let normals = match file_normals.filter(|n| n.len() == m.positions.len()) {
+        Some(n) => {
+            let carried = subdivide(&SubdivMesh { positions: n, ..m.clone() }, levels).map_err(|e| SpanError { span: sv.span(), message: format!("cannot subdivide: {e}"), expected: None })?;
+            Some(carried.positions.into_iter().map(|v| v.normalize_or(Vec3::Z)).collect())
+        }
+        None => None,
+    };
+    Ok(MeshData { positions: s.positions, indices: s.triangles, normals })
 }
 
 fn inline_mesh(t: &Table) -> Result<MeshData> {

@@ -113,3 +113,33 @@ fn scenes_subdivide_meshes_with_crease_levels() {
     let e = liar_gpu::scene::parse_scene(std::path::Path::new("s.toml"), &scene("{ levels = 1, creases = [[0, 6, 2]] }")).unwrap_err().to_string();
     assert!(e.contains("share no edge") && e.contains("s.toml:"), "{e}");
 }
+
+/// A PLY's vertex normals go through the subdivision with the positions'
+/// own masks: on a sphere-like mesh (an octahedron with normals pointing
+/// out of its centre) they stay close to the subdivided surface's
+/// computed normals.
+#[test]
+fn file_normals_are_carried_through_subdivision() {
+    let dir = output_dir().join("subdiv");
+    std::fs::create_dir_all(&dir).unwrap();
+    let ply = dir.join("octa.ply");
+    let v = [[1.0f32, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+    let f = [[0, 2, 4], [4, 2, 1], [1, 2, 5], [5, 2, 0], [4, 3, 0], [1, 3, 4], [5, 3, 1], [0, 3, 5]];
+    let mut text = format!("ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nelement face 8\nproperty list uchar int vertex_indices\nend_header\n");
+    for p in v {
+        text += &format!("{} {} {} {} {} {}\n", p[0], p[1], p[2], p[0], p[1], p[2]);
+    }
+    for t in f {
+        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+    }
+    std::fs::write(&ply, text).unwrap();
+    let toml = format!("[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nmaterial = \"m\"\nfile = \"{}\"\nsubdivision = {{ levels = 3 }}\n", ply.display());
+    let d = liar_gpu::scene_data::build_scene(&scene_from_str("o.toml", &toml));
+    assert_eq!(d.triangles.len(), 8 * 64);
+    assert!(d.triangles.iter().all(|t| t.flags & liar_gpu::layout::tags::FLAG_SHADING_NORMALS != 0));
+    // Radial normals stay radial (within a few degrees) on the subdivided mesh.
+    for t in &d.triangles {
+        let p = Vec3::from(t.p0).normalize();
+        assert!(liar_gpu::sampling::oct_decode(t.n0).dot(p) > 0.98, "a carried normal strays from radial");
+    }
+}
