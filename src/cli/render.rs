@@ -312,7 +312,7 @@ pub fn render(args: RenderArgs) -> i32 {
         },
     };
     bar.finish_and_clear();
-    let r = match result {
+    let mut r = match result {
         Ok(r) => r,
         Err((code, e)) => {
             eprintln!("error: {e}");
@@ -321,7 +321,7 @@ pub fn render(args: RenderArgs) -> i32 {
     };
     let outputs: Vec<PathBuf> = match &plan {
         Some(p) => {
-            let accum = r.accum.clone().expect("the path tracer keeps exact sums");
+            let accum = r.accum.take().expect("the path tracer keeps exact sums");
             let header = PartHeader {
                 renderer: format!("liar-gpu {}", env!("CARGO_PKG_VERSION")),
                 scene: args.scene.display().to_string(),

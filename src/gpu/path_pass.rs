@@ -113,8 +113,7 @@ pub fn render_gpu(
     spp: u32,
     progress: &dyn Fn(u64),
 ) -> Result<(Film, GpuStats), GpuError> {
-    let (acc, stats) = render_gpu_exact(ctx, scene, &Features::of_scene(scene), first_sample, spp, progress)?;
-    Ok((acc.to_film(), stats))
+    render_gpu_with(ctx, scene, &Features::of_scene(scene), first_sample, spp, progress)
 }
 
 /// [`render_gpu`] with an explicit feature set (benchmarks, experiments).

@@ -576,8 +576,7 @@ fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<M
             m = read_obj_with_tags(&text).map_err(|e| SpanError { span: f.span(), message: format!("{}: {e}", name.get_ref()), expected: Some("a triangle mesh for Loop subdivision".into()) })?;
         }
     }
-    if let Some(b) = st.get("boundary") {
-        let _ = b;
+    if st.has("boundary") {
         m.boundary = match st.choice("boundary", None, &["edge_only", "edge_and_corner"])?.get_ref().as_str() {
             "edge_only" => Boundary::EdgeOnly,
             _ => Boundary::EdgeAndCorner,

@@ -45,6 +45,19 @@ pub fn render_cpu(data: &SceneData, spp: u32, threads: usize) -> Film {
     liar_gpu::cpu::render_cpu(data, 0, spp, Some(threads), &|_| {}).unwrap().0
 }
 
+/// Path-traced reference of `scene` (CPU, `spp` samples, its own seed), for
+/// comparisons with photon mapping.
+pub fn path_reference(scene: &SceneData, spp: u32) -> Film {
+    let mut s = scene.clone();
+    s.frame.seed ^= 0x5eed;
+    render_cpu(&s, spp, 2)
+}
+
+/// Mean luminance of an image.
+pub fn mean_luminance(f: &Film) -> f64 {
+    f.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).sum::<f64>() / (f.width * f.height) as f64
+}
+
 /// Writes the actual image of a failed comparison for inspection.
 pub fn dump(name: &str, film: &Film) {
     let path = output_dir().join(format!("{name}.exr"));

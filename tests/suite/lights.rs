@@ -17,6 +17,20 @@ fn scene(toml: &str) -> SceneData {
     build_scene(&scene_from_str("lights.toml", toml))
 }
 
+/// p-value of the chi-square test that directions are uniform in the cone
+/// of half-angle acos(`cos_max`) about `axis` (20 × 20 cells in (cos θ, φ)).
+fn cone_uniformity_pvalue(dirs: &[Vec3], axis: Vec3, cos_max: f32) -> f64 {
+    let (t, b) = liar_gpu::sampling::onb(axis);
+    let mut counts = vec![0.0f64; 400];
+    for d in dirs {
+        let i = (((d.dot(axis) - cos_max) / (1.0 - cos_max)) as f64 * 20.0).clamp(0.0, 19.0) as usize;
+        let phi = d.dot(b).atan2(d.dot(t)).rem_euclid(std::f32::consts::TAU);
+        let j = ((phi / std::f32::consts::TAU) as f64 * 20.0).min(19.0) as usize;
+        counts[i * 20 + j] += 1.0;
+    }
+    chi2_pvalue(&counts, &vec![dirs.len() as f64 / 400.0; 400])
+}
+
 const CAMERA: &str = "[camera]\nposition = [0, 3, 0.001]\nlook_at = [0, 0, 0]\nup = [0, 0, -1]\nfov = 60\nresolution = [32, 32]\n";
 
 #[test]
@@ -27,10 +41,8 @@ fn sphere_lights_are_sampled_uniformly_in_their_cone() {
     let axis = (c - p).normalize();
     let d2 = (c - p).length_squared();
     let cos_max = (1.0 - 0.49 / d2).sqrt();
-    let (t, b) = liar_gpu::sampling::onb(axis);
-    let (nc, np) = (20usize, 20usize);
-    let mut counts = vec![0.0f64; nc * np];
     let n = 200_000u32;
+    let mut dirs = Vec::with_capacity(n as usize);
     for k in 0..n {
         let key = rng_key(3, k, 0);
         let ls = sample_light(&s, p, rng_f32(key, 0), rng_f32(key, 1), rng_f32(key, 2));
@@ -42,13 +54,9 @@ fn sphere_lights_are_sampled_uniformly_in_their_cone() {
         let nrm = (hit - c).normalize();
         let mis = area_light_pdf(&s, &s.lights[0], p, ls.dist, -nrm.dot(ls.wi));
         assert!((mis - ls.pdf).abs() <= 1e-4 * ls.pdf, "MIS pdf {mis} vs sampled {}", ls.pdf);
-        let i = (((cos - cos_max) / (1.0 - cos_max)) as f64 * nc as f64).clamp(0.0, nc as f64 - 1.0) as usize;
-        let phi = ls.wi.dot(b).atan2(ls.wi.dot(t)).rem_euclid(std::f32::consts::TAU);
-        let j = ((phi / std::f32::consts::TAU) as f64 * np as f64).min(np as f64 - 1.0) as usize;
-        counts[i * np + j] += 1.0;
+        dirs.push(ls.wi);
     }
-    let expected = vec![n as f64 / (nc * np) as f64; nc * np];
-    let p_value = chi2_pvalue(&counts, &expected);
+    let p_value = cone_uniformity_pvalue(&dirs, axis, cos_max);
     assert!(p_value > 0.01, "cone samples are not uniform: p = {p_value:.3e}");
     // Inside the sphere the light falls back to area sampling, still valid.
     let inside = sample_light(&s, c + Vec3::new(0.1, 0.0, 0.0), 0.5, 0.3, 0.7);
@@ -142,10 +150,6 @@ fn two_sided_area_lights_glow_on_both_sides() {
     assert!(ls.pdf > 0.0 && ls.radiance.x == 2.0, "{ls:?}");
 }
 
-fn mean_luminance(f: &liar_gpu::film::Film) -> f64 {
-    f.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).sum::<f64>() / (f.width * f.height) as f64
-}
-
 /// Photons from spot, point, directional and two-sided area lights and an
 /// environment map (importance-sampled) light the scene as path tracing
 /// does (the 2 % bound of photon.rs).
@@ -165,9 +169,7 @@ fn photons_leave_every_light_kind() {
     cases.push(("environment map", small(sun, 32, 1, 11).1));
     for (name, s) in cases {
         let pm = render_photon_cpu(&s, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
-        let mut ps = s.clone();
-        ps.frame.seed ^= 0x5eed;
-        let pt = render_cpu(&ps, 512, 2);
+        let pt = path_reference(&s, 512);
         let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
         let rel = (a - b) / b;
         eprintln!("{name}: photon {a:.5} vs path {b:.5}: {:.3} %", 100.0 * rel);
@@ -235,16 +237,8 @@ fn the_wgsl_light_sampler_agrees_and_matches_its_pdf() {
             let c = Vec3::new(0.3, 2.0, -0.5);
             let axis = (c - p).normalize();
             let cos_max = (1.0 - 0.49 / (c - p).length_squared()).sqrt();
-            let (t, b) = liar_gpu::sampling::onb(axis);
-            let mut counts = vec![0.0f64; 400];
-            for i in 0..n as usize {
-                let d = Vec3::new(g[2 * i][0], g[2 * i][1], g[2 * i][2]);
-                let ci = (((d.dot(axis) - cos_max) / (1.0 - cos_max)) as f64 * 20.0).clamp(0.0, 19.0) as usize;
-                let phi = d.dot(b).atan2(d.dot(t)).rem_euclid(std::f32::consts::TAU);
-                let pj = ((phi / std::f32::consts::TAU) as f64 * 20.0).min(19.0) as usize;
-                counts[ci * 20 + pj] += 1.0;
-            }
-            let pv = crate::chi2::chi2_pvalue(&counts, &vec![n as f64 / 400.0; 400]);
+            let dirs: Vec<Vec3> = (0..n as usize).map(|i| Vec3::new(g[2 * i][0], g[2 * i][1], g[2 * i][2])).collect();
+            let pv = cone_uniformity_pvalue(&dirs, axis, cos_max);
             assert!(pv > alpha(2), "{name}: chi-square of the GPU's cone samples p = {pv:.3e}");
             continue;
         }

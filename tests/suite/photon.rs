@@ -7,7 +7,6 @@
 use glam::Vec3;
 use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, PassStats};
 use liar_gpu::cpu::thread_pool;
-use liar_gpu::film::Film;
 use liar_gpu::gpu::compose::{compose, Features};
 use liar_gpu::gpu::photon_pass::{render_photon_gpu, GpuPhotonMapper};
 use liar_gpu::integrator::photon::gather::PhotonMaps;
@@ -117,17 +116,6 @@ fn a_scene_without_specular_surfaces_stores_no_caustics_and_compiles_no_caustic_
     }
     let glass = liar_gpu::scene_data::build_scene(&load("scenes/cornell_glass.toml"));
     assert!(compose("integrator/photon/gather.wgsl", &Features::of_scene(&glass)).unwrap().contains("fn irradiance_cone"));
-}
-
-/// Path-traced reference of `scene` (CPU, `spp` samples, its own seed).
-fn path_reference(scene: &SceneData, spp: u32) -> Film {
-    let mut s = scene.clone();
-    s.frame.seed ^= 0x5eed;
-    render_cpu(&s, spp, 2)
-}
-
-fn mean_luminance(f: &Film) -> f64 {
-    f.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).sum::<f64>() / (f.width * f.height) as f64
 }
 
 /// Bias bound. A density estimate of radius r is exact where the irradiance

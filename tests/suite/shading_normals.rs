@@ -55,11 +55,8 @@ fn photon_mapping_agrees_with_path_tracing_on_a_smooth_shaded_mesh() {
     let data = liar_gpu::scene_data::build_scene(&scene_from_str("octahedron.toml", OCTAHEDRON));
     assert!(data.triangles.iter().any(|t| t.flags & liar_gpu::layout::tags::FLAG_SHADING_NORMALS != 0));
     let pm = render_photon_cpu(&data, &PhotonSettings { gather_rays: 32, ..Default::default() }, Some(2), &|_| {}).unwrap().0;
-    let mut ps = data.clone();
-    ps.frame.seed ^= 0x5eed;
-    let pt = render_cpu(&ps, 1024, 2);
-    let lum = |f: &liar_gpu::film::Film| f.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).sum::<f64>() / (f.width * f.height) as f64;
-    let (a, b) = (lum(&pm), lum(&pt));
+    let pt = path_reference(&data, 1024);
+    let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
     let rel = (a - b) / b;
     eprintln!("smooth octahedron: photon {a:.5} vs path {b:.5}: {:.3} %", 100.0 * rel);
     assert!(rel.abs() < 0.02, "photon mapping differs from path tracing by {:.2} %", 100.0 * rel);
@@ -100,11 +97,8 @@ fn photons_scattered_by_shading_normals_carry_the_adjoint_factor() {
     let data = liar_gpu::scene_data::build_scene(&scene_from_str("octahedron_spot.toml", &toml));
     let s = PhotonSettings { count: 400_000, gather_rays: 8, final_gather: false, ..Default::default() };
     let pm = render_photon_cpu(&data, &s, Some(2), &|_| {}).unwrap().0;
-    let mut ps = data.clone();
-    ps.frame.seed ^= 0x5eed;
-    let pt = render_cpu(&ps, 1024, 2);
-    let lum = |f: &liar_gpu::film::Film| f.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).sum::<f64>() / (f.width * f.height) as f64;
-    let (a, b) = (lum(&pm), lum(&pt));
+    let pt = path_reference(&data, 1024);
+    let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
     let rel = (a - b) / b;
     eprintln!("octahedron bounce: photon maps {a:.6} vs path {b:.6}: {:.3} %", 100.0 * rel);
     assert!(rel.abs() < 0.05, "the photon maps differ from path tracing by {:.2} %", 100.0 * rel);

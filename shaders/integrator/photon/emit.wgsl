@@ -16,6 +16,14 @@ struct Emitted {
     power: vec3<f32>,
 }
 
+// A uniform point on the disk of radius r facing d behind the scene's
+// bounding sphere (centre c): where photons from infinity start.
+fn disk_origin(c: vec3<f32>, r: f32, d: vec3<f32>, u: f32, v: f32) -> vec3<f32> {
+    let basis = onb(d);
+    let disk = cosine_hemisphere(u, v);
+    return c - d * r + (basis.t * disk.x + basis.b * disk.y) * r;
+}
+
 fn emit_photon(key: u32) -> Emitted {
     let light = lights[select_light(rng_f32(key, PDIM_LIGHT_SELECT))];
     let le = v3(light.emission);
@@ -28,9 +36,7 @@ fn emit_photon(key: u32) -> Emitted {
         if (light.prim != NONE) {
             let es = env_sample(light.prim, rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
             let d = -es.dir;
-            let eb = onb(d);
-            let disk = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
-            let o = c - d * r + (eb.t * disk.x + eb.b * disk.y) * r;
+            let o = disk_origin(c, r, d, rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
             var flux = vec3<f32>(0.0);
             if (es.pdf > 0.0) {
                 flux = env_eval(light.prim, es.dir) * (PI * r * r / es.pdf * scale);
@@ -39,9 +45,7 @@ fn emit_photon(key: u32) -> Emitted {
         }
 #endif
         let d = -uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
-        let basis = onb(d);
-        let disk = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
-        let o = c - d * r + (basis.t * disk.x + basis.b * disk.y) * r;
+        let o = disk_origin(c, r, d, rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
         return Emitted(Ray(o, d), le * (PI * r * r * 4.0 * PI * scale));
     }
 #endif
@@ -64,9 +68,7 @@ fn emit_photon(key: u32) -> Emitted {
         let d = v3(light.direction);
         let c = params.scene_sphere.xyz;
         let r = params.scene_sphere.w;
-        let db = onb(d);
-        let disk = cosine_hemisphere(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
-        let o = c - d * r + (db.t * disk.x + db.b * disk.y) * r;
+        let o = disk_origin(c, r, d, rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
         return Emitted(Ray(o, d), le * (PI * r * r * scale));
     }
 #endif

@@ -38,6 +38,15 @@ pub enum PhotonMap {
     Global,
 }
 
+/// A uniform point on the disk of radius `r` that faces direction `d`,
+/// behind the scene's bounding sphere (centre `c`): where photons from
+/// infinity (the sky, environment maps, directional lights) start.
+fn disk_origin(c: Vec3, r: f32, d: Vec3, u: f32, v: f32) -> Vec3 {
+    let (t, b) = onb(d);
+    let disk = cosine_hemisphere(u, v);
+    c - d * r + (t * disk.x + b * disk.y) * r
+}
+
 /// A photon's starting ray and flux.
 pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, Vec3) {
     let u = |d: u32| rng_f32(key, d);
@@ -54,16 +63,12 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
             // distribution, flux L(ω)/pdf(ω) through the disk.
             let (w, pdf) = crate::lights::envmap::env_sample(&scene.env_data, u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
             let d = -w;
-            let (t, b) = onb(d);
-            let disk = cosine_hemisphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
-            let o = c - d * r + (t * disk.x + b * disk.y) * r;
+            let o = disk_origin(c, r, d, u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
             let flux = if pdf > 0.0 { crate::lights::envmap::env_eval(&scene.env_data, w) * (PI * r * r / pdf * scale) } else { Vec3::ZERO };
             return (Ray { origin: o, dir: d }, flux);
         }
         let d = -uniform_sphere(u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1));
-        let (t, b) = onb(d);
-        let disk = cosine_hemisphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
-        let o = c - d * r + (t * disk.x + b * disk.y) * r;
+        let o = disk_origin(c, r, d, u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
         return (Ray { origin: o, dir: d }, le * (PI * r * r * 4.0 * PI * scale));
     }
     match light.kind {
@@ -86,9 +91,7 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
             let d = Vec3::from(light.direction);
             let c = Vec3::new(params.scene_sphere[0], params.scene_sphere[1], params.scene_sphere[2]);
             let r = params.scene_sphere[3];
-            let (t, b) = onb(d);
-            let disk = cosine_hemisphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
-            let o = c - d * r + (t * disk.x + b * disk.y) * r;
+            let o = disk_origin(c, r, d, u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
             return (Ray { origin: o, dir: d }, le * (PI * r * r * scale));
         }
         _ => {}
