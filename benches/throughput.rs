@@ -3,7 +3,15 @@
 //! Stanford bunny in it), BVH2 and CWBVH kernels, GPU time from timestamp
 //! queries. Every figure names its device.
 //!
-//! `cargo bench --bench throughput [-- CPU_SPP [GPU_SPP]]`
+//! `cargo bench --bench throughput [-- CPU_SPP [GPU_SPP]] [--cpu-only] [--rounds=R]`
+//!
+//! `--rounds=R`: the CPU rows of a scene take turns R times and each keeps
+//! its fastest round (this machine is shared; best-of-R is the steadiest
+//! figure).
+//!
+//! Each CPU row also prints the first 12 hex digits of the SHA-256 of its
+//! image's mean (f32 bits): a speed change to the CPU reference must leave
+//! it as it is.
 
 use std::path::Path;
 
@@ -30,6 +38,18 @@ fn bunny_scene(root: &Path) -> Option<SceneData> {
     Some(build_scene(&desc))
 }
 
+/// SHA-256 of the image's mean pixel values (f32 bits), 12 hex digits.
+fn image_hash(film: &liar_gpu::film::Film) -> String {
+    use sha2::Digest;
+    let mut h = sha2::Sha256::new();
+    for p in film.mean() {
+        for c in p {
+            h.update(c.to_bits().to_le_bytes());
+        }
+    }
+    h.finalize().iter().take(6).map(|b| format!("{b:02x}")).collect()
+}
+
 struct Row {
     scene: &'static str,
     device: String,
@@ -42,6 +62,8 @@ struct Row {
 
 fn main() {
     let args: Vec<u32> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let cpu_only = std::env::args().any(|a| a == "--cpu-only");
+    let rounds: usize = std::env::args().find_map(|a| a.strip_prefix("--rounds=").and_then(|r| r.parse().ok())).unwrap_or(1).max(1);
     let cpu_spp = args.first().copied().unwrap_or(32);
     let gpu_spp = args.get(1).copied().unwrap_or(4);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -52,16 +74,29 @@ fn main() {
         None => println!("(bunny scene skipped: ../shared/assets not found)"),
     }
     let cpu = format!("CPU {} ({} threads)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
-    let gpu = GpuContext::new(None).map_err(|e| println!("(GPU rows skipped: {e})")).ok();
+    let gpu = if cpu_only { None } else { GpuContext::new(None).map_err(|e| println!("(GPU rows skipped: {e})")).ok() };
     let mut rows = Vec::new();
     for (name, scene) in &scenes {
         let with_cw = scene.clone().with_cwbvh();
-        for (bvh, s) in [("BVH2", scene), ("CWBVH", &with_cw)] {
-            let _ = liar_gpu::cpu::render_cpu(s, 0, 1, None, &|_| {});
-            let (_, st) = liar_gpu::cpu::render_cpu(s, 0, cpu_spp, None, &|_| {}).expect("cpu render");
+        let bvh2 = scene.clone().without_bvh4();
+        let configs = [("BVH4", scene), ("BVH2", &bvh2), ("CWBVH", &with_cw)];
+        // The machine is shared: the configurations take turns for `rounds`
+        // rounds and each row keeps its fastest round.
+        let mut best: Vec<Option<(liar_gpu::cpu::RenderStats, String)>> = vec![None; configs.len()];
+        for _ in 0..rounds {
+            for (k, (_, s)) in configs.iter().enumerate() {
+                let _ = liar_gpu::cpu::render_cpu(s, 0, 1, None, &|_| {});
+                let (film, st) = liar_gpu::cpu::render_cpu(s, 0, cpu_spp, None, &|_| {}).expect("cpu render");
+                if best[k].as_ref().is_none_or(|(b, _)| st.seconds < b.seconds) {
+                    best[k] = Some((st, image_hash(&film)));
+                }
+            }
+        }
+        for ((bvh, _), b) in configs.iter().zip(best) {
+            let (st, hash) = b.expect("at least one round");
             rows.push(Row {
                 scene: name,
-                device: format!("{cpu} {bvh}"),
+                device: format!("{cpu} {bvh} [{hash}]"),
                 spp: cpu_spp,
                 samples_s: st.samples as f64 / st.seconds,
                 rays_s: st.rays as f64 / st.seconds,
@@ -97,7 +132,7 @@ fn main() {
         }
     }
     println!("{:<18} {:<62} {:>5} {:>12} {:>12} {:>8} {:>8} {:>8}", "scene", "device", "spp", "samples/s", "rays/s", "wall s", "GPU s", "vs CPU");
-    // Ratios are against the first CPU row of each scene (BVH2).
+    // Ratios are against the first CPU row of each scene (BVH4, the default).
     let mut base = 0.0;
     let mut last_scene = "";
     for r in &rows {

@@ -21,6 +21,9 @@ pub struct SceneData {
     /// The same primitives in a compressed wide BVH, when asked for
     /// ([`SceneData::with_cwbvh`]; used by the GPU kernel with `BVH_CWBVH`).
     pub cwbvh: Option<crate::bvh::cwbvh::CwBvh>,
+    /// The BVH2 folded four-wide for the CPU backend (`bvh::bvh4`), which
+    /// traverses it by default; `None` makes the CPU use the BVH2 itself.
+    pub bvh4: Option<crate::bvh::bvh4::Bvh4>,
     /// Frame constants for sample range 0..0; the renderer fills the range.
     pub frame: Frame,
     /// The environment map's block (`lights::envmap`), empty without one;
@@ -33,6 +36,12 @@ impl SceneData {
     /// Also builds the CWBVH of the scene.
     pub fn with_cwbvh(mut self) -> Self {
         self.cwbvh = Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres));
+        self
+    }
+
+    /// Drops the BVH4, so that the CPU traverses the BVH2 (benches, tests).
+    pub fn without_bvh4(mut self) -> Self {
+        self.bvh4 = None;
         self
     }
 
@@ -220,7 +229,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.max_depth = desc.render.max_depth;
     frame.row_count = desc.camera.height;
     frame.seed = desc.render.seed;
-    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh, cwbvh: None, frame, env_data };
+    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4: crate::bvh::bvh4::Bvh4::from_bvh2(&bvh), bvh, cwbvh: None, frame, env_data };
     if sky_light != tags::NONE {
         // The sky's power over the scene: ∫L dω times the scene's mean
         // projected area (measured by parallel rays), not the bounding

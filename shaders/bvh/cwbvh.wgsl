@@ -36,7 +36,7 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
         let t0 = qmin * adj_inv + adj_o;
         let t1 = qmax * adj_inv + adj_o;
         let tnear = max(max(t0.x, t0.y), max(t0.z, 0.0));
-        let tfar = min(min(min(t1.x, t1.y), t1.z) * BOX_EXIT_SCALE, tmax);
+        let tfar = min(min(min(t1.x, t1.y), t1.z) * BOX_EXIT_SCALE, tmax * BOX_TIE_SCALE);
         if (tnear <= tfar) {
             let h = c / 4u;
             let sh = (c & 3u) * 8u;

@@ -29,21 +29,29 @@ fn box_entry(n: BvhNode, origin: vec3<f32>, inv: vec3<f32>, tmax: f32) -> f32 {
     let hi = max(t0, t1);
     let tnear = max(max(lo.x, lo.y), max(lo.z, 0.0));
     // Conservative exit (pbrt-v4), so a vertex on the box boundary stays in.
-    let tfar = min(min(min(hi.x, hi.y), hi.z) * BOX_EXIT_SCALE, tmax);
+    let tfar = min(min(min(hi.x, hi.y), hi.z) * BOX_EXIT_SCALE, tmax * BOX_TIE_SCALE);
     return select(BOX_MISS, tnear, tnear <= tfar);
+}
+
+// The closest hit is the smallest (t, primitive id): at equal t the smaller
+// id wins, so the hit does not depend on the order in which a BVH visits
+// primitives (BVH2 and CWBVH agree bit for bit). t = tmax itself is never a
+// hit: the first hit must be strictly closer.
+fn closer(t: f32, prim: u32, hit: Hit) -> bool {
+    return t > 0.0 && (t < hit.t || (t == hit.t && prim < hit.prim && hit.prim != NONE));
 }
 
 fn intersect_prim(prim: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
     if (prim < frame.num_triangles) {
         let h = intersect_triangle(triangles[prim], ray, sh, (*hit).t);
-        if (h.x > 0.0) {
+        if (closer(h.x, prim, *hit)) {
             *hit = Hit(h.x, prim, h.y, h.z);
         }
     }
 #ifdef HAS_SPHERES
     else {
         let t = intersect_sphere(spheres[prim - frame.num_triangles], ray, (*hit).t);
-        if (t > 0.0) {
+        if (closer(t, prim, *hit)) {
             *hit = Hit(t, prim, 0.0, 0.0);
         }
     }

@@ -3,7 +3,7 @@
 #import shared/types.wgsl
 #import geometry/ray.wgsl
 
-// Nearest distance in (0, tmax), or -1. ray.dir must be unit length.
+// Nearest distance in (0, tmax], or -1 (ties at tmax: see intersect_prim). ray.dir must be unit length.
 fn intersect_sphere(s: Sphere, ray: Ray, tmax: f32) -> f32 {
     let c = v3(s.center);
     let f = ray.origin - c;
@@ -23,10 +23,10 @@ fn intersect_sphere(s: Sphere, ray: Ray, tmax: f32) -> f32 {
         t0 = t1;
         t1 = tmp;
     }
-    if (t0 > 0.0 && t0 < tmax) {
+    if (t0 > 0.0 && t0 <= tmax) {
         return t0;
     }
-    if (t1 > 0.0 && t1 < tmax) {
+    if (t1 > 0.0 && t1 <= tmax) {
         return t1;
     }
     return -1.0;

@@ -37,7 +37,8 @@ fn edge(p: vec2<f32>, q: vec2<f32>, wp: vec3<f32>, wq: vec3<f32>) -> f32 {
     return -(q.x * p.y - q.y * p.x);
 }
 
-// (t, u, v) of a hit in (0, tmax); t = -1 when there is none. The hit point
+// (t, u, v) of a hit in (0, tmax] (the traversal decides ties at tmax by
+// primitive id); t = -1 when there is none. The hit point
 // is (1-u-v) p0 + u p1 + v p2.
 fn intersect_triangle(tri: Triangle, ray: Ray, sh: RayShear, tmax: f32) -> vec3<f32> {
     let w0 = v3(tri.p0);
@@ -61,7 +62,7 @@ fn intersect_triangle(tri: Triangle, ray: Ray, sh: RayShear, tmax: f32) -> vec3<
     }
     let t_scaled = u * (sh.s.z * a[sh.kz]) + v * (sh.s.z * b[sh.kz]) + w * (sh.s.z * c[sh.kz]);
     let t = t_scaled / det;
-    if (t > 0.0 && t < tmax) {
+    if (t > 0.0 && t <= tmax) {
         return vec3<f32>(t, v / det, w / det);
     }
     return vec3<f32>(-1.0, 0.0, 0.0);

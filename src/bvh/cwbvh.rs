@@ -48,7 +48,7 @@ pub fn build_cwbvh(triangles: &[Triangle], spheres: &[Sphere]) -> CwBvh {
 
 use glam::Vec3;
 
-use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE};
+use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
 use crate::geometry::triangle::ray_shear;
 use crate::geometry::Ray;
 use crate::layout::tags;
@@ -86,7 +86,7 @@ fn cw_intersect_node(d: &[u32; 20], origin: Vec3, inv: Vec3, tmax: f32, oct_inv4
         let t0 = Vec3::new(q(0, false), q(1, false), q(2, false)) * adj_inv + adj_o;
         let t1 = Vec3::new(q(0, true), q(1, true), q(2, true)) * adj_inv + adj_o;
         let tnear = t0.x.max(t0.y).max(t0.z.max(0.0));
-        let tfar = (t1.x.min(t1.y).min(t1.z) * BOX_EXIT_SCALE).min(tmax);
+        let tfar = (t1.x.min(t1.y).min(t1.z) * BOX_EXIT_SCALE).min(tmax * BOX_TIE_SCALE);
         if tnear <= tfar {
             let h = (c / 4) as usize;
             let sh = (c & 3) * 8;

@@ -2,6 +2,7 @@
 //! PLOC, reinsertion, leaf collapse) and flattened into [`BvhNode`]s. Traversal in `traverse.rs`
 //! is the twin of `shaders/bvh/traverse.wgsl`.
 
+pub mod bvh4;
 pub mod cwbvh;
 mod traverse;
 
@@ -15,7 +16,7 @@ use obvhs::BvhBuildParams;
 
 use crate::layout::{BvhNode, Sphere, Triangle};
 
-pub use traverse::{intersect_brute_force, intersect_bvh2, intersect_one, intersect_scene, occluded, Hit, BOX_EXIT_SCALE, STACK_SIZE};
+pub use traverse::{intersect_brute_force, intersect_bvh2, intersect_one, intersect_scene, occluded, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE, STACK_SIZE};
 
 #[derive(Debug, Clone)]
 pub struct Bvh {

@@ -27,6 +27,14 @@ pub const BOX_MISS: f32 = f32::MAX;
 /// 1 + 2γ₃ with γₙ = nε / (1 - nε), ε = 2⁻²⁴ (Pharr et al., PBR 4th ed. §6.8).
 pub const BOX_EXIT_SCALE: f32 = 1.0 + 2.0 * (3.0 * 5.960_464_5e-8 / (1.0 - 3.0 * 5.960_464_5e-8));
 
+/// Boxes are entered up to `tmax · BOX_TIE_SCALE`, not just `tmax`: a
+/// primitive whose computed t equals the current hit's must still be
+/// tested (the hit rule breaks such ties by primitive id), and the rounded
+/// entry distance of its box can lie a few ulps beyond it (a flat box, or
+/// the CWBVH's quantised one). 2⁻¹² of relative slack costs nothing
+/// measurable and keeps every BVH on brute force's hit.
+pub const BOX_TIE_SCALE: f32 = 1.0 + 1.0 / 4096.0;
+
 #[inline]
 pub(crate) fn safe_inverse(d: Vec3) -> Vec3A {
     let f = |x: f32| if x.abs() < 1e-30 { if x.is_sign_negative() { -1e30 } else { 1e30 } } else { 1.0 / x };
@@ -44,6 +52,7 @@ fn box_entry(n: &BvhNode, origin: Vec3A, inv: Vec3A, tmax: f32) -> f32 {
     // Conservative exit (pbrt-v4): rounding must not push a primitive that
     // touches the box boundary, e.g. a vertex, out of it.
     let tfar = hi.min_element() * BOX_EXIT_SCALE;
+    let tmax = tmax * BOX_TIE_SCALE;
     let tfar = if tfar < tmax { tfar } else { tmax };
     if tnear <= tfar {
         tnear
@@ -52,15 +61,28 @@ fn box_entry(n: &BvhNode, origin: Vec3A, inv: Vec3A, tmax: f32) -> f32 {
     }
 }
 
+/// The closest hit is the smallest (t, primitive id): at equal t the smaller
+/// id wins, so the hit does not depend on the order in which a BVH visits
+/// primitives (BVH2, CWBVH and BVH4 agree bit for bit, and with brute
+/// force). t = tmax itself is never a hit: the first hit must be closer.
+#[inline(always)]
+fn closer(t: f32, prim: u32, hit: &Hit) -> bool {
+    t < hit.t || (t == hit.t && prim < hit.prim && hit.prim != tags::NONE)
+}
+
 #[inline(always)]
 pub(crate) fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
     let ntri = scene.triangles.len() as u32;
     if prim < ntri {
         if let Some((t, u, v)) = intersect_triangle(&scene.triangles[prim as usize], ray, sh, hit.t) {
-            *hit = Hit { t, prim, u, v };
+            if closer(t, prim, hit) {
+                *hit = Hit { t, prim, u, v };
+            }
         }
     } else if let Some(t) = intersect_sphere(&scene.spheres[(prim - ntri) as usize], ray, hit.t) {
-        *hit = Hit { t, prim, u: 0.0, v: 0.0 };
+        if closer(t, prim, hit) {
+            *hit = Hit { t, prim, u: 0.0, v: 0.0 };
+        }
     }
 }
 
@@ -110,11 +132,14 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
     }
 }
 
-/// Nearest hit, through the scene's CWBVH when it has one, else its BVH2.
+/// Nearest hit, through the scene's CWBVH when it has one (the GPU's, for
+/// twin tests), else its BVH4 (the CPU's default), else its BVH2. All give
+/// the same hit.
 pub fn intersect_scene(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
-    match &scene.cwbvh {
-        Some(cw) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, false),
-        None => traverse(scene, ray, tmax, false),
+    match (&scene.cwbvh, &scene.bvh4) {
+        (Some(cw), _) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, false),
+        (None, Some(b4)) => super::bvh4::traverse_bvh4(scene, b4, ray, tmax, false),
+        (None, None) => traverse(scene, ray, tmax, false),
     }
 }
 
@@ -125,10 +150,12 @@ pub fn intersect_bvh2(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
 
 /// True when something blocks the ray before `tmax`.
 pub fn occluded(scene: &SceneData, ray: &Ray, tmax: f32) -> bool {
-    match &scene.cwbvh {
-        Some(cw) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, true).prim != tags::NONE,
-        None => traverse(scene, ray, tmax, true).prim != tags::NONE,
-    }
+    let hit = match (&scene.cwbvh, &scene.bvh4) {
+        (Some(cw), _) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, true),
+        (None, Some(b4)) => super::bvh4::traverse_bvh4(scene, b4, ray, tmax, true),
+        (None, None) => traverse(scene, ray, tmax, true),
+    };
+    hit.prim != tags::NONE
 }
 
 /// Tests one primitive alone (for checking ties in tests).

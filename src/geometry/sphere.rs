@@ -7,7 +7,8 @@ use glam::Vec3;
 use super::Ray;
 use crate::layout::{tags, Sphere};
 
-/// Nearest distance in (0, tmax), if any. `ray.dir` must be unit length.
+/// Nearest distance in (0, tmax], if any (ties at tmax are decided by the
+/// traversal). `ray.dir` must be unit length.
 #[inline]
 pub fn intersect_sphere(s: &Sphere, ray: &Ray, tmax: f32) -> Option<f32> {
     let c = Vec3::from(s.center);
@@ -25,9 +26,9 @@ pub fn intersect_sphere(s: &Sphere, ray: &Ray, tmax: f32) -> Option<f32> {
     if t0 > t1 {
         std::mem::swap(&mut t0, &mut t1);
     }
-    if t0 > 0.0 && t0 < tmax {
+    if t0 > 0.0 && t0 <= tmax {
         Some(t0)
-    } else if t1 > 0.0 && t1 < tmax {
+    } else if t1 > 0.0 && t1 <= tmax {
         Some(t1)
     } else {
         None

@@ -51,7 +51,8 @@ fn edge(p: (f32, f32), q: (f32, f32), wp: Vec3, wq: Vec3) -> f32 {
     }
 }
 
-/// Distance and barycentrics (u, v) of a hit in (0, tmax), if any; the hit
+/// Distance and barycentrics (u, v) of a hit in (0, tmax], if any (the
+/// traversal decides ties at tmax by primitive id); the hit
 /// point is `(1-u-v)·p0 + u·p1 + v·p2`.
 #[inline(always)]
 pub fn intersect_triangle(tri: &Triangle, ray: &Ray, sh: &RayShear, tmax: f32) -> Option<(f32, f32, f32)> {
@@ -75,7 +76,7 @@ pub fn intersect_triangle(tri: &Triangle, ray: &Ray, sh: &RayShear, tmax: f32) -
     }
     let t_scaled = u * (sh.sz * a[kz]) + v * (sh.sz * b[kz]) + w * (sh.sz * c[kz]);
     let t = t_scaled / det;
-    if t > 0.0 && t < tmax {
+    if t > 0.0 && t <= tmax {
         Some((t, v / det, w / det))
     } else {
         None

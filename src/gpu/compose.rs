@@ -174,6 +174,7 @@ pub fn prelude() -> String {
     s += &u("PATH_WG_Y", super::path_pass::PATH_WG.1);
     s += &format!("const SHADOW_EPS: f32 = {:e};\n", crate::integrator::path::SHADOW_EPS);
     s += &format!("const BOX_EXIT_SCALE: f32 = {:?};\n", crate::bvh::BOX_EXIT_SCALE);
+    s += &format!("const BOX_TIE_SCALE: f32 = {:?};\n", crate::bvh::BOX_TIE_SCALE);
     // f32::MAX, exactly, as a hex float.
     s += "const F32_MAX: f32 = 0x1.fffffep+127f;\n";
     s += "const BOX_MISS: f32 = F32_MAX;\n";

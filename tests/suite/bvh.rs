@@ -18,24 +18,26 @@ fn random_rays(n: u32, centre: Vec3, extent: f32) -> impl Iterator<Item = Ray> {
     })
 }
 
+/// Checks each of the scene's BVHs (the CPU's default BVH4, the BVH2 alone
+/// and the GPU's CWBVH) against brute force.
 fn check(data: &liar_gpu::scene_data::SceneData, centre: Vec3, extent: f32) -> usize {
-    let with_cw = data.clone().with_cwbvh();
-    check_one(&with_cw, centre, extent);
+    assert!(data.bvh4.is_some(), "the CPU's default BVH4 is built");
+    check_one(&data.clone().with_cwbvh(), centre, extent);
+    check_one(&data.clone().without_bvh4(), centre, extent);
     check_one(data, centre, extent)
 }
 
-/// Checks the scene's BVH (the CWBVH when it has one) against brute force.
+/// The closest hit is the smallest (t, primitive id), whatever the BVH:
+/// every traversal must return brute force's hit exactly, ties included.
 fn check_one(data: &liar_gpu::scene_data::SceneData, centre: Vec3, extent: f32) -> usize {
     let mut hits = 0;
     for ray in random_rays(4000, centre, extent) {
         let a = intersect_scene(data, &ray, f32::MAX);
         let b = intersect_brute_force(data, &ray, f32::MAX);
-        assert_eq!(a.t, b.t, "ray {ray:?}");
-        if a.prim != b.prim {
-            // A tie between coplanar primitives (e.g. a box standing on the
-            // floor): the BVH's choice must hit at exactly the same distance.
+        assert_eq!(a, b, "ray {ray:?}");
+        if a.prim != tags::NONE {
             let only = intersect_one(data, a.prim, &ray, f32::MAX);
-            assert_eq!((only.prim, only.t), (a.prim, b.t), "ray {ray:?}: prim {} vs {}", a.prim, b.prim);
+            assert_eq!((only.prim, only.t), (a.prim, a.t), "ray {ray:?}");
         }
         assert_eq!(occluded(data, &ray, f32::MAX), b.prim != tags::NONE);
         if b.prim != tags::NONE {
@@ -105,4 +107,19 @@ fn empty_and_degenerate_scenes() {
     let empty = build_scene(&scene_from_str("empty.toml", "[camera]\nposition = [0,0,1]\nlook_at = [0,0,0]\nresolution = [4,4]\n"));
     let ray = Ray { origin: Vec3::ZERO, dir: Vec3::Z };
     assert_eq!(intersect_scene(&empty, &ray, f32::MAX).prim, tags::NONE);
+}
+
+/// The CPU image does not depend on the BVH that rendered it: the BVH4, the
+/// BVH2 and the CWBVH give the same bits (the hit rule of
+/// `bvh/traverse.rs`), on a scene with coplanar ties (boxes on the floor).
+#[test]
+fn cpu_image_is_the_same_with_every_bvh() {
+    let mut desc = load("scenes/cornell_box.toml");
+    desc.camera.width = 24;
+    desc.camera.height = 24;
+    let data = build_scene(&desc);
+    let render = |d: &liar_gpu::scene_data::SceneData| liar_gpu::cpu::render_cpu(d, 0, 4, None, &|_| {}).unwrap().0.mean();
+    let base = render(&data);
+    assert_eq!(render(&data.clone().without_bvh4()), base, "BVH2");
+    assert_eq!(render(&data.clone().with_cwbvh()), base, "CWBVH");
 }
