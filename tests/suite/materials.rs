@@ -387,3 +387,39 @@ fn lobe_boundaries(m: &Material, wo: Vec3) -> Vec<f32> {
     b.push(mr / (mr + mt));
     b
 }
+
+/// The rough plastic's coat transmittance table T(θ) (built on the host from
+/// visible-normal samples of the GGX lobe) against 1 − the lobe's albedo by
+/// direct quadrature of the evaluated lobe over the hemisphere (a black
+/// base leaves only the lobe in `plastic_eval`). The same values come out
+/// of an independent numpy integral (scripts/roughplastic_transmittance.py:
+/// T(1) = 0.96092, T(cos 80°) = 0.80011); Mitsuba 3's roughplastic implies
+/// 0.9587 and about 0.73 there, which is why our rough plastic is brighter
+/// than Mitsuba's at grazing angles (docs/gallery.md).
+#[test]
+fn rough_plastic_transmittance_table_matches_quadrature() {
+    use liar_gpu::bsdf::plastic::{plastic_eval, plastic_material, plastic_rough_tables, T_NODES};
+    let (ior, alpha) = (1.5, 0.15);
+    let (table, _) = plastic_rough_tables(ior, alpha);
+    let black = plastic_material([0.0; 3], ior, alpha);
+    for (k, &t) in table.iter().enumerate().skip(1) {
+        let s = k as f32 / (T_NODES - 1) as f32;
+        let co = s * s;
+        let wo = Vec3::new((1.0 - co * co).sqrt(), 0.0, co);
+        // Midpoint rule in (cos θi, φ); the lobe (α = 0.15) spans many cells.
+        let (nm, np) = (700, 1400);
+        let mut sum = 0.0f64;
+        for i in 0..nm {
+            let mu = (i as f32 + 0.5) / nm as f32;
+            let st = (1.0 - mu * mu).sqrt();
+            for j in 0..np {
+                let phi = (j as f32 + 0.5) / np as f32 * std::f32::consts::TAU;
+                let wi = Vec3::new(st * phi.cos(), st * phi.sin(), mu);
+                sum += plastic_eval(&black, Vec3::Z, wo, wi).x as f64;
+            }
+        }
+        let albedo = sum * std::f64::consts::TAU / (nm * np) as f64;
+        let quad = 1.0 - albedo;
+        assert!((t as f64 - quad).abs() < 1.5e-3, "T(cos θ = {co}): table {t}, quadrature {quad}");
+    }
+}
