@@ -24,6 +24,8 @@ pub mod tags {
     pub const LIGHT_POINT: u32 = 3;
     pub const LIGHT_SPOT: u32 = 4;
     pub const LIGHT_DIRECTIONAL: u32 = 5;
+    /// An analytic disk (a `Sphere` record with `FLAG_DISK`).
+    pub const LIGHT_DISK: u32 = 6;
     /// `Light::flags`: an area light emitting on both sides.
     pub const LIGHT_TWO_SIDED: u32 = 1;
 
@@ -31,6 +33,9 @@ pub mod tags {
     pub const FLAG_FLIP_NORMAL: u32 = 1;
     /// `Triangle::flags`: n0, n1, n2 hold vertex normals to interpolate.
     pub const FLAG_SHADING_NORMALS: u32 = 2;
+    /// `Sphere::flags`: the record is a disk of `radius` about `center`,
+    /// its normal `Sphere::axis`.
+    pub const FLAG_DISK: u32 = 4;
     /// Photon grids, in `PhotonParams::grids` order.
     pub const GRID_CAUSTIC: u32 = 0;
     pub const GRID_GLOBAL: u32 = 1;
@@ -61,7 +66,9 @@ pub struct Triangle {
     pub _pad: u32,
 }
 
-/// An analytic sphere; geometric normal points outward unless flipped.
+/// An analytic shape: a sphere (geometric normal outward unless flipped),
+/// or with `FLAG_DISK` a disk of `radius` about `center` whose geometric
+/// normal is `axis` (unless flipped).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Sphere {
@@ -70,7 +77,8 @@ pub struct Sphere {
     pub material: u32,
     pub light: u32,
     pub flags: u32,
-    pub _pad: u32,
+    /// A disk's unit normal, octahedral (`sampling::oct_encode`); 0 for spheres.
+    pub axis: u32,
 }
 
 /// A material record, dispatched on `kind` (`tags::MATERIAL_*`).

@@ -152,7 +152,18 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                     lights.push(Light { emission: e, kind: tags::LIGHT_SPHERE, prim: spheres.len() as u32, area, flags: light_flags, ..Default::default() });
                     weights.push(luminance(e) * area * sides);
                 }
-                spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, _pad: 0 });
+                spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, axis: 0 });
+            }
+            Geometry::Disk { center, radius, normal } => {
+                let mut light = tags::NONE;
+                let area = std::f32::consts::PI * radius * radius;
+                if let Some(e) = emission.filter(|_| area.is_finite()) {
+                    light = lights.len() as u32;
+                    lights.push(Light { emission: e, kind: tags::LIGHT_DISK, prim: spheres.len() as u32, area, flags: light_flags, ..Default::default() });
+                    weights.push(luminance(e) * area * sides);
+                }
+                let (flags, axis) = (flags | tags::FLAG_DISK, crate::sampling::oct_encode(*normal));
+                spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, axis });
             }
         }
     }

@@ -41,7 +41,12 @@ fn surface_hit(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v: 
 #ifdef HAS_SPHERES
     let s = spheres[prim - frame.num_triangles];
     let surf = sphere_normal_and_point(s, origin + dir * t);
-    return SurfaceHit(surf.p, surf.n, surf.n, cross(vec3<f32>(0.0, 1.0, 0.0), surf.n), s.material, s.light);
+    // Spheres: longitude around +Y; disks: the first axis of their frame.
+    var dpdu = cross(vec3<f32>(0.0, 1.0, 0.0), surf.n);
+    if ((s.flags & FLAG_DISK) != 0u) {
+        dpdu = onb(surf.n).t;
+    }
+    return SurfaceHit(surf.p, surf.n, surf.n, dpdu, s.material, s.light);
 #else
     return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(1.0, 0.0, 0.0), 0u, NONE);
 #endif

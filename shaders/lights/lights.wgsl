@@ -120,6 +120,11 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
         n = triangle_normal(tri);
     }
 #ifdef HAS_SPHERES
+    else if (light.kind == LIGHT_DISK) {
+        let surf = disk_point(spheres[light.prim], u, v);
+        x = surf.p;
+        n = surf.n;
+    }
     else {
         let s = spheres[light.prim];
         let c = v3(s.center);

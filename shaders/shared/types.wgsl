@@ -21,7 +21,8 @@ struct Sphere {
     material: u32,
     light: u32,
     flags: u32,
-    _pad: u32,
+    // A disk's normal (FLAG_DISK), octahedral.
+    axis: u32,
 }
 
 struct Material {

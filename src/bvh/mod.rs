@@ -35,6 +35,12 @@ pub fn triangle_aabb(t: &Triangle) -> Aabb {
 
 pub fn sphere_aabb(s: &Sphere) -> Aabb {
     let c = Vec3A::from(s.center);
+    if s.flags & crate::layout::tags::FLAG_DISK != 0 {
+        // A disk reaches r·√(1 − n_i²) along axis i; padded for rounding.
+        let n = Vec3A::from(crate::geometry::sphere::disk_axis(s));
+        let e = (Vec3A::ONE - n * n).max(Vec3A::ZERO).powf(0.5) * (s.radius * (1.0 + 1e-5)) + c.abs() * 1e-6;
+        return Aabb::new(c - e, c + e);
+    }
     Aabb::new(c - s.radius, c + s.radius)
 }
 

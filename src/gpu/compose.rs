@@ -121,9 +121,11 @@ pub fn prelude() -> String {
     s += &u("LIGHT_POINT", tags::LIGHT_POINT);
     s += &u("LIGHT_SPOT", tags::LIGHT_SPOT);
     s += &u("LIGHT_DIRECTIONAL", tags::LIGHT_DIRECTIONAL);
+    s += &u("LIGHT_DISK", tags::LIGHT_DISK);
     s += &u("LIGHT_TWO_SIDED", tags::LIGHT_TWO_SIDED);
     s += &u("FLAG_FLIP_NORMAL", tags::FLAG_FLIP_NORMAL);
     s += &u("FLAG_SHADING_NORMALS", tags::FLAG_SHADING_NORMALS);
+    s += &u("FLAG_DISK", tags::FLAG_DISK);
     s += &u("NONE", tags::NONE);
     s += &u("DIM_PIXEL", dims::PIXEL);
     s += &u("DIM_BOUNCE", dims::BOUNCE);

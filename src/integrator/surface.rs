@@ -44,8 +44,10 @@ pub fn surface_hit(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32
     } else {
         let s = &scene.spheres[(prim - ntri) as usize];
         let (n, p) = sphere_normal_and_point(s, origin + dir * t);
-        // Longitude around +Y: ∂p/∂φ ∝ Y × n (zero at the poles).
-        SurfaceHit { p, n, ns: n, dpdu: Vec3::Y.cross(n), material: s.material, light: s.light }
+        // Spheres: longitude around +Y, ∂p/∂φ ∝ Y × n (zero at the poles);
+        // disks: the first axis of their frame.
+        let dpdu = if s.flags & tags::FLAG_DISK != 0 { crate::sampling::onb(n).0 } else { Vec3::Y.cross(n) };
+        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light }
     }
 }
 

@@ -1,6 +1,6 @@
 //! Light sampling for next-event estimation and the matching pdfs for MIS.
 //! Lights are picked by the precomputed CDF (power-proportional). Then:
-//! triangles: a point uniformly by area; spheres seen from outside: a
+//! triangles and disks: a point uniformly by area; spheres seen from outside: a
 //! direction uniformly in the cone they subtend (every sample hits the
 //! sphere's visible side), from inside: a point by area; the sky: a uniform
 //! direction; point, spot and directional lights: their one direction (delta
@@ -14,7 +14,7 @@ pub mod envmap;
 use glam::Vec3;
 use std::f32::consts::PI;
 
-use crate::geometry::sphere::sphere_normal_and_point;
+use crate::geometry::sphere::{disk_point, sphere_normal_and_point};
 use crate::geometry::triangle::{triangle_normal, triangle_point};
 use crate::layout::{tags, Light, Sphere};
 use crate::sampling::{onb, uniform_sphere, uniform_triangle};
@@ -126,6 +126,8 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_select: f32, u: f32, v: f32) -
         let tri = &scene.triangles[light.prim as usize];
         let (b1, b2) = uniform_triangle(u, v);
         (triangle_point(tri, b1, b2), triangle_normal(tri))
+    } else if light.kind == tags::LIGHT_DISK {
+        disk_point(&scene.spheres[light.prim as usize], u, v)
     } else {
         let s = &scene.spheres[light.prim as usize];
         let c = Vec3::from(s.center);

@@ -73,6 +73,9 @@ pub enum MaterialDesc {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Geometry {
     Sphere { center: Vec3, radius: f32 },
+    /// An analytic disk: `radius` about `center` in the plane of the unit
+    /// `normal`, which is its geometric normal (the emitting side).
+    Disk { center: Vec3, radius: f32, normal: Vec3 },
     /// Triangles in world space (quads, cubes and meshes all end up here).
     /// Optional shading normals per triangle corner (world space, unit).
     Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normals: Option<Vec<[Vec3; 3]>> },

@@ -493,9 +493,16 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
             if !(normal.length() > 0.0) {
                 return err(t.get("normal").map(|n| n.span()).unwrap_or(t.span.clone()), "the disk's normal is the zero vector", "a non-zero direction");
             }
-            let segments = t.integer("segments", Some(128), 3, 65536)? as u32;
-            let (p, idx) = disk(center, radius, normal.normalize(), segments);
-            triangles(p, idx, &xf)
+            if t.has("segments") {
+                // A polygon instead (any transform applies to its vertices).
+                let segments = t.integer("segments", None, 3, 65536)? as u32;
+                let (p, idx) = disk(center, radius, normal.normalize(), segments);
+                triangles(p, idx, &xf)
+            } else {
+                let s = similarity_scale(&t, &xf, "a disk's transform must keep it a disk", "uniform scale, rotation and translation only (or `segments` for a polygon)")?;
+                let n = xf.transform_vector3(normal.normalize()).normalize();
+                Geometry::Disk { center: xf.transform_point3(center), radius: radius * s, normal: n }
+            }
         }
         _ => mesh(&t, dir, &xf)?,
     };
@@ -505,7 +512,14 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
 fn sphere(t: &Table, xf: &Mat4) -> Result<Geometry> {
     let center = v3(t.vec3("center", Some([0.0; 3]), -COORD, COORD)?);
     let radius = t.number("radius", Some(1.0), 1e-30, COORD)? as f32;
-    // An analytic sphere stays a sphere only under a similarity transform.
+    let s = similarity_scale(t, xf, "a sphere's transform must keep it a sphere", "uniform scale, rotation and translation only")?;
+    Ok(Geometry::Sphere { center: xf.transform_point3(center), radius: radius * s })
+}
+
+/// The scale of `xf` when it is a similarity (uniform scale, rotation,
+/// translation): analytic spheres and disks stay what they are only under
+/// those; else an error at the shape's `transform`.
+fn similarity_scale(t: &Table, xf: &Mat4, message: &str, expected: &str) -> Result<f32> {
     let cols = [xf.x_axis.truncate(), xf.y_axis.truncate(), xf.z_axis.truncate()];
     let s = cols[0].length();
     let similar = cols.iter().all(|c| (c.length() - s).abs() <= 1e-4 * s)
@@ -515,9 +529,9 @@ fn sphere(t: &Table, xf: &Mat4) -> Result<Geometry> {
         && xf.row(3).abs_diff_eq(glam::Vec4::W, 1e-6);
     if !similar {
         let span = t.get("transform").unwrap().span();
-        return err(span, "a sphere's transform must keep it a sphere", "uniform scale, rotation and translation only");
+        return err(span, message, expected);
     }
-    Ok(Geometry::Sphere { center: xf.transform_point3(center), radius: radius * s })
+    Ok(s)
 }
 
 fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {

@@ -17,7 +17,7 @@ macro_rules! rust_layout {
 fn rust_structs_match_wgsl_structs() {
     check_layouts("integrator/path.wgsl", vec![
         rust_layout!(Triangle; p0, material, p1, light, p2, flags, n0, n1, n2, _pad),
-        rust_layout!(Sphere; center, radius, material, light, flags, _pad),
+        rust_layout!(Sphere; center, radius, material, light, flags, axis),
         rust_layout!(Material; kind, _pad, albedo, params, extra, tangent),
         rust_layout!(Light; emission, kind, prim, area, select_pdf, flags, position, cos_outer, direction, cos_inner),
         rust_layout!(BvhNode; min, count, max, first),

@@ -206,8 +206,9 @@ fn the_wgsl_light_sampler_agrees_and_matches_its_pdf() {
     let mut sun = load("scenes/sunrise_glass.toml");
     sun.shapes.remove(1);
     let sun = build_scene(&sun);
+    let disk = scene(&format!("{CAMERA}[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0.3, 2, -0.5]\nradius = 0.7\nnormal = [0.2, -1, 0.3]\nmaterial = \"m\"\nemission = [1, 2, 3]\n"));
     let p = Vec3::new(0.1, -0.2, 0.4);
-    for (name, s, chi) in [("sphere cone", &sphere, true), ("random map", &env, true), ("sunrise", &sun, false)] {
+    for (name, s, chi) in [("sphere cone", &sphere, true), ("disk", &disk, false), ("random map", &env, true), ("sunrise", &sun, false)] {
         let n = 200_000u32;
         let mut frame = s.frame;
         frame.width = n;
@@ -253,26 +254,90 @@ fn the_wgsl_light_sampler_agrees_and_matches_its_pdf() {
     }
 }
 
-/// A disk area light (a 128-gon) on the axis above a point gives the
-/// closed-form irradiance of a Lambertian disk, E = π L r² / (r² + h²),
-/// by light sampling, within the polygon's area deficit and the noise.
+/// A disk area light on the axis above a point gives the closed-form
+/// irradiance of a Lambertian disk, E = π L r² / (r² + h²), by light
+/// sampling: the analytic disk within 3 standard errors of the estimate,
+/// the 128-gon (`segments = 128`) within its area deficit and the noise.
 #[test]
 fn disk_lights_give_the_closed_form_irradiance() {
-    let s = scene(&format!("{CAMERA}[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0, 1.5, 0]\nradius = 0.8\nnormal = [0, -1, 0]\nmaterial = \"m\"\nemission = [2, 2, 2]\n"));
-    assert_eq!(s.triangles.len(), 128);
-    assert!((liar_gpu::geometry::triangle::triangle_normal(&s.triangles[0]) - Vec3::new(0.0, -1.0, 0.0)).length() < 1e-5, "the disk faces its normal");
-    let p = Vec3::ZERO;
-    let n = 400_000u32;
-    let mut e = 0.0f64;
-    for k in 0..n {
-        let key = rng_key(4, k, 0);
-        let ls = sample_light(&s, p, rng_f32(key, 0), rng_f32(key, 1), rng_f32(key, 2));
-        if ls.pdf > 0.0 {
-            e += (ls.radiance.x * ls.wi.y.max(0.0) / ls.pdf) as f64;
+    let disk = |extra: &str| scene(&format!("{CAMERA}[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0, 1.5, 0]\nradius = 0.8\nnormal = [0, -1, 0]\nmaterial = \"m\"\nemission = [2, 2, 2]\n{extra}"));
+    let irradiance = |s: &SceneData| {
+        let n = 400_000u32;
+        let (mut e, mut e2) = (0.0f64, 0.0f64);
+        for k in 0..n {
+            let key = rng_key(4, k, 0);
+            let ls = sample_light(s, Vec3::ZERO, rng_f32(key, 0), rng_f32(key, 1), rng_f32(key, 2));
+            if ls.pdf > 0.0 {
+                let x = (ls.radiance.x * ls.wi.y.max(0.0) / ls.pdf) as f64;
+                e += x;
+                e2 += x * x;
+            }
         }
-    }
-    e /= n as f64;
+        let mean = e / n as f64;
+        (mean, ((e2 / n as f64 - mean * mean) / n as f64).sqrt())
+    };
     let (r, h) = (0.8f64, 1.5f64);
     let want = std::f64::consts::PI * 2.0 * r * r / (r * r + h * h);
-    assert!((e / want - 1.0).abs() < 0.005, "disk irradiance {e} vs closed form {want}");
+
+    let analytic = disk("");
+    assert_eq!((analytic.triangles.len(), analytic.spheres.len()), (0, 1));
+    assert_eq!(analytic.lights[0].kind, tags::LIGHT_DISK);
+    let (e, se) = irradiance(&analytic);
+    assert!((e - want).abs() < 3.0 * se + 1e-6 * want, "analytic disk irradiance {e} ± {se} vs closed form {want}");
+
+    let polygon = disk("segments = 128\n");
+    assert_eq!(polygon.triangles.len(), 128);
+    assert!((liar_gpu::geometry::triangle::triangle_normal(&polygon.triangles[0]) - Vec3::new(0.0, -1.0, 0.0)).length() < 1e-5, "the disk faces its normal");
+    let (e, _) = irradiance(&polygon);
+    assert!((e / want - 1.0).abs() < 0.005, "128-gon irradiance {e} vs closed form {want}");
+}
+
+/// The analytic disk as geometry: seen by the camera it covers exactly the
+/// pixels whose rays pass within its radius (one-sided emission, black from
+/// behind); a shadow ray through it is blocked and one past its rim is not;
+/// its transform moves, turns and scales it; a shear is refused.
+#[test]
+fn analytic_disks_are_hit_where_they_are() {
+    use liar_gpu::bvh::{intersect_scene, occluded};
+    use liar_gpu::geometry::Ray;
+    let toml = |normal: &str, extra: &str| format!("{CAMERA}[render]\nspp = 1\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0.2, 0.5, -0.1]\nradius = 0.6\nnormal = {normal}\nmaterial = \"m\"\nemission = [1, 1, 1]\n{extra}");
+    let up = scene(&toml("[0, 1, 0]", ""));
+    let film = render_cpu(&up, 1, 1);
+    let f = up.frame;
+    let mean = film.mean();
+    for y in 0..f.height {
+        for x in 0..f.width {
+            let ray = liar_gpu::camera::camera_ray(&f, x as f32 + 0.5, y as f32 + 0.5);
+            let t = (0.5 - ray.origin.y) / ray.dir.y;
+            let q = ray.origin + ray.dir * t - Vec3::new(0.2, 0.5, -0.1);
+            let d = q.length();
+            let got = mean[(y * f.width + x) as usize][0];
+            // Pixels well inside see the emission, well outside nothing (no
+            // other geometry); pixels within their jitter (a pixel is 0.09
+            // wide there) of the rim are skipped.
+            if d < 0.6 - 0.07 {
+                assert_eq!(got, 1.0, "pixel ({x}, {y}) at {d} from the centre");
+            } else if d > 0.6 + 0.07 {
+                assert_eq!(got, 0.0, "pixel ({x}, {y}) at {d} from the centre");
+            }
+        }
+    }
+    let down = scene(&toml("[0, -1, 0]", ""));
+    assert!(render_cpu(&down, 1, 1).mean().iter().all(|p| p[0] == 0.0), "a one-sided disk is black from behind");
+
+    let from = Vec3::new(0.2, 2.0, -0.1);
+    let hit = intersect_scene(&up, &Ray { origin: from, dir: -Vec3::Y }, f32::MAX);
+    assert!((hit.t - 1.5).abs() < 1e-6 && hit.prim == 0, "{hit:?}");
+    assert!(occluded(&up, &Ray { origin: from + Vec3::X * 0.59, dir: -Vec3::Y }, 3.0));
+    assert!(!occluded(&up, &Ray { origin: from + Vec3::X * 0.61, dir: -Vec3::Y }, 3.0));
+
+    // Turned by 90° about Z (normal +Y → −X), scaled by 2, moved by +1 in x.
+    let moved = scene(&toml("[0, 1, 0]", "transform = { scale = 2, rotate = { axis = [0, 0, 1], angle = 90 }, translate = [1, 0, 0] }\n"));
+    let s = moved.spheres[0];
+    let c = Vec3::from(s.center);
+    assert!((c - Vec3::new(0.0, 0.4, -0.2)).length() < 1e-5 && (s.radius - 1.2).abs() < 1e-6, "{s:?}");
+    assert!((liar_gpu::geometry::sphere::disk_axis(&s) - Vec3::new(-1.0, 0.0, 0.0)).length() < 1e-4);
+    let sheared = liar_gpu::scene::parse_scene(std::path::Path::new("disk.toml"), &toml("[0, 1, 0]", "transform = { scale = [1, 2, 1] }\n"));
+    let msg = sheared.expect_err("a non-uniform scale is refused").to_string();
+    assert!(msg.contains("keep it a disk"), "{msg}");
 }

@@ -84,7 +84,12 @@ fn emit_photon(key: u32) -> Emitted {
     } else {
 #ifdef HAS_SPHERES
         let s = spheres[light.prim];
-        let surf = sphere_normal_and_point(s, v3(s.center) + uniform_sphere(u0, u1) * s.radius);
+        var surf: SphereSurface;
+        if (light.kind == LIGHT_DISK) {
+            surf = disk_point(s, u0, u1);
+        } else {
+            surf = sphere_normal_and_point(s, v3(s.center) + uniform_sphere(u0, u1) * s.radius);
+        }
         p = surf.p;
         n = surf.n;
 #endif

@@ -100,6 +100,8 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
         let tri = &scene.triangles[light.prim as usize];
         let (b1, b2) = uniform_triangle(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
         (triangle_point(tri, b1, b2), triangle_normal(tri))
+    } else if light.kind == tags::LIGHT_DISK {
+        crate::geometry::sphere::disk_point(&scene.spheres[light.prim as usize], u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1))
     } else {
         let s = &scene.spheres[light.prim as usize];
         let (n, p) = sphere_normal_and_point(s, Vec3::from(s.center) + uniform_sphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1)) * s.radius);
