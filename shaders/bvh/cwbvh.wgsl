@@ -16,6 +16,8 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
     let ext = vec3<f32>(bitcast<f32>((e & 0xffu) << 23u), bitcast<f32>(((e >> 8u) & 0xffu) << 23u), bitcast<f32>(((e >> 16u) & 0xffu) << 23u));
     let adj_inv = ext * inv;
     let adj_o = (p - origin) * inv;
+    // Slabs widened by their absolute rounding bound (see src/bvh/cwbvh.rs).
+    let err = (abs(adj_inv) * 255.0 + abs(adj_o)) * CW_SLAB_ERROR;
     var child_bits = vec2<u32>(0u);
     var bit_index = vec2<u32>(0u);
     let metas = vec2<u32>(d[1].z, d[1].w);
@@ -33,8 +35,8 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
         let hi = vec3<f32>(f32(cw_byte(d[2].z, d[2].w, c)), f32(cw_byte(d[3].z, d[3].w, c)), f32(cw_byte(d[4].z, d[4].w, c)));
         let qmin = select(lo, hi, neg);
         let qmax = select(hi, lo, neg);
-        let t0 = qmin * adj_inv + adj_o;
-        let t1 = qmax * adj_inv + adj_o;
+        let t0 = qmin * adj_inv + adj_o - err;
+        let t1 = qmax * adj_inv + adj_o + err;
         let tnear = max(max(t0.x, t0.y), max(t0.z, 0.0));
         let tfar = min(min(min(t1.x, t1.y), t1.z) * BOX_EXIT_SCALE, tmax * BOX_TIE_SCALE);
         if (tnear <= tfar) {

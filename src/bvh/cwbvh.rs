@@ -68,6 +68,10 @@ fn cw_intersect_node(d: &[u32; 20], origin: Vec3, inv: Vec3, tmax: f32, oct_inv4
     let ext = Vec3::new(f32::from_bits((e & 0xff) << 23), f32::from_bits(((e >> 8) & 0xff) << 23), f32::from_bits(((e >> 16) & 0xff) << 23));
     let adj_inv = ext * inv;
     let adj_o = (p - origin) * inv;
+    // The slab distances q·adj_inv + adj_o cancel when the ray starts near
+    // a node plane, so their rounding error is bounded absolutely, not
+    // relative to t: widen each slab by that bound (once per node).
+    let err = (adj_inv.abs() * 255.0 + adj_o.abs()) * CW_SLAB_ERROR;
     let mut child_bits = [0u32; 2];
     let mut bit_index = [0u32; 2];
     for h in 0..2 {
@@ -85,6 +89,7 @@ fn cw_intersect_node(d: &[u32; 20], origin: Vec3, inv: Vec3, tmax: f32, oct_inv4
         let q = |k: usize, far: bool| (if neg[k] != far { hi[k] } else { lo[k] }) as f32;
         let t0 = Vec3::new(q(0, false), q(1, false), q(2, false)) * adj_inv + adj_o;
         let t1 = Vec3::new(q(0, true), q(1, true), q(2, true)) * adj_inv + adj_o;
+        let (t0, t1) = (t0 - err, t1 + err);
         let tnear = t0.x.max(t0.y).max(t0.z.max(0.0));
         let tfar = (t1.x.min(t1.y).min(t1.z) * BOX_EXIT_SCALE).min(tmax * BOX_TIE_SCALE);
         if tnear <= tfar {
@@ -95,6 +100,11 @@ fn cw_intersect_node(d: &[u32; 20], origin: Vec3, inv: Vec3, tmax: f32, oct_inv4
     }
     hit
 }
+
+/// Relative error bound of a slab distance q·adj_inv + adj_o (2γ₄, ε = 2⁻²⁴:
+/// the subtraction, the products, the reciprocal and the sum), applied to
+/// |q·adj_inv| + |adj_o| ≤ 255·|adj_inv| + |adj_o|.
+pub const CW_SLAB_ERROR: f32 = 2.0 * (4.0 * 5.960_464_5e-8 / (1.0 - 4.0 * 5.960_464_5e-8));
 
 /// Nearest (or, with `any`, first) hit through the CWBVH of `scene`.
 pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, ray: &Ray, tmax: f32, any: bool) -> Hit {

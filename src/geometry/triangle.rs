@@ -42,8 +42,21 @@ fn before(p: Vec3, q: Vec3) -> bool {
 
 /// The 2D edge function p × q of sheared vertices, in canonical order of the
 /// original vertices `wp`, `wq`.
+///
+/// On the CPU the order needs no test: Rust never fuses a·b − c·d into an
+/// FMA, products commute exactly, and x − y = −(y − x) exactly under
+/// round-to-nearest, so both orders give the same value (up to the sign of
+/// an exact zero, which no later step distinguishes: zeros fail the
+/// inside test's strict comparisons either way). The WGSL twin keeps the
+/// comparison, because GPU compilers may fuse.
 #[inline(always)]
-fn edge(p: (f32, f32), q: (f32, f32), wp: Vec3, wq: Vec3) -> f32 {
+fn edge(p: (f32, f32), q: (f32, f32), _wp: Vec3, _wq: Vec3) -> f32 {
+    p.0 * q.1 - p.1 * q.0
+}
+
+/// The canonical form of [`edge`], as the WGSL twin computes it (tests).
+#[inline(always)]
+pub fn edge_canonical(p: (f32, f32), q: (f32, f32), wp: Vec3, wq: Vec3) -> f32 {
     if before(wp, wq) {
         p.0 * q.1 - p.1 * q.0
     } else {

@@ -123,3 +123,19 @@ fn cpu_image_is_the_same_with_every_bvh() {
     assert_eq!(render(&data.clone().without_bvh4()), base, "BVH2");
     assert_eq!(render(&data.clone().with_cwbvh()), base, "CWBVH");
 }
+
+/// Two Cornell-box paths (256 × 256, seed 0) whose shadow rays graze a
+/// wall near a corner: the CWBVH's slab distances cancel there, and before
+/// its slabs were widened by their rounding bound it missed the blocker
+/// and let light through. Every BVH must give the same path.
+#[test]
+fn grazing_shadow_rays_near_corners_agree_on_every_bvh() {
+    use liar_gpu::integrator::path::trace_path;
+    let data = build_scene(&load("scenes/cornell_box.toml"));
+    let (bvh2, cw) = (data.clone().without_bvh4(), data.clone().with_cwbvh());
+    for (x, y, s) in [(119, 54, 16), (144, 65, 6)] {
+        let want = trace_path(&data, x, y, s);
+        assert_eq!(trace_path(&bvh2, x, y, s), want, "BVH2, pixel ({x}, {y}) sample {s}");
+        assert_eq!(trace_path(&cw, x, y, s), want, "CWBVH, pixel ({x}, {y}) sample {s}");
+    }
+}
