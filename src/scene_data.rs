@@ -240,7 +240,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.max_depth = desc.render.max_depth;
     frame.row_count = desc.camera.height;
     frame.seed = desc.render.seed;
-    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4: crate::bvh::bvh4::Bvh4::from_bvh2(&bvh), bvh, cwbvh: None, frame, env_data };
+    let bvh4 = crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, triangles.len()).map(|b| b.with_vertices(&triangles));
+    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4, bvh, cwbvh: None, frame, env_data };
     if sky_light != tags::NONE {
         // The sky's power over the scene: ∫L dω times the scene's mean
         // projected area (measured by parallel rays), not the bounding

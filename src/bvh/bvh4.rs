@@ -18,7 +18,7 @@ use glam::{Vec3A, Vec4};
 
 use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
 use super::Bvh;
-use crate::geometry::triangle::ray_shear;
+use crate::geometry::triangle::{ray_shear, RayShear};
 use crate::geometry::Ray;
 use crate::layout::{tags, BvhNode};
 use crate::scene_data::SceneData;
@@ -29,47 +29,74 @@ use crate::scene_data::SceneData;
 pub struct Bvh4Node {
     pub min: [Vec4; 3],
     pub max: [Vec4; 3],
-    /// Per lane: the child node's index, or a leaf's first `prim_refs` index.
+    /// Per lane: the child node's index, or the leaf's index in `leaves`.
     pub child: [u32; 4],
-    /// Per lane: 0 for an inner node, else the leaf's primitive count.
-    pub count: [u32; 4],
+    /// Per lane: 0 for an inner node, 1 for a leaf.
+    pub leaf: [u32; 4],
 }
 
-/// Traversal stack depth. Each node pushes at most three entries, so this
-/// holds any BVH4 of depth ≤ 85; a deeper one falls back to the BVH2.
+/// Up to [`LEAF_PRIMS`] primitives: the triangles' vertices in SIMD lanes
+/// (one watertight test for all four, each lane the scalar test's exact
+/// arithmetic), and any spheres or disks as a list tested one by one.
+#[derive(Clone, Copy, Debug)]
+pub struct Leaf4 {
+    /// `v[corner][axis]`: lane k holds triangle k's corner.
+    pub v: [[Vec4; 3]; 3],
+    /// Global primitive ids of the triangle lanes.
+    pub prim: [u32; 4],
+    pub triangles: u32,
+    /// The leaf's other primitives: `others[first..first + count]`.
+    pub others_first: u32,
+    pub others_count: u32,
+}
+
+/// A BVH2 subtree with at most this many primitive references becomes one
+/// leaf (measured on the Cornell box and the bunny, docs/performance.md).
+pub const LEAF_PRIMS: usize = 4;
+
+/// Traversal stack depth. A node pushes at most four entries (three net
+/// for nearest-first), so this holds any BVH4 of depth ≤ 64; a deeper one
+/// falls back to the BVH2.
 pub const BVH4_STACK: usize = 256;
 
 #[derive(Clone, Debug)]
 pub struct Bvh4 {
     pub nodes: Vec<Bvh4Node>,
+    pub leaves: Vec<Leaf4>,
+    /// Global ids of the leaves' non-triangle primitives.
+    pub others: Vec<u32>,
     /// Depth of the deepest node (root = 1).
     pub depth: u32,
 }
 
 impl Bvh4 {
     /// Folds `bvh` (whose inner nodes keep their children at `first` and
-    /// `first + 1`) into four-wide nodes: each node opens its largest inner
-    /// child (by surface area) until it has four. Leaves keep their
-    /// primitives, in the BVH2's order. `None` for an empty scene or one too
-    /// deep for [`BVH4_STACK`] (the BVH2 then serves).
-    pub fn from_bvh2(bvh: &Bvh) -> Option<Bvh4> {
+    /// `first + 1`) into four-wide nodes: a subtree of at most
+    /// [`LEAF_PRIMS`] primitive references becomes a leaf, and each node
+    /// opens its largest other child (by surface area) until it has four.
+    /// `None` for an empty scene or one too deep for [`BVH4_STACK`] (the
+    /// BVH2 then serves).
+    pub fn from_bvh2(bvh: &Bvh, num_triangles: usize) -> Option<Bvh4> {
         if bvh.prim_refs.is_empty() {
             return None;
         }
-        let mut out = Bvh4 { nodes: Vec::with_capacity(bvh.nodes.len() / 2 + 1), depth: 0 };
-        out.fold(bvh, 0, 1);
-        (out.depth as usize * 3 + 1 <= BVH4_STACK).then_some(out)
+        let mut refs = vec![0u32; bvh.nodes.len()];
+        count_refs(bvh, 0, &mut refs);
+        let mut out = Bvh4 { nodes: Vec::with_capacity(bvh.nodes.len() / 4 + 1), leaves: Vec::new(), others: Vec::new(), depth: 0 };
+        out.fold(bvh, &refs, num_triangles, 0, 1);
+        (out.depth as usize * 4 <= BVH4_STACK).then_some(out)
     }
 
-    fn fold(&mut self, bvh: &Bvh, root: u32, depth: u32) -> u32 {
+    fn fold(&mut self, bvh: &Bvh, refs: &[u32], ntri: usize, root: u32, depth: u32) -> u32 {
         self.depth = self.depth.max(depth);
         let n = &bvh.nodes[root as usize];
-        let mut kids: Vec<u32> = if n.count > 0 { vec![root] } else { vec![n.first, n.first + 1] };
+        let small = |k: u32| refs[k as usize] as usize <= LEAF_PRIMS;
+        let mut kids: Vec<u32> = if small(root) { vec![root] } else { vec![n.first, n.first + 1] };
         while kids.len() < 4 {
             let open = kids
                 .iter()
                 .enumerate()
-                .filter(|(_, &k)| bvh.nodes[k as usize].count == 0)
+                .filter(|(_, &k)| !small(k))
                 .max_by(|a, b| half_area(&bvh.nodes[*a.1 as usize]).total_cmp(&half_area(&bvh.nodes[*b.1 as usize])));
             let Some((i, &k)) = open else { break };
             let first = bvh.nodes[k as usize].first;
@@ -77,19 +104,72 @@ impl Bvh4 {
         }
         let me = self.nodes.len() as u32;
         let inf = Vec4::splat(f32::INFINITY);
-        self.nodes.push(Bvh4Node { min: [inf; 3], max: [inf; 3], child: [tags::NONE; 4], count: [0; 4] });
+        self.nodes.push(Bvh4Node { min: [inf; 3], max: [inf; 3], child: [tags::NONE; 4], leaf: [0; 4] });
         for (lane, &k) in kids.iter().enumerate() {
             let c = &bvh.nodes[k as usize];
-            let (child, count) = if c.count > 0 { (c.first, c.count) } else { (self.fold(bvh, k, depth + 1), 0) };
+            let (child, leaf) = if small(k) { (self.make_leaf(bvh, ntri, k), 1) } else { (self.fold(bvh, refs, ntri, k, depth + 1), 0) };
             let node = &mut self.nodes[me as usize];
             for axis in 0..3 {
                 node.min[axis][lane] = c.min[axis];
                 node.max[axis][lane] = c.max[axis];
             }
             node.child[lane] = child;
-            node.count[lane] = count;
+            node.leaf[lane] = leaf;
         }
         me
+    }
+
+    /// The primitives of the subtree at `k`, in the BVH2's order.
+    fn make_leaf(&mut self, bvh: &Bvh, ntri: usize, k: u32) -> u32 {
+        let mut prims = Vec::with_capacity(LEAF_PRIMS);
+        gather(bvh, k, &mut prims);
+        let inf = Vec4::splat(f32::INFINITY);
+        let mut leaf = Leaf4 { v: [[inf; 3]; 3], prim: [tags::NONE; 4], triangles: 0, others_first: self.others.len() as u32, others_count: 0 };
+        for p in prims {
+            if (p as usize) < ntri {
+                leaf.prim[leaf.triangles as usize] = p;
+                leaf.triangles += 1;
+            } else {
+                self.others.push(p);
+                leaf.others_count += 1;
+            }
+        }
+        self.leaves.push(leaf);
+        (self.leaves.len() - 1) as u32
+    }
+
+    /// Fills the triangle lanes' vertices (after `from_bvh2`, which knows
+    /// only ids).
+    pub fn with_vertices(mut self, triangles: &[crate::layout::Triangle]) -> Self {
+        for leaf in &mut self.leaves {
+            for lane in 0..leaf.triangles as usize {
+                let t = &triangles[leaf.prim[lane] as usize];
+                for (corner, p) in [t.p0, t.p1, t.p2].iter().enumerate() {
+                    for axis in 0..3 {
+                        leaf.v[corner][axis][lane] = p[axis];
+                    }
+                }
+            }
+        }
+        self
+    }
+}
+
+/// Primitive references under each BVH2 node.
+fn count_refs(bvh: &Bvh, k: u32, out: &mut [u32]) -> u32 {
+    let n = &bvh.nodes[k as usize];
+    let c = if n.count > 0 { n.count } else { count_refs(bvh, n.first, out) + count_refs(bvh, n.first + 1, out) };
+    out[k as usize] = c;
+    c
+}
+
+fn gather(bvh: &Bvh, k: u32, out: &mut Vec<u32>) {
+    let n = &bvh.nodes[k as usize];
+    if n.count > 0 {
+        out.extend_from_slice(&bvh.prim_refs[n.first as usize..(n.first + n.count) as usize]);
+    } else {
+        gather(bvh, n.first, out);
+        gather(bvh, n.first + 1, out);
     }
 }
 
@@ -116,6 +196,49 @@ fn enter4(n: &Bvh4Node, o: &[Vec4; 3], inv: &[Vec4; 3], tmax: f32) -> (Vec4, u32
     (near, near.cmple(far).bitmask())
 }
 
+/// Tests a leaf: its triangles four at a time (lane k computes exactly what
+/// `intersect_triangle` computes for triangle k), the hits merged into
+/// `hit` in lane order by the (t, primitive id) rule; then its other
+/// primitives one by one.
+#[inline(always)]
+fn intersect_leaf(scene: &SceneData, b4: &Bvh4, leaf: &Leaf4, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
+    if leaf.triangles > 0 {
+        let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);
+        let o = ray.origin.to_array();
+        let (sx, sy, sz) = (Vec4::splat(sh.sx), Vec4::splat(sh.sy), Vec4::splat(sh.sz));
+        let rel = |corner: usize, k: usize| leaf.v[corner][k] - Vec4::splat(o[k]);
+        let (az, bz, cz) = (rel(0, kz), rel(1, kz), rel(2, kz));
+        let (ax, ay) = (rel(0, kx) - sx * az, rel(0, ky) - sy * az);
+        let (bx, by) = (rel(1, kx) - sx * bz, rel(1, ky) - sy * bz);
+        let (cx, cy) = (rel(2, kx) - sx * cz, rel(2, ky) - sy * cz);
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        let zero = Vec4::ZERO;
+        let neg = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
+        let pos = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
+        let det = u + v + w;
+        let t_scaled = u * (sz * az) + v * (sz * bz) + w * (sz * cz);
+        let t = t_scaled / det;
+        let ok = !(neg & pos) & det.cmpne(zero) & t.cmpgt(zero) & t.cmple(Vec4::splat(hit.t));
+        let mut mask = ok.bitmask() & ((1u32 << leaf.triangles) - 1);
+        if mask != 0 {
+            let (bu, bv) = (v / det, w / det);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let (tl, prim) = (t[lane], leaf.prim[lane]);
+                if tl < hit.t || (tl == hit.t && prim < hit.prim && hit.prim != tags::NONE) {
+                    *hit = Hit { t: tl, prim, u: bu[lane], v: bv[lane] };
+                }
+            }
+        }
+    }
+    for i in leaf.others_first..leaf.others_first + leaf.others_count {
+        intersect_prim(scene, b4.others[i as usize], ray, sh, hit);
+    }
+}
+
 /// Stack entry `i`, below the stack pointer (so written).
 #[inline(always)]
 fn entry(stack: &[MaybeUninit<(u32, u32, f32)>; BVH4_STACK], i: usize) -> (u32, u32, f32) {
@@ -125,29 +248,26 @@ fn entry(stack: &[MaybeUninit<(u32, u32, f32)>; BVH4_STACK], i: usize) -> (u32, 
 
 /// Nearest hit (`any`: some hit) before `tmax`, nearest child first.
 pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bool) -> Hit {
+    if any {
+        return traverse_bvh4_any(scene, b4, ray, tmax);
+    }
     let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
     if b4.nodes.is_empty() {
         return hit;
     }
-    let refs = &scene.bvh.prim_refs;
     let inv3 = safe_inverse(ray.dir);
     let sh = ray_shear(ray.dir);
     let o = [Vec4::splat(ray.origin.x), Vec4::splat(ray.origin.y), Vec4::splat(ray.origin.z)];
     let inv = [Vec4::splat(inv3.x), Vec4::splat(inv3.y), Vec4::splat(inv3.z)];
-    // Entries: (child, count, entry distance); popped nearest first. Not
+    // Entries: (child, leaf, entry distance); popped nearest first. Not
     // zeroed (3 KiB a ray: a memset took a tenth of the render); entries
     // below `sp` are always written.
     let mut stack = [MaybeUninit::<(u32, u32, f32)>::uninit(); BVH4_STACK];
     let mut sp = 0usize;
-    let (mut child, mut count) = (0u32, 0u32);
+    let (mut child, mut leaf) = (0u32, 0u32);
     loop {
-        if count > 0 {
-            for i in child..child + count {
-                intersect_prim(scene, refs[i as usize], ray, &sh, &mut hit);
-            }
-            if any && hit.prim != tags::NONE {
-                return hit;
-            }
+        if leaf != 0 {
+            intersect_leaf(scene, b4, &b4.leaves[child as usize], ray, &sh, &mut hit);
         } else {
             let n = &b4.nodes[child as usize];
             let (near, mut mask) = enter4(n, &o, &inv, hit.t);
@@ -158,7 +278,7 @@ pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bo
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    let e = (n.child[lane], n.count[lane], near[lane]);
+                    let e = (n.child[lane], n.leaf[lane], near[lane]);
                     let mut j = sp;
                     while j > base && entry(&stack, j - 1).2 < e.2 {
                         stack[j] = stack[j - 1];
@@ -168,7 +288,7 @@ pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bo
                     sp += 1;
                 }
                 sp -= 1;
-                (child, count, _) = entry(&stack, sp);
+                (child, leaf, _) = entry(&stack, sp);
                 continue;
             }
         }
@@ -180,9 +300,48 @@ pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bo
             sp -= 1;
             let e = entry(&stack, sp);
             if e.2 <= hit.t * BOX_TIE_SCALE {
-                (child, count) = (e.0, e.1);
+                (child, leaf) = (e.0, e.1);
                 break;
             }
         }
+    }
+}
+
+/// Some hit before `tmax` (shadow rays): children in lane order, leaves
+/// tested as soon as their box is entered, no sorting; the first hit ends it.
+fn traverse_bvh4_any(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32) -> Hit {
+    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    if b4.nodes.is_empty() {
+        return hit;
+    }
+    let inv3 = safe_inverse(ray.dir);
+    let sh = ray_shear(ray.dir);
+    let o = [Vec4::splat(ray.origin.x), Vec4::splat(ray.origin.y), Vec4::splat(ray.origin.z)];
+    let inv = [Vec4::splat(inv3.x), Vec4::splat(inv3.y), Vec4::splat(inv3.z)];
+    let mut stack = [MaybeUninit::<u32>::uninit(); BVH4_STACK];
+    let mut sp = 0usize;
+    let mut node = 0u32;
+    loop {
+        let n = &b4.nodes[node as usize];
+        let (_, mut mask) = enter4(n, &o, &inv, tmax);
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if n.leaf[lane] != 0 {
+                intersect_leaf(scene, b4, &b4.leaves[n.child[lane] as usize], ray, &sh, &mut hit);
+                if hit.prim != tags::NONE {
+                    return hit;
+                }
+            } else {
+                stack[sp] = MaybeUninit::new(n.child[lane]);
+                sp += 1;
+            }
+        }
+        if sp == 0 {
+            return hit;
+        }
+        sp -= 1;
+        // SAFETY: entries below `sp` were written by the pushes above.
+        node = unsafe { stack[sp].assume_init() };
     }
 }
