@@ -5,6 +5,11 @@
 //!
 //! `cargo bench --bench throughput [-- CPU_SPP [GPU_SPP]] [--cpu-only] [--rounds=R]`
 //!
+//! Where the `mitsuba` Python package is installed, the Cornell box also gets
+//! Mitsuba 3's row of the same run (`llvm_ad_rgb`, or `LIAR_MITSUBA_VARIANT`;
+//! `--no-mitsuba` leaves it out). On Debian bookworm its LLVM backend needs
+//! `DRJIT_LIBLLVM_PATH` pointing at a libLLVM.so.19 (docs/performance.md).
+//!
 //! `--rounds=R`: the CPU rows of a scene take turns R times and each keeps
 //! its fastest round (this machine is shared; best-of-R is the steadiest
 //! figure).
@@ -50,6 +55,29 @@ fn image_hash(film: &liar_gpu::film::Film) -> String {
     h.finalize().iter().take(6).map(|b| format!("{b:02x}")).collect()
 }
 
+/// Mitsuba 3's row for the Cornell box (its built-in `cornell_box()`, the
+/// same scene, `path` with max_depth 65), when the `mitsuba` Python package
+/// is installed: `scripts/mitsuba_cornell_time.py` renders it in a child
+/// process, and its render time (JIT compilation included: Mitsuba compiles
+/// its kernel on the first render) gives samples/s.
+fn mitsuba_row(root: &Path, spp: u32) -> Result<Row, String> {
+    let variant = std::env::var("LIAR_MITSUBA_VARIANT").unwrap_or_else(|_| "llvm_ad_rgb".into());
+    let out = std::process::Command::new("python3")
+        .arg(root.join("scripts/mitsuba_cornell_time.py"))
+        .arg(spp.to_string())
+        .arg(&variant)
+        .output()
+        .map_err(|e| format!("python3: {e}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().find(|l| l.starts_with("mitsuba ")).ok_or_else(|| {
+        let err = String::from_utf8_lossy(&out.stderr);
+        err.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("no output").trim().to_string()
+    })?;
+    let secs: f64 = line.split(" s render").next().and_then(|a| a.rsplit(' ').next()).and_then(|x| x.parse().ok()).ok_or(format!("unreadable: {line}"))?;
+    let samples = 256.0 * 256.0 * spp as f64;
+    Ok(Row { scene: "cornell box", device: format!("Mitsuba 3 {variant} (CPU, its own threads)"), spp, samples_s: samples / secs, rays_s: f64::NAN, wall: secs, gpu: None })
+}
+
 struct Row {
     scene: &'static str,
     device: String,
@@ -63,6 +91,7 @@ struct Row {
 fn main() {
     let args: Vec<u32> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
     let cpu_only = std::env::args().any(|a| a == "--cpu-only");
+    let cpu_only_liar = std::env::args().any(|a| a == "--no-mitsuba");
     let rounds: usize = std::env::args().find_map(|a| a.strip_prefix("--rounds=").and_then(|r| r.parse().ok())).unwrap_or(1).max(1);
     let cpu_spp = args.first().copied().unwrap_or(32);
     let gpu_spp = args.get(1).copied().unwrap_or(4);
@@ -104,6 +133,12 @@ fn main() {
                 gpu: None,
             });
         }
+        if *name == "cornell box" && !cpu_only_liar {
+            match mitsuba_row(root, cpu_spp) {
+                Ok(r) => rows.push(r),
+                Err(e) => println!("(Mitsuba row skipped: {e})"),
+            }
+        }
         let Some(ctx) = &gpu else { continue };
         let scene = with_cw;
         for (kind, bvh) in [("megakernel", "BVH2"), ("megakernel", "CWBVH"), ("wavefront", "CWBVH")] {
@@ -141,12 +176,12 @@ fn main() {
             last_scene = r.scene;
         }
         println!(
-            "{:<18} {:<62} {:>5} {:>10.3} M {:>10.3} M {:>8.2} {:>8} {:>7.2}x",
+            "{:<18} {:<62} {:>5} {:>10.3} M {:>12} {:>8.2} {:>8} {:>7.2}x",
             r.scene,
             r.device,
             r.spp,
             r.samples_s / 1e6,
-            r.rays_s / 1e6,
+            if r.rays_s.is_finite() { format!("{:.3} M", r.rays_s / 1e6) } else { "-".into() },
             r.wall,
             r.gpu.map(|g| format!("{g:.2}")).unwrap_or_else(|| "-".into()),
             r.samples_s / base
