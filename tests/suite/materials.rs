@@ -423,3 +423,66 @@ fn rough_plastic_transmittance_table_matches_quadrature() {
         assert!((t as f64 - quad).abs() < 1.5e-3, "T(cos θ = {co}): table {t}, quadrature {quad}");
     }
 }
+
+/// Ashikhmin–Shirley against a second, literal transcription of the paper's
+/// equations (Ashikhmin & Shirley 2000, eqs. 4 and 5, with φh measured by
+/// atan2 from the tangent given as ∂p/∂u, and k the outgoing direction),
+/// at random direction pairs in a tilted frame; the BSDF returns f·cos θi.
+/// Mitsuba 3 has no such BRDF, so this and the sampler's chi-square test
+/// stand in for an outside reference.
+#[test]
+fn ashikhmin_shirley_matches_the_papers_equations() {
+    use liar_gpu::bsdf::ashikhmin_shirley::ashikhmin_shirley_eval;
+    use std::f64::consts::PI;
+    let n = Vec3::new(0.3, 0.9, -0.2).normalize();
+    let dpdu = Vec3::new(1.0, 0.1, 0.4);
+    let u = (dpdu - n * n.dot(dpdu)).normalize();
+    let v = n.cross(u);
+    let (rd, rs, nu, nv) = (0.45f64, 0.3f64, 12.0f64, 180.0f64);
+    let m = Material { albedo: [rd as f32; 4], extra: [rs as f32; 4], ..ashikhmin_shirley(0.0, 0.0, nu as f32, nv as f32) };
+    let mut checked = 0;
+    for i in 0..4000u32 {
+        let k = rng_key(77, i, 0);
+        let d = |a: u32| liar_gpu::sampling::uniform_sphere(rng_f32(k, a), rng_f32(k, a + 1));
+        let (k1, k2) = (d(0), d(2));
+        let (c1, c2) = (n.dot(k1) as f64, n.dot(k2) as f64);
+        if c1 <= 0.01 || c2 <= 0.01 {
+            continue;
+        }
+        let h = (k1 + k2).normalize();
+        let nh = n.dot(h) as f64;
+        let phi = (h.dot(v) as f64).atan2(h.dot(u) as f64);
+        let hk = h.dot(k1) as f64;
+        let fresnel = rs + (1.0 - rs) * (1.0 - hk).powi(5);
+        let spec = ((nu + 1.0) * (nv + 1.0)).sqrt() / (8.0 * PI) * nh.powf(nu * phi.cos().powi(2) + nv * phi.sin().powi(2)) / (hk * c1.max(c2)) * fresnel;
+        let diff = 28.0 * rd / (23.0 * PI) * (1.0 - rs) * (1.0 - (1.0 - c1 / 2.0).powi(5)) * (1.0 - (1.0 - c2 / 2.0).powi(5));
+        let want = (spec + diff) * c2;
+        let got = ashikhmin_shirley_eval(&m, n, dpdu, k1, k2).x as f64;
+        assert!((got - want).abs() <= 2e-4 * want + 1e-7, "k1 {k1}, k2 {k2}: {got} vs the paper's {want}");
+        checked += 1;
+    }
+    assert!(checked > 500, "{checked}");
+}
+
+/// The absorbing pane at oblique incidence against the closed form,
+/// summed per polarisation and averaged afterwards: r = Fresnel reflectance
+/// of one surface, t = τ^(1/cos θt) (Beer's law along the refracted path),
+/// R = r + (1−r)² r t² / (1 − r² t²), T = (1−r)² t / (1 − r² t²).
+#[test]
+fn absorbing_pane_matches_the_closed_form_per_polarisation() {
+    let (ior, tau) = (1.5f64, [0.3f64, 0.7, 0.95]);
+    for &c in &[0.9f64, 0.5, 0.2] {
+        let sin_t2 = (1.0 - c * c) / (ior * ior);
+        let cos_t = (1.0 - sin_t2).sqrt();
+        let rs = ((c - ior * cos_t) / (c + ior * cos_t)).powi(2);
+        let rp = ((ior * c - cos_t) / (ior * c + cos_t)).powi(2);
+        let (r, t) = thin_dielectric_rt(&thin(ior as f32, tau.map(|x| x as f32)), c as f32);
+        for k in 0..3 {
+            let tk = tau[k].powf(1.0 / cos_t);
+            let series = |r: f64| (r + (1.0 - r).powi(2) * r * tk * tk / (1.0 - r * r * tk * tk), (1.0 - r).powi(2) * tk / (1.0 - r * r * tk * tk));
+            let ((r_s, t_s), (r_p, t_p)) = (series(rs), series(rp));
+            let (want_r, want_t) = (0.5 * (r_s + r_p), 0.5 * (t_s + t_p));
+            assert!((r[k] as f64 - want_r).abs() < 2e-6 && (t[k] as f64 - want_t).abs() < 2e-6, "cos {c}, τ {}: R {} T {} vs {want_r} {want_t}", tau[k], r[k], t[k]);
+        }
+    }
+}
