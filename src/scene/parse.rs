@@ -2,6 +2,7 @@
 //! is read; `docs/scene-format.md` documents the same keys (a test checks that
 //! every key named here appears there).
 
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
@@ -545,13 +546,14 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
     } else {
         inline_mesh(t)?
     };
-    let data = match t.get("subdivision") {
-        None => data,
+    let (data, sharp) = match t.get("subdivision") {
+        None => (data, HashSet::new()),
         Some(sv) => subdivide_mesh(t, sv, dir, data)?,
     };
     // Shading normals: the file's, unless `smooth = false`; with `smooth =
-    // true` and none in the file, angle-weighted ones, split where faces
-    // meet at more than `max_angle`.
+    // true` and none in the file, angle-weighted ones, split along edges
+    // that are still creases after subdivision and where faces meet at more
+    // than `max_angle`.
     let smooth = if t.has("smooth") { Some(t.boolean("smooth", false)?) } else { None };
     if let (Some(v), false) = (t.get("max_angle"), smooth == Some(true)) {
         return err(v.span(), "`max_angle` applies to computed smooth normals", "smooth = true, or no `max_angle`");
@@ -560,7 +562,7 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
     let normals: Option<Vec<[Vec3; 3]>> = match (smooth, data.normals) {
         (Some(false), _) => None,
         (_, Some(n)) => Some(data.indices.iter().map(|tri| tri.map(|i| n[i as usize])).collect()),
-        (Some(true), None) => Some(smooth_corner_normals(&data.positions, &data.indices, max_angle)),
+        (Some(true), None) => Some(smooth_corner_normals(&data.positions, &data.indices, max_angle, &sharp)),
         (None, None) => None,
     };
     let Geometry::Triangles { positions, indices, .. } = triangles(data.positions, data.indices, xf) else { unreachable!() };
@@ -576,7 +578,9 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
 /// also from an OBJ file's `t crease` / `t corner` / `t interpolateboundary`
 /// tags. A file's vertex normals are carried through with the same masks
 /// (the stencils depend only on topology and sharpness), then normalised.
-fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<MeshData> {
+/// Also returns the edges still sharp after the last step (their crease
+/// level exceeded `levels`), where computed smooth normals split.
+fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<(MeshData, HashSet<(u32, u32)>)> {
     use crate::geometry::subdivision::{read_obj_with_tags, subdivide, Boundary, SubdivMesh};
     let st = Table::from_value("subdivision", sv, &["levels", "creases", "auto_crease", "boundary"])?;
     let levels = st.integer("levels", None, 0, 8)? as u32;
@@ -630,7 +634,8 @@ fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<M
         }
         None => None,
     };
-    Ok(MeshData { positions: s.positions, indices: s.triangles, normals })
+    let sharp = s.creases.keys().copied().collect();
+    Ok((MeshData { positions: s.positions, indices: s.triangles, normals }, sharp))
 }
 
 fn inline_mesh(t: &Table) -> Result<MeshData> {
@@ -668,8 +673,10 @@ fn inline_mesh(t: &Table) -> Result<MeshData> {
 
 /// Angle-weighted normals per triangle corner: at each corner, the faces
 /// around its vertex whose normals are within `max_angle` of this face's
-/// (π: all of them, plain smooth vertex normals).
-pub fn smooth_corner_normals(positions: &[Vec3], indices: &[[u32; 3]], max_angle: f32) -> Vec<[Vec3; 3]> {
+/// (π: all of them, plain smooth vertex normals) and that are reached from
+/// it around the vertex without crossing a `sharp` edge (vertex pairs,
+/// smaller first).
+pub fn smooth_corner_normals(positions: &[Vec3], indices: &[[u32; 3]], max_angle: f32, sharp: &HashSet<(u32, u32)>) -> Vec<[Vec3; 3]> {
     let face: Vec<Vec3> = indices.iter().map(|t| {
         let p = t.map(|i| positions[i as usize]);
         (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
@@ -683,6 +690,40 @@ pub fn smooth_corner_normals(positions: &[Vec3], indices: &[[u32; 3]], max_angle
             around[t[k] as usize].push((f as u32, a.dot(b).clamp(-1.0, 1.0).acos()));
         }
     }
+    // Around each vertex, faces joined by a shared non-sharp edge through
+    // the vertex form one fan (union-find over the faces around it).
+    let fan: Vec<Vec<u32>> = if sharp.is_empty() {
+        around.iter().map(|a| vec![0; a.len()]).collect()
+    } else {
+        around
+            .iter()
+            .enumerate()
+            .map(|(v, a)| {
+                let mut parent: Vec<usize> = (0..a.len()).collect();
+                fn root(p: &mut [usize], mut i: usize) -> usize {
+                    while p[i] != i {
+                        p[i] = p[p[i]];
+                        i = p[i];
+                    }
+                    i
+                }
+                let others = |f: u32| indices[f as usize].into_iter().filter(move |&w| w as usize != v);
+                for i in 0..a.len() {
+                    for j in i + 1..a.len() {
+                        let shared = others(a[i].0).find(|w| others(a[j].0).any(|x| x == *w));
+                        if let Some(w) = shared {
+                            let e = ((v as u32).min(w), (v as u32).max(w));
+                            if !sharp.contains(&e) {
+                                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                                parent[ri] = rj;
+                            }
+                        }
+                    }
+                }
+                (0..a.len()).map(|i| root(&mut parent, i) as u32).collect()
+            })
+            .collect()
+    };
     let cos_max = max_angle.cos();
     indices
         .iter()
@@ -690,7 +731,11 @@ pub fn smooth_corner_normals(positions: &[Vec3], indices: &[[u32; 3]], max_angle
         .map(|(f, t)| {
             t.map(|v| {
                 let mut n = Vec3::ZERO;
-                for &(g, angle) in &around[v as usize] {
+                let me = around[v as usize].iter().position(|&(g, _)| g as usize == f).map(|i| fan[v as usize][i]);
+                for (i, &(g, angle)) in around[v as usize].iter().enumerate() {
+                    if Some(fan[v as usize][i]) != me {
+                        continue;
+                    }
                     if max_angle >= std::f32::consts::PI || face[g as usize].dot(face[f]) >= cos_max {
                         n += face[g as usize] * angle;
                     }

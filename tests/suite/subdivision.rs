@@ -143,3 +143,32 @@ fn file_normals_are_carried_through_subdivision() {
         assert!(liar_gpu::sampling::oct_decode(t.n0).dot(p) > 0.98, "a carried normal strays from radial");
     }
 }
+
+/// `smooth = true` splits computed normals along edges that are still
+/// creases after subdivision: a cube whose twelve edges stay sharp (crease
+/// level 10 > 2 steps) remains a cube, and every corner normal is its face's
+/// normal; with crease level 1 (smooth after the first step) the normals
+/// are averaged across the rounded edges instead.
+#[test]
+fn smooth_normals_split_along_remaining_creases() {
+    let cube = "vertices = [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1], [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]]\nindices = [[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4], [3, 7, 6], [3, 6, 2], [0, 4, 7], [0, 7, 3], [1, 2, 6], [1, 6, 5]]\n";
+    let scene = |level: u32| {
+        let toml = format!("[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nmaterial = \"m\"\nsmooth = true\n{cube}subdivision = {{ levels = 2, auto_crease = {{ level = {level}, max_angle = 60 }} }}\n");
+        liar_gpu::scene_data::build_scene(&scene_from_str("s.toml", &toml))
+    };
+    // Largest angle between a corner's shading normal and its face's normal.
+    let worst = |d: &liar_gpu::scene_data::SceneData| {
+        d.triangles
+            .iter()
+            .flat_map(|t| {
+                let n = liar_gpu::geometry::triangle::triangle_normal(t);
+                [t.n0, t.n1, t.n2].map(move |e| liar_gpu::sampling::oct_decode(e).dot(n).clamp(-1.0, 1.0).acos())
+            })
+            .fold(0.0f32, f32::max)
+    };
+    let sharp = scene(10);
+    assert!(sharp.triangles.iter().all(|t| t.flags & liar_gpu::layout::tags::FLAG_SHADING_NORMALS != 0));
+    assert!(worst(&sharp) < 1e-3, "sharp creases: a corner normal is {} rad off its face", worst(&sharp));
+    let rounded = worst(&scene(1));
+    assert!(rounded > 0.1, "creases smooth after one step: normals should bend across the edges ({rounded} rad)");
+}
