@@ -173,7 +173,34 @@ pub struct Frame {
     /// (the path kernel splits large images into bands).
     pub row_start: u32,
     pub row_count: u32,
+    /// Instances: how many, and where their records start in the
+    /// `light_cdf` buffer (f32 words, after the environment map's block).
+    pub num_instances: u32,
+    pub instance_base: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
 }
+
+/// One placed copy of an object (`[objects.NAME]`): its triangles live once,
+/// in object space, under their own BVH (the bottom level); the top-level
+/// BVH holds this instance's world box. 28 words, uploaded as f32 (u32s by
+/// bit pattern) after the environment block of the `light_cdf` buffer.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Instance {
+    /// World → object, three rows of an affine 3 × 4 matrix.
+    pub to_object: [[f32; 4]; 3],
+    /// Object → world, three rows.
+    pub to_world: [[f32; 4]; 3],
+    /// BVH node index of the object's bottom-level root.
+    pub root: u32,
+    /// Index of the object (`SceneDesc::objects`).
+    pub object: u32,
+    pub _pad: [u32; 2],
+}
+
+/// Words of one [`Instance`] in the `light_cdf` buffer.
+pub const INSTANCE_WORDS: u32 = 28;
 
 /// One photon stored on a non-delta surface, or one precomputed irradiance
 /// record (same shape: `power` then holds the irradiance). 48 bytes.
@@ -251,7 +278,8 @@ const _: () = {
     assert!(std::mem::size_of::<Material>() == 80);
     assert!(std::mem::size_of::<Light>() == 64);
     assert!(std::mem::size_of::<BvhNode>() == 32);
-    assert!(std::mem::size_of::<Frame>() == 128);
+    assert!(std::mem::size_of::<Frame>() == 144);
+    assert!(std::mem::size_of::<Instance>() == 4 * INSTANCE_WORDS as usize);
     assert!(std::mem::size_of::<Photon>() == 48);
     assert!(std::mem::size_of::<GridRange>() == 16);
     assert!(std::mem::size_of::<PhotonParams>() == 128);

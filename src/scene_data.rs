@@ -30,13 +30,28 @@ pub struct SceneData {
     /// uploaded after `light_cdf` in the same buffer (the sky light's
     /// `prim` is its offset there).
     pub env_data: Vec<f32>,
+    /// Placed copies of objects (`bvh::build_two_level`); empty without.
+    pub instances: Vec<crate::layout::Instance>,
+    /// Triangles below this index are in world space; the objects' follow.
+    pub world_triangles: u32,
+    /// Each object's triangles: (first, count), in object space.
+    pub object_triangles: Vec<(u32, u32)>,
 }
 
 impl SceneData {
     /// Also builds the CWBVH of the scene.
+    /// (Instanced scenes keep their two-level BVH2: the CWBVH is one-level.)
     pub fn with_cwbvh(mut self) -> Self {
-        self.cwbvh = Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres));
+        if self.instances.is_empty() {
+            self.cwbvh = Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres));
+        }
         self
+    }
+
+    /// The instances' records as the GPU reads them (after the environment
+    /// block in the `light_cdf` buffer, at `frame.instance_base`).
+    pub fn instance_words(&self) -> Vec<f32> {
+        bytemuck::cast_slice(&self.instances).to_vec()
     }
 
     /// Drops the BVH4, so that the CPU traverses the BVH2 (benches, tests).
@@ -109,6 +124,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let mut spheres = Vec::new();
     let mut lights = Vec::new();
     let mut weights = Vec::new();
+    // Instances: (object, object-to-world), in shape order.
+    let mut placed = Vec::new();
     for shape in &desc.shapes {
         let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
         let emission = shape.emission.filter(|e| e.iter().any(|&c| c > 0.0));
@@ -165,11 +182,39 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 let (flags, axis) = (flags | tags::FLAG_DISK, crate::sampling::oct_encode(*normal));
                 spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, axis });
             }
+            Geometry::Instance { object, to_world } => placed.push((*object, *to_world)),
         }
     }
+    // Objects: their triangles once, in object space, after the world's
+    // (none when nothing is placed).
+    let world_triangles = triangles.len() as u32;
+    let mut object_triangles = Vec::new();
+    for (_, shapes) in desc.objects.iter().filter(|_| !placed.is_empty()) {
+        let start = triangles.len() as u32;
+        for shape in shapes {
+            let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
+            if let Geometry::Triangles { positions, indices, normals } = &shape.geometry {
+                for (k, t) in indices.iter().enumerate() {
+                    let [p0, p1, p2] = t.map(|i| positions[i as usize]);
+                    let (mut tflags, mut n) = (flags, [0u32; 3]);
+                    if let Some(ns) = normals {
+                        tflags |= tags::FLAG_SHADING_NORMALS;
+                        n = ns[k].map(crate::sampling::oct_encode);
+                    }
+                    triangles.push(Triangle { p0: p0.into(), p1: p1.into(), p2: p2.into(), material: shape.material, light: tags::NONE, flags: tflags, n0: n[0], n1: n[1], n2: n[2], _pad: 0 });
+                }
+            }
+        }
+        object_triangles.push((start, triangles.len() as u32 - start));
+    }
     // Sphere lights refer to sphere indices; the global primitive id of
-    // sphere i is num_triangles + i (see `Frame::num_triangles`).
-    let bvh = build_bvh(&triangles, &spheres);
+    // sphere i is num_triangles + i (see `Frame::num_triangles`); ids from
+    // num_triangles + num_spheres on are instances.
+    let (bvh, instances) = if placed.is_empty() {
+        (build_bvh(&triangles, &spheres), Vec::new())
+    } else {
+        crate::bvh::build_two_level(&triangles, world_triangles, &spheres, &object_triangles, &placed)
+    };
     let mut sky_light = tags::NONE;
     let mut sky = [0.0; 4];
     let mut env_data = Vec::new();
@@ -240,8 +285,11 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.max_depth = desc.render.max_depth;
     frame.row_count = desc.camera.height;
     frame.seed = desc.render.seed;
-    let bvh4 = crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, triangles.len()).map(|b| b.with_vertices(&triangles));
-    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4, bvh, cwbvh: None, frame, env_data };
+    // The BVH4 and the CWBVH are one-level: instanced scenes traverse the
+    // two-level BVH2 on both backends.
+    let bvh4 = if instances.is_empty() { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, triangles.len()).map(|b| b.with_vertices(&triangles)) } else { None };
+    frame.num_instances = instances.len() as u32;
+    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4, bvh, cwbvh: None, frame, env_data, instances, world_triangles, object_triangles };
     if sky_light != tags::NONE {
         // The sky's power over the scene: ∫L dω times the scene's mean
         // projected area (measured by parallel rays), not the bounding
@@ -252,6 +300,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
             scene.lights[sky_light as usize].prim = scene.light_cdf.len() as u32;
         }
     }
+    scene.frame.instance_base = (scene.light_cdf.len() + scene.env_data.len()) as u32;
     scene
 }
 

@@ -49,7 +49,7 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
 }
 
 fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
-    var hit = Hit(tmax, NONE, 0.0, 0.0);
+    var hit = Hit(tmax, NONE, 0.0, 0.0, NONE);
     if (frame.num_triangles + frame.num_spheres == 0u) {
         return hit;
     }

@@ -14,6 +14,8 @@ struct Hit {
     prim: u32,
     u: f32,
     v: f32,
+    // The instance whose object holds prim, or NONE (world).
+    inst: u32,
 }
 
 fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
@@ -37,36 +39,68 @@ fn box_entry(n: BvhNode, origin: vec3<f32>, inv: vec3<f32>, tmax: f32) -> f32 {
 // id wins, so the hit does not depend on the order in which a BVH visits
 // primitives (BVH2 and CWBVH agree bit for bit). t = tmax itself is never a
 // hit: the first hit must be strictly closer.
-fn closer(t: f32, prim: u32, hit: Hit) -> bool {
-    return t > 0.0 && (t < hit.t || (t == hit.t && prim < hit.prim && hit.prim != NONE));
+fn closer(t: f32, prim: u32, inst: u32, hit: Hit) -> bool {
+    return t > 0.0 && (t < hit.t || (t == hit.t && (prim < hit.prim || (prim == hit.prim && inst < hit.inst)) && hit.prim != NONE));
 }
 
 fn intersect_prim(prim: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
+    intersect_prim_in(prim, NONE, ray, sh, hit);
+}
+
+// A primitive of instance inst (ray in its object space), or of the world.
+fn intersect_prim_in(prim: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
     if (prim < frame.num_triangles) {
         let h = intersect_triangle(triangles[prim], ray, sh, (*hit).t);
-        if (closer(h.x, prim, *hit)) {
-            *hit = Hit(h.x, prim, h.y, h.z);
+        if (closer(h.x, prim, inst, *hit)) {
+            *hit = Hit(h.x, prim, h.y, h.z, inst);
         }
     }
 #ifdef HAS_SPHERES
     else {
         let t = intersect_sphere(spheres[prim - frame.num_triangles], ray, (*hit).t);
-        if (closer(t, prim, *hit)) {
-            *hit = Hit(t, prim, 0.0, 0.0);
+        if (closer(t, prim, inst, *hit)) {
+            *hit = Hit(t, prim, 0.0, 0.0, inst);
         }
     }
 #endif
 }
 
+#ifdef HAS_INSTANCES
+// Word w of instance k's record (src/layout.rs: Instance), stored after the
+// environment block of the light_cdf buffer.
+fn instance_word(k: u32, w: u32) -> f32 {
+    return light_cdf[frame.instance_base + k * INSTANCE_WORDS + w];
+}
+
+// Row r of instance k's world-to-object (m = 0) or object-to-world (m = 1)
+// matrix.
+fn instance_row(k: u32, m: u32, r: u32) -> vec4<f32> {
+    let b = m * 12u + r * 4u;
+    return vec4<f32>(instance_word(k, b), instance_word(k, b + 1u), instance_word(k, b + 2u), instance_word(k, b + 3u));
+}
+
+// The ray in instance k's object space (direction not renormalised).
+fn ray_to_object(k: u32, ray: Ray) -> Ray {
+    let r0 = instance_row(k, 0u, 0u);
+    let r1 = instance_row(k, 0u, 1u);
+    let r2 = instance_row(k, 0u, 2u);
+    let o = vec3<f32>(dot(r0.xyz, ray.origin) + r0.w, dot(r1.xyz, ray.origin) + r1.w, dot(r2.xyz, ray.origin) + r2.w);
+    let d = vec3<f32>(dot(r0.xyz, ray.dir), dot(r1.xyz, ray.dir), dot(r2.xyz, ray.dir));
+    return Ray(o, d);
+}
+#endif
+
 #ifdef BVH_CWBVH
 #import bvh/cwbvh.wgsl
 #else
-fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
-    var hit = Hit(tmax, NONE, 0.0, 0.0);
+// Walks the BVH2 from the top-level root, updating hit. Twin of `walk` in
+// src/bvh/traverse.rs: a top-level reference past the primitives is an
+// instance, walked in its object space by walk_object (one level deep).
+fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
     let inv = safe_inverse(ray.dir);
     let sh = ray_shear(ray.dir);
-    if (frame.num_triangles + frame.num_spheres == 0u || box_entry(bvh_nodes[0], ray.origin, inv, tmax) == BOX_MISS) {
-        return hit;
+    if (box_entry(bvh_nodes[0], ray.origin, inv, (*hit).t) == BOX_MISS) {
+        return;
     }
     var stack: array<u32, BVH_STACK_SIZE>;
     var sp = 0u;
@@ -76,16 +110,24 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
         var descend = false;
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
-                intersect_prim(prim_refs[i], ray, sh, &hit);
+                let pr = prim_refs[i];
+#ifdef HAS_INSTANCES
+                if (pr >= frame.num_triangles + frame.num_spheres) {
+                    let k = pr - frame.num_triangles - frame.num_spheres;
+                    walk_object(bitcast<u32>(instance_word(k, 24u)), k, ray_to_object(k, ray), hit, any_hit);
+                    continue;
+                }
+#endif
+                intersect_prim(pr, ray, sh, hit);
             }
-            if (any_hit && hit.prim != NONE) {
-                return hit;
+            if (any_hit && (*hit).prim != NONE) {
+                return;
             }
         } else {
             let l = n.first;
             let r = l + 1u;
-            let tl = box_entry(bvh_nodes[l], ray.origin, inv, hit.t);
-            let tr = box_entry(bvh_nodes[r], ray.origin, inv, hit.t);
+            let tl = box_entry(bvh_nodes[l], ray.origin, inv, (*hit).t);
+            let tr = box_entry(bvh_nodes[r], ray.origin, inv, (*hit).t);
             if (tl != BOX_MISS || tr != BOX_MISS) {
                 var near = l;
                 var far = r;
@@ -111,6 +153,69 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
             idx = stack[sp];
         }
     }
+}
+
+#ifdef HAS_INSTANCES
+// An object's bottom-level BVH from node root, the ray in instance inst's
+// object space.
+fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
+    let inv = safe_inverse(ray.dir);
+    let sh = ray_shear(ray.dir);
+    if (box_entry(bvh_nodes[root], ray.origin, inv, (*hit).t) == BOX_MISS) {
+        return;
+    }
+    var stack: array<u32, BVH_STACK_SIZE>;
+    var sp = 0u;
+    var idx = root;
+    loop {
+        let n = bvh_nodes[idx];
+        var descend = false;
+        if (n.count > 0u) {
+            for (var i = n.first; i < n.first + n.count; i++) {
+                intersect_prim_in(prim_refs[i], inst, ray, sh, hit);
+            }
+            if (any_hit && (*hit).prim != NONE) {
+                return;
+            }
+        } else {
+            let l = n.first;
+            let r = l + 1u;
+            let tl = box_entry(bvh_nodes[l], ray.origin, inv, (*hit).t);
+            let tr = box_entry(bvh_nodes[r], ray.origin, inv, (*hit).t);
+            if (tl != BOX_MISS || tr != BOX_MISS) {
+                var near = l;
+                var far = r;
+                var tfar = tr;
+                if (tr < tl) {
+                    near = r;
+                    far = l;
+                    tfar = tl;
+                }
+                if (tfar != BOX_MISS && sp < BVH_STACK_SIZE) {
+                    stack[sp] = far;
+                    sp++;
+                }
+                idx = near;
+                descend = true;
+            }
+        }
+        if (!descend) {
+            if (sp == 0u) {
+                break;
+            }
+            sp--;
+            idx = stack[sp];
+        }
+    }
+}
+#endif
+
+fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
+    var hit = Hit(tmax, NONE, 0.0, 0.0, NONE);
+    if (frame.num_triangles + frame.num_spheres == 0u) {
+        return hit;
+    }
+    walk_top(ray, &hit, any_hit);
     return hit;
 }
 

@@ -55,7 +55,7 @@ fn path_step(st: ptr<function, PathState>) {
         (*st).done = true;
         return;
     }
-    let s = surface_hit(hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+    let s = surface_hit(hit, ray.origin, ray.dir);
     let wo = -ray.dir;
     let cos_o = dot(s.n, wo);
     if (s.light != NONE && emits_towards(lights[s.light], cos_o)) {

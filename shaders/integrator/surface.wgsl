@@ -1,6 +1,7 @@
 // Where a ray hit: point, unit geometric normal (after flags), material and
 // light. Twin of src/integrator/surface.rs.
 #import shared/bindings.wgsl
+#import bvh/traverse.wgsl
 #import geometry/triangle.wgsl
 #import shared/sampling.wgsl
 #ifdef HAS_SPHERES
@@ -16,9 +17,35 @@ struct SurfaceHit {
     dpdu: vec3<f32>,
     material: u32,
     light: u32,
+    // The instance hit (its matrices: instance_row), or NONE.
+    inst: u32,
 }
 
-fn surface_hit(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v: f32) -> SurfaceHit {
+// The surface at hit of the ray (origin, dir), in world space.
+fn surface_hit(hit: Hit, origin: vec3<f32>, dir: vec3<f32>) -> SurfaceHit {
+    var s = surface_local(hit.prim, origin, dir, hit.t, hit.u, hit.v);
+#ifdef HAS_INSTANCES
+    if (hit.inst != NONE) {
+        // Objects hold triangles, evaluated in object space: points and
+        // tangents go to world space by the instance's matrix, normals by
+        // its inverse transpose.
+        let w0 = instance_row(hit.inst, 1u, 0u);
+        let w1 = instance_row(hit.inst, 1u, 1u);
+        let w2 = instance_row(hit.inst, 1u, 2u);
+        let o0 = instance_row(hit.inst, 0u, 0u).xyz;
+        let o1 = instance_row(hit.inst, 0u, 1u).xyz;
+        let o2 = instance_row(hit.inst, 0u, 2u).xyz;
+        s.p = vec3<f32>(dot(w0.xyz, s.p) + w0.w, dot(w1.xyz, s.p) + w1.w, dot(w2.xyz, s.p) + w2.w);
+        s.n = normalize(o0 * s.n.x + o1 * s.n.y + o2 * s.n.z);
+        s.ns = normalize(o0 * s.ns.x + o1 * s.ns.y + o2 * s.ns.z);
+        s.dpdu = vec3<f32>(dot(w0.xyz, s.dpdu), dot(w1.xyz, s.dpdu), dot(w2.xyz, s.dpdu));
+        s.inst = hit.inst;
+    }
+#endif
+    return s;
+}
+
+fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v: f32) -> SurfaceHit {
     if (prim < frame.num_triangles) {
         let tri = triangles[prim];
         let dpdu = vec3<f32>(tri.p1[0] - tri.p0[0], tri.p1[1] - tri.p0[1], tri.p1[2] - tri.p0[2]);
@@ -36,7 +63,7 @@ fn surface_hit(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v: 
                 }
             }
         }
-        return SurfaceHit(triangle_point(tri, u, v), n, ns, dpdu, tri.material, tri.light);
+        return SurfaceHit(triangle_point(tri, u, v), n, ns, dpdu, tri.material, tri.light, NONE);
     }
 #ifdef HAS_SPHERES
     let s = spheres[prim - frame.num_triangles];
@@ -46,9 +73,9 @@ fn surface_hit(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v: 
     if ((s.flags & FLAG_DISK) != 0u) {
         dpdu = onb(surf.n).t;
     }
-    return SurfaceHit(surf.p, surf.n, surf.n, dpdu, s.material, s.light);
+    return SurfaceHit(surf.p, surf.n, surf.n, dpdu, s.material, s.light, NONE);
 #else
-    return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(1.0, 0.0, 0.0), 0u, NONE);
+    return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(1.0, 0.0, 0.0), 0u, NONE, NONE);
 #endif
 }
 

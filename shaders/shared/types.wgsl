@@ -78,6 +78,10 @@ struct Frame {
     num_spheres: u32,
     row_start: u32,
     row_count: u32,
+    num_instances: u32,
+    instance_base: u32,
+    _pad0: u32,
+    _pad1: u32,
 }
 
 fn v3(a: array<f32, 3>) -> vec3<f32> {

@@ -229,7 +229,7 @@ fn intersect_leaf(scene: &SceneData, b4: &Bvh4, leaf: &Leaf4, ray: &Ray, sh: &Ra
                 mask &= mask - 1;
                 let (tl, prim) = (t[lane], leaf.prim[lane]);
                 if tl < hit.t || (tl == hit.t && prim < hit.prim && hit.prim != tags::NONE) {
-                    *hit = Hit { t: tl, prim, u: bu[lane], v: bv[lane] };
+                    *hit = Hit { t: tl, prim, u: bu[lane], v: bv[lane], inst: tags::NONE };
                 }
             }
         }
@@ -251,7 +251,7 @@ pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bo
     if any {
         return traverse_bvh4_any(scene, b4, ray, tmax);
     }
-    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    let mut hit = Hit::miss(tmax);
     if b4.nodes.is_empty() {
         return hit;
     }
@@ -310,7 +310,7 @@ pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bo
 /// Some hit before `tmax` (shadow rays): children in lane order, leaves
 /// tested as soon as their box is entered, no sorting; the first hit ends it.
 fn traverse_bvh4_any(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32) -> Hit {
-    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    let mut hit = Hit::miss(tmax);
     if b4.nodes.is_empty() {
         return hit;
     }

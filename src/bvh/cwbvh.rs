@@ -108,7 +108,7 @@ pub const CW_SLAB_ERROR: f32 = 2.0 * (4.0 * 5.960_464_5e-8 / (1.0 - 4.0 * 5.960_
 
 /// Nearest (or, with `any`, first) hit through the CWBVH of `scene`.
 pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, ray: &Ray, tmax: f32, any: bool) -> Hit {
-    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    let mut hit = Hit::miss(tmax);
     if cw.prim_refs.is_empty() {
         return hit;
     }

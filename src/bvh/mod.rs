@@ -4,6 +4,7 @@
 
 pub mod bvh4;
 pub mod cwbvh;
+mod two_level;
 mod traverse;
 
 use glam::{Vec3, Vec3A};
@@ -16,6 +17,7 @@ use obvhs::BvhBuildParams;
 
 use crate::layout::{BvhNode, Sphere, Triangle};
 
+pub use two_level::build_two_level;
 pub use traverse::{intersect_brute_force, intersect_bvh2, intersect_one, intersect_scene, occluded, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE, STACK_SIZE};
 
 #[derive(Debug, Clone)]
@@ -52,13 +54,27 @@ pub const MAX_PRIMS_PER_LEAF: u32 = 2;
 /// the Cornell box), sphere boxes are appended, then PLOC, reinsertion and
 /// leaf collapse with obvhs's `slow_build` settings.
 pub fn build_bvh(triangles: &[Triangle], spheres: &[Sphere]) -> Bvh {
-    if triangles.is_empty() && spheres.is_empty() {
+    let ids: Vec<u32> = (0..triangles.len() as u32).collect();
+    let extra = spheres.iter().enumerate().map(|(i, s)| (sphere_aabb(s), (triangles.len() + i) as u32)).collect();
+    build_bvh_over(triangles, &ids, extra)
+}
+
+/// [`build_bvh`] over the triangles `tri_ids` of `triangles` (pre-split)
+/// and `extra` boxes with their primitive ids (spheres, instances).
+pub fn build_bvh_over(triangles: &[Triangle], tri_ids: &[u32], extra: Vec<(Aabb, u32)>) -> Bvh {
+    if tri_ids.is_empty() && extra.is_empty() {
         // Traversal checks for an empty primitive list before touching this.
         let empty = BvhNode { min: [0.0; 3], max: [0.0; 3], count: 0, first: 0 };
         return Bvh { nodes: vec![empty], prim_refs: Vec::new() };
     }
     let params = BvhBuildParams::slow_build();
-    let mut bvh2 = build_bvh2_presplit(triangles, spheres, &params);
+    // obvhs wants primitive ids 0..n: build on positions in this list, then
+    // map back to the scene's ids (the same for a scene without instances).
+    let global: Vec<u32> = tri_ids.iter().copied().chain(extra.iter().map(|e| e.1)).collect();
+    let local = extra.into_iter().enumerate().map(|(k, (b, _))| (b, (tri_ids.len() + k) as u32)).collect();
+    let local_tris: Vec<Triangle> = tri_ids.iter().map(|&i| triangles[i as usize]).collect();
+    let ids: Vec<u32> = (0..tri_ids.len() as u32).collect();
+    let mut bvh2 = build_bvh2_over(&local_tris, &ids, local, &params);
     collapse(&mut bvh2, MAX_PRIMS_PER_LEAF, params.collapse_traversal_cost);
     ReinsertionOptimizer::default().run(
         &mut bvh2,
@@ -70,16 +86,22 @@ pub fn build_bvh(triangles: &[Triangle], spheres: &[Sphere]) -> Bvh {
         .iter()
         .map(|n| BvhNode { min: n.aabb.min.into(), max: n.aabb.max.into(), count: n.prim_count, first: n.first_index })
         .collect();
-    Bvh { nodes, prim_refs: bvh2.primitive_indices }
+    Bvh { nodes, prim_refs: bvh2.primitive_indices.iter().map(|&i| global[i as usize]).collect() }
 }
 
 /// Pre-split triangle boxes and sphere boxes → PLOC → reinsertion (shared by
 /// the BVH2 and the CWBVH builds). Primitive ids are global (spheres after
 /// triangles). Needs at least one primitive.
 pub(crate) fn build_bvh2_presplit(triangles: &[Triangle], spheres: &[Sphere], params: &BvhBuildParams) -> obvhs::bvh2::Bvh2 {
-    let mut aabbs: Vec<Aabb> = triangles.iter().map(triangle_aabb).collect();
-    let mut indices: Vec<u32> = (0..triangles.len() as u32).collect();
-    if !triangles.is_empty() && params.pre_split {
+    let ids: Vec<u32> = (0..triangles.len() as u32).collect();
+    let extra = spheres.iter().enumerate().map(|(i, s)| (sphere_aabb(s), (triangles.len() + i) as u32)).collect();
+    build_bvh2_over(triangles, &ids, extra, params)
+}
+
+fn build_bvh2_over(triangles: &[Triangle], tri_ids: &[u32], extra: Vec<(Aabb, u32)>, params: &BvhBuildParams) -> obvhs::bvh2::Bvh2 {
+    let mut aabbs: Vec<Aabb> = tri_ids.iter().map(|&i| triangle_aabb(&triangles[i as usize])).collect();
+    let mut indices: Vec<u32> = tri_ids.to_vec();
+    if !tri_ids.is_empty() && params.pre_split {
         let tris: Vec<obvhs::triangle::Triangle> = triangles
             .iter()
             .map(|t| obvhs::triangle::Triangle { v0: t.p0.into(), v1: t.p1.into(), v2: t.p2.into() })
@@ -91,9 +113,9 @@ pub(crate) fn build_bvh2_presplit(triangles: &[Triangle], spheres: &[Sphere], pa
             split_aabbs_preset(&mut aabbs, &mut indices, &tris, avg, largest);
         }
     }
-    for (i, s) in spheres.iter().enumerate() {
-        aabbs.push(sphere_aabb(s));
-        indices.push((triangles.len() + i) as u32);
+    for (b, id) in extra {
+        aabbs.push(b);
+        indices.push(id);
     }
     let mut bvh2 = PlocBuilder::with_capacity(aabbs.len()).build(
         params.ploc_search_distance,

@@ -17,6 +17,15 @@ pub struct Hit {
     /// Barycentrics for triangles (unused for spheres).
     pub u: f32,
     pub v: f32,
+    /// The instance whose object holds `prim`, or `tags::NONE` (world).
+    pub inst: u32,
+}
+
+impl Hit {
+    /// No hit before `tmax`.
+    pub fn miss(tmax: f32) -> Self {
+        Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0, inst: tags::NONE }
+    }
 }
 
 pub const STACK_SIZE: usize = 64;
@@ -61,54 +70,92 @@ fn box_entry(n: &BvhNode, origin: Vec3A, inv: Vec3A, tmax: f32) -> f32 {
     }
 }
 
-/// The closest hit is the smallest (t, primitive id): at equal t the smaller
-/// id wins, so the hit does not depend on the order in which a BVH visits
-/// primitives (BVH2, CWBVH and BVH4 agree bit for bit, and with brute
-/// force). t = tmax itself is never a hit: the first hit must be closer.
+/// The closest hit is the smallest (t, primitive id, instance): at equal t
+/// the smaller id wins, so the hit does not depend on the order in which a
+/// BVH visits primitives (BVH2, CWBVH and BVH4 agree bit for bit, and with
+/// brute force). t = tmax itself is never a hit: the first hit must be closer.
 #[inline(always)]
-fn closer(t: f32, prim: u32, hit: &Hit) -> bool {
-    t < hit.t || (t == hit.t && prim < hit.prim && hit.prim != tags::NONE)
+fn closer(t: f32, prim: u32, inst: u32, hit: &Hit) -> bool {
+    t < hit.t || (t == hit.t && (prim, inst) < (hit.prim, hit.inst) && hit.prim != tags::NONE)
 }
 
 #[inline(always)]
 pub(crate) fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
+    intersect_prim_in(scene, prim, tags::NONE, ray, sh, hit)
+}
+
+/// [`intersect_prim`] for a primitive of instance `inst` (`ray` in its
+/// object space: t is the same parameter as along the world ray).
+#[inline(always)]
+fn intersect_prim_in(scene: &SceneData, prim: u32, inst: u32, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
     let ntri = scene.triangles.len() as u32;
     if prim < ntri {
         if let Some((t, u, v)) = intersect_triangle(&scene.triangles[prim as usize], ray, sh, hit.t) {
-            if closer(t, prim, hit) {
-                *hit = Hit { t, prim, u, v };
+            if closer(t, prim, inst, hit) {
+                *hit = Hit { t, prim, u, v, inst };
             }
         }
     } else if let Some(t) = intersect_sphere(&scene.spheres[(prim - ntri) as usize], ray, hit.t) {
-        if closer(t, prim, hit) {
-            *hit = Hit { t, prim, u: 0.0, v: 0.0 };
+        if closer(t, prim, inst, hit) {
+            *hit = Hit { t, prim, u: 0.0, v: 0.0, inst };
         }
     }
+}
+
+/// The ray in instance `k`'s object space (direction not renormalised, so
+/// that t keeps its meaning).
+#[inline]
+pub fn ray_to_object(scene: &SceneData, k: u32, ray: &Ray) -> Ray {
+    let m = &scene.instances[k as usize].to_object;
+    let row = |i: usize| Vec3::new(m[i][0], m[i][1], m[i][2]);
+    let (o, d) = (ray.origin, ray.dir);
+    Ray { origin: Vec3::new(row(0).dot(o) + m[0][3], row(1).dot(o) + m[1][3], row(2).dot(o) + m[2][3]), dir: Vec3::new(row(0).dot(d), row(1).dot(d), row(2).dot(d)) }
 }
 
 /// Walks the BVH; `any` stops at the first hit (shadow rays).
 #[inline]
 fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
+    let mut hit = Hit::miss(tmax);
+    if scene.bvh.prim_refs.is_empty() {
+        return hit;
+    }
+    walk(scene, 0, tags::NONE, ray, &mut hit, any);
+    hit
+}
+
+/// Walks the BVH2 from node `root` (0: the top level; an instance's
+/// bottom-level root with `inst` set), updating `hit`. A top-level leaf
+/// reference past the primitives is an instance: the ray moves to its
+/// object space and walks its object's BVH (one level deep: objects hold
+/// no instances). WGSL: `traverse` and `walk_object`.
+fn walk(scene: &SceneData, root: u32, inst: u32, ray: &Ray, hit: &mut Hit, any: bool) {
     let nodes = &scene.bvh.nodes;
     let refs = &scene.bvh.prim_refs;
+    let nprims = scene.num_prims() as u32;
     let inv = safe_inverse(ray.dir);
     let sh = ray_shear(ray.dir);
     let origin = Vec3A::from(ray.origin);
-    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
-    if refs.is_empty() || box_entry(&nodes[0], origin, inv, tmax) == BOX_MISS {
-        return hit;
+    if box_entry(&nodes[root as usize], origin, inv, hit.t) == BOX_MISS {
+        return;
     }
     let mut stack = [0u32; STACK_SIZE];
     let mut sp = 0usize;
-    let mut idx = 0u32;
+    let mut idx = root;
     loop {
         let n = &nodes[idx as usize];
         if n.count > 0 {
             for i in n.first..n.first + n.count {
-                intersect_prim(scene, refs[i as usize], ray, &sh, &mut hit);
+                let r = refs[i as usize];
+                if r >= nprims {
+                    let k = r - nprims;
+                    let oray = ray_to_object(scene, k, ray);
+                    walk(scene, scene.instances[k as usize].root, k, &oray, hit, any);
+                } else {
+                    intersect_prim_in(scene, r, inst, ray, &sh, hit);
+                }
             }
             if any && hit.prim != tags::NONE {
-                return hit;
+                return;
             }
         } else {
             let (l, r) = (n.first, n.first + 1);
@@ -125,7 +172,7 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
             }
         }
         if sp == 0 {
-            return hit;
+            return;
         }
         sp -= 1;
         idx = stack[sp];
@@ -160,17 +207,27 @@ pub fn occluded(scene: &SceneData, ray: &Ray, tmax: f32) -> bool {
 
 /// Tests one primitive alone (for checking ties in tests).
 pub fn intersect_one(scene: &SceneData, prim: u32, ray: &Ray, tmax: f32) -> Hit {
-    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    let mut hit = Hit::miss(tmax);
     intersect_prim(scene, prim, ray, &ray_shear(ray.dir), &mut hit);
     hit
 }
 
-/// Tests every primitive (for checking the BVH).
+/// Tests every primitive (for checking the BVH): the world's, then every
+/// instance's object triangles in its object space.
 pub fn intersect_brute_force(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
-    let mut hit = Hit { t: tmax, prim: tags::NONE, u: 0.0, v: 0.0 };
+    let mut hit = Hit::miss(tmax);
     let sh = ray_shear(ray.dir);
-    for prim in 0..scene.num_prims() as u32 {
+    let ntri = scene.triangles.len() as u32;
+    for prim in (0..scene.world_triangles).chain(ntri..scene.num_prims() as u32) {
         intersect_prim(scene, prim, ray, &sh, &mut hit);
+    }
+    for (k, ins) in scene.instances.iter().enumerate() {
+        let oray = ray_to_object(scene, k as u32, ray);
+        let osh = ray_shear(oray.dir);
+        let (first, count) = scene.object_triangles[ins.object as usize];
+        for prim in first..first + count {
+            intersect_prim_in(scene, prim, k as u32, &oray, &osh, &mut hit);
+        }
     }
     hit
 }

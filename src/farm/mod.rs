@@ -32,6 +32,7 @@ pub fn scene_hash(scene: &SceneData, integrator: &str) -> String {
     put("light_cdf", bytemuck::cast_slice(&scene.light_cdf));
     put("bvh_nodes", bytemuck::cast_slice(&scene.bvh.nodes));
     put("bvh_prims", bytemuck::cast_slice(&scene.bvh.prim_refs));
+    put("instances", bytemuck::cast_slice(&scene.instances));
     // Seed, size and depth are compared as settings of their own (so that a
     // merge names them), not through the hash.
     let mut frame = scene.frame;

@@ -38,6 +38,7 @@ pub const FEATURES: &[&str] = &[
     "HAS_ENVMAP",
     "HAS_CAUSTICS",
     "BVH_CWBVH",
+    "HAS_INSTANCES",
 ];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -75,8 +76,13 @@ impl Features {
         if scene.materials.iter().any(crate::bsdf::bsdf_has_delta_lobe) {
             f.insert("HAS_CAUSTICS");
         }
-        // Measured faster on lavapipe (docs/architecture.md).
-        f.insert("BVH_CWBVH");
+        // Measured faster on lavapipe (docs/architecture.md); one-level, so
+        // instanced scenes walk the two-level BVH2.
+        if scene.instances.is_empty() {
+            f.insert("BVH_CWBVH");
+        } else {
+            f.insert("HAS_INSTANCES");
+        }
         Self(f)
     }
 
@@ -178,6 +184,7 @@ pub fn prelude() -> String {
     s += &format!("const BOX_EXIT_SCALE: f32 = {:?};\n", crate::bvh::BOX_EXIT_SCALE);
     s += &format!("const BOX_TIE_SCALE: f32 = {:?};\n", crate::bvh::BOX_TIE_SCALE);
     s += &format!("const CW_SLAB_ERROR: f32 = {:?};\n", crate::bvh::cwbvh::CW_SLAB_ERROR);
+    s += &u("INSTANCE_WORDS", crate::layout::INSTANCE_WORDS);
     // f32::MAX, exactly, as a hex float.
     s += "const F32_MAX: f32 = 0x1.fffffep+127f;\n";
     s += "const BOX_MISS: f32 = F32_MAX;\n";

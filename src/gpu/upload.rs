@@ -53,8 +53,9 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         storage_buffer(ctx, "spheres", &scene.spheres)?,
         storage_buffer(ctx, "materials", &scene.materials)?,
         storage_buffer(ctx, "lights", &scene.lights)?,
-        // The environment map's block follows the CDF (lights::envmap).
-        storage_buffer(ctx, "light CDF and environment map", &[scene.light_cdf.as_slice(), scene.env_data.as_slice()].concat())?,
+        // The environment map's block follows the CDF (lights::envmap), then
+        // the instances' records (frame.instance_base).
+        storage_buffer(ctx, "light CDF, environment map and instances", &[scene.light_cdf.as_slice(), scene.env_data.as_slice(), scene.instance_words().as_slice()].concat())?,
     ];
     if features.0.contains("BVH_CWBVH") {
         let built;

@@ -84,7 +84,7 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
         st.done = true;
         return;
     }
-    let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+    let s = surface_hit(scene, &hit, ray.origin, ray.dir);
     let wo = -ray.dir;
     let cos_o = s.n.dot(wo);
     if s.light != tags::NONE && emits_towards(&scene.lights[s.light as usize], cos_o) {

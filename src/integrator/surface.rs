@@ -6,6 +6,7 @@ use crate::geometry::sphere::sphere_normal_and_point;
 use crate::geometry::triangle::{triangle_normal, triangle_point};
 use crate::layout::tags;
 use crate::sampling::oct_decode;
+use crate::bvh::Hit;
 use crate::scene_data::SceneData;
 
 /// Where a ray hit: point, unit geometric normal (after flags), unit
@@ -20,9 +21,33 @@ pub struct SurfaceHit {
     pub dpdu: Vec3,
     pub material: u32,
     pub light: u32,
+    /// The instance hit (its object-to-world matrix is
+    /// `scene.instances[inst].to_world`: 3D textures in object space), or
+    /// `tags::NONE`.
+    pub inst: u32,
 }
 
-pub fn surface_hit(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> SurfaceHit {
+/// The surface at `hit` of the ray (origin, dir), in world space.
+pub fn surface_hit(scene: &SceneData, hit: &Hit, origin: Vec3, dir: Vec3) -> SurfaceHit {
+    let mut s = surface_local(scene, hit.prim, origin, dir, hit.t, hit.u, hit.v);
+    if hit.inst != tags::NONE {
+        // Objects hold triangles, evaluated in object space: points and
+        // tangents go to world space by the instance's matrix, normals by
+        // its inverse transpose.
+        let ins = &scene.instances[hit.inst as usize];
+        let (w, o) = (&ins.to_world, &ins.to_object);
+        let lin = |m: &[[f32; 4]; 3], v: Vec3| Vec3::new(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z, m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z, m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z);
+        let normal = |v: Vec3| Vec3::new(o[0][0] * v.x + o[1][0] * v.y + o[2][0] * v.z, o[0][1] * v.x + o[1][1] * v.y + o[2][1] * v.z, o[0][2] * v.x + o[1][2] * v.y + o[2][2] * v.z).normalize();
+        s.p = lin(w, s.p) + Vec3::new(w[0][3], w[1][3], w[2][3]);
+        s.n = normal(s.n);
+        s.ns = normal(s.ns);
+        s.dpdu = lin(w, s.dpdu);
+        s.inst = hit.inst;
+    }
+    s
+}
+
+fn surface_local(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> SurfaceHit {
     let ntri = scene.triangles.len() as u32;
     if prim < ntri {
         let tri = &scene.triangles[prim as usize];
@@ -40,14 +65,14 @@ pub fn surface_hit(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32
                 }
             }
         }
-        SurfaceHit { p: triangle_point(tri, u, v), n, ns, dpdu, material: tri.material, light: tri.light }
+        SurfaceHit { p: triangle_point(tri, u, v), n, ns, dpdu, material: tri.material, light: tri.light, inst: tags::NONE }
     } else {
         let s = &scene.spheres[(prim - ntri) as usize];
         let (n, p) = sphere_normal_and_point(s, origin + dir * t);
         // Spheres: longitude around +Y, ∂p/∂φ ∝ Y × n (zero at the poles);
         // disks: the first axis of their frame.
         let dpdu = if s.flags & tags::FLAG_DISK != 0 { crate::sampling::onb(n).0 } else { Vec3::Y.cross(n) };
-        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light }
+        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light, inst: tags::NONE }
     }
 }
 

@@ -76,6 +76,8 @@ pub enum Geometry {
     /// An analytic disk: `radius` about `center` in the plane of the unit
     /// `normal`, which is its geometric normal (the emitting side).
     Disk { center: Vec3, radius: f32, normal: Vec3 },
+    /// A copy of `SceneDesc::objects[object]`, placed by `to_world`.
+    Instance { object: u32, to_world: glam::Mat4 },
     /// Triangles in world space (quads, cubes and meshes all end up here).
     /// Optional shading normals per triangle corner (world space, unit).
     Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normals: Option<Vec<[Vec3; 3]>> },
@@ -126,6 +128,9 @@ pub struct SceneDesc {
     pub render: RenderSettings,
     pub materials: Vec<(String, MaterialDesc)>,
     pub shapes: Vec<ShapeDesc>,
+    /// `[objects.NAME]`: shapes defined once, in object space, and placed
+    /// by `type = "instance"` shapes (triangles only, no emission).
+    pub objects: Vec<(String, Vec<ShapeDesc>)>,
     /// Radiance arriving from infinity: constant, or an environment map.
     pub sky: Option<SkyDesc>,
     /// Point, spot and directional lights.

@@ -25,7 +25,7 @@ const RADIANCE: f64 = 1e12;
 
 /// The keys each table accepts (also checked against docs/scene-format.md).
 pub mod keys {
-    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "lights", "sky", "photons"];
+    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "objects", "lights", "sky", "photons"];
     pub const LIGHT: &[&str] = &["type", "position", "look_at", "direction", "intensity", "irradiance", "angle", "blend"];
     pub const PHOTONS: &[&str] =
         &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather"];
@@ -49,7 +49,7 @@ pub mod keys {
         "nv",
     ];
     pub const SHAPE: &[&str] =
-        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision"];
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision", "object"];
     pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -107,12 +107,13 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
     };
     let render = parse_render(top.get("render"), path)?;
     let materials = parse_materials(top.get("materials"))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let objects = parse_objects(top.get("objects"), &materials, dir)?;
     let shapes = match top.get("shapes") {
         None => Vec::new(),
         Some(v) => {
             let a = array(v, "shapes", "an array of tables: [[shapes]]")?;
-            let dir = path.parent().unwrap_or(Path::new("."));
-            a.iter().enumerate().map(|(i, s)| parse_shape(i, s, &materials, dir)).collect::<Result<_>>()?
+            a.iter().enumerate().map(|(i, s)| parse_shape(&format!("shapes[{i}]"), s, &materials, dir, Some(&objects))).collect::<Result<_>>()?
         }
     };
     let sky = match top.get("sky") {
@@ -128,7 +129,7 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         }
     };
     let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
-    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, sky, lights, photons })
+    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, objects, sky, lights, photons })
 }
 
 /// Light types and the keys besides `type` each accepts.
@@ -438,21 +439,61 @@ fn parse_tangent(t: &Table) -> Result<Option<[f32; 3]>> {
     Ok(Some(d))
 }
 
-fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> Result<ShapeDesc> {
-    let t = Table::from_value(format!("shapes[{i}]"), v, SHAPE)?;
-    let kind = t.choice("type", None, &["sphere", "quad", "cube", "disk", "mesh"])?;
+/// `[objects.NAME]` tables, each with `[[objects.NAME.shapes]]`: shapes as
+/// in `[[shapes]]`, in object space, made of triangles (no spheres, no
+/// analytic disks), not emitting, not instances themselves.
+fn parse_objects(v: Option<&Value>, materials: &[NamedMaterial], dir: &Path) -> Result<Vec<(String, Vec<ShapeDesc>)>> {
+    let Some(v) = v else { return Ok(Vec::new()) };
+    let DeValue::Table(names) = v.get_ref() else {
+        return err(v.span(), "`objects` must be a table", "[objects.NAME] tables with [[objects.NAME.shapes]]");
+    };
+    let mut out = Vec::new();
+    for (name, body) in names {
+        let ctx = format!("objects.{}", name.get_ref());
+        let t = Table::from_value(ctx.clone(), body, &["shapes"])?;
+        let Some(sv) = t.get("shapes") else {
+            return err(body.span(), format!("object `{}` has no shapes", name.get_ref()), format!("[[{ctx}.shapes]] tables"));
+        };
+        let a = array(sv, "shapes", "an array of tables")?;
+        if a.is_empty() {
+            return err(sv.span(), format!("object `{}` has no shapes", name.get_ref()), format!("[[{ctx}.shapes]] tables"));
+        }
+        let mut shapes = Vec::new();
+        for (i, s) in a.iter().enumerate() {
+            let shape = parse_shape(&format!("{ctx}.shapes[{i}]"), s, materials, dir, None)?;
+            let st = Table::from_value(format!("{ctx}.shapes[{i}]"), s, SHAPE)?;
+            if shape.emission.is_some() {
+                return err(st.get("emission").unwrap().span(), "shapes inside an object cannot emit yet", "emitting shapes placed directly in [[shapes]]");
+            }
+            if !matches!(shape.geometry, Geometry::Triangles { .. }) {
+                return err(st.get("type").unwrap().span(), "an object holds triangle shapes only (mesh, quad, cube, or disk with `segments`)", "a triangle shape; spheres and analytic disks go directly in [[shapes]]");
+            }
+            shapes.push(shape);
+        }
+        out.push((name.get_ref().to_string(), shapes));
+    }
+    Ok(out)
+}
+
+fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir: &Path, objects: Option<&[(String, Vec<ShapeDesc>)]>) -> Result<ShapeDesc> {
+    let t = Table::from_value(ctx.to_string(), v, SHAPE)?;
+    let kind = t.choice("type", None, &["sphere", "quad", "cube", "disk", "mesh", "instance"])?;
     let allowed: &[&str] = match kind.get_ref().as_str() {
         "sphere" => &["center", "radius"],
         "quad" => &["vertices"],
         "cube" => &[],
         "disk" => &["center", "radius", "normal", "segments"],
+        "instance" => &["object"],
         _ => &["vertices", "indices", "file", "smooth", "max_angle", "subdivision"],
     };
-    for key in ["center", "radius", "vertices", "indices", "file", "smooth", "max_angle", "normal", "segments", "subdivision"] {
+    for key in ["center", "radius", "vertices", "indices", "file", "smooth", "max_angle", "normal", "segments", "subdivision", "object"] {
         if let (Some(val), false) = (t.get(key), allowed.contains(&key)) {
             let exp = if allowed.is_empty() { "no geometry keys".to_string() } else { allowed.join(", ") };
             return err(val.span(), format!("`{key}` does not apply to a {}", kind.get_ref()), exp);
         }
+    }
+    if kind.get_ref() == "instance" {
+        return parse_instance(&t, objects);
     }
     let mat = t.string("material", None)?;
     let material = match materials.iter().position(|(n, _, _)| n == mat.get_ref()) {
@@ -508,6 +549,36 @@ fn parse_shape(i: usize, v: &Value, materials: &[NamedMaterial], dir: &Path) -> 
         _ => mesh(&t, dir, &xf)?,
     };
     Ok(ShapeDesc { geometry, material, emission, flip_normals, two_sided })
+}
+
+/// `type = "instance"`, `object = "NAME"`, `transform`: no material or
+/// emission of its own (the object's shapes carry theirs).
+fn parse_instance(t: &Table, objects: Option<&[(String, Vec<ShapeDesc>)]>) -> Result<ShapeDesc> {
+    let Some(objects) = objects else {
+        return err(t.get("type").unwrap().span(), "an object cannot contain instances", "triangle shapes");
+    };
+    for key in ["material", "emission", "two_sided", "flip_normals"] {
+        if let Some(v) = t.get(key) {
+            return err(v.span(), format!("`{key}` does not apply to an instance"), "object, transform (the object's shapes carry their materials)");
+        }
+    }
+    let name = t.string("object", None)?;
+    let Some(object) = objects.iter().position(|(n, _)| n == name.get_ref()) else {
+        let names: Vec<_> = objects.iter().map(|(n, _)| n.as_str()).collect();
+        let exp = if names.is_empty() { "an [objects.NAME] table (none defined)".into() } else { format!("one of: {}", names.join(", ")) };
+        return err(name.span(), format!("object `{}` is not defined", name.get_ref()), exp);
+    };
+    let to_world = match t.get("transform") {
+        Some(x) => parse_transform(x)?,
+        None => Mat4::IDENTITY,
+    };
+    if !(to_world.determinant().abs() > 0.0) || !to_world.is_finite() {
+        return err(t.get("transform").unwrap().span(), "the instance's transform is singular", "an invertible transform");
+    }
+    if !to_world.row(3).abs_diff_eq(glam::Vec4::W, 1e-6) {
+        return err(t.get("transform").unwrap().span(), "the instance's transform is not affine", "a last row of [0, 0, 0, 1]");
+    }
+    Ok(ShapeDesc { geometry: Geometry::Instance { object: object as u32, to_world }, material: 0, emission: None, flip_normals: false, two_sided: false })
 }
 
 fn sphere(t: &Table, xf: &Mat4) -> Result<Geometry> {

@@ -22,7 +22,7 @@ fn rust_structs_match_wgsl_structs() {
         rust_layout!(Light; emission, kind, prim, area, select_pdf, flags, position, cos_outer, direction, cos_inner),
         rust_layout!(BvhNode; min, count, max, first),
         rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
-            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count),
+            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, _pad0, _pad1),
     ]);
     check_layouts("integrator/photon/gather.wgsl", vec![
         rust_layout!(Photon; pos, id, power, dir, normal, _pad1),

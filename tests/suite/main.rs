@@ -4,6 +4,7 @@ mod cli_render;
 mod common;
 
 mod bvh;
+mod instancing;
 mod chi2;
 mod cpu_render;
 mod envmap;

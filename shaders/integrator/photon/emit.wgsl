@@ -146,7 +146,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         if (hit.prim == NONE) {
             break;
         }
-        let s = surface_hit(hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+        let s = surface_hit(hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
         let n = select(-s.n, s.n, cos_o >= 0.0);

@@ -66,7 +66,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
 #endif
             return out;
         }
-        let s = surface_hit(hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+        let s = surface_hit(hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
         if (camera && s.light != NONE && emits_towards(lights[s.light], cos_o)) {

@@ -141,7 +141,7 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
         if hit.prim == tags::NONE {
             break;
         }
-        let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+        let s = surface_hit(scene, &hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = s.n.dot(wo);
         let n = if cos_o >= 0.0 { s.n } else { -s.n };

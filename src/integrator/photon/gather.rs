@@ -100,7 +100,7 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
             }
             return None;
         }
-        let s = surface_hit(scene, hit.prim, ray.origin, ray.dir, hit.t, hit.u, hit.v);
+        let s = surface_hit(scene, &hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = s.n.dot(wo);
         if camera && s.light != tags::NONE && crate::lights::emits_towards(&scene.lights[s.light as usize], cos_o) {

@@ -1,0 +1,74 @@
+//! Instancing: a bottom-level BVH2 per object over its triangles in object
+//! space, and a top-level BVH2 over the world's own primitives and one box
+//! per instance (the object's root box carried to world space). All levels
+//! share the scene's node and reference arrays: the bottom levels follow
+//! the top level, their indices offset, so both backends bind them as one
+//! BVH. A top-level leaf reference of `num_triangles + num_spheres + k` is
+//! instance k (`traverse.rs` and `shaders/bvh/traverse.wgsl` walk into it).
+
+use glam::{Mat4, Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+
+use super::{build_bvh_over, sphere_aabb, Bvh};
+use crate::layout::{Instance, Sphere, Triangle};
+
+/// The scene's BVH and instance records. `world_triangles`: triangles below
+/// this index are in world space; `objects[i]` = (first, count) of object
+/// i's triangles; `placed` = (object, object-to-world) per instance.
+pub fn build_two_level(triangles: &[Triangle], world_triangles: u32, spheres: &[Sphere], objects: &[(u32, u32)], placed: &[(u32, Mat4)]) -> (Bvh, Vec<Instance>) {
+    if world_triangles == 0 && spheres.is_empty() && placed.is_empty() {
+        // Nothing placed: the empty BVH (unused objects are left out).
+        return (build_bvh_over(triangles, &[], Vec::new()), Vec::new());
+    }
+    let bottoms: Vec<Bvh> = objects
+        .iter()
+        .map(|&(first, count)| {
+            let ids: Vec<u32> = (first..first + count).collect();
+            build_bvh_over(triangles, &ids, Vec::new())
+        })
+        .collect();
+    let nprims = (triangles.len() + spheres.len()) as u32;
+    let world: Vec<u32> = (0..world_triangles).collect();
+    let mut extra: Vec<(Aabb, u32)> = spheres.iter().enumerate().map(|(i, s)| (sphere_aabb(s), (triangles.len() + i) as u32)).collect();
+    for (k, (object, m)) in placed.iter().enumerate() {
+        let root = &bottoms[*object as usize].nodes[0];
+        extra.push((world_box(m, Vec3::from(root.min), Vec3::from(root.max)), nprims + k as u32));
+    }
+    let mut bvh = build_bvh_over(triangles, &world, extra);
+    let roots: Vec<u32> = bottoms.iter().map(|b| append(&mut bvh, b)).collect();
+    let rows = |m: &Mat4| {
+        let r = |i: usize| m.row(i).to_array();
+        [r(0), r(1), r(2)]
+    };
+    let instances = placed
+        .iter()
+        .map(|(object, m)| Instance { to_object: rows(&m.inverse()), to_world: rows(m), root: roots[*object as usize], object: *object, _pad: [0; 2] })
+        .collect();
+    (bvh, instances)
+}
+
+/// The world box of an object box under `m`: its eight corners carried
+/// over, padded by a relative 1e-6 for the rounding of the transform (the
+/// box only culls; primitives are tested exactly in object space).
+fn world_box(m: &Mat4, lo: Vec3, hi: Vec3) -> Aabb {
+    let mut b = Aabb::empty();
+    for k in 0..8 {
+        let c = Vec3::new(if k & 1 == 0 { lo.x } else { hi.x }, if k & 2 == 0 { lo.y } else { hi.y }, if k & 4 == 0 { lo.z } else { hi.z });
+        b.extend(Vec3A::from(m.transform_point3(c)));
+    }
+    let pad = (b.max - b.min).max_element().max(b.max.abs().max_element()) * 1e-6;
+    Aabb::new(b.min - pad, b.max + pad)
+}
+
+/// Appends `src`'s nodes and references to `dst` (indices offset) and
+/// returns the index of its root there.
+fn append(dst: &mut Bvh, src: &Bvh) -> u32 {
+    let (node_off, ref_off) = (dst.nodes.len() as u32, dst.prim_refs.len() as u32);
+    dst.nodes.extend(src.nodes.iter().map(|n| {
+        let mut n = *n;
+        n.first += if n.count > 0 { ref_off } else { node_off };
+        n
+    }));
+    dst.prim_refs.extend_from_slice(&src.prim_refs);
+    node_off
+}
