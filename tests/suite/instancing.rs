@@ -151,3 +151,23 @@ fn instancing_errors_are_located() {
         assert!(e.contains(want) && e.contains("s.toml:"), "{name}: {e}");
     }
 }
+
+/// Photons travel through instances too: photon mapping of the instanced
+/// scene agrees with path tracing (the 2 % bound of photon.rs), on the CPU
+/// and, where there is one, on the GPU (same seed as the CPU: statistically).
+#[test]
+fn photon_mapping_sees_instances() {
+    use liar_gpu::cpu::photon::render_photon_cpu;
+    use liar_gpu::integrator::photon::PhotonSettings;
+    let (inst, _) = scenes();
+    let settings = PhotonSettings { count: 50_000, gather_rays: 16, ..Default::default() };
+    let pm = render_photon_cpu(&inst, &settings, Some(2), &|_| {}).unwrap().0;
+    let pt = path_reference(&inst, 128);
+    let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
+    assert!(((a - b) / b).abs() < 0.02, "photon {a} vs path {b}");
+    if let Some(ctx) = crate::gpu::gpu() {
+        let g = liar_gpu::gpu::photon_pass::render_photon_gpu(ctx, &inst, &settings, &|_| {}).unwrap().0;
+        let c = compare(&Estimate::from_film(&pm), &Estimate::from_film(&g), 8);
+        assert!(c.pass(), "instanced photon mapping, CPU vs GPU: {c}");
+    }
+}
