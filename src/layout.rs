@@ -63,7 +63,9 @@ pub struct Triangle {
     pub n0: u32,
     pub n1: u32,
     pub n2: u32,
-    pub _pad: u32,
+    /// Index of its corner texture coordinates (`SceneData::uvs`), or
+    /// `tags::NONE`.
+    pub uv: u32,
 }
 
 /// An analytic shape: a sphere (geometric normal outward unless flipped),
@@ -177,7 +179,8 @@ pub struct Frame {
     /// `light_cdf` buffer (f32 words, after the environment map's block).
     pub num_instances: u32,
     pub instance_base: u32,
-    pub _pad0: u32,
+    /// Where the triangles' texture coordinates start in that buffer.
+    pub uv_base: u32,
     pub _pad1: u32,
 }
 

@@ -36,6 +36,10 @@ pub struct SceneData {
     pub world_triangles: u32,
     /// Each object's triangles: (first, count), in object space.
     pub object_triangles: Vec<(u32, u32)>,
+    /// Per-corner texture coordinates (u0, v0, u1, v1, u2, v2) of the
+    /// triangles whose `uv` is not `tags::NONE`; uploaded after the
+    /// instances in the `light_cdf` buffer, at `frame.uv_base`.
+    pub uvs: Vec<[f32; 6]>,
 }
 
 impl SceneData {
@@ -54,6 +58,13 @@ impl SceneData {
         bytemuck::cast_slice(&self.instances).to_vec()
     }
 
+    /// The auxiliary block of the `light_cdf` buffer: the CDF, the
+    /// environment map, the instances (at `frame.instance_base`) and the
+    /// texture coordinates (at `frame.uv_base`).
+    pub fn aux_words(&self) -> Vec<f32> {
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs)].concat()
+    }
+
     /// Drops the BVH4, so that the CPU traverses the BVH2 (benches, tests).
     pub fn without_bvh4(mut self) -> Self {
         self.bvh4 = None;
@@ -62,6 +73,17 @@ impl SceneData {
 
     pub fn num_prims(&self) -> usize {
         self.triangles.len() + self.spheres.len()
+    }
+}
+
+/// Appends a triangle's corner uvs and returns their index, or `NONE`.
+fn push_uvs(uvs: &mut Vec<[f32; 6]>, corner: Option<[[f32; 2]; 3]>) -> u32 {
+    match corner {
+        Some(c) => {
+            uvs.push([c[0][0], c[0][1], c[1][0], c[1][1], c[2][0], c[2][1]]);
+            (uvs.len() - 1) as u32
+        }
+        None => tags::NONE,
     }
 }
 
@@ -126,13 +148,15 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let mut weights = Vec::new();
     // Instances: (object, object-to-world), in shape order.
     let mut placed = Vec::new();
+    // Texture coordinates of the triangles that have them (`Triangle::uv`).
+    let mut uvs: Vec<[f32; 6]> = Vec::new();
     for shape in &desc.shapes {
         let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
         let emission = shape.emission.filter(|e| e.iter().any(|&c| c > 0.0));
         // A two-sided emitter sends out twice the power.
         let (light_flags, sides) = if shape.two_sided { (tags::LIGHT_TWO_SIDED, 2.0) } else { (0, 1.0) };
         match &shape.geometry {
-            Geometry::Triangles { positions, indices, normals } => {
+            Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } => {
                 for (k, t) in indices.iter().enumerate() {
                     let [p0, p1, p2] = t.map(|i| positions[i as usize]);
                     let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
@@ -157,7 +181,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                         n0: n[0],
                         n1: n[1],
                         n2: n[2],
-                        _pad: 0,
+                        uv: push_uvs(&mut uvs, corner_uvs.as_ref().map(|c| c[k])),
                     });
                 }
             }
@@ -193,7 +217,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         let start = triangles.len() as u32;
         for shape in shapes {
             let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
-            if let Geometry::Triangles { positions, indices, normals } = &shape.geometry {
+            if let Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } = &shape.geometry {
                 for (k, t) in indices.iter().enumerate() {
                     let [p0, p1, p2] = t.map(|i| positions[i as usize]);
                     let (mut tflags, mut n) = (flags, [0u32; 3]);
@@ -201,7 +225,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                         tflags |= tags::FLAG_SHADING_NORMALS;
                         n = ns[k].map(crate::sampling::oct_encode);
                     }
-                    triangles.push(Triangle { p0: p0.into(), p1: p1.into(), p2: p2.into(), material: shape.material, light: tags::NONE, flags: tflags, n0: n[0], n1: n[1], n2: n[2], _pad: 0 });
+                    triangles.push(Triangle { p0: p0.into(), p1: p1.into(), p2: p2.into(), material: shape.material, light: tags::NONE, flags: tflags, n0: n[0], n1: n[1], n2: n[2], uv: push_uvs(&mut uvs, corner_uvs.as_ref().map(|c| c[k])) });
                 }
             }
         }
@@ -289,7 +313,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     // two-level BVH2 on both backends.
     let bvh4 = if instances.is_empty() { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, triangles.len()).map(|b| b.with_vertices(&triangles)) } else { None };
     frame.num_instances = instances.len() as u32;
-    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4, bvh, cwbvh: None, frame, env_data, instances, world_triangles, object_triangles };
+    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4, bvh, cwbvh: None, frame, env_data, instances, world_triangles, object_triangles, uvs };
     if sky_light != tags::NONE {
         // The sky's power over the scene: ∫L dω times the scene's mean
         // projected area (measured by parallel rays), not the bounding
@@ -301,6 +325,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         }
     }
     scene.frame.instance_base = (scene.light_cdf.len() + scene.env_data.len()) as u32;
+    scene.frame.uv_base = scene.frame.instance_base + scene.instances.len() as u32 * crate::layout::INSTANCE_WORDS;
     scene
 }
 

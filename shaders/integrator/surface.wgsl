@@ -19,6 +19,13 @@ struct SurfaceHit {
     light: u32,
     // The instance hit (its matrices: instance_row), or NONE.
     inst: u32,
+    // Texture coordinates (see src/integrator/surface.rs).
+    uv: vec2<f32>,
+}
+
+fn turn(a: f32) -> f32 {
+    let x = a / (2.0 * PI);
+    return x - floor(x);
 }
 
 // The surface at hit of the ray (origin, dir), in world space.
@@ -63,7 +70,12 @@ fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v
                 }
             }
         }
-        return SurfaceHit(triangle_point(tri, u, v), n, ns, dpdu, tri.material, tri.light, NONE);
+        var uv = vec2<f32>(u, v);
+        if (tri.uv != NONE) {
+            let b = frame.uv_base + 6u * tri.uv;
+            uv = vec2<f32>(light_cdf[b], light_cdf[b + 1u]) * (1.0 - u - v) + vec2<f32>(light_cdf[b + 2u], light_cdf[b + 3u]) * u + vec2<f32>(light_cdf[b + 4u], light_cdf[b + 5u]) * v;
+        }
+        return SurfaceHit(triangle_point(tri, u, v), n, ns, dpdu, tri.material, tri.light, NONE, uv);
     }
 #ifdef HAS_SPHERES
     let s = spheres[prim - frame.num_triangles];
@@ -73,9 +85,18 @@ fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v
     if ((s.flags & FLAG_DISK) != 0u) {
         dpdu = onb(surf.n).t;
     }
-    return SurfaceHit(surf.p, surf.n, surf.n, dpdu, s.material, s.light, NONE);
+    let d = surf.p - v3(s.center);
+    var uv: vec2<f32>;
+    if ((s.flags & FLAG_DISK) != 0u) {
+        let basis = onb(disk_axis(s));
+        uv = vec2<f32>(length(d) / s.radius, turn(atan2(dot(d, basis.b), dot(d, basis.t))));
+    } else {
+        let e = d / s.radius;
+        uv = vec2<f32>(turn(atan2(e.x, -e.z)), acos(clamp(e.y, -1.0, 1.0)) / PI);
+    }
+    return SurfaceHit(surf.p, surf.n, surf.n, dpdu, s.material, s.light, NONE, uv);
 #else
-    return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(1.0, 0.0, 0.0), 0u, NONE, NONE);
+    return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(1.0, 0.0, 0.0), 0u, NONE, NONE, vec2<f32>(0.0));
 #endif
 }
 

@@ -12,7 +12,8 @@ struct Triangle {
     n0: u32,
     n1: u32,
     n2: u32,
-    _pad: u32,
+    // Index of its corner uvs (aux block at frame.uv_base), or NONE.
+    uv: u32,
 }
 
 struct Sphere {
@@ -80,7 +81,7 @@ struct Frame {
     row_count: u32,
     num_instances: u32,
     instance_base: u32,
-    _pad0: u32,
+    uv_base: u32,
     _pad1: u32,
 }
 

@@ -39,6 +39,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("integrator/wavefront.wgsl", include_str!("../../shaders/integrator/wavefront.wgsl")),
     ("tests/rng_test.wgsl", include_str!("../../shaders/tests/rng_test.wgsl")),
     ("tests/primary_hits.wgsl", include_str!("../../shaders/tests/primary_hits.wgsl")),
+    ("tests/surface_test.wgsl", include_str!("../../shaders/tests/surface_test.wgsl")),
     ("tests/functions.wgsl", include_str!("../../shaders/tests/functions.wgsl")),
     ("tests/bsdf_test.wgsl", include_str!("../../shaders/tests/bsdf_test.wgsl")),
     ("tests/light_test.wgsl", include_str!("../../shaders/tests/light_test.wgsl")),
@@ -49,6 +50,7 @@ pub const SOURCES: &[(&str, &str)] = &[
 pub const PATH: (&str, &str) = ("integrator/path.wgsl", "render_path");
 pub const RNG_TEST: (&str, &str) = ("tests/rng_test.wgsl", "rng_test");
 pub const PRIMARY_HITS: (&str, &str) = ("tests/primary_hits.wgsl", "primary_hits");
+pub const SURFACE_TEST: (&str, &str) = ("tests/surface_test.wgsl", "surface_test");
 pub const FUNCTIONS: (&str, &str) = ("tests/functions.wgsl", "functions");
 pub const BSDF_TEST: (&str, &str) = ("tests/bsdf_test.wgsl", "bsdf_test");
 pub const LIGHT_TEST: (&str, &str) = ("tests/light_test.wgsl", "light_test");
@@ -70,7 +72,7 @@ pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_recor
 pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gather");
 pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
 pub const ALL: &[(&str, &str)] = &[
-    PATH, RNG_TEST, PRIMARY_HITS, FUNCTIONS, BSDF_TEST, LIGHT_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
+    PATH, RNG_TEST, PRIMARY_HITS, SURFACE_TEST, FUNCTIONS, BSDF_TEST, LIGHT_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
     GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP,
 ];
 

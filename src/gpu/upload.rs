@@ -54,8 +54,9 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         storage_buffer(ctx, "materials", &scene.materials)?,
         storage_buffer(ctx, "lights", &scene.lights)?,
         // The environment map's block follows the CDF (lights::envmap), then
-        // the instances' records (frame.instance_base).
-        storage_buffer(ctx, "light CDF, environment map and instances", &[scene.light_cdf.as_slice(), scene.env_data.as_slice(), scene.instance_words().as_slice()].concat())?,
+        // the instances' records (frame.instance_base) and the triangles'
+        // texture coordinates (frame.uv_base).
+        storage_buffer(ctx, "light CDF, environment map, instances and uvs", &scene.aux_words())?,
     ];
     if features.0.contains("BVH_CWBVH") {
         let built;

@@ -25,6 +25,23 @@ pub struct SurfaceHit {
     /// `scene.instances[inst].to_world`: 3D textures in object space), or
     /// `tags::NONE`.
     pub inst: u32,
+    /// Texture coordinates: a mesh's own, interpolated; else the hit's
+    /// barycentrics (u, v) on triangles, (φ/2π, θ/π) on spheres (φ as the
+    /// lat-long map's: atan2(x, −z), θ from +Y, in object space), and
+    /// (r/R, φ/2π) on disks about the first axis of their frame.
+    pub uv: glam::Vec2,
+}
+
+/// A sphere's or disk's texture coordinates at `p` (on its surface).
+fn analytic_uv(s: &crate::layout::Sphere, p: Vec3) -> glam::Vec2 {
+    let d = p - Vec3::from(s.center);
+    let turn = |a: f32| (a / std::f32::consts::TAU).rem_euclid(1.0);
+    if s.flags & tags::FLAG_DISK != 0 {
+        let (t, b) = crate::sampling::onb(crate::geometry::sphere::disk_axis(s));
+        return glam::Vec2::new(d.length() / s.radius, turn(d.dot(b).atan2(d.dot(t))));
+    }
+    let d = d / s.radius;
+    glam::Vec2::new(turn(d.x.atan2(-d.z)), d.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI)
 }
 
 /// The surface at `hit` of the ray (origin, dir), in world space.
@@ -65,14 +82,20 @@ fn surface_local(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32, 
                 }
             }
         }
-        SurfaceHit { p: triangle_point(tri, u, v), n, ns, dpdu, material: tri.material, light: tri.light, inst: tags::NONE }
+        let uv = if tri.uv != tags::NONE {
+            let c = &scene.uvs[tri.uv as usize];
+            glam::Vec2::new(c[0], c[1]) * (1.0 - u - v) + glam::Vec2::new(c[2], c[3]) * u + glam::Vec2::new(c[4], c[5]) * v
+        } else {
+            glam::Vec2::new(u, v)
+        };
+        SurfaceHit { p: triangle_point(tri, u, v), n, ns, dpdu, material: tri.material, light: tri.light, inst: tags::NONE, uv }
     } else {
         let s = &scene.spheres[(prim - ntri) as usize];
         let (n, p) = sphere_normal_and_point(s, origin + dir * t);
         // Spheres: longitude around +Y, ∂p/∂φ ∝ Y × n (zero at the poles);
         // disks: the first axis of their frame.
         let dpdu = if s.flags & tags::FLAG_DISK != 0 { crate::sampling::onb(n).0 } else { Vec3::Y.cross(n) };
-        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light, inst: tags::NONE }
+        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light, inst: tags::NONE, uv: analytic_uv(s, p) }
     }
 }
 

@@ -12,6 +12,9 @@ pub struct MeshData {
     pub indices: Vec<[u32; 3]>,
     /// Per-vertex normals (PLY `nx ny nz`, OBJ `vn`), when the file has them.
     pub normals: Option<Vec<Vec3>>,
+    /// Per-vertex texture coordinates (PLY `u v`, `s t`, `texture_u
+    /// texture_v` or `texture_s texture_t`; OBJ `vt`), when the file has them.
+    pub uvs: Option<Vec<[f32; 2]>>,
 }
 
 /// Loads a mesh; the error is one line naming the file (and line for PLY).
@@ -45,6 +48,14 @@ fn validate(mesh: &MeshData) -> Result<(), String> {
             return Err(format!("the normal of vertex {p} is zero or not finite"));
         }
     }
+    if let Some(uv) = &mesh.uvs {
+        if uv.len() != mesh.positions.len() {
+            return Err(format!("{} texture coordinates for {} vertices", uv.len(), mesh.positions.len()));
+        }
+        if let Some(p) = uv.iter().position(|t| !t[0].is_finite() || !t[1].is_finite()) {
+            return Err(format!("the texture coordinates of vertex {p} are not finite"));
+        }
+    }
     Ok(())
 }
 
@@ -52,9 +63,11 @@ fn load_obj(path: &Path) -> Result<MeshData, String> {
     // One index per vertex (tobj splits vertices whose normals differ).
     let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
     let (models, _) = tobj::load_obj(path, &opts).map_err(|e| format!("cannot read mesh file `{}`: {e}", path.display()))?;
-    let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new(), normals: None };
+    let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new(), normals: None, uvs: None };
     let all_normals = !models.is_empty() && models.iter().all(|m| m.mesh.normals.len() == m.mesh.positions.len());
+    let all_uvs = !models.is_empty() && models.iter().all(|m| 3 * m.mesh.texcoords.len() == 2 * m.mesh.positions.len() && !m.mesh.texcoords.is_empty());
     let mut normals = Vec::new();
+    let mut uvs = Vec::new();
     for m in models {
         let base = mesh.positions.len() as u32;
         mesh.positions.extend(m.mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])));
@@ -62,9 +75,15 @@ fn load_obj(path: &Path) -> Result<MeshData, String> {
         if all_normals {
             normals.extend(m.mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2])));
         }
+        if all_uvs {
+            uvs.extend(m.mesh.texcoords.chunks_exact(2).map(|t| [t[0], t[1]]));
+        }
     }
     if all_normals {
         mesh.normals = Some(normals);
+    }
+    if all_uvs {
+        mesh.uvs = Some(uvs);
     }
     Ok(mesh)
 }
@@ -224,10 +243,13 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
     }
     let line = header.lines().count() + 2;
     let mut body = Body { format, bytes, pos: pos + 1, line };
-    let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new(), normals: None };
+    let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new(), normals: None, uvs: None };
     let has = |n: &str| elements.iter().any(|e| e.name == "vertex" && e.props.iter().any(|p| matches!(p, Property::Scalar(name, _) if name == n)));
     let with_normals = has("nx") && has("ny") && has("nz");
+    // The first texture-coordinate naming the file uses.
+    let uv_names = [("u", "v"), ("s", "t"), ("texture_u", "texture_v"), ("texture_s", "texture_t")].into_iter().find(|(a, b)| has(a) && has(b));
     let mut normals = Vec::new();
+    let mut uvs = Vec::new();
     for el in &elements {
         // Guard against absurd counts before allocating anything.
         if el.count > bytes.len() {
@@ -236,6 +258,7 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
         for _ in 0..el.count {
             let mut xyz = [0.0f32; 3];
             let mut nxyz = [0.0f32; 3];
+            let mut uv = [0.0f32; 2];
             for p in &el.props {
                 match p {
                     Property::Scalar(name, t) => {
@@ -247,6 +270,8 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
                             ("vertex", "nx") => nxyz[0] = v as f32,
                             ("vertex", "ny") => nxyz[1] = v as f32,
                             ("vertex", "nz") => nxyz[2] = v as f32,
+                            ("vertex", n) if uv_names.is_some_and(|(a, _)| a == n) => uv[0] = v as f32,
+                            ("vertex", n) if uv_names.is_some_and(|(_, b)| b == n) => uv[1] = v as f32,
                             _ => {}
                         }
                     }
@@ -276,11 +301,17 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
                 if with_normals {
                     normals.push(glam::Vec3::from(nxyz));
                 }
+                if uv_names.is_some() {
+                    uvs.push(uv);
+                }
             }
         }
     }
     if with_normals {
         mesh.normals = Some(normals);
+    }
+    if uv_names.is_some() {
+        mesh.uvs = Some(uvs);
     }
     Ok(mesh)
 }

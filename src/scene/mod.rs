@@ -80,7 +80,8 @@ pub enum Geometry {
     Instance { object: u32, to_world: glam::Mat4 },
     /// Triangles in world space (quads, cubes and meshes all end up here).
     /// Optional shading normals per triangle corner (world space, unit).
-    Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normals: Option<Vec<[Vec3; 3]>> },
+    /// Optional texture coordinates per triangle corner.
+    Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normals: Option<Vec<[Vec3; 3]>>, uvs: Option<Vec<[[f32; 2]; 3]>> },
 }
 
 #[derive(Debug, Clone, PartialEq)]

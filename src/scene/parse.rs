@@ -49,7 +49,7 @@ pub mod keys {
         "nv",
     ];
     pub const SHAPE: &[&str] =
-        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision", "object"];
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision", "object", "uvs"];
     pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -484,9 +484,9 @@ fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir: &Path, ob
         "cube" => &[],
         "disk" => &["center", "radius", "normal", "segments"],
         "instance" => &["object"],
-        _ => &["vertices", "indices", "file", "smooth", "max_angle", "subdivision"],
+        _ => &["vertices", "indices", "uvs", "file", "smooth", "max_angle", "subdivision"],
     };
-    for key in ["center", "radius", "vertices", "indices", "file", "smooth", "max_angle", "normal", "segments", "subdivision", "object"] {
+    for key in ["center", "radius", "vertices", "indices", "uvs", "file", "smooth", "max_angle", "normal", "segments", "subdivision", "object"] {
         if let (Some(val), false) = (t.get(key), allowed.contains(&key)) {
             let exp = if allowed.is_empty() { "no geometry keys".to_string() } else { allowed.join(", ") };
             return err(val.span(), format!("`{key}` does not apply to a {}", kind.get_ref()), exp);
@@ -636,11 +636,12 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
         (Some(true), None) => Some(smooth_corner_normals(&data.positions, &data.indices, max_angle, &sharp)),
         (None, None) => None,
     };
+    let uvs = data.uvs.map(|uv| data.indices.iter().map(|tri| tri.map(|i| uv[i as usize])).collect());
     let Geometry::Triangles { positions, indices, .. } = triangles(data.positions, data.indices, xf) else { unreachable!() };
     // Normals transform by the inverse transpose.
     let nm = glam::Mat3::from_mat4(*xf).inverse().transpose();
     let normals = normals.map(|ns| ns.into_iter().map(|c| c.map(|n| (nm * n).normalize_or(Vec3::Z))).collect());
-    Ok(Geometry::Triangles { positions, indices, normals })
+    Ok(Geometry::Triangles { positions, indices, normals, uvs })
 }
 
 
@@ -656,6 +657,7 @@ fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<(
     let st = Table::from_value("subdivision", sv, &["levels", "creases", "auto_crease", "boundary"])?;
     let levels = st.integer("levels", None, 0, 8)? as u32;
     let file_normals = data.normals;
+    let file_uvs = data.uvs;
     let mut m = SubdivMesh { positions: data.positions, triangles: data.indices, creases: Default::default(), corners: Default::default(), boundary: Boundary::EdgeOnly };
     // An OBJ's own tags (its vertex order, not tobj's).
     if let Some(f) = t.get("file") {
@@ -706,7 +708,16 @@ fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<(
         None => None,
     };
     let sharp = s.creases.keys().copied().collect();
-    Ok((MeshData { positions: s.positions, indices: s.triangles, normals }, sharp))
+    // Texture coordinates too (as points of the plane z = 0).
+    let uvs = match file_uvs.filter(|u| u.len() == m.positions.len()) {
+        Some(u) => {
+            let pts = u.iter().map(|t| Vec3::new(t[0], t[1], 0.0)).collect();
+            let carried = subdivide(&SubdivMesh { positions: pts, ..m.clone() }, levels).map_err(|e| SpanError { span: sv.span(), message: format!("cannot subdivide: {e}"), expected: None })?;
+            Some(carried.positions.into_iter().map(|p| [p.x, p.y]).collect())
+        }
+        None => None,
+    };
+    Ok((MeshData { positions: s.positions, indices: s.triangles, normals, uvs }, sharp))
 }
 
 fn inline_mesh(t: &Table) -> Result<MeshData> {
@@ -738,7 +749,25 @@ fn inline_mesh(t: &Table) -> Result<MeshData> {
         return err(t.get("indices").unwrap().span(), format!("{} indices is not a whole number of triangles", flat.len()), "a multiple of 3");
     }
     // Indices were range-checked and vertices finite-checked above.
-    let m = MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(), normals: None };
+    let uvs = match t.get("uvs") {
+        None => None,
+        Some(u) => {
+            let a = array(u, "uvs", "[[u, v], ...], one per vertex")?;
+            if a.len() != positions.len() {
+                return err(u.span(), format!("{} texture coordinates for {} vertices", a.len(), positions.len()), "one [u, v] per vertex");
+            }
+            let mut out = Vec::with_capacity(a.len());
+            for item in a {
+                let p = array(item, "uvs", "[u, v]")?;
+                if p.len() != 2 {
+                    return err(item.span(), format!("texture coordinates have {} numbers", p.len()), "[u, v]");
+                }
+                out.push([super::reader::number(&p[0], "uvs", -COORD, COORD)? as f32, super::reader::number(&p[1], "uvs", -COORD, COORD)? as f32]);
+            }
+            Some(out)
+        }
+    };
+    let m = MeshData { positions, indices: flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(), normals: None, uvs };
     Ok(m)
 }
 
@@ -837,7 +866,7 @@ pub fn smooth_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
 
 fn triangles(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, xf: &Mat4) -> Geometry {
     let positions = positions.into_iter().map(|p| xf.transform_point3(p)).collect();
-    Geometry::Triangles { positions, indices, normals: None }
+    Geometry::Triangles { positions, indices, normals: None, uvs: None }
 }
 
 /// A disk as a regular polygon of `segments` sides inscribed in the circle
