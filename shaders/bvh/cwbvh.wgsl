@@ -48,6 +48,13 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
     return hit;
 }
 
+// The traversal stack lives at module scope: WGSL zero-initialises a
+// function's local array on every call, and on llvmpipe that store (a
+// scratch array per SIMD lane) cost more than the traversal itself.
+// Entries above sp are never read, so one array per invocation serves
+// every call.
+var<private> cw_stack: array<vec2<u32>, CW_STACK_SIZE>;
+
 fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
     var hit = Hit(tmax, NONE, 0.0, 0.0, NONE);
     if (frame.num_triangles + frame.num_spheres == 0u) {
@@ -56,7 +63,6 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
     let inv = safe_inverse(ray.dir);
     let sh = ray_shear(ray.dir);
     let oct_inv4 = select(0x04040404u, 0u, ray.dir.x < 0.0) | select(0x02020202u, 0u, ray.dir.y < 0.0) | select(0x01010101u, 0u, ray.dir.z < 0.0);
-    var stack: array<vec2<u32>, CW_STACK_SIZE>;
     var sp = 0u;
     var current = vec2<u32>(0u, 0x80000000u);
     var prims = vec2<u32>(0u, 0u);
@@ -76,7 +82,7 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
             let base = current.x;
             current.y &= ~(1u << offset);
             if ((current.y & 0xff000000u) != 0u && sp < CW_STACK_SIZE) {
-                stack[sp] = current;
+                cw_stack[sp] = current;
                 sp++;
             }
             let slot = (offset - 24u) ^ (oct_inv4 & 0xffu);
@@ -93,7 +99,7 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
                 break;
             }
             sp--;
-            current = stack[sp];
+            current = cw_stack[sp];
         }
     }
     return hit;

@@ -93,6 +93,14 @@ fn ray_to_object(k: u32, ray: Ray) -> Ray {
 #ifdef BVH_CWBVH
 #import bvh/cwbvh.wgsl
 #else
+// Traversal stacks at module scope, one per level: WGSL zero-initialises a
+// function's local array on every call, and on llvmpipe that cost more
+// than the traversal (docs/performance.md). Entries above sp are never read.
+var<private> bvh_stack_top: array<u32, BVH_STACK_SIZE>;
+#ifdef HAS_INSTANCES
+var<private> bvh_stack_object: array<u32, BVH_STACK_SIZE>;
+#endif
+
 // Walks the BVH2 from the top-level root, updating hit. Twin of `walk` in
 // src/bvh/traverse.rs: a top-level reference past the primitives is an
 // instance, walked in its object space by walk_object (one level deep).
@@ -102,7 +110,6 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
     if (box_entry(bvh_nodes[0], ray.origin, inv, (*hit).t) == BOX_MISS) {
         return;
     }
-    var stack: array<u32, BVH_STACK_SIZE>;
     var sp = 0u;
     var idx = 0u;
     loop {
@@ -138,7 +145,7 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
                     tfar = tl;
                 }
                 if (tfar != BOX_MISS && sp < BVH_STACK_SIZE) {
-                    stack[sp] = far;
+                    bvh_stack_top[sp] = far;
                     sp++;
                 }
                 idx = near;
@@ -150,7 +157,7 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
                 break;
             }
             sp--;
-            idx = stack[sp];
+            idx = bvh_stack_top[sp];
         }
     }
 }
@@ -164,7 +171,6 @@ fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit:
     if (box_entry(bvh_nodes[root], ray.origin, inv, (*hit).t) == BOX_MISS) {
         return;
     }
-    var stack: array<u32, BVH_STACK_SIZE>;
     var sp = 0u;
     var idx = root;
     loop {
@@ -192,7 +198,7 @@ fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit:
                     tfar = tl;
                 }
                 if (tfar != BOX_MISS && sp < BVH_STACK_SIZE) {
-                    stack[sp] = far;
+                    bvh_stack_object[sp] = far;
                     sp++;
                 }
                 idx = near;
@@ -204,7 +210,7 @@ fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit:
                 break;
             }
             sp--;
-            idx = stack[sp];
+            idx = bvh_stack_object[sp];
         }
     }
 }
