@@ -204,6 +204,8 @@ pub struct Instance {
 
 /// Words of one [`Instance`] in the `light_cdf` buffer.
 pub const INSTANCE_WORDS: u32 = 28;
+/// The word of [`Instance::root`] within a record.
+pub const INSTANCE_ROOT_WORD: u32 = (std::mem::offset_of!(Instance, root) / 4) as u32;
 
 /// One photon stored on a non-delta surface, or one precomputed irradiance
 /// record (same shape: `power` then holds the irradiance). 48 bytes.

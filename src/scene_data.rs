@@ -76,6 +76,14 @@ impl SceneData {
     }
 }
 
+/// A triangle's record: corners `p`, optional corner normals (octahedral,
+/// `FLAG_SHADING_NORMALS`) and corner uvs (appended to `uvs`).
+fn triangle_record(p: [Vec3; 3], normals: Option<[Vec3; 3]>, corner_uvs: Option<[[f32; 2]; 3]>, material: u32, light: u32, flags: u32, uvs: &mut Vec<[f32; 6]>) -> Triangle {
+    let n = normals.map_or([0; 3], |ns| ns.map(crate::sampling::oct_encode));
+    let flags = if normals.is_some() { flags | tags::FLAG_SHADING_NORMALS } else { flags };
+    Triangle { p0: p[0].into(), p1: p[1].into(), p2: p[2].into(), material, light, flags, n0: n[0], n1: n[1], n2: n[2], uv: push_uvs(uvs, corner_uvs) }
+}
+
 /// Appends a triangle's corner uvs and returns their index, or `NONE`.
 fn push_uvs(uvs: &mut Vec<[f32; 6]>, corner: Option<[[f32; 2]; 3]>) -> u32 {
     match corner {
@@ -155,54 +163,29 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         let emission = shape.emission.filter(|e| e.iter().any(|&c| c > 0.0));
         // A two-sided emitter sends out twice the power.
         let (light_flags, sides) = if shape.two_sided { (tags::LIGHT_TWO_SIDED, 2.0) } else { (0, 1.0) };
+        // The shape's area light on primitive `prim`, when it emits.
+        let mut area_light = |kind: u32, prim: u32, area: f32| match emission.filter(|_| area > 0.0 && area.is_finite()) {
+            Some(e) => {
+                lights.push(Light { emission: e, kind, prim, area, flags: light_flags, ..Default::default() });
+                weights.push(luminance(e) * area * sides);
+                (lights.len() - 1) as u32
+            }
+            None => tags::NONE,
+        };
         match &shape.geometry {
             Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } => {
                 for (k, t) in indices.iter().enumerate() {
-                    let [p0, p1, p2] = t.map(|i| positions[i as usize]);
-                    let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
-                    let mut light = tags::NONE;
-                    if let Some(e) = emission.filter(|_| area > 0.0 && area.is_finite()) {
-                        light = lights.len() as u32;
-                        lights.push(Light { emission: e, kind: tags::LIGHT_TRIANGLE, prim: triangles.len() as u32, area, flags: light_flags, ..Default::default() });
-                        weights.push(luminance(e) * area * sides);
-                    }
-                    let (mut tflags, mut n) = (flags, [0u32; 3]);
-                    if let Some(ns) = normals {
-                        tflags |= tags::FLAG_SHADING_NORMALS;
-                        n = ns[k].map(crate::sampling::oct_encode);
-                    }
-                    triangles.push(Triangle {
-                        p0: p0.into(),
-                        p1: p1.into(),
-                        p2: p2.into(),
-                        material: shape.material,
-                        light,
-                        flags: tflags,
-                        n0: n[0],
-                        n1: n[1],
-                        n2: n[2],
-                        uv: push_uvs(&mut uvs, corner_uvs.as_ref().map(|c| c[k])),
-                    });
+                    let p = t.map(|i| positions[i as usize]);
+                    let light = area_light(tags::LIGHT_TRIANGLE, triangles.len() as u32, 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length());
+                    triangles.push(triangle_record(p, normals.as_ref().map(|n| n[k]), corner_uvs.as_ref().map(|c| c[k]), shape.material, light, flags, &mut uvs));
                 }
             }
             Geometry::Sphere { center, radius } => {
-                let mut light = tags::NONE;
-                let area = 4.0 * std::f32::consts::PI * radius * radius;
-                if let Some(e) = emission.filter(|_| area.is_finite()) {
-                    light = lights.len() as u32;
-                    lights.push(Light { emission: e, kind: tags::LIGHT_SPHERE, prim: spheres.len() as u32, area, flags: light_flags, ..Default::default() });
-                    weights.push(luminance(e) * area * sides);
-                }
+                let light = area_light(tags::LIGHT_SPHERE, spheres.len() as u32, 4.0 * std::f32::consts::PI * radius * radius);
                 spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, axis: 0 });
             }
             Geometry::Disk { center, radius, normal } => {
-                let mut light = tags::NONE;
-                let area = std::f32::consts::PI * radius * radius;
-                if let Some(e) = emission.filter(|_| area.is_finite()) {
-                    light = lights.len() as u32;
-                    lights.push(Light { emission: e, kind: tags::LIGHT_DISK, prim: spheres.len() as u32, area, flags: light_flags, ..Default::default() });
-                    weights.push(luminance(e) * area * sides);
-                }
+                let light = area_light(tags::LIGHT_DISK, spheres.len() as u32, std::f32::consts::PI * radius * radius);
                 let (flags, axis) = (flags | tags::FLAG_DISK, crate::sampling::oct_encode(*normal));
                 spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, axis });
             }
@@ -219,13 +202,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
             let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
             if let Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } = &shape.geometry {
                 for (k, t) in indices.iter().enumerate() {
-                    let [p0, p1, p2] = t.map(|i| positions[i as usize]);
-                    let (mut tflags, mut n) = (flags, [0u32; 3]);
-                    if let Some(ns) = normals {
-                        tflags |= tags::FLAG_SHADING_NORMALS;
-                        n = ns[k].map(crate::sampling::oct_encode);
-                    }
-                    triangles.push(Triangle { p0: p0.into(), p1: p1.into(), p2: p2.into(), material: shape.material, light: tags::NONE, flags: tflags, n0: n[0], n1: n[1], n2: n[2], uv: push_uvs(&mut uvs, corner_uvs.as_ref().map(|c| c[k])) });
+                    let p = t.map(|i| positions[i as usize]);
+                    triangles.push(triangle_record(p, normals.as_ref().map(|n| n[k]), corner_uvs.as_ref().map(|c| c[k]), shape.material, tags::NONE, flags, &mut uvs));
                 }
             }
         }
@@ -311,7 +289,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.seed = desc.render.seed;
     // The BVH4 and the CWBVH are one-level: instanced scenes traverse the
     // two-level BVH2 on both backends.
-    let bvh4 = if instances.is_empty() { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, triangles.len()).map(|b| b.with_vertices(&triangles)) } else { None };
+    let bvh4 = if instances.is_empty() { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, &triangles) } else { None };
     frame.num_instances = instances.len() as u32;
     let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4, bvh, cwbvh: None, frame, env_data, instances, world_triangles, object_triangles, uvs };
     if sky_light != tags::NONE {

@@ -101,6 +101,21 @@ var<private> bvh_stack_top: array<u32, BVH_STACK_SIZE>;
 var<private> bvh_stack_object: array<u32, BVH_STACK_SIZE>;
 #endif
 
+// The children of inner node n that the ray enters before t: (near, far,
+// how many), nearer first (the BVH2 loop of src/bvh/traverse.rs).
+fn enter_children(n: BvhNode, origin: vec3<f32>, inv: vec3<f32>, t: f32) -> vec3<u32> {
+    let l = n.first;
+    let r = l + 1u;
+    let tl = box_entry(bvh_nodes[l], origin, inv, t);
+    let tr = box_entry(bvh_nodes[r], origin, inv, t);
+    let count = u32(tl != BOX_MISS) + u32(tr != BOX_MISS);
+    // One entered: it is the near one. Both: the nearer (l on a tie).
+    if (tr < tl) {
+        return vec3<u32>(r, l, count);
+    }
+    return vec3<u32>(l, r, count);
+}
+
 // Walks the BVH2 from the top-level root, updating hit. Twin of `walk` in
 // src/bvh/traverse.rs: a top-level reference past the primitives is an
 // instance, walked in its object space by walk_object (one level deep).
@@ -121,7 +136,7 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
 #ifdef HAS_INSTANCES
                 if (pr >= frame.num_triangles + frame.num_spheres) {
                     let k = pr - frame.num_triangles - frame.num_spheres;
-                    walk_object(bitcast<u32>(instance_word(k, 24u)), k, ray_to_object(k, ray), hit, any_hit);
+                    walk_object(bitcast<u32>(instance_word(k, INSTANCE_ROOT_WORD)), k, ray_to_object(k, ray), hit, any_hit);
                     continue;
                 }
 #endif
@@ -131,24 +146,13 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
                 return;
             }
         } else {
-            let l = n.first;
-            let r = l + 1u;
-            let tl = box_entry(bvh_nodes[l], ray.origin, inv, (*hit).t);
-            let tr = box_entry(bvh_nodes[r], ray.origin, inv, (*hit).t);
-            if (tl != BOX_MISS || tr != BOX_MISS) {
-                var near = l;
-                var far = r;
-                var tfar = tr;
-                if (tr < tl) {
-                    near = r;
-                    far = l;
-                    tfar = tl;
-                }
-                if (tfar != BOX_MISS && sp < BVH_STACK_SIZE) {
-                    bvh_stack_top[sp] = far;
+            let c = enter_children(n, ray.origin, inv, (*hit).t);
+            if (c.z != 0u) {
+                if (c.z == 2u && sp < BVH_STACK_SIZE) {
+                    bvh_stack_top[sp] = c.y;
                     sp++;
                 }
-                idx = near;
+                idx = c.x;
                 descend = true;
             }
         }
@@ -184,24 +188,13 @@ fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit:
                 return;
             }
         } else {
-            let l = n.first;
-            let r = l + 1u;
-            let tl = box_entry(bvh_nodes[l], ray.origin, inv, (*hit).t);
-            let tr = box_entry(bvh_nodes[r], ray.origin, inv, (*hit).t);
-            if (tl != BOX_MISS || tr != BOX_MISS) {
-                var near = l;
-                var far = r;
-                var tfar = tr;
-                if (tr < tl) {
-                    near = r;
-                    far = l;
-                    tfar = tl;
-                }
-                if (tfar != BOX_MISS && sp < BVH_STACK_SIZE) {
-                    bvh_stack_object[sp] = far;
+            let c = enter_children(n, ray.origin, inv, (*hit).t);
+            if (c.z != 0u) {
+                if (c.z == 2u && sp < BVH_STACK_SIZE) {
+                    bvh_stack_object[sp] = c.y;
                     sp++;
                 }
-                idx = near;
+                idx = c.x;
                 descend = true;
             }
         }

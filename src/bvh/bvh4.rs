@@ -20,7 +20,7 @@ use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE
 use super::Bvh;
 use crate::geometry::triangle::{ray_shear, RayShear};
 use crate::geometry::Ray;
-use crate::layout::{tags, BvhNode};
+use crate::layout::{tags, BvhNode, Triangle};
 use crate::scene_data::SceneData;
 
 /// Four child boxes, lane k for child k. An empty lane has min = max = +inf,
@@ -76,18 +76,18 @@ impl Bvh4 {
     /// opens its largest other child (by surface area) until it has four.
     /// `None` for an empty scene or one too deep for [`BVH4_STACK`] (the
     /// BVH2 then serves).
-    pub fn from_bvh2(bvh: &Bvh, num_triangles: usize) -> Option<Bvh4> {
+    pub fn from_bvh2(bvh: &Bvh, triangles: &[Triangle]) -> Option<Bvh4> {
         if bvh.prim_refs.is_empty() {
             return None;
         }
         let mut refs = vec![0u32; bvh.nodes.len()];
         count_refs(bvh, 0, &mut refs);
         let mut out = Bvh4 { nodes: Vec::with_capacity(bvh.nodes.len() / 4 + 1), leaves: Vec::new(), others: Vec::new(), depth: 0 };
-        out.fold(bvh, &refs, num_triangles, 0, 1);
+        out.fold(bvh, &refs, triangles, 0, 1);
         (out.depth as usize * 4 <= BVH4_STACK).then_some(out)
     }
 
-    fn fold(&mut self, bvh: &Bvh, refs: &[u32], ntri: usize, root: u32, depth: u32) -> u32 {
+    fn fold(&mut self, bvh: &Bvh, refs: &[u32], triangles: &[Triangle], root: u32, depth: u32) -> u32 {
         self.depth = self.depth.max(depth);
         let n = &bvh.nodes[root as usize];
         let small = |k: u32| refs[k as usize] as usize <= LEAF_PRIMS;
@@ -107,7 +107,7 @@ impl Bvh4 {
         self.nodes.push(Bvh4Node { min: [inf; 3], max: [inf; 3], child: [tags::NONE; 4], leaf: [0; 4] });
         for (lane, &k) in kids.iter().enumerate() {
             let c = &bvh.nodes[k as usize];
-            let (child, leaf) = if small(k) { (self.make_leaf(bvh, ntri, k), 1) } else { (self.fold(bvh, refs, ntri, k, depth + 1), 0) };
+            let (child, leaf) = if small(k) { (self.make_leaf(bvh, triangles, k), 1) } else { (self.fold(bvh, refs, triangles, k, depth + 1), 0) };
             let node = &mut self.nodes[me as usize];
             for axis in 0..3 {
                 node.min[axis][lane] = c.min[axis];
@@ -119,39 +119,30 @@ impl Bvh4 {
         me
     }
 
-    /// The primitives of the subtree at `k`, in the BVH2's order.
-    fn make_leaf(&mut self, bvh: &Bvh, ntri: usize, k: u32) -> u32 {
+    /// The primitives of the subtree at `k`, in the BVH2's order: the
+    /// triangles' corners into the SIMD lanes, the rest into `others`.
+    fn make_leaf(&mut self, bvh: &Bvh, triangles: &[Triangle], k: u32) -> u32 {
         let mut prims = Vec::with_capacity(LEAF_PRIMS);
         gather(bvh, k, &mut prims);
         let inf = Vec4::splat(f32::INFINITY);
         let mut leaf = Leaf4 { v: [[inf; 3]; 3], prim: [tags::NONE; 4], triangles: 0, others_first: self.others.len() as u32, others_count: 0 };
         for p in prims {
-            if (p as usize) < ntri {
-                leaf.prim[leaf.triangles as usize] = p;
-                leaf.triangles += 1;
-            } else {
+            let Some(t) = triangles.get(p as usize) else {
                 self.others.push(p);
                 leaf.others_count += 1;
+                continue;
+            };
+            let lane = leaf.triangles as usize;
+            leaf.prim[lane] = p;
+            for (corner, q) in [t.p0, t.p1, t.p2].iter().enumerate() {
+                for axis in 0..3 {
+                    leaf.v[corner][axis][lane] = q[axis];
+                }
             }
+            leaf.triangles += 1;
         }
         self.leaves.push(leaf);
         (self.leaves.len() - 1) as u32
-    }
-
-    /// Fills the triangle lanes' vertices (after `from_bvh2`, which knows
-    /// only ids).
-    pub fn with_vertices(mut self, triangles: &[crate::layout::Triangle]) -> Self {
-        for leaf in &mut self.leaves {
-            for lane in 0..leaf.triangles as usize {
-                let t = &triangles[leaf.prim[lane] as usize];
-                for (corner, p) in [t.p0, t.p1, t.p2].iter().enumerate() {
-                    for axis in 0..3 {
-                        leaf.v[corner][axis][lane] = p[axis];
-                    }
-                }
-            }
-        }
-        self
     }
 }
 
@@ -239,6 +230,15 @@ fn intersect_leaf(scene: &SceneData, b4: &Bvh4, leaf: &Leaf4, ray: &Ray, sh: &Ra
     }
 }
 
+/// The ray's origin and reciprocal direction per axis in all four lanes,
+/// and its watertight-test shear.
+#[inline(always)]
+fn splat_ray(ray: &Ray) -> ([Vec4; 3], [Vec4; 3], RayShear) {
+    let inv = safe_inverse(ray.dir);
+    let o = [Vec4::splat(ray.origin.x), Vec4::splat(ray.origin.y), Vec4::splat(ray.origin.z)];
+    (o, [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)], ray_shear(ray.dir))
+}
+
 /// Stack entry `i`, below the stack pointer (so written).
 #[inline(always)]
 fn entry(stack: &[MaybeUninit<(u32, u32, f32)>; BVH4_STACK], i: usize) -> (u32, u32, f32) {
@@ -255,10 +255,7 @@ pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bo
     if b4.nodes.is_empty() {
         return hit;
     }
-    let inv3 = safe_inverse(ray.dir);
-    let sh = ray_shear(ray.dir);
-    let o = [Vec4::splat(ray.origin.x), Vec4::splat(ray.origin.y), Vec4::splat(ray.origin.z)];
-    let inv = [Vec4::splat(inv3.x), Vec4::splat(inv3.y), Vec4::splat(inv3.z)];
+    let (o, inv, sh) = splat_ray(ray);
     // Entries: (child, leaf, entry distance); popped nearest first. Not
     // zeroed (3 KiB a ray: a memset took a tenth of the render); entries
     // below `sp` are always written.
@@ -314,10 +311,7 @@ fn traverse_bvh4_any(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32) -> Hit 
     if b4.nodes.is_empty() {
         return hit;
     }
-    let inv3 = safe_inverse(ray.dir);
-    let sh = ray_shear(ray.dir);
-    let o = [Vec4::splat(ray.origin.x), Vec4::splat(ray.origin.y), Vec4::splat(ray.origin.z)];
-    let inv = [Vec4::splat(inv3.x), Vec4::splat(inv3.y), Vec4::splat(inv3.z)];
+    let (o, inv, sh) = splat_ray(ray);
     let mut stack = [MaybeUninit::<u32>::uninit(); BVH4_STACK];
     let mut sp = 0usize;
     let mut node = 0u32;

@@ -185,6 +185,7 @@ pub fn prelude() -> String {
     s += &format!("const BOX_TIE_SCALE: f32 = {:?};\n", crate::bvh::BOX_TIE_SCALE);
     s += &format!("const CW_SLAB_ERROR: f32 = {:?};\n", crate::bvh::cwbvh::CW_SLAB_ERROR);
     s += &u("INSTANCE_WORDS", crate::layout::INSTANCE_WORDS);
+    s += &u("INSTANCE_ROOT_WORD", crate::layout::INSTANCE_ROOT_WORD);
     // f32::MAX, exactly, as a hex float.
     s += "const F32_MAX: f32 = 0x1.fffffep+127f;\n";
     s += "const BOX_MISS: f32 = F32_MAX;\n";
