@@ -43,6 +43,15 @@ pub mod tags {
 
     /// "No light / no primitive".
     pub const NONE: u32 = u32::MAX;
+    /// `Hit::inst` of a CSG surface seen from its solid's other side (a
+    /// difference's inner wall): world space, normals negated.
+    pub const INST_TURNED: u32 = u32::MAX - 1;
+    /// `Csg::program` codes above the leaf indices 0..CSG_MAX_LEAVES.
+    pub const CSG_UNION: u32 = 8;
+    pub const CSG_INTERSECTION: u32 = 9;
+    pub const CSG_DIFFERENCE: u32 = 10;
+    /// `Csg::leaves`: a sphere (the low bits its index), else a BVH root.
+    pub const CSG_LEAF_SPHERE: u32 = 1 << 31;
 }
 
 /// One triangle in world space. Geometric normal: `(p1 - p0) × (p2 - p0)`,
@@ -181,7 +190,12 @@ pub struct Frame {
     pub instance_base: u32,
     /// Where the triangles' texture coordinates start in that buffer.
     pub uv_base: u32,
+    /// CSG solids: how many, and where their records start in that buffer.
+    pub num_csgs: u32,
+    pub csg_base: u32,
     pub _pad1: u32,
+    pub _pad2: u32,
+    pub _pad3: u32,
 }
 
 /// One placed copy of an object (`[objects.NAME]`): its triangles live once,
@@ -206,6 +220,34 @@ pub struct Instance {
 pub const INSTANCE_WORDS: u32 = 28;
 /// The word of [`Instance::root`] within a record.
 pub const INSTANCE_ROOT_WORD: u32 = (std::mem::offset_of!(Instance, root) / 4) as u32;
+
+/// Most solids (spheres and closed meshes) in one CSG tree.
+pub const CSG_MAX_LEAVES: u32 = 8;
+/// Most surface crossings one ray walks through a CSG solid before it is
+/// taken as missed (a bound for the GPU's loop; closed solids of a few
+/// thousand faces along one ray stay far below).
+pub const CSG_MAX_EVENTS: u32 = 4096;
+
+/// A CSG solid (`type = "csg"`): its solids and its boolean tree. The
+/// top-level BVH holds its box as reference `num_triangles + num_spheres +
+/// num_instances + index`. 12 words, after the instances in the
+/// `light_cdf` buffer (`Frame::csg_base`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Csg {
+    /// Per solid: `tags::CSG_LEAF_SPHERE | sphere index`, or the BVH node
+    /// of a closed mesh's own root (its triangles outside the top level).
+    pub leaves: [u32; 8],
+    /// The tree in postfix, 4 bits a code, first code in the lowest bits:
+    /// k < `CSG_MAX_LEAVES` pushes "inside solid k"; `tags::CSG_UNION`,
+    /// `CSG_INTERSECTION`, `CSG_DIFFERENCE` pop b, then a, and push a ∘ b.
+    pub program: [u32; 2],
+    pub num_leaves: u32,
+    pub num_codes: u32,
+}
+
+/// Words of one [`Csg`] in the `light_cdf` buffer.
+pub const CSG_WORDS: u32 = 12;
 
 /// One photon stored on a non-delta surface, or one precomputed irradiance
 /// record (same shape: `power` then holds the irradiance). 48 bytes.
@@ -283,7 +325,8 @@ const _: () = {
     assert!(std::mem::size_of::<Material>() == 80);
     assert!(std::mem::size_of::<Light>() == 64);
     assert!(std::mem::size_of::<BvhNode>() == 32);
-    assert!(std::mem::size_of::<Frame>() == 144);
+    assert!(std::mem::size_of::<Frame>() == 160);
+    assert!(std::mem::size_of::<Csg>() == 4 * CSG_WORDS as usize);
     assert!(std::mem::size_of::<Instance>() == 4 * INSTANCE_WORDS as usize);
     assert!(std::mem::size_of::<Photon>() == 48);
     assert!(std::mem::size_of::<GridRange>() == 16);

@@ -40,13 +40,22 @@ pub struct SceneData {
     /// triangles whose `uv` is not `tags::NONE`; uploaded after the
     /// instances in the `light_cdf` buffer, at `frame.uv_base`.
     pub uvs: Vec<[f32; 6]>,
+    /// Spheres below this index are in the top-level BVH; those after
+    /// belong to CSG solids.
+    pub world_spheres: u32,
+    /// CSG solids (`geometry::csg`); their meshes' triangles follow the
+    /// objects', their spheres the world's.
+    pub csgs: Vec<crate::layout::Csg>,
+    /// Per CSG solid, per leaf: a mesh's (first, count) triangles (for
+    /// brute-force tests; spheres (0, 0)).
+    pub csg_leaf_triangles: Vec<[(u32, u32); crate::layout::CSG_MAX_LEAVES as usize]>,
 }
 
 impl SceneData {
     /// Also builds the CWBVH of the scene.
     /// (Instanced scenes keep their two-level BVH2: the CWBVH is one-level.)
     pub fn with_cwbvh(mut self) -> Self {
-        if self.instances.is_empty() {
+        if !self.two_level() {
             self.cwbvh = Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres));
         }
         self
@@ -59,10 +68,17 @@ impl SceneData {
     }
 
     /// The auxiliary block of the `light_cdf` buffer: the CDF, the
-    /// environment map, the instances (at `frame.instance_base`) and the
-    /// texture coordinates (at `frame.uv_base`).
+    /// environment map, the instances (at `frame.instance_base`), the
+    /// texture coordinates (at `frame.uv_base`) and the CSG solids (at
+    /// `frame.csg_base`).
     pub fn aux_words(&self) -> Vec<f32> {
-        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs)].concat()
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs)].concat()
+    }
+
+    /// The scene walks a two-level BVH2 (instances or CSG solids): the BVH4
+    /// and the CWBVH are one-level.
+    pub fn two_level(&self) -> bool {
+        !self.instances.is_empty() || !self.csgs.is_empty()
     }
 
     /// Drops the BVH4, so that the CPU traverses the BVH2 (benches, tests).
@@ -156,6 +172,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let mut weights = Vec::new();
     // Instances: (object, object-to-world), in shape order.
     let mut placed = Vec::new();
+    let mut csg_trees = Vec::new();
     // Texture coordinates of the triangles that have them (`Triangle::uv`).
     let mut uvs: Vec<[f32; 6]> = Vec::new();
     for shape in &desc.shapes {
@@ -190,6 +207,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, axis });
             }
             Geometry::Instance { object, to_world } => placed.push((*object, *to_world)),
+            Geometry::Csg(tree) => csg_trees.push(tree),
         }
     }
     // Objects: their triangles once, in object space, after the world's
@@ -209,13 +227,66 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         }
         object_triangles.push((start, triangles.len() as u32 - start));
     }
+    // CSG solids: their meshes' triangles after the objects', their
+    // spheres after the world's, none of them in the top level.
+    let world_spheres = spheres.len() as u32;
+    let (mut csgs, mut csg_boxes, mut csg_meshes, mut csg_leaf_triangles) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for tree in &csg_trees {
+        let mut ranges = [(0, 0); crate::layout::CSG_MAX_LEAVES as usize];
+        let (rec, b) = crate::geometry::csg::compile(tree, &mut |k, solid| {
+            use crate::geometry::csg::LeafSolid;
+            match solid {
+                LeafSolid::Sphere(shape) => {
+                    let Geometry::Sphere { center, radius } = shape.geometry else { unreachable!() };
+                    spheres.push(Sphere { center: center.into(), radius, material: shape.material, light: tags::NONE, flags: 0, axis: 0 });
+                    (tags::CSG_LEAF_SPHERE | (spheres.len() - 1) as u32, crate::bvh::sphere_aabb(spheres.last().unwrap()))
+                }
+                LeafSolid::Mesh(shape) => {
+                    let Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } = &shape.geometry else { unreachable!() };
+                    let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
+                    let start = triangles.len() as u32;
+                    let mut b = obvhs::aabb::Aabb::empty();
+                    for (j, t) in indices.iter().enumerate() {
+                        let p = t.map(|i| positions[i as usize]);
+                        triangles.push(triangle_record(p, normals.as_ref().map(|n| n[j]), corner_uvs.as_ref().map(|c| c[j]), shape.material, tags::NONE, flags, &mut uvs));
+                        b = b.union(&crate::bvh::triangle_aabb(triangles.last().unwrap()));
+                    }
+                    ranges[k as usize] = (start, triangles.len() as u32 - start);
+                    csg_meshes.push(ranges[k as usize]);
+                    // The mesh's ordinal until its BVH root is known.
+                    ((csg_meshes.len() - 1) as u32, b)
+                }
+            }
+        });
+        csgs.push(rec);
+        csg_boxes.push(b);
+        csg_leaf_triangles.push(ranges);
+    }
     // Sphere lights refer to sphere indices; the global primitive id of
     // sphere i is num_triangles + i (see `Frame::num_triangles`); ids from
-    // num_triangles + num_spheres on are instances.
-    let (bvh, instances) = if placed.is_empty() {
+    // num_triangles + num_spheres on are instances, then CSG solids.
+    let (bvh, instances) = if placed.is_empty() && csgs.is_empty() {
         (build_bvh(&triangles, &spheres), Vec::new())
     } else {
-        crate::bvh::build_two_level(&triangles, world_triangles, &spheres, &object_triangles, &placed)
+        let levels = crate::bvh::Levels {
+            triangles: &triangles,
+            world_triangles,
+            spheres: &spheres,
+            world_spheres,
+            objects: &object_triangles,
+            placed: &placed,
+            csg_meshes: &csg_meshes,
+            csg_boxes: &csg_boxes,
+        };
+        let (bvh, instances, roots) = crate::bvh::build_two_level(&levels);
+        for rec in &mut csgs {
+            for k in 0..rec.num_leaves as usize {
+                if rec.leaves[k] & tags::CSG_LEAF_SPHERE == 0 {
+                    rec.leaves[k] = roots[rec.leaves[k] as usize];
+                }
+            }
+        }
+        (bvh, instances)
     };
     let mut sky_light = tags::NONE;
     let mut sky = [0.0; 4];
@@ -289,9 +360,28 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.seed = desc.render.seed;
     // The BVH4 and the CWBVH are one-level: instanced scenes traverse the
     // two-level BVH2 on both backends.
-    let bvh4 = if instances.is_empty() { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, &triangles) } else { None };
+    let bvh4 = if instances.is_empty() && csgs.is_empty() { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, &triangles) } else { None };
     frame.num_instances = instances.len() as u32;
-    let mut scene = SceneData { triangles, spheres, materials, lights, light_cdf, bvh4, bvh, cwbvh: None, frame, env_data, instances, world_triangles, object_triangles, uvs };
+    frame.num_csgs = csgs.len() as u32;
+    let mut scene = SceneData {
+        triangles,
+        spheres,
+        materials,
+        lights,
+        light_cdf,
+        bvh4,
+        bvh,
+        cwbvh: None,
+        frame,
+        env_data,
+        instances,
+        world_triangles,
+        object_triangles,
+        uvs,
+        world_spheres,
+        csgs,
+        csg_leaf_triangles,
+    };
     if sky_light != tags::NONE {
         // The sky's power over the scene: ∫L dω times the scene's mean
         // projected area (measured by parallel rays), not the bounding
@@ -304,6 +394,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     }
     scene.frame.instance_base = (scene.light_cdf.len() + scene.env_data.len()) as u32;
     scene.frame.uv_base = scene.frame.instance_base + scene.instances.len() as u32 * crate::layout::INSTANCE_WORDS;
+    scene.frame.csg_base = scene.frame.uv_base + 6 * scene.uvs.len() as u32;
     scene
 }
 

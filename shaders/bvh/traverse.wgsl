@@ -14,7 +14,8 @@ struct Hit {
     prim: u32,
     u: f32,
     v: f32,
-    // The instance whose object holds prim, or NONE (world).
+    // The instance whose object holds prim, or NONE (world), or
+    // INST_TURNED (world, a CSG surface whose normals turn round).
     inst: u32,
 }
 
@@ -93,6 +94,9 @@ fn ray_to_object(k: u32, ray: Ray) -> Ray {
 #ifdef BVH_CWBVH
 #import bvh/cwbvh.wgsl
 #else
+#ifdef HAS_CSG
+#import geometry/csg.wgsl
+#endif
 // Traversal stacks at module scope, one per level: WGSL zero-initialises a
 // function's local array on every call, and on llvmpipe that cost more
 // than the traversal (docs/performance.md). Entries above sp are never read.
@@ -133,13 +137,20 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
                 let pr = prim_refs[i];
-#ifdef HAS_INSTANCES
+                // Past the primitives: instances, then CSG solids.
                 if (pr >= frame.num_triangles + frame.num_spheres) {
                     let k = pr - frame.num_triangles - frame.num_spheres;
-                    walk_object(bitcast<u32>(instance_word(k, INSTANCE_ROOT_WORD)), k, ray_to_object(k, ray), hit, any_hit);
+#ifdef HAS_INSTANCES
+                    if (k < frame.num_instances) {
+                        walk_object(bitcast<u32>(instance_word(k, INSTANCE_ROOT_WORD)), k, ray_to_object(k, ray), hit, any_hit);
+                        continue;
+                    }
+#endif
+#ifdef HAS_CSG
+                    intersect_csg(k - frame.num_instances, ray, hit);
+#endif
                     continue;
                 }
-#endif
                 intersect_prim(pr, ray, sh, hit);
             }
             if (any_hit && (*hit).prim != NONE) {

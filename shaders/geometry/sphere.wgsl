@@ -28,11 +28,9 @@ fn intersect_disk(s: Sphere, ray: Ray, tmax: f32) -> f32 {
     return -1.0;
 }
 
-// Nearest distance in (0, tmax], or -1 (ties at tmax: see intersect_prim). ray.dir must be unit length.
-fn intersect_sphere(s: Sphere, ray: Ray, tmax: f32) -> f32 {
-    if ((s.flags & FLAG_DISK) != 0u) {
-        return intersect_disk(s, ray, tmax);
-    }
+// Both distances t0 <= t1 where the line of the ray meets the sphere (any
+// sign), and z = 1; z = 0 when it misses. ray.dir must be unit length.
+fn sphere_roots(s: Sphere, ray: Ray) -> vec3<f32> {
     let c = v3(s.center);
     let f = ray.origin - c;
     let b = dot(f, ray.dir);
@@ -40,17 +38,28 @@ fn intersect_sphere(s: Sphere, ray: Ray, tmax: f32) -> f32 {
     let r2 = s.radius * s.radius;
     let disc = r2 - dot(l, l);
     if (disc < 0.0) {
-        return -1.0;
+        return vec3<f32>(0.0);
     }
     let cc = dot(f, f) - r2;
     let q = -(b + select(-sqrt(disc), sqrt(disc), b >= 0.0));
-    var t0 = cc / q;
-    var t1 = q;
-    if (t0 > t1) {
-        let tmp = t0;
-        t0 = t1;
-        t1 = tmp;
+    let t0 = cc / q;
+    if (t0 > q) {
+        return vec3<f32>(q, t0, 1.0);
     }
+    return vec3<f32>(t0, q, 1.0);
+}
+
+// Nearest distance in (0, tmax], or -1 (ties at tmax: see intersect_prim). ray.dir must be unit length.
+fn intersect_sphere(s: Sphere, ray: Ray, tmax: f32) -> f32 {
+    if ((s.flags & FLAG_DISK) != 0u) {
+        return intersect_disk(s, ray, tmax);
+    }
+    let roots = sphere_roots(s, ray);
+    if (roots.z == 0.0) {
+        return -1.0;
+    }
+    let t0 = roots.x;
+    let t1 = roots.y;
     if (t0 > 0.0 && t0 <= tmax) {
         return t0;
     }

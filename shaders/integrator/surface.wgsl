@@ -31,6 +31,13 @@ fn turn(a: f32) -> f32 {
 // The surface at hit of the ray (origin, dir), in world space.
 fn surface_hit(hit: Hit, origin: vec3<f32>, dir: vec3<f32>) -> SurfaceHit {
     var s = surface_local(hit.prim, origin, dir, hit.t, hit.u, hit.v);
+#ifdef HAS_CSG
+    if (hit.inst == INST_TURNED) {
+        s.n = -s.n;
+        s.ns = -s.ns;
+        return s;
+    }
+#endif
 #ifdef HAS_INSTANCES
     if (hit.inst != NONE) {
         // Objects hold triangles, evaluated in object space: points and

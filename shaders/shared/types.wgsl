@@ -82,7 +82,11 @@ struct Frame {
     num_instances: u32,
     instance_base: u32,
     uv_base: u32,
+    num_csgs: u32,
+    csg_base: u32,
     _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
 }
 
 fn v3(a: array<f32, 3>) -> vec3<f32> {

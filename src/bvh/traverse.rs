@@ -3,6 +3,7 @@
 
 use glam::{Vec3, Vec3A};
 
+use crate::geometry::csg::intersect_csg;
 use crate::geometry::sphere::intersect_sphere;
 use crate::geometry::triangle::{intersect_triangle, ray_shear, RayShear};
 use crate::geometry::Ray;
@@ -17,7 +18,8 @@ pub struct Hit {
     /// Barycentrics for triangles (unused for spheres).
     pub u: f32,
     pub v: f32,
-    /// The instance whose object holds `prim`, or `tags::NONE` (world).
+    /// The instance whose object holds `prim`, or `tags::NONE` (world), or
+    /// `tags::INST_TURNED` (world, a CSG surface whose normals turn round).
     pub inst: u32,
 }
 
@@ -53,7 +55,7 @@ pub(crate) fn safe_inverse(d: Vec3) -> Vec3A {
 /// Entry distance of the ray into the node's box, or +inf when missed or
 /// beyond `tmax`. (SIMD `Vec3A` here; the arithmetic is the WGSL's.)
 #[inline(always)]
-fn box_entry(n: &BvhNode, origin: Vec3A, inv: Vec3A, tmax: f32) -> f32 {
+pub(crate) fn box_entry(n: &BvhNode, origin: Vec3A, inv: Vec3A, tmax: f32) -> f32 {
     let t0 = (Vec3A::from(n.min) - origin) * inv;
     let t1 = (Vec3A::from(n.max) - origin) * inv;
     let (lo, hi) = (t0.min(t1), t0.max(t1));
@@ -127,7 +129,8 @@ fn traverse(scene: &SceneData, ray: &Ray, tmax: f32, any: bool) -> Hit {
 /// bottom-level root with `inst` set), updating `hit`. A top-level leaf
 /// reference past the primitives is an instance: the ray moves to its
 /// object space and walks its object's BVH (one level deep: objects hold
-/// no instances). WGSL: `traverse` and `walk_object`.
+/// no instances). After the instances come the CSG solids
+/// (`geometry::csg`). WGSL: `walk_top` and `walk_object`.
 fn walk(scene: &SceneData, root: u32, inst: u32, ray: &Ray, hit: &mut Hit, any: bool) {
     let nodes = &scene.bvh.nodes;
     let refs = &scene.bvh.prim_refs;
@@ -148,8 +151,12 @@ fn walk(scene: &SceneData, root: u32, inst: u32, ray: &Ray, hit: &mut Hit, any: 
                 let r = refs[i as usize];
                 if r >= nprims {
                     let k = r - nprims;
-                    let oray = ray_to_object(scene, k, ray);
-                    walk(scene, scene.instances[k as usize].root, k, &oray, hit, any);
+                    if (k as usize) < scene.instances.len() {
+                        let oray = ray_to_object(scene, k, ray);
+                        walk(scene, scene.instances[k as usize].root, k, &oray, hit, any);
+                    } else {
+                        intersect_csg(scene, k - scene.instances.len() as u32, ray, hit, false);
+                    }
                 } else {
                     intersect_prim_in(scene, r, inst, ray, &sh, hit);
                 }
@@ -212,14 +219,18 @@ pub fn intersect_one(scene: &SceneData, prim: u32, ray: &Ray, tmax: f32) -> Hit 
     hit
 }
 
-/// Tests every primitive (for checking the BVH): the world's, then every
+/// Tests every primitive (for checking the BVH): the world's, every CSG
+/// solid (its solids' crossings found without their BVHs), then every
 /// instance's object triangles in its object space.
 pub fn intersect_brute_force(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
     let mut hit = Hit::miss(tmax);
     let sh = ray_shear(ray.dir);
     let ntri = scene.triangles.len() as u32;
-    for prim in (0..scene.world_triangles).chain(ntri..scene.num_prims() as u32) {
+    for prim in (0..scene.world_triangles).chain(ntri..ntri + scene.world_spheres) {
         intersect_prim(scene, prim, ray, &sh, &mut hit);
+    }
+    for c in 0..scene.csgs.len() as u32 {
+        intersect_csg(scene, c, ray, &mut hit, true);
     }
     for (k, ins) in scene.instances.iter().enumerate() {
         let oray = ray_to_object(scene, k as u32, ray);

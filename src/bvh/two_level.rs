@@ -12,30 +12,50 @@ use obvhs::aabb::Aabb;
 use super::{build_bvh_over, sphere_aabb, Bvh};
 use crate::layout::{Instance, Sphere, Triangle};
 
-/// The scene's BVH and instance records. `world_triangles`: triangles below
-/// this index are in world space; `objects[i]` = (first, count) of object
-/// i's triangles; `placed` = (object, object-to-world) per instance.
-pub fn build_two_level(triangles: &[Triangle], world_triangles: u32, spheres: &[Sphere], objects: &[(u32, u32)], placed: &[(u32, Mat4)]) -> (Bvh, Vec<Instance>) {
-    if world_triangles == 0 && spheres.is_empty() && placed.is_empty() {
+/// What the two-level build takes: the scene's triangles (the world's
+/// below `world_triangles`), spheres (the world's below `world_spheres`),
+/// each object's triangle range, the instances as (object,
+/// object-to-world), and the CSG solids: their meshes' triangle ranges
+/// (world space, each its own bottom level) and one box per solid.
+pub struct Levels<'a> {
+    pub triangles: &'a [Triangle],
+    pub world_triangles: u32,
+    pub spheres: &'a [Sphere],
+    pub world_spheres: u32,
+    pub objects: &'a [(u32, u32)],
+    pub placed: &'a [(u32, Mat4)],
+    pub csg_meshes: &'a [(u32, u32)],
+    pub csg_boxes: &'a [Aabb],
+}
+
+/// The scene's BVH, its instance records, and the BVH root of each CSG
+/// mesh. Top-level references: primitives, then `nprims + k` for instance
+/// k, then `nprims + instances + c` for CSG solid c.
+pub fn build_two_level(l: &Levels) -> (Bvh, Vec<Instance>, Vec<u32>) {
+    let (triangles, spheres, placed) = (l.triangles, l.spheres, l.placed);
+    if l.world_triangles == 0 && l.world_spheres == 0 && placed.is_empty() && l.csg_boxes.is_empty() {
         // Nothing placed: the empty BVH (unused objects are left out).
-        return (build_bvh_over(triangles, &[], Vec::new()), Vec::new());
+        return (build_bvh_over(triangles, &[], Vec::new()), Vec::new(), Vec::new());
     }
-    let bottoms: Vec<Bvh> = objects
-        .iter()
-        .map(|&(first, count)| {
-            let ids: Vec<u32> = (first..first + count).collect();
-            build_bvh_over(triangles, &ids, Vec::new())
-        })
-        .collect();
+    let bottom = |&(first, count): &(u32, u32)| {
+        let ids: Vec<u32> = (first..first + count).collect();
+        build_bvh_over(triangles, &ids, Vec::new())
+    };
+    let bottoms: Vec<Bvh> = l.objects.iter().map(bottom).collect();
+    let csg_bottoms: Vec<Bvh> = l.csg_meshes.iter().map(bottom).collect();
     let nprims = (triangles.len() + spheres.len()) as u32;
-    let world: Vec<u32> = (0..world_triangles).collect();
-    let mut extra: Vec<(Aabb, u32)> = spheres.iter().enumerate().map(|(i, s)| (sphere_aabb(s), (triangles.len() + i) as u32)).collect();
+    let world: Vec<u32> = (0..l.world_triangles).collect();
+    let mut extra: Vec<(Aabb, u32)> = spheres[..l.world_spheres as usize].iter().enumerate().map(|(i, s)| (sphere_aabb(s), (triangles.len() + i) as u32)).collect();
     for (k, (object, m)) in placed.iter().enumerate() {
         let root = &bottoms[*object as usize].nodes[0];
         extra.push((world_box(m, Vec3::from(root.min), Vec3::from(root.max)), nprims + k as u32));
     }
+    for (c, b) in l.csg_boxes.iter().enumerate() {
+        extra.push((*b, nprims + (placed.len() + c) as u32));
+    }
     let mut bvh = build_bvh_over(triangles, &world, extra);
     let roots: Vec<u32> = bottoms.iter().map(|b| append(&mut bvh, b)).collect();
+    let csg_roots: Vec<u32> = csg_bottoms.iter().map(|b| append(&mut bvh, b)).collect();
     let rows = |m: &Mat4| {
         let r = |i: usize| m.row(i).to_array();
         [r(0), r(1), r(2)]
@@ -44,7 +64,7 @@ pub fn build_two_level(triangles: &[Triangle], world_triangles: u32, spheres: &[
         .iter()
         .map(|(object, m)| Instance { to_object: rows(&m.inverse()), to_world: rows(m), root: roots[*object as usize], object: *object, _pad: [0; 2] })
         .collect();
-    (bvh, instances)
+    (bvh, instances, csg_roots)
 }
 
 /// The world box of an object box under `m`: its eight corners carried

@@ -1,5 +1,6 @@
 //! Rays and ray–primitive intersection. Twins in `shaders/geometry/`.
 
+pub mod csg;
 pub mod ray;
 pub mod sphere;
 pub mod subdivision;

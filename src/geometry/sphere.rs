@@ -16,6 +16,20 @@ pub fn intersect_sphere(s: &Sphere, ray: &Ray, tmax: f32) -> Option<f32> {
     if s.flags & tags::FLAG_DISK != 0 {
         return intersect_disk(s, ray, tmax);
     }
+    let (t0, t1) = sphere_roots(s, ray)?;
+    if t0 > 0.0 && t0 <= tmax {
+        Some(t0)
+    } else if t1 > 0.0 && t1 <= tmax {
+        Some(t1)
+    } else {
+        None
+    }
+}
+
+/// Both distances t0 ≤ t1 where the line of the ray meets the sphere (any
+/// sign), if it does. ray.dir must be unit length.
+#[inline(always)]
+pub fn sphere_roots(s: &Sphere, ray: &Ray) -> Option<(f32, f32)> {
     let c = Vec3::from(s.center);
     let f = ray.origin - c;
     let b = f.dot(ray.dir);
@@ -27,17 +41,8 @@ pub fn intersect_sphere(s: &Sphere, ray: &Ray, tmax: f32) -> Option<f32> {
     }
     let cc = f.dot(f) - r2;
     let q = -(b + if b >= 0.0 { disc.sqrt() } else { -disc.sqrt() });
-    let (mut t0, mut t1) = (cc / q, q);
-    if t0 > t1 {
-        std::mem::swap(&mut t0, &mut t1);
-    }
-    if t0 > 0.0 && t0 <= tmax {
-        Some(t0)
-    } else if t1 > 0.0 && t1 <= tmax {
-        Some(t1)
-    } else {
-        None
-    }
+    let (t0, t1) = (cc / q, q);
+    Some(if t0 > t1 { (t1, t0) } else { (t0, t1) })
 }
 
 /// A disk's unit normal before `FLAG_FLIP_NORMAL`.

@@ -39,6 +39,7 @@ pub const FEATURES: &[&str] = &[
     "HAS_CAUSTICS",
     "BVH_CWBVH",
     "HAS_INSTANCES",
+    "HAS_CSG",
 ];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -78,10 +79,14 @@ impl Features {
         }
         // Measured faster on lavapipe (docs/architecture.md); one-level, so
         // instanced scenes walk the two-level BVH2.
-        if scene.instances.is_empty() {
+        if !scene.two_level() {
             f.insert("BVH_CWBVH");
-        } else {
+        }
+        if !scene.instances.is_empty() {
             f.insert("HAS_INSTANCES");
+        }
+        if !scene.csgs.is_empty() {
+            f.insert("HAS_CSG");
         }
         Self(f)
     }
@@ -186,6 +191,14 @@ pub fn prelude() -> String {
     s += &format!("const CW_SLAB_ERROR: f32 = {:?};\n", crate::bvh::cwbvh::CW_SLAB_ERROR);
     s += &u("INSTANCE_WORDS", crate::layout::INSTANCE_WORDS);
     s += &u("INSTANCE_ROOT_WORD", crate::layout::INSTANCE_ROOT_WORD);
+    s += &u("CSG_WORDS", crate::layout::CSG_WORDS);
+    s += &u("CSG_MAX_LEAVES", crate::layout::CSG_MAX_LEAVES);
+    s += &u("CSG_MAX_EVENTS", crate::layout::CSG_MAX_EVENTS);
+    s += &u("CSG_UNION", tags::CSG_UNION);
+    s += &u("CSG_INTERSECTION", tags::CSG_INTERSECTION);
+    s += &u("CSG_DIFFERENCE", tags::CSG_DIFFERENCE);
+    s += &u("CSG_LEAF_SPHERE", tags::CSG_LEAF_SPHERE);
+    s += &u("INST_TURNED", tags::INST_TURNED);
     // f32::MAX, exactly, as a hex float.
     s += "const F32_MAX: f32 = 0x1.fffffep+127f;\n";
     s += "const BOX_MISS: f32 = F32_MAX;\n";

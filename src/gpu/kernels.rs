@@ -9,6 +9,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("geometry/ray.wgsl", include_str!("../../shaders/geometry/ray.wgsl")),
     ("geometry/triangle.wgsl", include_str!("../../shaders/geometry/triangle.wgsl")),
     ("geometry/sphere.wgsl", include_str!("../../shaders/geometry/sphere.wgsl")),
+    ("geometry/csg.wgsl", include_str!("../../shaders/geometry/csg.wgsl")),
     ("bvh/traverse.wgsl", include_str!("../../shaders/bvh/traverse.wgsl")),
     ("bvh/cwbvh.wgsl", include_str!("../../shaders/bvh/cwbvh.wgsl")),
     ("lights/lights.wgsl", include_str!("../../shaders/lights/lights.wgsl")),

@@ -47,7 +47,11 @@ fn analytic_uv(s: &crate::layout::Sphere, p: Vec3) -> glam::Vec2 {
 /// The surface at `hit` of the ray (origin, dir), in world space.
 pub fn surface_hit(scene: &SceneData, hit: &Hit, origin: Vec3, dir: Vec3) -> SurfaceHit {
     let mut s = surface_local(scene, hit.prim, origin, dir, hit.t, hit.u, hit.v);
-    if hit.inst != tags::NONE {
+    if hit.inst == tags::INST_TURNED {
+        // A CSG solid's surface whose inside lies on the other side.
+        s.n = -s.n;
+        s.ns = -s.ns;
+    } else if hit.inst != tags::NONE {
         // Objects hold triangles, evaluated in object space: points and
         // tangents go to world space by the instance's matrix, normals by
         // its inverse transpose.

@@ -3,6 +3,7 @@
 //! GPU-shaped buffers of [`crate::scene_data`]. The format is documented in
 //! `docs/scene-format.md`; every key there is parsed in `parse.rs`.
 
+pub(crate) mod csg;
 mod error;
 pub mod mesh_file;
 pub mod parse;
@@ -82,6 +83,36 @@ pub enum Geometry {
     /// Optional shading normals per triangle corner (world space, unit).
     /// Optional texture coordinates per triangle corner.
     Triangles { positions: Vec<Vec3>, indices: Vec<[u32; 3]>, normals: Option<Vec<[Vec3; 3]>>, uvs: Option<Vec<[[f32; 2]; 3]>> },
+    /// Constructive solid geometry over closed solids (`type = "csg"`).
+    Csg(CsgTree),
+}
+
+/// A boolean operation of [`CsgTree`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CsgOp {
+    Union,
+    Intersection,
+    /// `a` with `b` taken away.
+    Difference,
+}
+
+/// A CSG solid: a closed solid (a sphere, or a closed, consistently
+/// oriented triangle mesh with outward normals, `flip_normals` set where
+/// the file's were inward), or an operation on two CSG solids. World space.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CsgTree {
+    Solid(Box<ShapeDesc>),
+    Op(CsgOp, Box<CsgTree>, Box<CsgTree>),
+}
+
+impl CsgTree {
+    /// The solids, left to right (the order of `Csg::leaves`).
+    pub fn solids(&self) -> Vec<&ShapeDesc> {
+        match self {
+            CsgTree::Solid(s) => vec![s],
+            CsgTree::Op(_, a, b) => [a.solids(), b.solids()].concat(),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -49,7 +49,7 @@ pub mod keys {
         "nv",
     ];
     pub const SHAPE: &[&str] =
-        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision", "object", "uvs"];
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision", "object", "uvs", "op", "a", "b"];
     pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -113,7 +113,7 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         None => Vec::new(),
         Some(v) => {
             let a = array(v, "shapes", "an array of tables: [[shapes]]")?;
-            a.iter().enumerate().map(|(i, s)| parse_shape(&format!("shapes[{i}]"), s, &materials, dir, Some(&objects))).collect::<Result<_>>()?
+            a.iter().enumerate().map(|(i, s)| parse_shape(&format!("shapes[{i}]"), s, &materials, dir, Some(&objects), &Outer::WORLD)).collect::<Result<_>>()?
         }
     };
     let sky = match top.get("sky") {
@@ -340,7 +340,7 @@ pub fn check_output_ext(path: &str) -> std::result::Result<(), String> {
     }
 }
 
-type NamedMaterial = (String, Span, MaterialDesc);
+pub(super) type NamedMaterial = (String, Span, MaterialDesc);
 type Span = std::ops::Range<usize>;
 
 fn parse_materials(v: Option<&Value>) -> Result<Vec<NamedMaterial>> {
@@ -460,7 +460,7 @@ fn parse_objects(v: Option<&Value>, materials: &[NamedMaterial], dir: &Path) -> 
         }
         let mut shapes = Vec::new();
         for (i, s) in a.iter().enumerate() {
-            let shape = parse_shape(&format!("{ctx}.shapes[{i}]"), s, materials, dir, None)?;
+            let shape = parse_shape(&format!("{ctx}.shapes[{i}]"), s, materials, dir, None, &Outer::WORLD)?;
             let st = Table::from_value(format!("{ctx}.shapes[{i}]"), s, SHAPE)?;
             if shape.emission.is_some() {
                 return err(st.get("emission").unwrap().span(), "shapes inside an object cannot emit yet", "emitting shapes placed directly in [[shapes]]");
@@ -475,18 +475,43 @@ fn parse_objects(v: Option<&Value>, materials: &[NamedMaterial], dir: &Path) -> 
     Ok(out)
 }
 
-fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir: &Path, objects: Option<&[(String, Vec<ShapeDesc>)]>) -> Result<ShapeDesc> {
+/// What an enclosing CSG node hands its operands: the material of those
+/// that name none, and its transform (applied after theirs).
+pub(super) struct Outer {
+    pub material: Option<u32>,
+    pub xf: Mat4,
+}
+
+impl Outer {
+    pub const WORLD: Outer = Outer { material: None, xf: Mat4::IDENTITY };
+}
+
+/// Index of the material named by `t`'s `material` key (required).
+pub(super) fn material_index(t: &Table, materials: &[NamedMaterial]) -> Result<u32> {
+    let mat = t.string("material", None)?;
+    match materials.iter().position(|(n, _, _)| n == mat.get_ref()) {
+        Some(m) => Ok(m as u32),
+        None => {
+            let names: Vec<_> = materials.iter().map(|(n, _, _)| n.as_str()).collect();
+            let exp = if names.is_empty() { "a [materials.NAME] table (none defined)".into() } else { format!("one of: {}", names.join(", ")) };
+            err(mat.span(), format!("material `{}` is not defined", mat.get_ref()), exp)
+        }
+    }
+}
+
+pub(super) fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir: &Path, objects: Option<&[(String, Vec<ShapeDesc>)]>, outer: &Outer) -> Result<ShapeDesc> {
     let t = Table::from_value(ctx.to_string(), v, SHAPE)?;
-    let kind = t.choice("type", None, &["sphere", "quad", "cube", "disk", "mesh", "instance"])?;
+    let kind = t.choice("type", None, &["sphere", "quad", "cube", "disk", "mesh", "instance", "csg"])?;
     let allowed: &[&str] = match kind.get_ref().as_str() {
         "sphere" => &["center", "radius"],
         "quad" => &["vertices"],
         "cube" => &[],
         "disk" => &["center", "radius", "normal", "segments"],
         "instance" => &["object"],
+        "csg" => &["op", "a", "b"],
         _ => &["vertices", "indices", "uvs", "file", "smooth", "max_angle", "subdivision"],
     };
-    for key in ["center", "radius", "vertices", "indices", "uvs", "file", "smooth", "max_angle", "normal", "segments", "subdivision", "object"] {
+    for key in ["center", "radius", "vertices", "indices", "uvs", "file", "smooth", "max_angle", "normal", "segments", "subdivision", "object", "op", "a", "b"] {
         if let (Some(val), false) = (t.get(key), allowed.contains(&key)) {
             let exp = if allowed.is_empty() { "no geometry keys".to_string() } else { allowed.join(", ") };
             return err(val.span(), format!("`{key}` does not apply to a {}", kind.get_ref()), exp);
@@ -495,14 +520,12 @@ fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir: &Path, ob
     if kind.get_ref() == "instance" {
         return parse_instance(&t, objects);
     }
-    let mat = t.string("material", None)?;
-    let material = match materials.iter().position(|(n, _, _)| n == mat.get_ref()) {
-        Some(m) => m as u32,
-        None => {
-            let names: Vec<_> = materials.iter().map(|(n, _, _)| n.as_str()).collect();
-            let exp = if names.is_empty() { "a [materials.NAME] table (none defined)".into() } else { format!("one of: {}", names.join(", ")) };
-            return err(mat.span(), format!("material `{}` is not defined", mat.get_ref()), exp);
-        }
+    if kind.get_ref() == "csg" {
+        return super::csg::parse_csg(&t, materials, dir, outer);
+    }
+    let material = match outer.material {
+        Some(m) if !t.has("material") => m,
+        _ => material_index(&t, materials)?,
     };
     let emission = if t.has("emission") { Some(f32x3(t.vec3("emission", None, 0.0, RADIANCE)?)) } else { None };
     let flip_normals = t.boolean("flip_normals", false)?;
@@ -511,8 +534,8 @@ fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir: &Path, ob
         return err(v.span(), "`two_sided` applies to emitting shapes", "an `emission` on this shape, or no `two_sided`");
     }
     let xf = match t.get("transform") {
-        Some(x) => parse_transform(x)?,
-        None => Mat4::IDENTITY,
+        Some(x) => outer.xf * parse_transform(x)?,
+        None => outer.xf,
     };
     let geometry = match kind.get_ref().as_str() {
         "sphere" => sphere(&t, &xf)?,
@@ -600,7 +623,8 @@ fn similarity_scale(t: &Table, xf: &Mat4, message: &str, expected: &str) -> Resu
         && cols[1].dot(cols[2]).abs() <= 1e-4 * s * s
         && xf.row(3).abs_diff_eq(glam::Vec4::W, 1e-6);
     if !similar {
-        let span = t.get("transform").unwrap().span();
+        // Its own transform, or (inside a CSG node) the enclosing one's.
+        let span = t.get("transform").map_or(t.span.clone(), |x| x.span());
         return err(span, message, expected);
     }
     Ok(s)

@@ -5,6 +5,7 @@ mod common;
 
 mod bvh;
 mod instancing;
+mod csg;
 mod uvs;
 mod chi2;
 mod cpu_render;

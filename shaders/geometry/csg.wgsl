@@ -1,0 +1,175 @@
+// Constructive solid geometry: the surface of a boolean tree of closed
+// solids along a ray, without recursion. Twin of src/geometry/csg.rs,
+// which describes the algorithm: each solid keeps its next crossing, in
+// (t, primitive) order; a crossing sets (entering) or clears (leaving) its
+// solid's bit, and the first crossing that changes the tree's answer is the
+// hit (INST_TURNED where the result's inside lies on the solid's outside).
+// Records: src/layout.rs Csg, CSG_WORDS words at frame.csg_base in the
+// light_cdf buffer: leaves 0..8, program 8..10, num_leaves 10, num_codes 11.
+#import shared/bindings.wgsl
+#import geometry/triangle.wgsl
+#ifdef HAS_SPHERES
+#import geometry/sphere.wgsl
+#endif
+
+struct Crossing {
+    t: f32,
+    prim: u32,
+    u: f32,
+    v: f32,
+    entering: bool,
+}
+
+// Module scope, as the traversal stacks (see bvh/traverse.wgsl).
+var<private> csg_next: array<Crossing, CSG_MAX_LEAVES>;
+var<private> bvh_stack_csg: array<u32, BVH_STACK_SIZE>;
+
+fn csg_word(c: u32, w: u32) -> u32 {
+    return bitcast<u32>(light_cdf[frame.csg_base + c * CSG_WORDS + w]);
+}
+
+// (t, prim) strictly after (t0, p0) in the crossing order.
+fn csg_after(t: f32, prim: u32, t0: f32, p0: u32) -> bool {
+    return t > t0 || (t == t0 && prim > p0);
+}
+
+// Whether the point with solids `mask` inside is inside tree c.
+fn csg_inside(c: u32, mask: u32) -> bool {
+    let prog0 = csg_word(c, 8u);
+    let prog1 = csg_word(c, 9u);
+    let n = csg_word(c, 11u);
+    var stack = 0u;
+    var sp = 0u;
+    for (var k = 0u; k < n; k++) {
+        let code = (select(prog0, prog1, k >= 8u) >> (4u * (k % 8u))) & 15u;
+        var bit: u32;
+        if (code < CSG_MAX_LEAVES) {
+            bit = (mask >> code) & 1u;
+        } else {
+            let b = (stack >> (sp - 1u)) & 1u;
+            let a = (stack >> (sp - 2u)) & 1u;
+            sp -= 2u;
+            if (code == CSG_UNION) {
+                bit = a | b;
+            } else if (code == CSG_INTERSECTION) {
+                bit = a & b;
+            } else {
+                bit = a & (b ^ 1u);
+            }
+        }
+        stack = (stack & ~(1u << sp)) | (bit << sp);
+        sp++;
+    }
+    return (stack & 1u) == 1u;
+}
+
+// The ray meets the triangle against its geometric normal (after flags).
+fn csg_entering(tri: Triangle, dir: vec3<f32>) -> bool {
+    let p0 = v3(tri.p0);
+    let n = cross(v3(tri.p1) - p0, v3(tri.p2) - p0);
+    return (dot(n, dir) < 0.0) != ((tri.flags & FLAG_FLIP_NORMAL) != 0u);
+}
+
+// The next crossing of the solid `leaf` (a Csg::leaves word) after
+// (t0, p0); prim = NONE when there is none.
+fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32, p0: u32) -> Crossing {
+    var best = Crossing(F32_MAX, NONE, 0.0, 0.0, false);
+    if ((leaf & CSG_LEAF_SPHERE) != 0u) {
+#ifdef HAS_SPHERES
+        let s = leaf & ~CSG_LEAF_SPHERE;
+        let prim = frame.num_triangles + s;
+        let r = sphere_roots(spheres[s], ray);
+        // A tangent ray (equal roots) touches without crossing.
+        if (r.z != 0.0 && r.x != r.y) {
+            if (r.x > 0.0 && csg_after(r.x, prim, t0, p0)) {
+                return Crossing(r.x, prim, 0.0, 0.0, true);
+            }
+            if (r.y > 0.0 && csg_after(r.y, prim, t0, p0)) {
+                return Crossing(r.y, prim, 0.0, 0.0, false);
+            }
+        }
+#endif
+        return best;
+    }
+    if (box_entry(bvh_nodes[leaf], ray.origin, inv, best.t) == BOX_MISS) {
+        return best;
+    }
+    var sp = 0u;
+    var idx = leaf;
+    loop {
+        let n = bvh_nodes[idx];
+        var descend = false;
+        if (n.count > 0u) {
+            for (var i = n.first; i < n.first + n.count; i++) {
+                let prim = prim_refs[i];
+                let tri = triangles[prim];
+                let h = intersect_triangle(tri, ray, sh, best.t);
+                if (h.x > 0.0 && csg_after(h.x, prim, t0, p0) && (h.x < best.t || (h.x == best.t && prim < best.prim))) {
+                    best = Crossing(h.x, prim, h.y, h.z, csg_entering(tri, ray.dir));
+                }
+            }
+        } else {
+            let c = enter_children(n, ray.origin, inv, best.t);
+            if (c.z != 0u) {
+                if (c.z == 2u && sp < BVH_STACK_SIZE) {
+                    bvh_stack_csg[sp] = c.y;
+                    sp++;
+                }
+                idx = c.x;
+                descend = true;
+            }
+        }
+        if (!descend) {
+            if (sp == 0u) {
+                break;
+            }
+            sp--;
+            idx = bvh_stack_csg[sp];
+        }
+    }
+    return best;
+}
+
+// Updates hit with CSG solid c's surface if it is closer (the hit rule of
+// bvh/traverse.wgsl). ray.dir unit length (world space).
+fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
+    let n = csg_word(c, 10u);
+    let sh = ray_shear(ray.dir);
+    let inv = safe_inverse(ray.dir);
+    var mask = 0u;
+    for (var k = 0u; k < n; k++) {
+        let x = csg_next_crossing(csg_word(c, k), ray, sh, inv, 0.0, NONE);
+        csg_next[k] = x;
+        if (x.prim != NONE && !x.entering) {
+            mask |= 1u << k;
+        }
+    }
+    var state = csg_inside(c, mask);
+    for (var e = 0u; e < CSG_MAX_EVENTS; e++) {
+        var pick = NONE;
+        for (var k = 0u; k < n; k++) {
+            let x = csg_next[k];
+            if (x.prim != NONE && (pick == NONE || x.t < csg_next[pick].t || (x.t == csg_next[pick].t && x.prim < csg_next[pick].prim))) {
+                pick = k;
+            }
+        }
+        if (pick == NONE) {
+            return;
+        }
+        let x = csg_next[pick];
+        if (x.t > (*hit).t) {
+            return;
+        }
+        mask = select(mask & ~(1u << pick), mask | (1u << pick), x.entering);
+        let now = csg_inside(c, mask);
+        if (now != state) {
+            let inst = select(INST_TURNED, NONE, x.entering == now);
+            let h = *hit;
+            if (x.t < h.t || (x.t == h.t && h.prim != NONE && (x.prim < h.prim || (x.prim == h.prim && inst < h.inst)))) {
+                *hit = Hit(x.t, x.prim, x.u, x.v, inst);
+            }
+            return;
+        }
+        csg_next[pick] = csg_next_crossing(csg_word(c, pick), ray, sh, inv, x.t, x.prim);
+    }
+}

@@ -1,0 +1,235 @@
+//! Constructive solid geometry: the surface of a boolean combination of
+//! closed solids (union, intersection, difference; LiAR's `Csg`), found
+//! along a ray without recursion, so that the WGSL twin
+//! (`shaders/geometry/csg.wgsl`) runs the same loop.
+//!
+//! Each solid ("leaf", at most [`CSG_MAX_LEAVES`]) keeps its next surface
+//! crossing along the ray, ordered by (t, primitive id) so that ties are
+//! broken the same way everywhere. Walking the crossings front to back,
+//! a crossing sets its solid's bit in `mask` (entering: the ray against
+//! the outward geometric normal) or clears it (leaving); the tree, a
+//! postfix program over those bits, says whether the point is inside the
+//! result. The first crossing that changes that answer is the hit. Where
+//! the result's inside lies on the solid's outside (a difference's inner
+//! wall) the hit is marked `tags::INST_TURNED`, and its normals point the
+//! other way. Whether the ray starts inside a solid follows from its first
+//! crossing: leaving first means inside.
+//!
+//! Setting bits from the crossing's direction, rather than toggling them,
+//! keeps a ray that crosses a mesh edge (both faces report the same
+//! entry) right. Crossings are searched through the solid's own BVH (a
+//! bottom level, like an instanced object's, but in world space), or with
+//! `brute = true` over its triangles, for tests.
+
+use glam::{Vec3, Vec3A};
+
+use super::sphere::sphere_roots;
+use super::triangle::{intersect_triangle, ray_shear, RayShear};
+use super::Ray;
+use crate::bvh::{box_entry, safe_inverse, Hit, BOX_MISS, STACK_SIZE};
+use crate::layout::{tags, Csg, CSG_MAX_EVENTS, CSG_MAX_LEAVES};
+use crate::scene::{CsgOp, CsgTree};
+use crate::scene_data::SceneData;
+
+/// One surface crossing of a solid.
+#[derive(Clone, Copy, Debug)]
+struct Crossing {
+    t: f32,
+    prim: u32,
+    u: f32,
+    v: f32,
+    entering: bool,
+}
+
+/// (t, prim) strictly after (t0, p0) in the crossing order.
+#[inline]
+fn after(t: f32, prim: u32, t0: f32, p0: u32) -> bool {
+    t > t0 || (t == t0 && prim > p0)
+}
+
+/// Whether the point with solids `mask` inside is inside the tree.
+pub fn inside(rec: &Csg, mask: u32) -> bool {
+    let (mut stack, mut sp) = (0u32, 0u32);
+    for k in 0..rec.num_codes {
+        let code = (rec.program[(k / 8) as usize] >> (4 * (k % 8))) & 15;
+        let bit = if code < CSG_MAX_LEAVES {
+            (mask >> code) & 1
+        } else {
+            let (b, a) = ((stack >> (sp - 1)) & 1, (stack >> (sp - 2)) & 1);
+            sp -= 2;
+            match code {
+                tags::CSG_UNION => a | b,
+                tags::CSG_INTERSECTION => a & b,
+                _ => a & (b ^ 1),
+            }
+        };
+        stack = (stack & !(1 << sp)) | (bit << sp);
+        sp += 1;
+    }
+    stack & 1 == 1
+}
+
+/// The next crossing of leaf `k` after (t0, p0).
+fn next_crossing(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShear, t0: f32, p0: u32, brute: bool) -> Option<Crossing> {
+    let leaf = scene.csgs[c].leaves[k];
+    let ntri = scene.triangles.len() as u32;
+    if leaf & tags::CSG_LEAF_SPHERE != 0 {
+        let s = leaf & !tags::CSG_LEAF_SPHERE;
+        let prim = ntri + s;
+        let (a, b) = sphere_roots(&scene.spheres[s as usize], ray)?;
+        // A tangent ray (a = b) touches without crossing.
+        if a == b {
+            return None;
+        }
+        for (t, entering) in [(a, true), (b, false)] {
+            if t > 0.0 && after(t, prim, t0, p0) {
+                return Some(Crossing { t, prim, u: 0.0, v: 0.0, entering });
+            }
+        }
+        return None;
+    }
+    let mut best = Crossing { t: f32::MAX, prim: tags::NONE, u: 0.0, v: 0.0, entering: false };
+    let test = |prim: u32, best: &mut Crossing| {
+        let tri = &scene.triangles[prim as usize];
+        if let Some((t, u, v)) = intersect_triangle(tri, ray, sh, best.t) {
+            if after(t, prim, t0, p0) && (t < best.t || (t == best.t && prim < best.prim)) {
+                *best = Crossing { t, prim, u, v, entering: entering(tri, ray.dir) };
+            }
+        }
+    };
+    if brute {
+        let (first, count) = scene.csg_leaf_triangles[c][k];
+        for prim in first..first + count {
+            test(prim, &mut best);
+        }
+    } else {
+        let (nodes, refs) = (&scene.bvh.nodes, &scene.bvh.prim_refs);
+        let (origin, inv) = (Vec3A::from(ray.origin), safe_inverse(ray.dir));
+        let mut stack = [0u32; STACK_SIZE];
+        let (mut sp, mut idx) = (0usize, leaf);
+        if box_entry(&nodes[idx as usize], origin, inv, best.t) == BOX_MISS {
+            return None;
+        }
+        loop {
+            let n = &nodes[idx as usize];
+            if n.count > 0 {
+                for i in n.first..n.first + n.count {
+                    test(refs[i as usize], &mut best);
+                }
+            } else {
+                let (l, r) = (n.first, n.first + 1);
+                let tl = box_entry(&nodes[l as usize], origin, inv, best.t);
+                let tr = box_entry(&nodes[r as usize], origin, inv, best.t);
+                if tl != BOX_MISS || tr != BOX_MISS {
+                    let (near, far, tfar) = if tr < tl { (r, l, tl) } else { (l, r, tr) };
+                    if tfar != BOX_MISS && sp < STACK_SIZE {
+                        stack[sp] = far;
+                        sp += 1;
+                    }
+                    idx = near;
+                    continue;
+                }
+            }
+            if sp == 0 {
+                break;
+            }
+            sp -= 1;
+            idx = stack[sp];
+        }
+    }
+    (best.prim != tags::NONE).then_some(best)
+}
+
+/// The ray meets the triangle against its geometric normal (after flags).
+#[inline]
+fn entering(tri: &crate::layout::Triangle, dir: Vec3) -> bool {
+    let p0 = Vec3::from(tri.p0);
+    let n = (Vec3::from(tri.p1) - p0).cross(Vec3::from(tri.p2) - p0);
+    (n.dot(dir) < 0.0) != (tri.flags & tags::FLAG_FLIP_NORMAL != 0)
+}
+
+/// Updates `hit` with CSG solid `c`'s surface if it is closer (the hit
+/// rule of `bvh::traverse`). `ray.dir` unit length (world space).
+pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, brute: bool) {
+    let c = c as usize;
+    let n = scene.csgs[c].num_leaves as usize;
+    let sh = ray_shear(ray.dir);
+    let mut next: [Option<Crossing>; CSG_MAX_LEAVES as usize] = [None; CSG_MAX_LEAVES as usize];
+    let mut mask = 0u32;
+    for (k, slot) in next.iter_mut().enumerate().take(n) {
+        *slot = next_crossing(scene, c, k, ray, &sh, 0.0, tags::NONE, brute);
+        if matches!(slot, Some(x) if !x.entering) {
+            mask |= 1 << k;
+        }
+    }
+    let mut state = inside(&scene.csgs[c], mask);
+    for _ in 0..CSG_MAX_EVENTS {
+        let mut pick: Option<usize> = None;
+        for k in 0..n {
+            if let Some(x) = next[k] {
+                if pick.is_none_or(|p| { let y = next[p].unwrap(); (x.t, x.prim) < (y.t, y.prim) }) {
+                    pick = Some(k);
+                }
+            }
+        }
+        let Some(k) = pick else { return };
+        let x = next[k].unwrap();
+        if x.t > hit.t {
+            return;
+        }
+        mask = if x.entering { mask | 1 << k } else { mask & !(1 << k) };
+        let now = inside(&scene.csgs[c], mask);
+        if now != state {
+            let inst = if x.entering == now { tags::NONE } else { tags::INST_TURNED };
+            if x.t < hit.t || (x.t == hit.t && hit.prim != tags::NONE && (x.prim, inst) < (hit.prim, hit.inst)) {
+                *hit = Hit { t: x.t, prim: x.prim, u: x.u, v: x.v, inst };
+            }
+            return;
+        }
+        state = now;
+        next[k] = next_crossing(scene, c, k, ray, &sh, x.t, x.prim, brute);
+    }
+}
+
+/// A leaf of a tree being flattened: a sphere or a closed mesh.
+pub enum LeafSolid<'a> {
+    Sphere(&'a crate::scene::ShapeDesc),
+    Mesh(&'a crate::scene::ShapeDesc),
+}
+
+/// Flattens `tree` into a [`Csg`] record: `leaf(k, solid)` stores solid k
+/// (left to right) and returns its `Csg::leaves` word and box. Returns the
+/// record and the solid's box (union: both; intersection: the overlap, or
+/// a's box if they do not overlap; difference: a's).
+pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, LeafSolid) -> (u32, obvhs::aabb::Aabb)) -> (Csg, obvhs::aabb::Aabb) {
+    fn walk(t: &CsgTree, rec: &mut Csg, leaf: &mut dyn FnMut(u32, LeafSolid) -> (u32, obvhs::aabb::Aabb)) -> obvhs::aabb::Aabb {
+        let (code, b) = match t {
+            CsgTree::Solid(s) => {
+                let k = rec.num_leaves;
+                let solid = if matches!(s.geometry, crate::scene::Geometry::Sphere { .. }) { LeafSolid::Sphere(s) } else { LeafSolid::Mesh(s) };
+                let (word, b) = leaf(k, solid);
+                rec.leaves[k as usize] = word;
+                rec.num_leaves += 1;
+                (k, b)
+            }
+            CsgTree::Op(op, a, b) => {
+                let (ba, bb) = (walk(a, rec, leaf), walk(b, rec, leaf));
+                match op {
+                    CsgOp::Union => (tags::CSG_UNION, ba.union(&bb)),
+                    CsgOp::Intersection => {
+                        let i = ba.intersection(&bb);
+                        (tags::CSG_INTERSECTION, if i.valid() { i } else { ba })
+                    }
+                    CsgOp::Difference => (tags::CSG_DIFFERENCE, ba),
+                }
+            }
+        };
+        let k = rec.num_codes;
+        rec.program[(k / 8) as usize] |= code << (4 * (k % 8));
+        rec.num_codes += 1;
+        b
+    }
+    let mut rec = Csg::default();
+    let b = walk(tree, &mut rec, leaf);
+    (rec, b)
+}
