@@ -193,9 +193,13 @@ pub struct Frame {
     /// CSG solids: how many, and where their records start in that buffer.
     pub num_csgs: u32,
     pub csg_base: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
-    pub _pad3: u32,
+    /// With `SPLIT_GEOMETRY`: log2 of the triangles and BVH nodes per
+    /// chunk binding (written by the upload, `SceneBuffers::write_frame`).
+    pub tri_shift: u32,
+    pub node_shift: u32,
+    /// The first image row the film buffer holds (films above the binding
+    /// limit are rendered in bands of rows).
+    pub film_row: u32,
 }
 
 /// One placed copy of an object (`[objects.NAME]`): its triangles live once,

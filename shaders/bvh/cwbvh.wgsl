@@ -87,7 +87,7 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
             }
             let slot = (offset - 24u) ^ (oct_inv4 & 0xffu);
             let relative = countOneBits(hits_imask & ~(0xffffffffu << slot));
-            let d = cw_nodes[base + relative].d;
+            let d = cw_node_at(base + relative).d;
             let hitmask = cw_intersect_node(d, ray.origin, inv, hit.t, oct_inv4);
             current = vec2<u32>(d[1].x, (hitmask & 0xff000000u) | (d[0].w >> 24u));
             prims = vec2<u32>(d[1].y, hitmask & 0x00ffffffu);

@@ -51,7 +51,7 @@ fn intersect_prim(prim: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
 // A primitive of instance inst (ray in its object space), or of the world.
 fn intersect_prim_in(prim: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
     if (prim < frame.num_triangles) {
-        let h = intersect_triangle(triangles[prim], ray, sh, (*hit).t);
+        let h = intersect_triangle(triangle_at(prim), ray, sh, (*hit).t);
         if (closer(h.x, prim, inst, *hit)) {
             *hit = Hit(h.x, prim, h.y, h.z, inst);
         }
@@ -110,8 +110,8 @@ var<private> bvh_stack_object: array<u32, BVH_STACK_SIZE>;
 fn enter_children(n: BvhNode, origin: vec3<f32>, inv: vec3<f32>, t: f32) -> vec3<u32> {
     let l = n.first;
     let r = l + 1u;
-    let tl = box_entry(bvh_nodes[l], origin, inv, t);
-    let tr = box_entry(bvh_nodes[r], origin, inv, t);
+    let tl = box_entry(bvh_node_at(l), origin, inv, t);
+    let tr = box_entry(bvh_node_at(r), origin, inv, t);
     let count = u32(tl != BOX_MISS) + u32(tr != BOX_MISS);
     // One entered: it is the near one. Both: the nearer (l on a tie).
     if (tr < tl) {
@@ -126,13 +126,13 @@ fn enter_children(n: BvhNode, origin: vec3<f32>, inv: vec3<f32>, t: f32) -> vec3
 fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
     let inv = safe_inverse(ray.dir);
     let sh = ray_shear(ray.dir);
-    if (box_entry(bvh_nodes[0], ray.origin, inv, (*hit).t) == BOX_MISS) {
+    if (box_entry(bvh_node_at(0), ray.origin, inv, (*hit).t) == BOX_MISS) {
         return;
     }
     var sp = 0u;
     var idx = 0u;
     loop {
-        let n = bvh_nodes[idx];
+        let n = bvh_node_at(idx);
         var descend = false;
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
@@ -183,13 +183,13 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
 fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
     let inv = safe_inverse(ray.dir);
     let sh = ray_shear(ray.dir);
-    if (box_entry(bvh_nodes[root], ray.origin, inv, (*hit).t) == BOX_MISS) {
+    if (box_entry(bvh_node_at(root), ray.origin, inv, (*hit).t) == BOX_MISS) {
         return;
     }
     var sp = 0u;
     var idx = root;
     loop {
-        let n = bvh_nodes[idx];
+        let n = bvh_node_at(idx);
         var descend = false;
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {

@@ -91,18 +91,18 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
 #endif
         return best;
     }
-    if (box_entry(bvh_nodes[leaf], ray.origin, inv, best.t) == BOX_MISS) {
+    if (box_entry(bvh_node_at(leaf), ray.origin, inv, best.t) == BOX_MISS) {
         return best;
     }
     var sp = 0u;
     var idx = leaf;
     loop {
-        let n = bvh_nodes[idx];
+        let n = bvh_node_at(idx);
         var descend = false;
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
                 let prim = prim_refs[i];
-                let tri = triangles[prim];
+                let tri = triangle_at(prim);
                 let h = intersect_triangle(tri, ray, sh, best.t);
                 if (h.x > 0.0 && csg_after(h.x, prim, t0, p0) && (h.x < best.t || (h.x == best.t && prim < best.prim))) {
                     best = Crossing(h.x, prim, h.y, h.z, csg_entering(tri, ray.dir));

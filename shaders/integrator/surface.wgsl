@@ -61,7 +61,7 @@ fn surface_hit(hit: Hit, origin: vec3<f32>, dir: vec3<f32>) -> SurfaceHit {
 
 fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v: f32) -> SurfaceHit {
     if (prim < frame.num_triangles) {
-        let tri = triangles[prim];
+        let tri = triangle_at(prim);
         let dpdu = vec3<f32>(tri.p1[0] - tri.p0[0], tri.p1[1] - tri.p0[1], tri.p1[2] - tri.p0[2]);
         let n = triangle_normal(tri);
         var ns = n;

@@ -114,7 +114,7 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
     var n: vec3<f32>;
     var cone_pdf = -1.0;
     if (light.kind == LIGHT_TRIANGLE) {
-        let tri = triangles[light.prim];
+        let tri = triangle_at(light.prim);
         let b = uniform_triangle(u, v);
         x = triangle_point(tri, b.x, b.y);
         n = triangle_normal(tri);

@@ -84,9 +84,9 @@ struct Frame {
     uv_base: u32,
     num_csgs: u32,
     csg_base: u32,
-    _pad1: u32,
-    _pad2: u32,
-    _pad3: u32,
+    tri_shift: u32,
+    node_shift: u32,
+    film_row: u32,
 }
 
 fn v3(a: array<f32, 3>) -> vec3<f32> {

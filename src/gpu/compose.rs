@@ -40,6 +40,7 @@ pub const FEATURES: &[&str] = &[
     "BVH_CWBVH",
     "HAS_INSTANCES",
     "HAS_CSG",
+    "SPLIT_GEOMETRY",
 ];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]

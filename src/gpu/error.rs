@@ -16,6 +16,8 @@ pub enum GpuError {
     Device(String),
     #[error("the scene's {what} need {size} bytes, more than this device's storage-binding limit of {limit} bytes ({adapter})")]
     TooLarge { what: &'static str, size: u64, limit: u64, adapter: String },
+    #[error("the scene's {what} need {size} bytes, more than {chunks} bindings of this device's storage-binding limit of {limit} bytes hold ({adapter})")]
+    TooLargeSplit { what: &'static str, size: u64, chunks: u32, limit: u64, adapter: String },
     #[error(
         "one photon pass needs {size} bytes of {what}, more than this device's storage-binding limit of {limit} bytes ({adapter}); lower [photons] count (or --photons) and raise passes"
     )]

@@ -37,6 +37,8 @@ pub struct GpuStats {
 
 /// A compiled kernel bound to an uploaded scene and an output buffer.
 pub struct BoundKernel {
+    /// The features it was composed with (the scene's, fitted to the device).
+    pub features: Features,
     pub buffers: SceneBuffers,
     pub pipeline: wgpu::ComputePipeline,
     pub bind_group: wgpu::BindGroup,
@@ -45,12 +47,13 @@ pub struct BoundKernel {
 
 impl BoundKernel {
     pub fn new(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), features: &Features, output_bytes: u64) -> Result<Self, GpuError> {
-        let wgsl = compose(kernel.0, features).map_err(GpuError::Compose)?;
-        let buffers = upload_scene(ctx, scene, features, 1)?;
+        let features = super::upload::fit_to_device(features, ctx, scene);
+        let wgsl = compose(kernel.0, &features).map_err(GpuError::Compose)?;
+        let buffers = upload_scene(ctx, scene, &features, 1)?;
         let pipeline = ctx.pipelines(kernel.0, &wgsl, &[kernel.1], &buffers.pipeline_layout)?.remove(0);
         let output = output_buffer(ctx, "film / kernel output", output_bytes)?;
         let bind_group = buffers.bind_group(ctx, &[&output]);
-        Ok(Self { buffers, pipeline, bind_group, output })
+        Ok(Self { features, buffers, pipeline, bind_group, output })
     }
 
     /// One dispatch (with optional timestamps), waited for.
@@ -145,33 +148,40 @@ pub fn render_gpu_exact(
     let (w, h) = (scene.frame.width, scene.frame.height);
     let pixels = w as u64 * h as u64;
     let t = Instant::now();
-    // 32 bytes a pixel: an image above the storage-binding limit (lavapipe:
-    // 2048 × 2048) is refused with that limit named.
-    let kernel = BoundKernel::new(ctx, scene, kernels::PATH, features, pixels * 32)?;
+    // 32 bytes a pixel; an image above the storage-binding limit (lavapipe:
+    // 2048 × 2048) is rendered in bands of rows that fit, one after the
+    // other, each through every sample (the sums are exact, so the image
+    // does not depend on the bands).
+    let band = (ctx.max_storage_binding() / (w as u64 * 32)).clamp(1, h as u64) as u32;
+    let kernel = BoundKernel::new(ctx, scene, kernels::PATH, features, w as u64 * band as u64 * 32)?;
     let compile_seconds = t.elapsed().as_secs_f64();
     let timer = Timer::new(ctx);
-    let mut stats = GpuStats { compile_seconds, features: features.names(), ..Default::default() };
+    let mut stats = GpuStats { compile_seconds, features: kernel.features.names(), ..Default::default() };
     let end = first_sample.checked_add(spp).ok_or_else(|| GpuError::Lost("sample range overflows u32".into()))?;
     let mut acc = Accum::new(w, h, first_sample, end);
     let start = Instant::now();
     let mut gpu = 0.0f64;
-    let mut fold = |_: (u32, u32)| -> Result<(), GpuError> { fold_block(ctx, &kernel.output, &mut acc) };
-    stats.dispatches = sample_loop(
-        ctx,
-        scene,
-        &kernel.buffers,
-        first_sample,
-        spp,
-        progress,
-        &mut |groups| {
-            kernel.dispatch(ctx, groups, timer.as_ref())?;
-            if let Some(timer) = &timer {
-                gpu += timer.seconds(ctx)?;
-            }
-            Ok(())
-        },
-        Some(&mut fold),
-    )?;
+    for r0 in (0..h).step_by(band as usize) {
+        let rows = (r0, band.min(h - r0));
+        let mut fold = |_: (u32, u32)| -> Result<(), GpuError> { fold_block(ctx, &kernel.output, &mut acc, rows) };
+        stats.dispatches += sample_loop(
+            ctx,
+            scene,
+            &kernel.buffers,
+            rows,
+            first_sample,
+            spp,
+            progress,
+            &mut |groups| {
+                kernel.dispatch(ctx, groups, timer.as_ref())?;
+                if let Some(timer) = &timer {
+                    gpu += timer.seconds(ctx)?;
+                }
+                Ok(())
+            },
+            Some(&mut fold),
+        )?;
+    }
     stats.seconds = start.elapsed().as_secs_f64();
     stats.gpu_seconds = timer.map(|_| gpu);
     stats.rays = acc.total_rays();
@@ -179,13 +189,14 @@ pub fn render_gpu_exact(
     Ok((acc, stats))
 }
 
-/// Adds the film buffer's block sums to `acc` exactly, then zeroes the buffer.
-fn fold_block(ctx: &GpuContext, film: &wgpu::Buffer, acc: &mut Accum) -> Result<(), GpuError> {
-    let pixels = acc.pixels();
+/// Adds the film buffer's block sums (image rows `rows.0 .. + rows.1`) to
+/// `acc` exactly, then zeroes the buffer.
+fn fold_block(ctx: &GpuContext, film: &wgpu::Buffer, acc: &mut Accum, rows: (u32, u32)) -> Result<(), GpuError> {
+    let (first, pixels) = (rows.0 as usize * acc.width as usize, rows.1 as usize * acc.width as usize);
     let bytes = read_buffer(ctx, film, pixels as u64 * 32)?;
     let data: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
     for i in 0..pixels {
-        acc.add_block(i, data[2 * i], data[2 * i + 1]);
+        acc.add_block(first + i, data[2 * i], data[2 * i + 1]);
     }
     let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("clear film") });
     enc.clear_buffer(film, 0, None);
@@ -196,8 +207,9 @@ fn fold_block(ctx: &GpuContext, film: &wgpu::Buffer, acc: &mut Accum) -> Result<
 /// Runs `spp` samples from `first_sample` over the image in dispatches of
 /// about [`TARGET_SUBMIT_SECONDS`]: the first is one sample of 16 rows, later
 /// ones are sized from the measured time (samples per dispatch, and bands of
-/// rows where one sample of the whole image is already slow). Writes the
-/// frame's sample and row range before each `dispatch(workgroups)`; returns
+/// rows where one sample of the whole image is already slow), over image
+/// rows `band.0 .. + band.1` (the film buffer's first row: `Frame::film_row`).
+/// Writes the frame's sample and row range before each `dispatch(workgroups)`; returns
 /// the number of dispatches. With `block_done`, no dispatch crosses a
 /// multiple of [`SAMPLE_BLOCK`], and `block_done((start, end))` is called
 /// once every pixel has its samples `start .. end` of a block.
@@ -205,14 +217,15 @@ pub fn sample_loop(
     ctx: &GpuContext,
     scene: &SceneData,
     buffers: &SceneBuffers,
+    band: (u32, u32),
     first_sample: u32,
     spp: u32,
     progress: &dyn Fn(u64),
     dispatch: &mut dyn FnMut((u32, u32)) -> Result<(), GpuError>,
     mut block_done: Option<&mut dyn FnMut((u32, u32)) -> Result<(), GpuError>>,
 ) -> Result<u32, GpuError> {
-    let (w, h) = (scene.frame.width, scene.frame.height);
-    let pixels = w as u64 * h as u64;
+    let (w, h) = (scene.frame.width, band.0 + band.1);
+    let pixels = w as u64 * band.1 as u64;
     let (mut done, mut dispatches) = (0u32, 0u32);
     // Seconds per pixel-sample, once measured.
     let mut per_ps: Option<f64> = None;
@@ -226,7 +239,7 @@ pub fn sample_loop(
         if block_done.is_some() {
             n = n.min(block_end - s0);
         }
-        let mut row = 0;
+        let mut row = band.0;
         while row < h {
             let rows = match per_ps {
                 None => 16,
@@ -238,6 +251,7 @@ pub fn sample_loop(
             frame.sample_count = n;
             frame.row_start = row;
             frame.row_count = count;
+            frame.film_row = band.0;
             buffers.write_frame(ctx, &frame);
             let t = Instant::now();
             dispatch((w.div_ceil(PATH_WG.0), count.div_ceil(PATH_WG.1)))?;

@@ -72,7 +72,7 @@ pub struct GpuPhotonMapper<'a> {
 
 impl<'a> GpuPhotonMapper<'a> {
     pub fn new(ctx: &'a GpuContext, scene: &'a SceneData, settings: &PhotonSettings) -> Result<Self, GpuError> {
-        let features = Features::of_scene(scene);
+        let features = super::upload::fit_to_device(&Features::of_scene(scene), ctx, scene);
         let scene_bufs = upload_scene(ctx, scene, &features, pb::COUNT as u32)?;
         let pipes = pipelines(ctx, &features, &scene_bufs.pipeline_layout)?;
         let (w, h) = (scene.frame.width, scene.frame.height);
@@ -143,7 +143,7 @@ impl<'a> GpuPhotonMapper<'a> {
     /// Adds camera samples `first .. first + count` to the film.
     pub fn gather(&self, first: u32, count: u32, progress: &dyn Fn(u64)) -> Result<(), GpuError> {
         let (ctx, bufs, pipes) = (self.ctx, &self.bufs, &self.pipes);
-        sample_loop(ctx, self.scene, &self.scene_bufs, first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"), None)?;
+        sample_loop(ctx, self.scene, &self.scene_bufs, (0, self.scene.frame.height), first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"), None)?;
         Ok(())
     }
 
@@ -182,7 +182,7 @@ impl<'a> GpuPhotonMapper<'a> {
         let mut p = *params;
         p.build_n = n;
         write_params(ctx, &self.bufs, &p);
-        let wgsl = compose(kernels::PHOTON_LOOKUP.0, &Features::of_scene(self.scene)).map_err(GpuError::Compose)?;
+        let wgsl = compose(kernels::PHOTON_LOOKUP.0, &super::upload::fit_to_device(&Features::of_scene(self.scene), self.ctx, self.scene)).map_err(GpuError::Compose)?;
         let pipeline = ctx.pipelines(kernels::PHOTON_LOOKUP.0, &wgsl, &[kernels::PHOTON_LOOKUP.1], &scene_bufs.pipeline_layout)?.remove(0);
         dispatch(ctx, &pipeline, &self.bufs, groups_2d(n.div_ceil(64)), "photon lookup test")?;
         let bytes = read_buffer(ctx, &self.bufs.buffers[pb::FILM], n as u64 * 16)?;

@@ -1,8 +1,11 @@
 //! Scene upload: the flat Pod arrays of [`SceneData`] become storage buffers
 //! in the binding order of `shaders/shared/bindings.wgsl`; binding 8 is the
-//! kernel's output (the film, or a test kernel's results). Every buffer is
-//! checked against the device's storage-binding limit first, so an oversized
-//! scene is refused with a message instead of a device loss.
+//! kernel's output (the film, or a test kernel's results). Triangles and
+//! BVH nodes above the device's storage-binding limit are cut into
+//! [`GEOMETRY_CHUNKS`] bindings (feature `SPLIT_GEOMETRY`, chosen by
+//! [`fit_to_device`]); every other buffer, and a chunk, is checked against
+//! the limit first, so what still cannot fit is refused with the numbers
+//! instead of a device loss.
 
 use bytemuck::Pod;
 use wgpu::util::DeviceExt;
@@ -14,13 +17,64 @@ use crate::scene_data::SceneData;
 
 pub struct SceneBuffers {
     pub frame: wgpu::Buffer,
-    pub storage: Vec<wgpu::Buffer>,
+    /// (binding, buffer) of every storage buffer of the scene.
+    pub storage: Vec<(u32, wgpu::Buffer)>,
     pub layout: wgpu::BindGroupLayout,
     pub pipeline_layout: wgpu::PipelineLayout,
+    /// log2 of the triangles and nodes per chunk with `SPLIT_GEOMETRY`
+    /// (written into every frame: `Frame::tri_shift`, `node_shift`).
+    pub shifts: (u32, u32),
 }
 
 /// Number of scene bindings before the output binding.
 pub const OUTPUT_BINDING: u32 = 8;
+/// Chunks of a split array; chunk k ≥ 1 of the triangles is at binding
+/// `TRIANGLE_CHUNK_BINDING + k - 1`, of the nodes at `NODE_CHUNK_BINDING + k - 1`.
+/// Six: the photon kernels' 7 scene and 14 output bindings plus 2 × 5
+/// chunks stay within lavapipe's 32 storage buffers per stage; 6 × 128 MiB
+/// of triangles is 12.5 M of them.
+pub const GEOMETRY_CHUNKS: u32 = 6;
+pub const TRIANGLE_CHUNK_BINDING: u32 = 32;
+pub const NODE_CHUNK_BINDING: u32 = 40;
+
+/// `features` plus `SPLIT_GEOMETRY` when the scene's triangles or BVH
+/// nodes exceed the device's storage-binding limit. (Without a CWBVH
+/// built yet, the BVH2's size stands in for it: larger, so it errs
+/// towards splitting, which costs nothing measurable.)
+pub fn fit_to_device(features: &Features, ctx: &GpuContext, scene: &SceneData) -> Features {
+    let limit = ctx.max_storage_binding();
+    let nodes = match &scene.cwbvh {
+        Some(cw) if features.0.contains("BVH_CWBVH") => std::mem::size_of_val(cw.nodes.as_slice()),
+        _ => std::mem::size_of_val(scene.bvh.nodes.as_slice()),
+    } as u64;
+    let tris = std::mem::size_of_val(scene.triangles.as_slice()) as u64;
+    let mut f = features.clone();
+    if tris > limit || nodes > limit {
+        f.0.insert("SPLIT_GEOMETRY");
+    }
+    f
+}
+
+/// `data` in [`GEOMETRY_CHUNKS`] buffers of 2^shift elements each (the
+/// largest power of two whose bytes fit the limit; unused chunks hold one
+/// zeroed element). Returns the buffers and the shift.
+fn chunked_buffers<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data: &[T]) -> Result<(Vec<wgpu::Buffer>, u32), GpuError> {
+    let limit = ctx.max_storage_binding();
+    let elem = std::mem::size_of::<T>() as u64;
+    let per = (limit / elem).max(1);
+    let shift = 63 - per.leading_zeros();
+    let chunk = 1usize << shift;
+    let needed = data.len().div_ceil(chunk).max(1) as u32;
+    if needed > GEOMETRY_CHUNKS {
+        return Err(GpuError::TooLargeSplit { what: label, size: std::mem::size_of_val(data) as u64, chunks: GEOMETRY_CHUNKS, limit, adapter: ctx.info.name.clone() });
+    }
+    let mut out = Vec::new();
+    for k in 0..GEOMETRY_CHUNKS as usize {
+        let part = if k * chunk < data.len() { &data[k * chunk..((k + 1) * chunk).min(data.len())] } else { &[] };
+        out.push(storage_buffer(ctx, label, part)?);
+    }
+    Ok((out, shift))
+}
 
 fn storage_buffer<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data: &[T]) -> Result<wgpu::Buffer, GpuError> {
     // Empty arrays cannot be bound: upload one zeroed element instead (the
@@ -48,8 +102,20 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
+    let split = features.0.contains("SPLIT_GEOMETRY");
+    let mut shifts = (0, 0);
+    // Chunk k ≥ 1 of a split array at `base + k - 1`.
+    let mut chunks = Vec::new();
+    let triangles = if split {
+        let (mut bufs, shift) = chunked_buffers(ctx, "triangles", &scene.triangles)?;
+        shifts.0 = shift;
+        chunks.extend(bufs.drain(1..).enumerate().map(|(k, b)| (TRIANGLE_CHUNK_BINDING + k as u32, b)));
+        bufs.remove(0)
+    } else {
+        storage_buffer(ctx, "triangles", &scene.triangles)?
+    };
     let mut storage = vec![
-        storage_buffer(ctx, "triangles", &scene.triangles)?,
+        triangles,
         storage_buffer(ctx, "spheres", &scene.spheres)?,
         storage_buffer(ctx, "materials", &scene.materials)?,
         storage_buffer(ctx, "lights", &scene.lights)?,
@@ -67,12 +133,13 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
                 &built
             }
         };
-        storage.push(storage_buffer(ctx, "CWBVH nodes", &cw.nodes)?);
+        storage.push(node_buffers(ctx, "CWBVH nodes", &cw.nodes, split, &mut shifts.1, &mut chunks)?);
         storage.push(storage_buffer(ctx, "BVH primitive references", &cw.prim_refs)?);
     } else {
-        storage.push(storage_buffer(ctx, "BVH nodes", &scene.bvh.nodes)?);
+        storage.push(node_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, &mut shifts.1, &mut chunks)?);
         storage.push(storage_buffer(ctx, "BVH primitive references", &scene.bvh.prim_refs)?);
     }
+    let storage: Vec<(u32, wgpu::Buffer)> = storage.into_iter().enumerate().map(|(i, b)| (i as u32 + 1, b)).chain(chunks).collect();
     let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -80,8 +147,8 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         count: None,
     };
     let mut entries = vec![entry(0, wgpu::BufferBindingType::Uniform)];
-    for b in 1..OUTPUT_BINDING {
-        entries.push(entry(b, wgpu::BufferBindingType::Storage { read_only: true }));
+    for (b, _) in &storage {
+        entries.push(entry(*b, wgpu::BufferBindingType::Storage { read_only: true }));
     }
     for b in OUTPUT_BINDING..OUTPUT_BINDING + outputs {
         entries.push(entry(b, wgpu::BufferBindingType::Storage { read_only: false }));
@@ -92,15 +159,27 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    Ok(SceneBuffers { frame, storage, layout, pipeline_layout })
+    Ok(SceneBuffers { frame, storage, layout, pipeline_layout, shifts })
+}
+
+/// The node array: one buffer, or with `split` its first chunk (the
+/// others appended to `chunks`).
+fn node_buffers<T: Pod + Default>(ctx: &GpuContext, label: &'static str, nodes: &[T], split: bool, shift: &mut u32, chunks: &mut Vec<(u32, wgpu::Buffer)>) -> Result<wgpu::Buffer, GpuError> {
+    if !split {
+        return storage_buffer(ctx, label, nodes);
+    }
+    let (mut bufs, s) = chunked_buffers(ctx, label, nodes)?;
+    *shift = s;
+    chunks.extend(bufs.drain(1..).enumerate().map(|(k, b)| (NODE_CHUNK_BINDING + k as u32, b)));
+    Ok(bufs.remove(0))
 }
 
 impl SceneBuffers {
     /// Binds the scene and `outputs` (bindings 8, 9, …).
     pub fn bind_group(&self, ctx: &GpuContext, outputs: &[&wgpu::Buffer]) -> wgpu::BindGroup {
         let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: self.frame.as_entire_binding() }];
-        for (i, b) in self.storage.iter().enumerate() {
-            entries.push(wgpu::BindGroupEntry { binding: i as u32 + 1, resource: b.as_entire_binding() });
+        for (binding, b) in &self.storage {
+            entries.push(wgpu::BindGroupEntry { binding: *binding, resource: b.as_entire_binding() });
         }
         for (i, out) in outputs.iter().enumerate() {
             entries.push(wgpu::BindGroupEntry { binding: OUTPUT_BINDING + i as u32, resource: out.as_entire_binding() });
@@ -108,8 +187,10 @@ impl SceneBuffers {
         ctx.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("scene"), layout: &self.layout, entries: &entries })
     }
 
+    /// Writes `frame` with this upload's chunk shifts.
     pub fn write_frame(&self, ctx: &GpuContext, frame: &Frame) {
-        ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(frame));
+        let frame = Frame { tri_shift: self.shifts.0, node_shift: self.shifts.1, ..*frame };
+        ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&frame));
     }
 }
 

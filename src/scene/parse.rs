@@ -17,6 +17,8 @@ use super::*;
 pub const MAX_RESOLUTION: u32 = 8192;
 /// Largest accepted samples per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
+/// Most triangles one mesh may subdivide into (12 levels of a cube are 201 M).
+pub const MAX_SUBDIVIDED_TRIANGLES: u64 = 1 << 25;
 /// Largest accepted `max_depth`.
 pub const MAX_DEPTH: u32 = 1024;
 
@@ -679,7 +681,12 @@ fn mesh(t: &Table, dir: &Path, xf: &Mat4) -> Result<Geometry> {
 fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<(MeshData, HashSet<(u32, u32)>)> {
     use crate::geometry::subdivision::{read_obj_with_tags, subdivide, Boundary, SubdivMesh};
     let st = Table::from_value("subdivision", sv, &["levels", "creases", "auto_crease", "boundary"])?;
-    let levels = st.integer("levels", None, 0, 8)? as u32;
+    let levels = st.integer("levels", None, 0, 12)? as u32;
+    // Each step makes four triangles of one.
+    let out = data.indices.len() as u64 * 4u64.pow(levels);
+    if out > MAX_SUBDIVIDED_TRIANGLES {
+        return err(st.get("levels").unwrap().span(), format!("{levels} levels make {out} triangles of {}", data.indices.len()), format!("fewer levels: at most {MAX_SUBDIVIDED_TRIANGLES} triangles per mesh"));
+    }
     let file_normals = data.normals;
     let file_uvs = data.uvs;
     let mut m = SubdivMesh { positions: data.positions, triangles: data.indices, creases: Default::default(), corners: Default::default(), boundary: Boundary::EdgeOnly };

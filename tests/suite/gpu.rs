@@ -305,8 +305,10 @@ fn a_scene_too_large_for_a_binding_is_refused_with_the_limit_named() {
     let mut ctx = GpuContext::new(None).unwrap();
     ctx.storage_limit = 1024;
     let data = liar_gpu::scene_data::build_scene(&load("scenes/cornell_box.toml"));
+    // The triangles split into chunks now (tests/suite/binding_limit.rs),
+    // but one row of the film, 256 pixels × 32 bytes, cannot be cut.
     let err = render_gpu(&ctx, &data, 0, 1, &|_| {}).unwrap_err().to_string();
-    assert!(err.contains("1024 bytes") && err.contains("triangles"), "{err}");
+    assert!(err.contains("1024 bytes") && err.contains("film") && err.contains("8192"), "{err}");
 }
 
 #[test]

@@ -22,7 +22,7 @@ fn rust_structs_match_wgsl_structs() {
         rust_layout!(Light; emission, kind, prim, area, select_pdf, flags, position, cos_outer, direction, cos_inner),
         rust_layout!(BvhNode; min, count, max, first),
         rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
-            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, uv_base, num_csgs, csg_base, _pad1, _pad2, _pad3),
+            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, uv_base, num_csgs, csg_base, tri_shift, node_shift, film_row),
     ]);
     check_layouts("integrator/photon/gather.wgsl", vec![
         rust_layout!(Photon; pos, id, power, dir, normal, _pad1),

@@ -4,6 +4,7 @@ mod cli_render;
 mod common;
 
 mod bvh;
+mod binding_limit;
 mod instancing;
 mod csg;
 mod uvs;

@@ -77,7 +77,7 @@ fn emit_photon(key: u32) -> Emitted {
     let u0 = rng_f32(key, PDIM_LIGHT_POS);
     let u1 = rng_f32(key, PDIM_LIGHT_POS + 1u);
     if (light.kind == LIGHT_TRIANGLE) {
-        let tri = triangles[light.prim];
+        let tri = triangle_at(light.prim);
         let b = uniform_triangle(u0, u1);
         p = triangle_point(tri, b.x, b.y);
         n = triangle_normal(tri);
