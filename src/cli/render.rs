@@ -302,12 +302,12 @@ pub fn render(args: RenderArgs) -> i32 {
         Some(ctx) => match run_gpu(&desc, &scene, range, ctx, &bar) {
             Ok(r) => Ok(r),
             // With --backend auto, a scene the device cannot hold goes to the CPU.
-            Err(e @ (GpuError::TooLarge { .. } | GpuError::PhotonsTooLarge { .. })) if desc.render.backend == Backend::Auto => {
+            Err(e @ (GpuError::TooLarge { .. } | GpuError::TooLargeSplit { .. } | GpuError::PhotonsTooLarge { .. })) if desc.render.backend == Backend::Auto => {
                 bar.suspend(|| eprintln!("note: rendering on the CPU: {e}"));
                 bar.reset();
                 run_cpu(&desc, &scene, range, threads, &bar)
             }
-            Err(e @ (GpuError::TooLarge { .. } | GpuError::PhotonsTooLarge { .. })) => Err((2, format!("--backend gpu: {e}; or use --backend cpu"))),
+            Err(e @ (GpuError::TooLarge { .. } | GpuError::TooLargeSplit { .. } | GpuError::PhotonsTooLarge { .. })) => Err((2, format!("--backend gpu: {e}; or use --backend cpu"))),
             Err(e) => Err((1, format!("GPU render failed: {e}"))),
         },
     };
