@@ -2,7 +2,8 @@
 //! Stanford bunny and the BVH build time of each result; traversal rates of
 //! a scene of 1000 bunny instances on the CPU and the GPU (lavapipe where it
 //! is the only adapter); that scene's memory against its flattened triangle
-//! count. `cargo bench --bench geometry [-- LEVELS]` (default 3). Needs
+//! count (measured first, before the subdivisions raise the peak).
+//! `cargo bench --bench geometry [-- LEVELS]` (default 3). Needs
 //! ../shared/assets.
 
 use std::path::Path;
@@ -25,28 +26,6 @@ fn main() {
     let scene_toml = |extra: &str| {
         format!("[camera]\nposition = [0, 0.1, 0.4]\nlook_at = [0, 0.1, 0]\nresolution = [64, 64]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n{extra}", ply.display())
     };
-    let t = Instant::now();
-    liar_gpu::scene::parse_scene(Path::new("bunny.toml"), &scene_toml("")).unwrap();
-    let load = t.elapsed().as_secs_f64();
-    println!("\nLoop subdivision of the bunny (PLY load {load:.3} s subtracted):");
-    println!("| level | triangles | subdivision s | M triangles out/s | BVH2 build s | M triangles/s |");
-    println!("|---|---|---|---|---|---|");
-    for level in 1..=levels {
-        let t = Instant::now();
-        let desc = liar_gpu::scene::parse_scene(Path::new("bunny.toml"), &scene_toml(&format!("subdivision = {{ levels = {level} }}\n"))).unwrap();
-        let sub = (t.elapsed().as_secs_f64() - load).max(1e-9);
-        let liar_gpu::scene::Geometry::Triangles { positions, indices, .. } = &desc.shapes[0].geometry else { unreachable!() };
-        let tris: Vec<liar_gpu::layout::Triangle> = indices
-            .iter()
-            .map(|t| liar_gpu::layout::Triangle { p0: positions[t[0] as usize].into(), p1: positions[t[1] as usize].into(), p2: positions[t[2] as usize].into(), ..Default::default() })
-            .collect();
-        let t = Instant::now();
-        std::hint::black_box(liar_gpu::bvh::build_bvh(&tris, &[]));
-        let build = t.elapsed().as_secs_f64();
-        let n = tris.len() as f64;
-        println!("| {level} | {} | {sub:.3} | {:.2} | {build:.3} | {:.2} |", tris.len(), n / sub / 1e6, n / build / 1e6);
-    }
-
     // 1000 instances of the bunny in a 10 × 10 × 10 grid, turned.
     let mut toml = format!(
         "[camera]\nposition = [0.6, 0.9, 2.6]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [128, 128]\n[sky]\nradiance = [1, 1, 1]\n[materials.m]\ntype = \"diffuse\"\n[[objects.bunny.shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n",
@@ -90,4 +69,27 @@ fn main() {
         }
         Err(e) => println!("| GPU | — | — ({e}) |"),
     }
+
+    let t = Instant::now();
+    liar_gpu::scene::parse_scene(Path::new("bunny.toml"), &scene_toml("")).unwrap();
+    let load = t.elapsed().as_secs_f64();
+    println!("\nLoop subdivision of the bunny (PLY load {load:.3} s subtracted):");
+    println!("| level | triangles | subdivision s | M triangles out/s | BVH2 build s | M triangles/s |");
+    println!("|---|---|---|---|---|---|");
+    for level in 1..=levels {
+        let t = Instant::now();
+        let desc = liar_gpu::scene::parse_scene(Path::new("bunny.toml"), &scene_toml(&format!("subdivision = {{ levels = {level} }}\n"))).unwrap();
+        let sub = (t.elapsed().as_secs_f64() - load).max(1e-9);
+        let liar_gpu::scene::Geometry::Triangles { positions, indices, .. } = &desc.shapes[0].geometry else { unreachable!() };
+        let tris: Vec<liar_gpu::layout::Triangle> = indices
+            .iter()
+            .map(|t| liar_gpu::layout::Triangle { p0: positions[t[0] as usize].into(), p1: positions[t[1] as usize].into(), p2: positions[t[2] as usize].into(), ..Default::default() })
+            .collect();
+        let t = Instant::now();
+        std::hint::black_box(liar_gpu::bvh::build_bvh(&tris, &[]));
+        let build = t.elapsed().as_secs_f64();
+        let n = tris.len() as f64;
+        println!("| {level} | {} | {sub:.3} | {:.2} | {build:.3} | {:.2} |", tris.len(), n / sub / 1e6, n / build / 1e6);
+    }
+
 }

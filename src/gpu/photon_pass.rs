@@ -68,6 +68,11 @@ pub struct GpuPhotonMapper<'a> {
     scene_bufs: SceneBuffers,
     pipes: Pipelines,
     pub bufs: PhotonBuffers,
+    /// Rows of the film buffer: the image's height, or for a film above
+    /// the storage-binding limit a band of rows; then `host_film` keeps the
+    /// running sums ((sum, sum of squares) per pixel) between bands.
+    band: u32,
+    host_film: Vec<[f32; 4]>,
 }
 
 impl<'a> GpuPhotonMapper<'a> {
@@ -76,11 +81,14 @@ impl<'a> GpuPhotonMapper<'a> {
         let scene_bufs = upload_scene(ctx, scene, &features, pb::COUNT as u32)?;
         let pipes = pipelines(ctx, &features, &scene_bufs.pipeline_layout)?;
         let (w, h) = (scene.frame.width, scene.frame.height);
-        let mut bufs = PhotonBuffers::new(ctx, &scene_bufs, w as u64 * h as u64 * 32)?;
+        // 32 bytes a pixel; above the limit, bands of rows (see `gather`).
+        let band = (ctx.max_storage_binding() / (w as u64 * 32)).clamp(1, h as u64) as u32;
+        let host_film = if band < h { vec![[0.0; 4]; 2 * w as usize * h as usize] } else { Vec::new() };
+        let mut bufs = PhotonBuffers::new(ctx, &scene_bufs, w as u64 * band as u64 * 32)?;
         // A first guess at the raw maps: two stored photons per path.
         let guess = ((settings.count as u64 * 2).max(1024) * PHOTON_BYTES).min(ctx.max_storage_binding() / PHOTON_BYTES * PHOTON_BYTES);
         bufs.ensure(ctx, &scene_bufs, &[(pb::RAW_CAUSTIC, guess), (pb::RAW_GLOBAL, guess)])?;
-        Ok(Self { ctx, scene, scene_bufs, pipes, bufs })
+        Ok(Self { ctx, scene, scene_bufs, pipes, bufs, band, host_film })
     }
 
     /// Traces pass `params.pass_index` and builds its three grids; fills in
@@ -140,10 +148,26 @@ impl<'a> GpuPhotonMapper<'a> {
         Ok(photon_rays)
     }
 
-    /// Adds camera samples `first .. first + count` to the film.
-    pub fn gather(&self, first: u32, count: u32, progress: &dyn Fn(u64)) -> Result<(), GpuError> {
+    /// Adds camera samples `first .. first + count` to the film. A banded
+    /// film goes band by band: its running sums are written into the film
+    /// buffer, the band's samples added on the GPU, the sums read back, so
+    /// every pixel sees the same additions in the same order as unbanded.
+    pub fn gather(&mut self, first: u32, count: u32, progress: &dyn Fn(u64)) -> Result<(), GpuError> {
         let (ctx, bufs, pipes) = (self.ctx, &self.bufs, &self.pipes);
-        sample_loop(ctx, self.scene, &self.scene_bufs, (0, self.scene.frame.height), first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"), None)?;
+        let (w, h) = (self.scene.frame.width, self.scene.frame.height);
+        if self.host_film.is_empty() {
+            sample_loop(ctx, self.scene, &self.scene_bufs, (0, h), first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"), None)?;
+            return Ok(());
+        }
+        let film = &bufs.buffers[pb::FILM];
+        for r0 in (0..h).step_by(self.band as usize) {
+            let rows = self.band.min(h - r0);
+            let span = 2 * (r0 * w) as usize..2 * ((r0 + rows) * w) as usize;
+            ctx.queue.write_buffer(film, 0, bytemuck::cast_slice(&self.host_film[span.clone()]));
+            sample_loop(ctx, self.scene, &self.scene_bufs, (r0, rows), first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"), None)?;
+            let bytes = read_buffer(ctx, film, (span.len() * 16) as u64)?;
+            self.host_film[span].copy_from_slice(bytemuck::cast_slice(&bytes));
+        }
         Ok(())
     }
 
@@ -201,7 +225,19 @@ impl<'a> GpuPhotonMapper<'a> {
     }
 
     pub fn read_film(&self, spp: u32) -> Result<(Film, u64), GpuError> {
-        read_film(self.ctx, &self.bufs.buffers[pb::FILM], self.scene.frame.width, self.scene.frame.height, spp)
+        let (w, h) = (self.scene.frame.width, self.scene.frame.height);
+        if self.host_film.is_empty() {
+            return read_film(self.ctx, &self.bufs.buffers[pb::FILM], w, h, spp);
+        }
+        let mut film = Film::new(w, h);
+        film.spp = spp;
+        let mut rays = 0u64;
+        for i in 0..w as usize * h as usize {
+            film.sum[i] = self.host_film[2 * i];
+            film.sum_sq[i] = self.host_film[2 * i + 1];
+            rays += self.host_film[2 * i][3] as u64;
+        }
+        Ok((film, rays))
     }
 }
 

@@ -60,15 +60,19 @@ fn scenes_above_the_binding_limit_render_split_and_unchanged() {
     assert!(same_bits(&whole, &banded), "the banded film renders another image");
 }
 
-/// The photon kernels (14 bindings of their own) take the chunks too.
+/// The photon kernels (14 bindings of their own) take the chunks too, and
+/// the photon mapper's film its bands (96² × 32 bytes = 288 KiB, two
+/// passes, so the running sums go back and forth between bands).
 #[test]
 fn photon_mapping_of_a_split_scene_is_unchanged() {
     let Some((ctx, small)) = limited(256 << 10) else { return };
-    let s = scene(32);
-    let settings = PhotonSettings { count: 4000, gather_rays: 8, ..Default::default() };
-    let whole = liar_gpu::gpu::photon_pass::render_photon_gpu(ctx, &s, &settings, &|_| {}).unwrap().0;
-    let split = liar_gpu::gpu::photon_pass::render_photon_gpu(&small, &s, &settings, &|_| {}).unwrap().0;
-    assert!(same_bits(&whole, &split), "photon mapping of the split scene differs");
+    let settings = PhotonSettings { count: 4000, gather_rays: 2, passes: 2, ..Default::default() };
+    for size in [32, 96] {
+        let s = scene(size);
+        let whole = liar_gpu::gpu::photon_pass::render_photon_gpu(ctx, &s, &settings, &|_| {}).unwrap().0;
+        let split = liar_gpu::gpu::photon_pass::render_photon_gpu(&small, &s, &settings, &|_| {}).unwrap().0;
+        assert!(same_bits(&whole, &split), "{size}²: photon mapping of the split scene differs");
+    }
 }
 
 /// What still cannot fit is refused with the numbers: 786 KB of triangles

@@ -217,7 +217,8 @@ fn photon_gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (gid.x >= frame.width || gid.y >= frame.row_count || y >= frame.height) {
         return;
     }
-    let pixel = y * frame.width + gid.x;
+    // The film buffer holds rows frame.film_row ..
+    let pixel = (y - frame.film_row) * frame.width + gid.x;
     var sum = film[2u * pixel];
     var sq = film[2u * pixel + 1u];
     for (var k = 0u; k < frame.sample_count; k++) {
