@@ -19,12 +19,10 @@ fn median_ms(mut f: impl FnMut()) -> (f64, f64) {
 }
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let ply = root.join("../shared/assets/meshes/stanford_bunny/bun_zipper.ply");
-    if !ply.exists() {
-        println!("skipped: {} not found", ply.display());
+    let Some(ply) = liar_gpu::bench_util::shared_bunny() else {
+        println!("skipped: ../shared/assets/meshes/stanford_bunny/bun_zipper.ply not found");
         return;
-    }
+    };
     let toml = format!(
         "[camera]\nposition = [0, 0.1, 0.4]\nlook_at = [0, 0.1, 0]\nresolution = [64, 64]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n",
         ply.display()

@@ -15,12 +15,10 @@ fn peak_rss_mib() -> f64 {
 }
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let ply = root.join("../shared/assets/meshes/stanford_bunny/bun_zipper.ply");
-    if !ply.exists() {
-        println!("skipped: {} not found", ply.display());
+    let Some(ply) = liar_gpu::bench_util::shared_bunny() else {
+        println!("skipped: ../shared/assets/meshes/stanford_bunny/bun_zipper.ply not found");
         return;
-    }
+    };
     let levels: u32 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(3);
     println!("device: CPU, {} ({} threads; subdivision and BVH builds are single-threaded)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
     let scene_toml = |extra: &str| {

@@ -27,10 +27,7 @@ use liar_gpu::gpu::GpuContext;
 use liar_gpu::scene_data::{build_scene, SceneData};
 
 fn bunny_scene(root: &Path) -> Option<SceneData> {
-    let ply = root.join("../shared/assets/meshes/stanford_bunny/bun_zipper.ply");
-    if !ply.exists() {
-        return None;
-    }
+    let ply = liar_gpu::bench_util::shared_bunny()?;
     let cornell = std::fs::read_to_string(root.join("scenes/cornell_box.toml")).ok()?;
     // The Cornell box without its two boxes, with the 69k-triangle bunny.
     let cut = cornell.find("[[shapes]] # small box")?;

@@ -100,6 +100,18 @@ fn triangle_record(p: [Vec3; 3], normals: Option<[Vec3; 3]>, corner_uvs: Option<
     Triangle { p0: p[0].into(), p1: p[1].into(), p2: p[2].into(), material, light, flags, n0: n[0], n1: n[1], n2: n[2], uv: push_uvs(uvs, corner_uvs) }
 }
 
+/// Appends the triangles of a triangle shape (records and corner uvs);
+/// `light(prim, corners)` gives each one's light (or `NONE`).
+fn push_triangles(triangles: &mut Vec<Triangle>, uvs: &mut Vec<[f32; 6]>, shape: &crate::scene::ShapeDesc, light: &mut dyn FnMut(u32, [Vec3; 3]) -> u32) {
+    let Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } = &shape.geometry else { return };
+    let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
+    for (k, t) in indices.iter().enumerate() {
+        let p = t.map(|i| positions[i as usize]);
+        let l = light(triangles.len() as u32, p);
+        triangles.push(triangle_record(p, normals.as_ref().map(|n| n[k]), corner_uvs.as_ref().map(|c| c[k]), shape.material, l, flags, uvs));
+    }
+}
+
 /// Appends a triangle's corner uvs and returns their index, or `NONE`.
 fn push_uvs(uvs: &mut Vec<[f32; 6]>, corner: Option<[[f32; 2]; 3]>) -> u32 {
     match corner {
@@ -190,13 +202,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
             None => tags::NONE,
         };
         match &shape.geometry {
-            Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } => {
-                for (k, t) in indices.iter().enumerate() {
-                    let p = t.map(|i| positions[i as usize]);
-                    let light = area_light(tags::LIGHT_TRIANGLE, triangles.len() as u32, 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length());
-                    triangles.push(triangle_record(p, normals.as_ref().map(|n| n[k]), corner_uvs.as_ref().map(|c| c[k]), shape.material, light, flags, &mut uvs));
-                }
-            }
+            Geometry::Triangles { .. } => push_triangles(&mut triangles, &mut uvs, shape, &mut |prim, p| area_light(tags::LIGHT_TRIANGLE, prim, 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length())),
             Geometry::Sphere { center, radius } => {
                 let light = area_light(tags::LIGHT_SPHERE, spheres.len() as u32, 4.0 * std::f32::consts::PI * radius * radius);
                 spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, axis: 0 });
@@ -217,13 +223,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     for (_, shapes) in desc.objects.iter().filter(|_| !placed.is_empty()) {
         let start = triangles.len() as u32;
         for shape in shapes {
-            let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
-            if let Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } = &shape.geometry {
-                for (k, t) in indices.iter().enumerate() {
-                    let p = t.map(|i| positions[i as usize]);
-                    triangles.push(triangle_record(p, normals.as_ref().map(|n| n[k]), corner_uvs.as_ref().map(|c| c[k]), shape.material, tags::NONE, flags, &mut uvs));
-                }
-            }
+            push_triangles(&mut triangles, &mut uvs, shape, &mut |_, _| tags::NONE);
         }
         object_triangles.push((start, triangles.len() as u32 - start));
     }
@@ -233,30 +233,18 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let (mut csgs, mut csg_boxes, mut csg_meshes, mut csg_leaf_triangles) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for tree in &csg_trees {
         let mut ranges = [(0, 0); crate::layout::CSG_MAX_LEAVES as usize];
-        let (rec, b) = crate::geometry::csg::compile(tree, &mut |k, solid| {
-            use crate::geometry::csg::LeafSolid;
-            match solid {
-                LeafSolid::Sphere(shape) => {
-                    let Geometry::Sphere { center, radius } = shape.geometry else { unreachable!() };
-                    spheres.push(Sphere { center: center.into(), radius, material: shape.material, light: tags::NONE, flags: 0, axis: 0 });
-                    (tags::CSG_LEAF_SPHERE | (spheres.len() - 1) as u32, crate::bvh::sphere_aabb(spheres.last().unwrap()))
-                }
-                LeafSolid::Mesh(shape) => {
-                    let Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } = &shape.geometry else { unreachable!() };
-                    let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
-                    let start = triangles.len() as u32;
-                    let mut b = obvhs::aabb::Aabb::empty();
-                    for (j, t) in indices.iter().enumerate() {
-                        let p = t.map(|i| positions[i as usize]);
-                        triangles.push(triangle_record(p, normals.as_ref().map(|n| n[j]), corner_uvs.as_ref().map(|c| c[j]), shape.material, tags::NONE, flags, &mut uvs));
-                        b = b.union(&crate::bvh::triangle_aabb(triangles.last().unwrap()));
-                    }
-                    ranges[k as usize] = (start, triangles.len() as u32 - start);
-                    csg_meshes.push(ranges[k as usize]);
-                    // The mesh's ordinal until its BVH root is known.
-                    ((csg_meshes.len() - 1) as u32, b)
-                }
+        let (rec, b) = crate::geometry::csg::compile(tree, &mut |k, shape| {
+            if let Geometry::Sphere { center, radius } = shape.geometry {
+                spheres.push(Sphere { center: center.into(), radius, material: shape.material, light: tags::NONE, flags: 0, axis: 0 });
+                return (tags::CSG_LEAF_SPHERE | (spheres.len() - 1) as u32, crate::bvh::sphere_aabb(spheres.last().unwrap()));
             }
+            let start = triangles.len();
+            push_triangles(&mut triangles, &mut uvs, shape, &mut |_, _| tags::NONE);
+            let b = triangles[start..].iter().fold(obvhs::aabb::Aabb::empty(), |b, t| b.union(&crate::bvh::triangle_aabb(t)));
+            ranges[k as usize] = (start as u32, (triangles.len() - start) as u32);
+            csg_meshes.push(ranges[k as usize]);
+            // The mesh's ordinal until its BVH root is known.
+            ((csg_meshes.len() - 1) as u32, b)
         });
         csgs.push(rec);
         csg_boxes.push(b);

@@ -120,9 +120,34 @@ fn enter_children(n: BvhNode, origin: vec3<f32>, inv: vec3<f32>, t: f32) -> vec3
     return vec3<u32>(l, r, count);
 }
 
+// A stack walk of the BVH2 (twin of Walk in src/bvh/traverse.rs): after
+// visiting node n, on to the nearer of its children that the ray enters
+// before t (the other pushed), or for a leaf or a missed node to the top of
+// the stack; false when it is empty.
+fn next_node(n: BvhNode, origin: vec3<f32>, inv: vec3<f32>, t: f32, stack: ptr<private, array<u32, BVH_STACK_SIZE>>, sp: ptr<function, u32>, idx: ptr<function, u32>) -> bool {
+    if (n.count == 0u) {
+        let c = enter_children(n, origin, inv, t);
+        if (c.z != 0u) {
+            if (c.z == 2u && *sp < BVH_STACK_SIZE) {
+                (*stack)[*sp] = c.y;
+                *sp += 1u;
+            }
+            *idx = c.x;
+            return true;
+        }
+    }
+    if (*sp == 0u) {
+        return false;
+    }
+    *sp -= 1u;
+    *idx = (*stack)[*sp];
+    return true;
+}
+
 // Walks the BVH2 from the top-level root, updating hit. Twin of `walk` in
 // src/bvh/traverse.rs: a top-level reference past the primitives is an
-// instance, walked in its object space by walk_object (one level deep).
+// instance, walked in its object space by walk_object (one level deep),
+// or after the instances a CSG solid (geometry/csg.wgsl).
 fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
     let inv = safe_inverse(ray.dir);
     let sh = ray_shear(ray.dir);
@@ -133,46 +158,31 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
     var idx = 0u;
     loop {
         let n = bvh_node_at(idx);
-        var descend = false;
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
                 let pr = prim_refs[i];
                 // Past the primitives: instances, then CSG solids.
-                if (pr >= frame.num_triangles + frame.num_spheres) {
-                    let k = pr - frame.num_triangles - frame.num_spheres;
 #ifdef HAS_INSTANCES
-                    if (k < frame.num_instances) {
-                        walk_object(bitcast<u32>(instance_word(k, INSTANCE_ROOT_WORD)), k, ray_to_object(k, ray), hit, any_hit);
-                        continue;
-                    }
-#endif
-#ifdef HAS_CSG
-                    intersect_csg(k - frame.num_instances, ray, hit);
-#endif
+                if (pr >= frame.num_triangles + frame.num_spheres && pr < frame.num_triangles + frame.num_spheres + frame.num_instances) {
+                    let k = pr - frame.num_triangles - frame.num_spheres;
+                    walk_object(bitcast<u32>(instance_word(k, INSTANCE_ROOT_WORD)), k, ray_to_object(k, ray), hit, any_hit);
                     continue;
                 }
+#endif
+#ifdef HAS_CSG
+                if (pr >= frame.num_triangles + frame.num_spheres + frame.num_instances) {
+                    intersect_csg(pr - frame.num_triangles - frame.num_spheres - frame.num_instances, ray, hit);
+                    continue;
+                }
+#endif
                 intersect_prim(pr, ray, sh, hit);
             }
             if (any_hit && (*hit).prim != NONE) {
                 return;
             }
-        } else {
-            let c = enter_children(n, ray.origin, inv, (*hit).t);
-            if (c.z != 0u) {
-                if (c.z == 2u && sp < BVH_STACK_SIZE) {
-                    bvh_stack_top[sp] = c.y;
-                    sp++;
-                }
-                idx = c.x;
-                descend = true;
-            }
         }
-        if (!descend) {
-            if (sp == 0u) {
-                break;
-            }
-            sp--;
-            idx = bvh_stack_top[sp];
+        if (!next_node(n, ray.origin, inv, (*hit).t, &bvh_stack_top, &sp, &idx)) {
+            break;
         }
     }
 }
@@ -190,7 +200,6 @@ fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit:
     var idx = root;
     loop {
         let n = bvh_node_at(idx);
-        var descend = false;
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
                 intersect_prim_in(prim_refs[i], inst, ray, sh, hit);
@@ -198,23 +207,9 @@ fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit:
             if (any_hit && (*hit).prim != NONE) {
                 return;
             }
-        } else {
-            let c = enter_children(n, ray.origin, inv, (*hit).t);
-            if (c.z != 0u) {
-                if (c.z == 2u && sp < BVH_STACK_SIZE) {
-                    bvh_stack_object[sp] = c.y;
-                    sp++;
-                }
-                idx = c.x;
-                descend = true;
-            }
         }
-        if (!descend) {
-            if (sp == 0u) {
-                break;
-            }
-            sp--;
-            idx = bvh_stack_object[sp];
+        if (!next_node(n, ray.origin, inv, (*hit).t, &bvh_stack_object, &sp, &idx)) {
+            break;
         }
     }
 }

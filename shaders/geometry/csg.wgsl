@@ -98,7 +98,6 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
     var idx = leaf;
     loop {
         let n = bvh_node_at(idx);
-        var descend = false;
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
                 let prim = prim_refs[i];
@@ -108,23 +107,9 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
                     best = Crossing(h.x, prim, h.y, h.z, csg_entering(tri, ray.dir));
                 }
             }
-        } else {
-            let c = enter_children(n, ray.origin, inv, best.t);
-            if (c.z != 0u) {
-                if (c.z == 2u && sp < BVH_STACK_SIZE) {
-                    bvh_stack_csg[sp] = c.y;
-                    sp++;
-                }
-                idx = c.x;
-                descend = true;
-            }
         }
-        if (!descend) {
-            if (sp == 0u) {
-                break;
-            }
-            sp--;
-            idx = bvh_stack_csg[sp];
+        if (!next_node(n, ray.origin, inv, best.t, &bvh_stack_csg, &sp, &idx)) {
+            break;
         }
     }
     return best;
@@ -144,7 +129,7 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
             mask |= 1u << k;
         }
     }
-    var state = csg_inside(c, mask);
+    let state = csg_inside(c, mask);
     for (var e = 0u; e < CSG_MAX_EVENTS; e++) {
         var pick = NONE;
         for (var k = 0u; k < n; k++) {

@@ -18,7 +18,7 @@ use obvhs::BvhBuildParams;
 use crate::layout::{BvhNode, Sphere, Triangle};
 
 pub use two_level::{build_two_level, Levels};
-pub(crate) use traverse::{box_entry, safe_inverse, BOX_MISS};
+pub(crate) use traverse::{box_entry, safe_inverse, Walk, BOX_MISS};
 pub use traverse::{intersect_brute_force, intersect_bvh2, intersect_one, intersect_scene, occluded, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE, STACK_SIZE};
 
 #[derive(Debug, Clone)]

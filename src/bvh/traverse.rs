@@ -141,11 +141,9 @@ fn walk(scene: &SceneData, root: u32, inst: u32, ray: &Ray, hit: &mut Hit, any: 
     if box_entry(&nodes[root as usize], origin, inv, hit.t) == BOX_MISS {
         return;
     }
-    let mut stack = [0u32; STACK_SIZE];
-    let mut sp = 0usize;
-    let mut idx = root;
+    let mut w = Walk::new(root);
     loop {
-        let n = &nodes[idx as usize];
+        let n = &nodes[w.idx as usize];
         if n.count > 0 {
             for i in n.first..n.first + n.count {
                 let r = refs[i as usize];
@@ -164,25 +162,52 @@ fn walk(scene: &SceneData, root: u32, inst: u32, ray: &Ray, hit: &mut Hit, any: 
             if any && hit.prim != tags::NONE {
                 return;
             }
-        } else {
-            let (l, r) = (n.first, n.first + 1);
-            let tl = box_entry(&nodes[l as usize], origin, inv, hit.t);
-            let tr = box_entry(&nodes[r as usize], origin, inv, hit.t);
-            if tl != BOX_MISS || tr != BOX_MISS {
-                let (near, far, tfar) = if tl <= tr { (l, r, tr) } else { (r, l, tl) };
-                if tfar != BOX_MISS && sp < STACK_SIZE {
-                    stack[sp] = far;
-                    sp += 1;
-                }
-                idx = near;
-                continue;
-            }
         }
-        if sp == 0 {
+        if !w.next(nodes, n, origin, inv, hit.t) {
             return;
         }
-        sp -= 1;
-        idx = stack[sp];
+    }
+}
+
+/// A stack walk of the BVH2: the node to visit, and the nodes put aside
+/// (fixed-size stack, no recursion). WGSL: `next_node`.
+pub(crate) struct Walk {
+    stack: [u32; STACK_SIZE],
+    sp: usize,
+    pub idx: u32,
+}
+
+impl Walk {
+    pub fn new(root: u32) -> Self {
+        Walk { stack: [0; STACK_SIZE], sp: 0, idx: root }
+    }
+
+    /// After visiting node `n`: on to the nearer of its children that the
+    /// ray enters before `t` (the other one put aside; the left on a tie),
+    /// or for a leaf or a missed node to the last node put aside. False
+    /// when none is left.
+    #[inline(always)]
+    pub fn next(&mut self, nodes: &[BvhNode], n: &BvhNode, origin: Vec3A, inv: Vec3A, t: f32) -> bool {
+        if n.count == 0 {
+            let (l, r) = (n.first, n.first + 1);
+            let tl = box_entry(&nodes[l as usize], origin, inv, t);
+            let tr = box_entry(&nodes[r as usize], origin, inv, t);
+            if tl != BOX_MISS || tr != BOX_MISS {
+                let (near, far, tfar) = if tl <= tr { (l, r, tr) } else { (r, l, tl) };
+                if tfar != BOX_MISS && self.sp < STACK_SIZE {
+                    self.stack[self.sp] = far;
+                    self.sp += 1;
+                }
+                self.idx = near;
+                return true;
+            }
+        }
+        if self.sp == 0 {
+            return false;
+        }
+        self.sp -= 1;
+        self.idx = self.stack[self.sp];
+        true
     }
 }
 

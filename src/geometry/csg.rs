@@ -22,13 +22,14 @@
 //! `brute = true` over its triangles, for tests.
 
 use glam::{Vec3, Vec3A};
+use obvhs::aabb::Aabb;
 
 use super::sphere::sphere_roots;
 use super::triangle::{intersect_triangle, ray_shear, RayShear};
 use super::Ray;
-use crate::bvh::{box_entry, safe_inverse, Hit, BOX_MISS, STACK_SIZE};
+use crate::bvh::{box_entry, safe_inverse, Hit, Walk, BOX_MISS};
 use crate::layout::{tags, Csg, CSG_MAX_EVENTS, CSG_MAX_LEAVES};
-use crate::scene::{CsgOp, CsgTree};
+use crate::scene::{CsgOp, CsgTree, ShapeDesc};
 use crate::scene_data::SceneData;
 
 /// One surface crossing of a solid.
@@ -105,36 +106,20 @@ fn next_crossing(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShear
     } else {
         let (nodes, refs) = (&scene.bvh.nodes, &scene.bvh.prim_refs);
         let (origin, inv) = (Vec3A::from(ray.origin), safe_inverse(ray.dir));
-        let mut stack = [0u32; STACK_SIZE];
-        let (mut sp, mut idx) = (0usize, leaf);
-        if box_entry(&nodes[idx as usize], origin, inv, best.t) == BOX_MISS {
+        if box_entry(&nodes[leaf as usize], origin, inv, best.t) == BOX_MISS {
             return None;
         }
+        let mut w = Walk::new(leaf);
         loop {
-            let n = &nodes[idx as usize];
+            let n = &nodes[w.idx as usize];
             if n.count > 0 {
                 for i in n.first..n.first + n.count {
                     test(refs[i as usize], &mut best);
                 }
-            } else {
-                let (l, r) = (n.first, n.first + 1);
-                let tl = box_entry(&nodes[l as usize], origin, inv, best.t);
-                let tr = box_entry(&nodes[r as usize], origin, inv, best.t);
-                if tl != BOX_MISS || tr != BOX_MISS {
-                    let (near, far, tfar) = if tr < tl { (r, l, tl) } else { (l, r, tr) };
-                    if tfar != BOX_MISS && sp < STACK_SIZE {
-                        stack[sp] = far;
-                        sp += 1;
-                    }
-                    idx = near;
-                    continue;
-                }
             }
-            if sp == 0 {
+            if !w.next(nodes, n, origin, inv, best.t) {
                 break;
             }
-            sp -= 1;
-            idx = stack[sp];
         }
     }
     (best.prim != tags::NONE).then_some(best)
@@ -162,7 +147,7 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, brute:
             mask |= 1 << k;
         }
     }
-    let mut state = inside(&scene.csgs[c], mask);
+    let state = inside(&scene.csgs[c], mask);
     for _ in 0..CSG_MAX_EVENTS {
         let mut pick: Option<usize> = None;
         for k in 0..n {
@@ -186,28 +171,21 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, brute:
             }
             return;
         }
-        state = now;
         next[k] = next_crossing(scene, c, k, ray, &sh, x.t, x.prim, brute);
     }
 }
 
-/// A leaf of a tree being flattened: a sphere or a closed mesh.
-pub enum LeafSolid<'a> {
-    Sphere(&'a crate::scene::ShapeDesc),
-    Mesh(&'a crate::scene::ShapeDesc),
-}
-
 /// Flattens `tree` into a [`Csg`] record: `leaf(k, solid)` stores solid k
-/// (left to right) and returns its `Csg::leaves` word and box. Returns the
-/// record and the solid's box (union: both; intersection: the overlap, or
-/// a's box if they do not overlap; difference: a's).
-pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, LeafSolid) -> (u32, obvhs::aabb::Aabb)) -> (Csg, obvhs::aabb::Aabb) {
-    fn walk(t: &CsgTree, rec: &mut Csg, leaf: &mut dyn FnMut(u32, LeafSolid) -> (u32, obvhs::aabb::Aabb)) -> obvhs::aabb::Aabb {
+/// (left to right; a sphere or a closed mesh) and returns its
+/// `Csg::leaves` word and box. Returns the record and the tree's box
+/// (union: both; intersection: the overlap, or a's box if they do not
+/// overlap; difference: a's).
+pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb)) -> (Csg, Aabb) {
+    fn walk(t: &CsgTree, rec: &mut Csg, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb)) -> Aabb {
         let (code, b) = match t {
             CsgTree::Solid(s) => {
                 let k = rec.num_leaves;
-                let solid = if matches!(s.geometry, crate::scene::Geometry::Sphere { .. }) { LeafSolid::Sphere(s) } else { LeafSolid::Mesh(s) };
-                let (word, b) = leaf(k, solid);
+                let (word, b) = leaf(k, s);
                 rec.leaves[k as usize] = word;
                 rec.num_leaves += 1;
                 (k, b)

@@ -37,8 +37,6 @@ pub struct GpuStats {
 
 /// A compiled kernel bound to an uploaded scene and an output buffer.
 pub struct BoundKernel {
-    /// The features it was composed with (the scene's, fitted to the device).
-    pub features: Features,
     pub buffers: SceneBuffers,
     pub pipeline: wgpu::ComputePipeline,
     pub bind_group: wgpu::BindGroup,
@@ -47,13 +45,12 @@ pub struct BoundKernel {
 
 impl BoundKernel {
     pub fn new(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), features: &Features, output_bytes: u64) -> Result<Self, GpuError> {
-        let features = super::upload::fit_to_device(features, ctx, scene);
-        let wgsl = compose(kernel.0, &features).map_err(GpuError::Compose)?;
-        let buffers = upload_scene(ctx, scene, &features, 1)?;
+        let buffers = upload_scene(ctx, scene, features, 1)?;
+        let wgsl = compose(kernel.0, &buffers.features).map_err(GpuError::Compose)?;
         let pipeline = ctx.pipelines(kernel.0, &wgsl, &[kernel.1], &buffers.pipeline_layout)?.remove(0);
         let output = output_buffer(ctx, "film / kernel output", output_bytes)?;
         let bind_group = buffers.bind_group(ctx, &[&output]);
-        Ok(Self { features, buffers, pipeline, bind_group, output })
+        Ok(Self { buffers, pipeline, bind_group, output })
     }
 
     /// One dispatch (with optional timestamps), waited for.
@@ -152,11 +149,11 @@ pub fn render_gpu_exact(
     // 2048 × 2048) is rendered in bands of rows that fit, one after the
     // other, each through every sample (the sums are exact, so the image
     // does not depend on the bands).
-    let band = (ctx.max_storage_binding() / (w as u64 * 32)).clamp(1, h as u64) as u32;
+    let band = film_band_rows(ctx, w, h);
     let kernel = BoundKernel::new(ctx, scene, kernels::PATH, features, w as u64 * band as u64 * 32)?;
     let compile_seconds = t.elapsed().as_secs_f64();
     let timer = Timer::new(ctx);
-    let mut stats = GpuStats { compile_seconds, features: kernel.features.names(), ..Default::default() };
+    let mut stats = GpuStats { compile_seconds, features: kernel.buffers.features.names(), ..Default::default() };
     let end = first_sample.checked_add(spp).ok_or_else(|| GpuError::Lost("sample range overflows u32".into()))?;
     let mut acc = Accum::new(w, h, first_sample, end);
     let start = Instant::now();
@@ -187,6 +184,12 @@ pub fn render_gpu_exact(
     stats.rays = acc.total_rays();
     stats.samples = pixels * spp as u64;
     Ok((acc, stats))
+}
+
+/// Rows of a film band: as many rows of `width` pixels (32 bytes each) as
+/// one storage binding holds, at least one, at most `height`.
+pub fn film_band_rows(ctx: &GpuContext, width: u32, height: u32) -> u32 {
+    (ctx.max_storage_binding() / (width as u64 * 32)).clamp(1, height as u64) as u32
 }
 
 /// Adds the film buffer's block sums (image rows `rows.0 .. + rows.1`) to

@@ -14,7 +14,7 @@ use super::path_pass::sample_loop;
 use super::photon_buffers::{self as pb, dispatch, read_u32s, write_params, PhotonBuffers};
 use super::photon_emit::emit;
 use super::photon_grid::{build_grid, groups_2d, GridPipelines};
-use super::readback::{read_buffer, read_film, read_range};
+use super::readback::{film_from_pairs, read_buffer, read_film, read_range};
 use super::upload::{upload_scene, SceneBuffers};
 use super::{GpuContext, GpuError};
 use crate::cpu::photon::{pass_params, PassStats, PhotonStats};
@@ -77,12 +77,11 @@ pub struct GpuPhotonMapper<'a> {
 
 impl<'a> GpuPhotonMapper<'a> {
     pub fn new(ctx: &'a GpuContext, scene: &'a SceneData, settings: &PhotonSettings) -> Result<Self, GpuError> {
-        let features = super::upload::fit_to_device(&Features::of_scene(scene), ctx, scene);
-        let scene_bufs = upload_scene(ctx, scene, &features, pb::COUNT as u32)?;
-        let pipes = pipelines(ctx, &features, &scene_bufs.pipeline_layout)?;
+        let scene_bufs = upload_scene(ctx, scene, &Features::of_scene(scene), pb::COUNT as u32)?;
+        let pipes = pipelines(ctx, &scene_bufs.features, &scene_bufs.pipeline_layout)?;
         let (w, h) = (scene.frame.width, scene.frame.height);
         // 32 bytes a pixel; above the limit, bands of rows (see `gather`).
-        let band = (ctx.max_storage_binding() / (w as u64 * 32)).clamp(1, h as u64) as u32;
+        let band = super::path_pass::film_band_rows(ctx, w, h);
         let host_film = if band < h { vec![[0.0; 4]; 2 * w as usize * h as usize] } else { Vec::new() };
         let mut bufs = PhotonBuffers::new(ctx, &scene_bufs, w as u64 * band as u64 * 32)?;
         // A first guess at the raw maps: two stored photons per path.
@@ -206,7 +205,7 @@ impl<'a> GpuPhotonMapper<'a> {
         let mut p = *params;
         p.build_n = n;
         write_params(ctx, &self.bufs, &p);
-        let wgsl = compose(kernels::PHOTON_LOOKUP.0, &super::upload::fit_to_device(&Features::of_scene(self.scene), self.ctx, self.scene)).map_err(GpuError::Compose)?;
+        let wgsl = compose(kernels::PHOTON_LOOKUP.0, &self.scene_bufs.features).map_err(GpuError::Compose)?;
         let pipeline = ctx.pipelines(kernels::PHOTON_LOOKUP.0, &wgsl, &[kernels::PHOTON_LOOKUP.1], &scene_bufs.pipeline_layout)?.remove(0);
         dispatch(ctx, &pipeline, &self.bufs, groups_2d(n.div_ceil(64)), "photon lookup test")?;
         let bytes = read_buffer(ctx, &self.bufs.buffers[pb::FILM], n as u64 * 16)?;
@@ -229,15 +228,7 @@ impl<'a> GpuPhotonMapper<'a> {
         if self.host_film.is_empty() {
             return read_film(self.ctx, &self.bufs.buffers[pb::FILM], w, h, spp);
         }
-        let mut film = Film::new(w, h);
-        film.spp = spp;
-        let mut rays = 0u64;
-        for i in 0..w as usize * h as usize {
-            film.sum[i] = self.host_film[2 * i];
-            film.sum_sq[i] = self.host_film[2 * i + 1];
-            rays += self.host_film[2 * i][3] as u64;
-        }
-        Ok((film, rays))
+        Ok(film_from_pairs(&self.host_film, w, h, spp))
     }
 }
 

@@ -54,9 +54,14 @@ pub fn read_range(ctx: &GpuContext, buffer: &wgpu::Buffer, offset: u64, bytes: u
 /// rgb + ray count, then sum of squares) into a [`Film`] of `spp` samples;
 /// returns it with the total ray count.
 pub fn read_film(ctx: &GpuContext, buffer: &wgpu::Buffer, width: u32, height: u32, spp: u32) -> Result<(Film, u64), GpuError> {
+    let bytes = read_buffer(ctx, buffer, width as u64 * height as u64 * 32)?;
+    Ok(film_from_pairs(bytemuck::cast_slice(&bytes), width, height, spp))
+}
+
+/// A film from the kernels' layout: per pixel (sum r, g, b, rays), (sum of
+/// squares r, g, b, 0). Also returns the total ray count.
+pub fn film_from_pairs(data: &[[f32; 4]], width: u32, height: u32, spp: u32) -> (Film, u64) {
     let pixels = width as usize * height as usize;
-    let bytes = read_buffer(ctx, buffer, pixels as u64 * 32)?;
-    let data: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
     let mut film = Film::new(width, height);
     film.spp = spp;
     let mut rays = 0u64;
@@ -65,5 +70,5 @@ pub fn read_film(ctx: &GpuContext, buffer: &wgpu::Buffer, width: u32, height: u3
         film.sum_sq[i] = data[2 * i + 1];
         rays += data[2 * i][3] as u64;
     }
-    Ok((film, rays))
+    (film, rays)
 }

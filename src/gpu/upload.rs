@@ -2,8 +2,8 @@
 //! in the binding order of `shaders/shared/bindings.wgsl`; binding 8 is the
 //! kernel's output (the film, or a test kernel's results). Triangles and
 //! BVH nodes above the device's storage-binding limit are cut into
-//! [`GEOMETRY_CHUNKS`] bindings (feature `SPLIT_GEOMETRY`, chosen by
-//! [`fit_to_device`]); every other buffer, and a chunk, is checked against
+//! [`GEOMETRY_CHUNKS`] bindings (feature `SPLIT_GEOMETRY`, added by
+//! [`upload_scene`]); every other buffer, and a chunk, is checked against
 //! the limit first, so what still cannot fit is refused with the numbers
 //! instead of a device loss.
 
@@ -24,6 +24,9 @@ pub struct SceneBuffers {
     /// log2 of the triangles and nodes per chunk with `SPLIT_GEOMETRY`
     /// (written into every frame: `Frame::tri_shift`, `node_shift`).
     pub shifts: (u32, u32),
+    /// The features asked for, plus `SPLIT_GEOMETRY` where the upload
+    /// split the geometry: what the kernels must be composed with.
+    pub features: Features,
 }
 
 /// Number of scene bindings before the output binding.
@@ -36,24 +39,6 @@ pub const OUTPUT_BINDING: u32 = 8;
 pub const GEOMETRY_CHUNKS: u32 = 6;
 pub const TRIANGLE_CHUNK_BINDING: u32 = 32;
 pub const NODE_CHUNK_BINDING: u32 = 40;
-
-/// `features` plus `SPLIT_GEOMETRY` when the scene's triangles or BVH
-/// nodes exceed the device's storage-binding limit. (Without a CWBVH
-/// built yet, the BVH2's size stands in for it: larger, so it errs
-/// towards splitting, which costs nothing measurable.)
-pub fn fit_to_device(features: &Features, ctx: &GpuContext, scene: &SceneData) -> Features {
-    let limit = ctx.max_storage_binding();
-    let nodes = match &scene.cwbvh {
-        Some(cw) if features.0.contains("BVH_CWBVH") => std::mem::size_of_val(cw.nodes.as_slice()),
-        _ => std::mem::size_of_val(scene.bvh.nodes.as_slice()),
-    } as u64;
-    let tris = std::mem::size_of_val(scene.triangles.as_slice()) as u64;
-    let mut f = features.clone();
-    if tris > limit || nodes > limit {
-        f.0.insert("SPLIT_GEOMETRY");
-    }
-    f
-}
 
 /// `data` in [`GEOMETRY_CHUNKS`] buffers of 2^shift elements each (the
 /// largest power of two whose bytes fit the limit; unused chunks hold one
@@ -94,7 +79,10 @@ fn storage_buffer<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data:
 }
 
 /// Uploads the scene; with feature `BVH_CWBVH` bindings 6 and 7 hold the
-/// CWBVH (the scene's own, or one built here).
+/// CWBVH (the scene's own, or one built here). Adds `SPLIT_GEOMETRY` to
+/// the features when the triangles or the nodes exceed the device's
+/// storage-binding limit: kernels are composed with
+/// [`SceneBuffers::features`].
 pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, outputs: u32) -> Result<SceneBuffers, GpuError> {
     let frame = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("frame"),
@@ -102,43 +90,45 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    let split = features.0.contains("SPLIT_GEOMETRY");
-    let mut shifts = (0, 0);
-    // Chunk k ≥ 1 of a split array at `base + k - 1`.
-    let mut chunks = Vec::new();
-    let triangles = if split {
-        let (mut bufs, shift) = chunked_buffers(ctx, "triangles", &scene.triangles)?;
-        shifts.0 = shift;
-        chunks.extend(bufs.drain(1..).enumerate().map(|(k, b)| (TRIANGLE_CHUNK_BINDING + k as u32, b)));
-        bufs.remove(0)
-    } else {
-        storage_buffer(ctx, "triangles", &scene.triangles)?
-    };
-    let mut storage = vec![
-        triangles,
-        storage_buffer(ctx, "spheres", &scene.spheres)?,
-        storage_buffer(ctx, "materials", &scene.materials)?,
-        storage_buffer(ctx, "lights", &scene.lights)?,
-        // The environment map's block follows the CDF (lights::envmap), then
-        // the instances' records (frame.instance_base) and the triangles'
-        // texture coordinates (frame.uv_base).
-        storage_buffer(ctx, "light CDF, environment map, instances and uvs", &scene.aux_words())?,
-    ];
-    if features.0.contains("BVH_CWBVH") {
-        let built;
-        let cw = match &scene.cwbvh {
+    let built;
+    let cw = if features.0.contains("BVH_CWBVH") {
+        Some(match &scene.cwbvh {
             Some(cw) => cw,
             None => {
                 built = crate::bvh::cwbvh::build_cwbvh(&scene.triangles, &scene.spheres);
                 &built
             }
-        };
-        storage.push(node_buffers(ctx, "CWBVH nodes", &cw.nodes, split, &mut shifts.1, &mut chunks)?);
-        storage.push(storage_buffer(ctx, "BVH primitive references", &cw.prim_refs)?);
+        })
     } else {
-        storage.push(node_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, &mut shifts.1, &mut chunks)?);
-        storage.push(storage_buffer(ctx, "BVH primitive references", &scene.bvh.prim_refs)?);
+        None
+    };
+    let node_bytes = cw.map_or(std::mem::size_of_val(scene.bvh.nodes.as_slice()), |cw| std::mem::size_of_val(cw.nodes.as_slice())) as u64;
+    let limit = ctx.max_storage_binding();
+    let mut features = features.clone();
+    if std::mem::size_of_val(scene.triangles.as_slice()) as u64 > limit || node_bytes > limit {
+        features.0.insert("SPLIT_GEOMETRY");
     }
+    let split = features.0.contains("SPLIT_GEOMETRY");
+    let mut shifts = (0, 0);
+    // Chunks k ≥ 1 of the split arrays, with their bindings.
+    let mut chunks = Vec::new();
+    let triangles = array_buffers(ctx, "triangles", &scene.triangles, split, TRIANGLE_CHUNK_BINDING, &mut shifts.0, &mut chunks)?;
+    let (nodes, prim_refs) = match cw {
+        Some(cw) => (array_buffers(ctx, "CWBVH nodes", &cw.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &cw.prim_refs),
+        None => (array_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &scene.bvh.prim_refs),
+    };
+    let storage = vec![
+        triangles,
+        storage_buffer(ctx, "spheres", &scene.spheres)?,
+        storage_buffer(ctx, "materials", &scene.materials)?,
+        storage_buffer(ctx, "lights", &scene.lights)?,
+        // The environment map's block follows the CDF (lights::envmap), then
+        // the instances' records (frame.instance_base), the triangles'
+        // texture coordinates (frame.uv_base) and the CSG records.
+        storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", &scene.aux_words())?,
+        nodes,
+        storage_buffer(ctx, "BVH primitive references", prim_refs)?,
+    ];
     let storage: Vec<(u32, wgpu::Buffer)> = storage.into_iter().enumerate().map(|(i, b)| (i as u32 + 1, b)).chain(chunks).collect();
     let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
         binding,
@@ -159,18 +149,26 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    Ok(SceneBuffers { frame, storage, layout, pipeline_layout, shifts })
+    Ok(SceneBuffers { frame, storage, layout, pipeline_layout, shifts, features })
 }
 
-/// The node array: one buffer, or with `split` its first chunk (the
-/// others appended to `chunks`).
-fn node_buffers<T: Pod + Default>(ctx: &GpuContext, label: &'static str, nodes: &[T], split: bool, shift: &mut u32, chunks: &mut Vec<(u32, wgpu::Buffer)>) -> Result<wgpu::Buffer, GpuError> {
+/// An array as one buffer, or with `split` in chunks: returns the first
+/// chunk and appends the others to `chunks`, at bindings `base`, `base + 1`, ….
+fn array_buffers<T: Pod + Default>(
+    ctx: &GpuContext,
+    label: &'static str,
+    data: &[T],
+    split: bool,
+    base: u32,
+    shift: &mut u32,
+    chunks: &mut Vec<(u32, wgpu::Buffer)>,
+) -> Result<wgpu::Buffer, GpuError> {
     if !split {
-        return storage_buffer(ctx, label, nodes);
+        return storage_buffer(ctx, label, data);
     }
-    let (mut bufs, s) = chunked_buffers(ctx, label, nodes)?;
+    let (mut bufs, s) = chunked_buffers(ctx, label, data)?;
     *shift = s;
-    chunks.extend(bufs.drain(1..).enumerate().map(|(k, b)| (NODE_CHUNK_BINDING + k as u32, b)));
+    chunks.extend(bufs.drain(1..).enumerate().map(|(k, b)| (base + k as u32, b)));
     Ok(bufs.remove(0))
 }
 

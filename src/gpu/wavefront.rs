@@ -29,9 +29,9 @@ pub fn render_gpu_wavefront(
     let (w, h) = (scene.frame.width, scene.frame.height);
     let pixels = w as u64 * h as u64;
     let t = Instant::now();
-    let features = &super::upload::fit_to_device(features, ctx, scene);
-    let wgsl = compose(kernels::WF_START.0, features).map_err(GpuError::Compose)?;
     let buffers = upload_scene(ctx, scene, features, 2)?;
+    let features = &buffers.features;
+    let wgsl = compose(kernels::WF_START.0, features).map_err(GpuError::Compose)?;
     let entries = [kernels::WF_START.1, kernels::WF_BOUNCE.1, kernels::WF_FINISH.1];
     let p = ctx.pipelines("wavefront", &wgsl, &entries, &buffers.pipeline_layout)?;
     let film_buf = output_buffer(ctx, "film", pixels * 32)?;

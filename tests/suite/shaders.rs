@@ -57,3 +57,24 @@ fn composer_reports_bad_directives() {
     // Unknown files and unbalanced conditionals are errors, not silent output.
     assert!(compose("no/such.wgsl", &Features::default()).is_err());
 }
+
+/// The chunk bindings that `SPLIT_GEOMETRY` declares in
+/// shared/bindings.wgsl are the ones the upload creates
+/// (`gpu::upload`: `GEOMETRY_CHUNKS` chunks per array, the first at the
+/// array's own binding), for both node layouts.
+#[test]
+fn split_geometry_bindings_match_the_upload() {
+    use liar_gpu::gpu::upload::{GEOMETRY_CHUNKS, NODE_CHUNK_BINDING, OUTPUT_BINDING, TRIANGLE_CHUNK_BINDING};
+    for cwbvh in [false, true] {
+        let mut f = Features(["SPLIT_GEOMETRY"].into_iter().collect());
+        if cwbvh {
+            f.0.insert("BVH_CWBVH");
+        }
+        let module = validate(&compose("integrator/path.wgsl", &f).unwrap()).unwrap();
+        let got: BTreeSet<u32> = module.global_variables.iter().filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding)).collect();
+        let mut want: BTreeSet<u32> = (0..=OUTPUT_BINDING).collect();
+        want.extend((1..GEOMETRY_CHUNKS).map(|k| TRIANGLE_CHUNK_BINDING + k - 1));
+        want.extend((1..GEOMETRY_CHUNKS).map(|k| NODE_CHUNK_BINDING + k - 1));
+        assert_eq!(got, want, "CWBVH {cwbvh}");
+    }
+}
