@@ -104,8 +104,13 @@ fn main() {
     let mut rows = Vec::new();
     for (name, scene) in &scenes {
         let with_cw = scene.clone().with_cwbvh();
-        let bvh2 = scene.clone().without_bvh4();
-        let configs = [("BVH4", scene), ("BVH2", &bvh2), ("CWBVH", &with_cw)];
+        let bvh2 = scene.clone().without_wide_bvh();
+        let bvh4 = scene.clone().without_bvh8();
+        let default = if scene.bvh8.is_some() { "BVH8 (AVX2)" } else { "BVH4" };
+        let mut configs = vec![(default, scene), ("BVH2", &bvh2), ("CWBVH", &with_cw)];
+        if scene.bvh8.is_some() {
+            configs.insert(1, ("BVH4", &bvh4));
+        }
         // The machine is shared: the configurations take turns for `rounds`
         // rounds and each row keeps its fastest round.
         let mut best: Vec<Option<(liar_gpu::cpu::RenderStats, String)>> = vec![None; configs.len()];
@@ -164,7 +169,7 @@ fn main() {
         }
     }
     println!("{:<18} {:<62} {:>5} {:>12} {:>12} {:>8} {:>8} {:>8}", "scene", "device", "spp", "samples/s", "rays/s", "wall s", "GPU s", "vs CPU");
-    // Ratios are against the first CPU row of each scene (BVH4, the default).
+    // Ratios are against the first CPU row of each scene (the default: the BVH8 with AVX2, else the BVH4).
     let mut base = 0.0;
     let mut last_scene = "";
     for r in &rows {

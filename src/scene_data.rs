@@ -24,6 +24,9 @@ pub struct SceneData {
     /// The BVH2 folded four-wide for the CPU backend (`bvh::bvh4`), which
     /// traverses it by default; `None` makes the CPU use the BVH2 itself.
     pub bvh4: Option<crate::bvh::bvh4::Bvh4>,
+    /// The BVH2 folded eight-wide, built where the processor has AVX2
+    /// (`bvh::bvh8`); the CPU backend then traverses it instead of the BVH4.
+    pub bvh8: Option<crate::bvh::bvh8::Bvh8>,
     /// Frame constants for sample range 0..0; the renderer fills the range.
     pub frame: Frame,
     /// The environment map's block (`lights::envmap`), empty without one;
@@ -81,9 +84,16 @@ impl SceneData {
         !self.instances.is_empty() || !self.csgs.is_empty()
     }
 
-    /// Drops the BVH4, so that the CPU traverses the BVH2 (benches, tests).
-    pub fn without_bvh4(mut self) -> Self {
+    /// Drops the wide BVHs, so that the CPU traverses the BVH2 (benches, tests).
+    pub fn without_wide_bvh(mut self) -> Self {
         self.bvh4 = None;
+        self.bvh8 = None;
+        self
+    }
+
+    /// Drops the BVH8, so that the CPU traverses the BVH4 (benches, tests).
+    pub fn without_bvh8(mut self) -> Self {
+        self.bvh8 = None;
         self
     }
 
@@ -348,7 +358,9 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.seed = desc.render.seed;
     // The BVH4 and the CWBVH are one-level: instanced scenes traverse the
     // two-level BVH2 on both backends.
-    let bvh4 = if instances.is_empty() && csgs.is_empty() { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, &triangles) } else { None };
+    let one_level = instances.is_empty() && csgs.is_empty();
+    let bvh4 = if one_level { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, &triangles) } else { None };
+    let bvh8 = if one_level && crate::bvh::bvh8::available() { crate::bvh::bvh8::Bvh8::from_bvh2(&bvh, &triangles) } else { None };
     frame.num_instances = instances.len() as u32;
     frame.num_csgs = csgs.len() as u32;
     let mut scene = SceneData {
@@ -358,6 +370,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         lights,
         light_cdf,
         bvh4,
+        bvh8,
         bvh,
         cwbvh: None,
         frame,

@@ -80,8 +80,7 @@ impl Bvh4 {
         if bvh.prim_refs.is_empty() {
             return None;
         }
-        let mut refs = vec![0u32; bvh.nodes.len()];
-        count_refs(bvh, 0, &mut refs);
+        let refs = count_all_refs(bvh);
         let mut out = Bvh4 { nodes: Vec::with_capacity(bvh.nodes.len() / 4 + 1), leaves: Vec::new(), others: Vec::new(), depth: 0 };
         out.fold(bvh, &refs, triangles, 0, 1);
         (out.depth as usize * 4 <= BVH4_STACK).then_some(out)
@@ -89,19 +88,8 @@ impl Bvh4 {
 
     fn fold(&mut self, bvh: &Bvh, refs: &[u32], triangles: &[Triangle], root: u32, depth: u32) -> u32 {
         self.depth = self.depth.max(depth);
-        let n = &bvh.nodes[root as usize];
         let small = |k: u32| refs[k as usize] as usize <= LEAF_PRIMS;
-        let mut kids: Vec<u32> = if small(root) { vec![root] } else { vec![n.first, n.first + 1] };
-        while kids.len() < 4 {
-            let open = kids
-                .iter()
-                .enumerate()
-                .filter(|(_, &k)| !small(k))
-                .max_by(|a, b| half_area(&bvh.nodes[*a.1 as usize]).total_cmp(&half_area(&bvh.nodes[*b.1 as usize])));
-            let Some((i, &k)) = open else { break };
-            let first = bvh.nodes[k as usize].first;
-            kids.splice(i..=i, [first, first + 1]);
-        }
+        let kids = open_children(bvh, refs, root, 4, LEAF_PRIMS);
         let me = self.nodes.len() as u32;
         let inf = Vec4::splat(f32::INFINITY);
         self.nodes.push(Bvh4Node { min: [inf; 3], max: [inf; 3], child: [tags::NONE; 4], leaf: [0; 4] });
@@ -123,7 +111,7 @@ impl Bvh4 {
     /// triangles' corners into the SIMD lanes, the rest into `others`.
     fn make_leaf(&mut self, bvh: &Bvh, triangles: &[Triangle], k: u32) -> u32 {
         let mut prims = Vec::with_capacity(LEAF_PRIMS);
-        gather(bvh, k, &mut prims);
+        gather_prims(bvh, k, &mut prims);
         let inf = Vec4::splat(f32::INFINITY);
         let mut leaf = Leaf4 { v: [[inf; 3]; 3], prim: [tags::NONE; 4], triangles: 0, others_first: self.others.len() as u32, others_count: 0 };
         for p in prims {
@@ -147,6 +135,12 @@ impl Bvh4 {
 }
 
 /// Primitive references under each BVH2 node.
+pub(crate) fn count_all_refs(bvh: &Bvh) -> Vec<u32> {
+    let mut refs = vec![0u32; bvh.nodes.len()];
+    count_refs(bvh, 0, &mut refs);
+    refs
+}
+
 fn count_refs(bvh: &Bvh, k: u32, out: &mut [u32]) -> u32 {
     let n = &bvh.nodes[k as usize];
     let c = if n.count > 0 { n.count } else { count_refs(bvh, n.first, out) + count_refs(bvh, n.first + 1, out) };
@@ -154,13 +148,36 @@ fn count_refs(bvh: &Bvh, k: u32, out: &mut [u32]) -> u32 {
     c
 }
 
-fn gather(bvh: &Bvh, k: u32, out: &mut Vec<u32>) {
+/// The BVH2 nodes that become the lanes of the wide node at `root`: its
+/// two children, then the largest (by surface area) of those with more than
+/// `leaf_prims` references opened in place, until there are `width`. A
+/// subtree of at most `leaf_prims` references is a leaf (and so is `root`
+/// itself when it is that small).
+pub(crate) fn open_children(bvh: &Bvh, refs: &[u32], root: u32, width: usize, leaf_prims: usize) -> Vec<u32> {
+    let small = |k: u32| refs[k as usize] as usize <= leaf_prims;
+    let n = &bvh.nodes[root as usize];
+    let mut kids: Vec<u32> = if small(root) { vec![root] } else { vec![n.first, n.first + 1] };
+    while kids.len() < width {
+        let open = kids
+            .iter()
+            .enumerate()
+            .filter(|(_, &k)| !small(k))
+            .max_by(|a, b| half_area(&bvh.nodes[*a.1 as usize]).total_cmp(&half_area(&bvh.nodes[*b.1 as usize])));
+        let Some((i, &k)) = open else { break };
+        let first = bvh.nodes[k as usize].first;
+        kids.splice(i..=i, [first, first + 1]);
+    }
+    kids
+}
+
+/// The primitive references of the subtree at `k`, in the BVH2's order.
+pub(crate) fn gather_prims(bvh: &Bvh, k: u32, out: &mut Vec<u32>) {
     let n = &bvh.nodes[k as usize];
     if n.count > 0 {
         out.extend_from_slice(&bvh.prim_refs[n.first as usize..(n.first + n.count) as usize]);
     } else {
-        gather(bvh, n.first, out);
-        gather(bvh, n.first + 1, out);
+        gather_prims(bvh, n.first, out);
+        gather_prims(bvh, n.first + 1, out);
     }
 }
 

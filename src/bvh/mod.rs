@@ -3,6 +3,7 @@
 //! is the twin of `shaders/bvh/traverse.wgsl`.
 
 pub mod bvh4;
+pub mod bvh8;
 pub mod cwbvh;
 mod two_level;
 mod traverse;

@@ -212,13 +212,14 @@ impl Walk {
 }
 
 /// Nearest hit, through the scene's CWBVH when it has one (the GPU's, for
-/// twin tests), else its BVH4 (the CPU's default), else its BVH2. All give
-/// the same hit.
+/// twin tests), else its BVH8 (the CPU's default with AVX2), else its BVH4
+/// (the CPU's default without), else its BVH2. All give the same hit.
 pub fn intersect_scene(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
-    match (&scene.cwbvh, &scene.bvh4) {
-        (Some(cw), _) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, false),
-        (None, Some(b4)) => super::bvh4::traverse_bvh4(scene, b4, ray, tmax, false),
-        (None, None) => traverse(scene, ray, tmax, false),
+    match (&scene.cwbvh, &scene.bvh8, &scene.bvh4) {
+        (Some(cw), _, _) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, false),
+        (None, Some(b8), _) => super::bvh8::traverse_bvh8(scene, b8, ray, tmax, false),
+        (None, None, Some(b4)) => super::bvh4::traverse_bvh4(scene, b4, ray, tmax, false),
+        (None, None, None) => traverse(scene, ray, tmax, false),
     }
 }
 
@@ -229,10 +230,11 @@ pub fn intersect_bvh2(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
 
 /// True when something blocks the ray before `tmax`.
 pub fn occluded(scene: &SceneData, ray: &Ray, tmax: f32) -> bool {
-    let hit = match (&scene.cwbvh, &scene.bvh4) {
-        (Some(cw), _) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, true),
-        (None, Some(b4)) => super::bvh4::traverse_bvh4(scene, b4, ray, tmax, true),
-        (None, None) => traverse(scene, ray, tmax, true),
+    let hit = match (&scene.cwbvh, &scene.bvh8, &scene.bvh4) {
+        (Some(cw), _, _) => super::cwbvh::traverse_cwbvh(scene, cw, ray, tmax, true),
+        (None, Some(b8), _) => super::bvh8::traverse_bvh8(scene, b8, ray, tmax, true),
+        (None, None, Some(b4)) => super::bvh4::traverse_bvh4(scene, b4, ray, tmax, true),
+        (None, None, None) => traverse(scene, ray, tmax, true),
     };
     hit.prim != tags::NONE
 }

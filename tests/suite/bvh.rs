@@ -18,12 +18,15 @@ fn random_rays(n: u32, centre: Vec3, extent: f32) -> impl Iterator<Item = Ray> {
     })
 }
 
-/// Checks each of the scene's BVHs (the CPU's default BVH4, the BVH2 alone
-/// and the GPU's CWBVH) against brute force.
+/// Checks each of the scene's BVHs (the CPU's default, the BVH8 where the
+/// processor has AVX2; the BVH4; the BVH2 alone and the GPU's CWBVH)
+/// against brute force.
 fn check(data: &liar_gpu::scene_data::SceneData, centre: Vec3, extent: f32) -> usize {
-    assert!(data.bvh4.is_some(), "the CPU's default BVH4 is built");
+    assert!(data.bvh4.is_some(), "the CPU's BVH4 is built");
+    assert_eq!(data.bvh8.is_some(), liar_gpu::bvh::bvh8::available(), "the BVH8 is built where AVX2 runs it");
     check_one(&data.clone().with_cwbvh(), centre, extent);
-    check_one(&data.clone().without_bvh4(), centre, extent);
+    check_one(&data.clone().without_wide_bvh(), centre, extent);
+    check_one(&data.clone().without_bvh8(), centre, extent);
     check_one(data, centre, extent)
 }
 
@@ -109,8 +112,8 @@ fn empty_and_degenerate_scenes() {
     assert_eq!(intersect_scene(&empty, &ray, f32::MAX).prim, tags::NONE);
 }
 
-/// The CPU image does not depend on the BVH that rendered it: the BVH4, the
-/// BVH2 and the CWBVH give the same bits (the hit rule of
+/// The CPU image does not depend on the BVH that rendered it: the BVH8, the
+/// BVH4, the BVH2 and the CWBVH give the same bits (the hit rule of
 /// `bvh/traverse.rs`), on a scene with coplanar ties (boxes on the floor).
 #[test]
 fn cpu_image_is_the_same_with_every_bvh() {
@@ -120,7 +123,8 @@ fn cpu_image_is_the_same_with_every_bvh() {
     let data = build_scene(&desc);
     let render = |d: &liar_gpu::scene_data::SceneData| liar_gpu::cpu::render_cpu(d, 0, 4, None, &|_| {}).unwrap().0.mean();
     let base = render(&data);
-    assert_eq!(render(&data.clone().without_bvh4()), base, "BVH2");
+    assert_eq!(render(&data.clone().without_wide_bvh()), base, "BVH2");
+    assert_eq!(render(&data.clone().without_bvh8()), base, "BVH4");
     assert_eq!(render(&data.clone().with_cwbvh()), base, "CWBVH");
 }
 
@@ -132,10 +136,11 @@ fn cpu_image_is_the_same_with_every_bvh() {
 fn grazing_shadow_rays_near_corners_agree_on_every_bvh() {
     use liar_gpu::integrator::path::trace_path;
     let data = build_scene(&load("scenes/cornell_box.toml"));
-    let (bvh2, cw) = (data.clone().without_bvh4(), data.clone().with_cwbvh());
+    let (bvh2, cw, bvh4) = (data.clone().without_wide_bvh(), data.clone().with_cwbvh(), data.clone().without_bvh8());
     for (x, y, s) in [(119, 54, 16), (144, 65, 6)] {
         let want = trace_path(&data, x, y, s);
         assert_eq!(trace_path(&bvh2, x, y, s), want, "BVH2, pixel ({x}, {y}) sample {s}");
+        assert_eq!(trace_path(&bvh4, x, y, s), want, "BVH4, pixel ({x}, {y}) sample {s}");
         assert_eq!(trace_path(&cw, x, y, s), want, "CWBVH, pixel ({x}, {y}) sample {s}");
     }
 }

@@ -117,7 +117,7 @@ fn csg_hits_through_the_bvh_equal_brute_force() {
     let mut hits = 0;
     for (name, body, _) in solids() {
         let scene = csg_scene(name, &body, 17.0);
-        assert!(scene.bvh4.is_none() && !scene.csgs.is_empty());
+        assert!(scene.bvh4.is_none() && scene.bvh8.is_none() && !scene.csgs.is_empty());
         for ray in random_rays(3000) {
             let a = intersect_scene(&scene, &ray, f32::MAX);
             let b = intersect_brute_force(&scene, &ray, f32::MAX);

@@ -72,7 +72,7 @@ fn instances_share_their_objects_geometry() {
     }
     let many = build_scene(&scene_from_str("many.toml", &many));
     assert_eq!((many.triangles.len(), many.instances.len()), (20, 100));
-    assert!(many.bvh4.is_none() && many.cwbvh.is_none(), "instanced scenes walk the two-level BVH2");
+    assert!(many.bvh4.is_none() && many.bvh8.is_none() && many.cwbvh.is_none(), "instanced scenes walk the two-level BVH2");
 }
 
 /// The two-level BVH returns brute force's hit exactly (both test objects

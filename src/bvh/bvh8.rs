@@ -1,0 +1,402 @@
+//! An eight-wide BVH for the CPU backend on x86-64 processors with AVX2: the
+//! scene's BVH2 folded until each node holds eight child boxes, which one ray
+//! tests with one 256-bit instruction per slab (as Embree's BVH8 and obvhs's
+//! own CPU traversal do), and leaves of up to eight triangles tested in eight
+//! lanes at once. Chosen at run time (`is_x86_feature_detected!`), so a
+//! user needs no build flag; elsewhere the BVH4 (`bvh4.rs`) serves.
+//!
+//! Same hit rule and same primitive arithmetic as `traverse.rs` and the
+//! BVH4: each lane of the leaf test computes exactly what
+//! `intersect_triangle` computes (separate multiplies and adds, no FMA:
+//! Rust never fuses them, and the intrinsics below are plain `mul`/`add`),
+//! so the closest hit, and the image, stay the same bits.
+
+use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
+use super::Bvh;
+use crate::geometry::triangle::{ray_shear, RayShear};
+use crate::geometry::Ray;
+use crate::layout::{tags, Triangle};
+use crate::scene_data::SceneData;
+
+/// Lanes of a node and of a leaf.
+pub const WIDTH: usize = 8;
+
+/// A BVH2 subtree with at most this many primitive references becomes one
+/// leaf.
+pub const LEAF8_PRIMS: usize = 8;
+
+/// Traversal stack depth: a node pushes at most eight entries (seven net),
+/// so this holds any BVH8 of depth ≤ 64; a deeper one is not built.
+pub const BVH8_STACK: usize = 512;
+
+/// Eight child boxes, lane k for child k. An empty lane has min = max =
+/// +inf, which no ray enters.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+pub struct Bvh8Node {
+    pub min: [[f32; WIDTH]; 3],
+    pub max: [[f32; WIDTH]; 3],
+    /// Per lane: the child node's index, or the leaf's index in `leaves`.
+    pub child: [u32; WIDTH],
+    /// Bit k set: lane k is a leaf.
+    pub leaf_mask: u32,
+}
+
+/// Up to eight triangles with their corners in lanes (`v[corner][axis]`),
+/// and the leaf's other primitives as a list.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+pub struct Leaf8 {
+    pub v: [[[f32; WIDTH]; 3]; 3],
+    pub prim: [u32; WIDTH],
+    pub triangles: u32,
+    pub others_first: u32,
+    pub others_count: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct Bvh8 {
+    pub nodes: Vec<Bvh8Node>,
+    pub leaves: Vec<Leaf8>,
+    pub others: Vec<u32>,
+    pub depth: u32,
+}
+
+/// True when this processor runs the AVX2 traversal.
+pub fn available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::env::var_os("LIAR_NO_AVX2").is_none()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+impl Bvh8 {
+    /// Folds `bvh` into eight-wide nodes (as `Bvh4::from_bvh2` folds it
+    /// into four-wide ones). `None` for an empty scene or one too deep.
+    pub fn from_bvh2(bvh: &Bvh, triangles: &[Triangle]) -> Option<Bvh8> {
+        if bvh.prim_refs.is_empty() {
+            return None;
+        }
+        let refs = super::bvh4::count_all_refs(bvh);
+        let mut out = Bvh8 {
+            nodes: Vec::with_capacity(bvh.nodes.len() / 8 + 1),
+            leaves: Vec::new(),
+            others: Vec::new(),
+            depth: 0,
+        };
+        out.fold(bvh, &refs, triangles, 0, 1);
+        (out.depth as usize * WIDTH <= BVH8_STACK).then_some(out)
+    }
+
+    fn fold(&mut self, bvh: &Bvh, refs: &[u32], triangles: &[Triangle], root: u32, depth: u32) -> u32 {
+        self.depth = self.depth.max(depth);
+        let kids = super::bvh4::open_children(bvh, refs, root, WIDTH, LEAF8_PRIMS);
+        let me = self.nodes.len() as u32;
+        let inf = [f32::INFINITY; WIDTH];
+        self.nodes.push(Bvh8Node {
+            min: [inf; 3],
+            max: [inf; 3],
+            child: [tags::NONE; WIDTH],
+            leaf_mask: 0,
+        });
+        for (lane, &k) in kids.iter().enumerate() {
+            let c = bvh.nodes[k as usize];
+            let is_leaf = refs[k as usize] as usize <= LEAF8_PRIMS;
+            let child = if is_leaf {
+                self.make_leaf(bvh, triangles, k)
+            } else {
+                self.fold(bvh, refs, triangles, k, depth + 1)
+            };
+            let node = &mut self.nodes[me as usize];
+            for axis in 0..3 {
+                node.min[axis][lane] = c.min[axis];
+                node.max[axis][lane] = c.max[axis];
+            }
+            node.child[lane] = child;
+            node.leaf_mask |= (is_leaf as u32) << lane;
+        }
+        me
+    }
+
+    fn make_leaf(&mut self, bvh: &Bvh, triangles: &[Triangle], k: u32) -> u32 {
+        let mut prims = Vec::with_capacity(LEAF8_PRIMS);
+        super::bvh4::gather_prims(bvh, k, &mut prims);
+        let inf = [f32::INFINITY; WIDTH];
+        let mut leaf = Leaf8 {
+            v: [[inf; 3]; 3],
+            prim: [tags::NONE; WIDTH],
+            triangles: 0,
+            others_first: self.others.len() as u32,
+            others_count: 0,
+        };
+        for p in prims {
+            let Some(t) = triangles.get(p as usize) else {
+                self.others.push(p);
+                leaf.others_count += 1;
+                continue;
+            };
+            let lane = leaf.triangles as usize;
+            leaf.prim[lane] = p;
+            for (corner, q) in [t.p0, t.p1, t.p2].iter().enumerate() {
+                for axis in 0..3 {
+                    leaf.v[corner][axis][lane] = q[axis];
+                }
+            }
+            leaf.triangles += 1;
+        }
+        self.leaves.push(leaf);
+        (self.leaves.len() - 1) as u32
+    }
+}
+
+/// Nearest hit (`any`: some hit) before `tmax`. Only call when
+/// [`available`] said yes.
+pub fn traverse_bvh8(scene: &SceneData, b8: &Bvh8, ray: &Ray, tmax: f32, any: bool) -> Hit {
+    #[cfg(target_arch = "x86_64")]
+    {
+        debug_assert!(available());
+        // SAFETY: `available()` checked that the processor has AVX2 before
+        // the BVH8 was chosen (SceneData only builds one then).
+        unsafe {
+            if any {
+                avx2::traverse_any(scene, b8, ray, tmax)
+            } else {
+                avx2::traverse_closest(scene, b8, ray, tmax)
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (scene, b8, ray, tmax, any);
+        unreachable!("the BVH8 is only built on x86-64")
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::*;
+    use std::arch::x86_64::*;
+    use std::mem::MaybeUninit;
+
+    struct Ray8 {
+        o: [__m256; 3],
+        inv: [__m256; 3],
+        sh: RayShear,
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn splat_ray(ray: &Ray) -> Ray8 {
+        let inv = safe_inverse(ray.dir);
+        Ray8 {
+            o: [_mm256_set1_ps(ray.origin.x), _mm256_set1_ps(ray.origin.y), _mm256_set1_ps(ray.origin.z)],
+            inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
+            sh: ray_shear(ray.dir),
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn load(a: &[f32; WIDTH]) -> __m256 {
+        // SAFETY: eight f32 (unaligned load).
+        unsafe { _mm256_loadu_ps(a.as_ptr()) }
+    }
+
+    /// The BVH4's slab test (`enter4`), eight lanes: the same operations in
+    /// the same order (min/max with the same operand order, so NaN lanes
+    /// resolve the same way).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn enter8(n: &Bvh8Node, r: &Ray8, tmax: f32) -> (__m256, u32) {
+        let t0x = _mm256_mul_ps(_mm256_sub_ps(load(&n.min[0]), r.o[0]), r.inv[0]);
+        let t1x = _mm256_mul_ps(_mm256_sub_ps(load(&n.max[0]), r.o[0]), r.inv[0]);
+        let t0y = _mm256_mul_ps(_mm256_sub_ps(load(&n.min[1]), r.o[1]), r.inv[1]);
+        let t1y = _mm256_mul_ps(_mm256_sub_ps(load(&n.max[1]), r.o[1]), r.inv[1]);
+        let t0z = _mm256_mul_ps(_mm256_sub_ps(load(&n.min[2]), r.o[2]), r.inv[2]);
+        let t1z = _mm256_mul_ps(_mm256_sub_ps(load(&n.max[2]), r.o[2]), r.inv[2]);
+        let near = _mm256_max_ps(
+            _mm256_max_ps(_mm256_min_ps(t0x, t1x), _mm256_min_ps(t0y, t1y)),
+            _mm256_max_ps(_mm256_min_ps(t0z, t1z), _mm256_setzero_ps()),
+        );
+        let far = _mm256_mul_ps(
+            _mm256_min_ps(_mm256_min_ps(_mm256_max_ps(t0x, t1x), _mm256_max_ps(t0y, t1y)), _mm256_max_ps(t0z, t1z)),
+            _mm256_set1_ps(BOX_EXIT_SCALE),
+        );
+        let far = _mm256_min_ps(far, _mm256_set1_ps((tmax * BOX_TIE_SCALE).min(f32::MAX)));
+        (near, _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32)
+    }
+
+    /// The leaf's triangles eight at a time, lane k the exact arithmetic of
+    /// `intersect_triangle` for triangle k; hits merged in lane order by
+    /// the (t, primitive id) rule; then the other primitives one by one.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn intersect_leaf(scene: &SceneData, b8: &Bvh8, leaf: &Leaf8, ray: &Ray, r: &Ray8, hit: &mut Hit) {
+        if leaf.triangles > 0 {
+            let sh = &r.sh;
+            let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);
+            let (sx, sy, sz) = (_mm256_set1_ps(sh.sx), _mm256_set1_ps(sh.sy), _mm256_set1_ps(sh.sz));
+            let rel = |corner: usize, k: usize| _mm256_sub_ps(load(&leaf.v[corner][k]), r.o[k]);
+            let (az, bz, cz) = (rel(0, kz), rel(1, kz), rel(2, kz));
+            let (ax, ay) = (_mm256_sub_ps(rel(0, kx), _mm256_mul_ps(sx, az)), _mm256_sub_ps(rel(0, ky), _mm256_mul_ps(sy, az)));
+            let (bx, by) = (_mm256_sub_ps(rel(1, kx), _mm256_mul_ps(sx, bz)), _mm256_sub_ps(rel(1, ky), _mm256_mul_ps(sy, bz)));
+            let (cx, cy) = (_mm256_sub_ps(rel(2, kx), _mm256_mul_ps(sx, cz)), _mm256_sub_ps(rel(2, ky), _mm256_mul_ps(sy, cz)));
+            let u = _mm256_sub_ps(_mm256_mul_ps(cx, by), _mm256_mul_ps(cy, bx));
+            let v = _mm256_sub_ps(_mm256_mul_ps(ax, cy), _mm256_mul_ps(ay, cx));
+            let w = _mm256_sub_ps(_mm256_mul_ps(bx, ay), _mm256_mul_ps(by, ax));
+            let zero = _mm256_setzero_ps();
+            let lt = |a| _mm256_cmp_ps::<_CMP_LT_OQ>(a, zero);
+            let gt = |a| _mm256_cmp_ps::<_CMP_GT_OQ>(a, zero);
+            let neg = _mm256_or_ps(_mm256_or_ps(lt(u), lt(v)), lt(w));
+            let pos = _mm256_or_ps(_mm256_or_ps(gt(u), gt(v)), gt(w));
+            let det = _mm256_add_ps(_mm256_add_ps(u, v), w);
+            // The inside test first: most leaves are missed by every
+            // triangle, and then the division is not needed.
+            let inside = _mm256_andnot_ps(_mm256_and_ps(neg, pos), _mm256_cmp_ps::<_CMP_NEQ_UQ>(det, zero));
+            let lanes = (1u32 << leaf.triangles) - 1;
+            let mut mask = _mm256_movemask_ps(inside) as u32 & lanes;
+            if mask != 0 {
+                let t_scaled = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(u, _mm256_mul_ps(sz, az)), _mm256_mul_ps(v, _mm256_mul_ps(sz, bz))),
+                    _mm256_mul_ps(w, _mm256_mul_ps(sz, cz)),
+                );
+                let t = _mm256_div_ps(t_scaled, det);
+                let ok = _mm256_and_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(t, zero), _mm256_cmp_ps::<_CMP_LE_OQ>(t, _mm256_set1_ps(hit.t)));
+                mask &= _mm256_movemask_ps(ok) as u32;
+                if mask != 0 {
+                    let mut ts = [0.0f32; WIDTH];
+                    // SAFETY: eight f32 (unaligned store).
+                    unsafe { _mm256_storeu_ps(ts.as_mut_ptr(), t) };
+                    let (mut best, mut best_lane) = (hit.t, usize::MAX);
+                    let mut best_prim = hit.prim;
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let (tl, prim) = (ts[lane], leaf.prim[lane]);
+                        if tl < best || (tl == best && prim < best_prim && best_prim != tags::NONE) {
+                            (best, best_lane, best_prim) = (tl, lane, prim);
+                        }
+                    }
+                    if best_lane != usize::MAX {
+                        let (mut bu, mut bv) = ([0.0f32; WIDTH], [0.0f32; WIDTH]);
+                        // SAFETY: eight f32 each.
+                        unsafe {
+                            _mm256_storeu_ps(bu.as_mut_ptr(), _mm256_div_ps(v, det));
+                            _mm256_storeu_ps(bv.as_mut_ptr(), _mm256_div_ps(w, det));
+                        }
+                        *hit = Hit {
+                            t: best,
+                            prim: best_prim,
+                            u: bu[best_lane],
+                            v: bv[best_lane],
+                            inst: tags::NONE,
+                        };
+                    }
+                }
+            }
+        }
+        if leaf.others_count > 0 {
+            intersect_others(scene, b8, leaf, ray, &r.sh, hit);
+        }
+    }
+
+    /// A leaf's spheres and disks (kept out of line, so that the triangle
+    /// test inlines into the traversal loops).
+    #[inline(never)]
+    fn intersect_others(scene: &SceneData, b8: &Bvh8, leaf: &Leaf8, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
+        for i in leaf.others_first..leaf.others_first + leaf.others_count {
+            intersect_prim(scene, b8.others[i as usize], ray, sh, hit);
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn traverse_closest(scene: &SceneData, b8: &Bvh8, ray: &Ray, tmax: f32) -> Hit {
+        let mut hit = Hit::miss(tmax);
+        let r = splat_ray(ray);
+        // (child, is leaf, entry distance), popped nearest first; not zeroed
+        // (entries below `sp` are always written).
+        let mut stack = [MaybeUninit::<(u32, u32, f32)>::uninit(); BVH8_STACK];
+        let mut sp = 0usize;
+        let entry = |stack: &[MaybeUninit<(u32, u32, f32)>; BVH8_STACK], i: usize| -> (u32, u32, f32) {
+            // SAFETY: only indices below `sp` are read, each written by a push.
+            unsafe { stack[i].assume_init() }
+        };
+        let (mut child, mut leaf) = (0u32, 0u32);
+        loop {
+            if leaf != 0 {
+                intersect_leaf(scene, b8, &b8.leaves[child as usize], ray, &r, &mut hit);
+            } else {
+                let n = &b8.nodes[child as usize];
+                let (near, mut mask) = enter8(n, &r, hit.t);
+                if mask != 0 {
+                    let mut nears = [0.0f32; WIDTH];
+                    // SAFETY: eight f32 (unaligned store).
+                    unsafe { _mm256_storeu_ps(nears.as_mut_ptr(), near) };
+                    let base = sp;
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let e = (n.child[lane], (n.leaf_mask >> lane) & 1, nears[lane]);
+                        let mut j = sp;
+                        while j > base && entry(&stack, j - 1).2 < e.2 {
+                            stack[j] = stack[j - 1];
+                            j -= 1;
+                        }
+                        stack[j] = MaybeUninit::new(e);
+                        sp += 1;
+                    }
+                    sp -= 1;
+                    (child, leaf, _) = entry(&stack, sp);
+                    continue;
+                }
+            }
+            loop {
+                if sp == 0 {
+                    return hit;
+                }
+                sp -= 1;
+                let e = entry(&stack, sp);
+                if e.2 <= hit.t * BOX_TIE_SCALE {
+                    (child, leaf) = (e.0, e.1);
+                    break;
+                }
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn traverse_any(scene: &SceneData, b8: &Bvh8, ray: &Ray, tmax: f32) -> Hit {
+        let mut hit = Hit::miss(tmax);
+        let r = splat_ray(ray);
+        let mut stack = [MaybeUninit::<u32>::uninit(); BVH8_STACK];
+        let mut sp = 0usize;
+        let mut node = 0u32;
+        loop {
+            let n = &b8.nodes[node as usize];
+            let (_, mut mask) = enter8(n, &r, tmax);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if (n.leaf_mask >> lane) & 1 != 0 {
+                    intersect_leaf(scene, b8, &b8.leaves[n.child[lane] as usize], ray, &r, &mut hit);
+                    if hit.prim != tags::NONE {
+                        return hit;
+                    }
+                } else {
+                    stack[sp] = MaybeUninit::new(n.child[lane]);
+                    sp += 1;
+                }
+            }
+            if sp == 0 {
+                return hit;
+            }
+            sp -= 1;
+            // SAFETY: entries below `sp` were written by the pushes above.
+            node = unsafe { stack[sp].assume_init() };
+        }
+    }
+}
