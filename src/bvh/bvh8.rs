@@ -62,16 +62,20 @@ pub struct Bvh8 {
     pub depth: u32,
 }
 
-/// True when this processor runs the AVX2 traversal.
+/// True when this processor runs the AVX2 traversal (and the packet
+/// driver's AVX2 stages), unless `LIAR_NO_AVX2` is set. Checked once.
 pub fn available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::env::var_os("LIAR_NO_AVX2").is_none()
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AVX2.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("avx2") && std::env::var_os("LIAR_NO_AVX2").is_none()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    })
 }
 
 impl Bvh8 {

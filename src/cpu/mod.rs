@@ -3,6 +3,10 @@
 //! photon integrator's passes).
 
 pub mod photon;
+mod packet;
+mod packet_diffuse;
 mod render;
 
-pub use render::{render_cpu, render_cpu_exact, render_tiles, thread_pool, RenderStats, SampleFn, TILE};
+pub use render::{render_cpu, render_cpu_exact, render_tile_sums, render_tiles, thread_pool, RenderStats, SampleFn, Tile, TileFn, TILE};
+pub use packet::{path_tile, LANES};
+pub use packet_diffuse::applies as packet_applies;

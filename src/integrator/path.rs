@@ -67,14 +67,54 @@ pub fn path_start(scene: &SceneData, px: u32, py: u32, sample: u32) -> PathState
 
 /// One bounce: trace the ray, add emission (MIS-weighted), then next-event
 /// estimation and BSDF sampling for the next ray; sets `done` at the end.
+/// The CPU's packet driver (`cpu::render`) runs the same three parts,
+/// [`path_shade`], the shadow ray and [`path_continue`], for several paths
+/// at a time, stage by stage.
 #[inline(always)]
 pub fn path_step(scene: &SceneData, st: &mut PathState) {
+    let hit = intersect_scene(scene, &st.ray, f32::MAX);
+    st.rays += 1;
+    let Some((v, shadow)) = path_shade(scene, st, &hit) else { return };
+    if let Some(sh) = shadow {
+        if !occluded(scene, &sh.ray, sh.tmax) {
+            st.radiance += sh.radiance;
+        }
+    }
+    path_continue(scene, st, &v);
+}
+
+/// A path's scattering vertex between its shadow ray and its BSDF sample.
+#[derive(Clone, Copy, Debug)]
+pub struct Vertex {
+    pub p: Vec3,
+    /// The geometric normal (as the surface gives it) and turned towards wo.
+    pub ng: Vec3,
+    pub n: Vec3,
+    /// The shading normal on `n`'s side.
+    pub ns: Vec3,
+    pub dpdu: Vec3,
+    pub wo: Vec3,
+    pub front: bool,
+    pub material: u32,
+}
+
+/// Next-event estimation's shadow ray and what it adds when nothing blocks it.
+#[derive(Clone, Copy, Debug)]
+pub struct Shadow {
+    pub ray: crate::geometry::Ray,
+    pub tmax: f32,
+    pub radiance: Vec3,
+}
+
+/// The bounce at `hit` of the path's ray up to its shadow ray: emission
+/// (MIS-weighted) added, the light sampled. `None` when the path ends here
+/// (a miss, or `max_depth`).
+#[inline(always)]
+pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) -> Option<(Vertex, Option<Shadow>)> {
     let f = &scene.frame;
     let key = st.key;
     let ray = st.ray;
     let depth = st.depth;
-    let hit = intersect_scene(scene, &ray, f32::MAX);
-    st.rays += 1;
     if hit.prim == tags::NONE {
         if f.sky_light != tags::NONE {
             let sky = &scene.lights[f.sky_light as usize];
@@ -82,9 +122,9 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
             st.radiance += st.beta * sky_radiance(scene, sky, ray.dir) * w;
         }
         st.done = true;
-        return;
+        return None;
     }
-    let s = surface_hit(scene, &hit, ray.origin, ray.dir);
+    let s = surface_hit(scene, hit, ray.origin, ray.dir);
     let wo = -ray.dir;
     let cos_o = s.n.dot(wo);
     if s.light != tags::NONE && emits_towards(&scene.lights[s.light as usize], cos_o) {
@@ -94,7 +134,7 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
     }
     if depth + 1 >= f.max_depth {
         st.done = true;
-        return;
+        return None;
     }
     let n = if cos_o >= 0.0 { s.n } else { -s.n };
     // BSDFs see the shading normal; the geometric one decides which side a
@@ -102,8 +142,10 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
     let ns = turned_shading_normal(&s, n);
     let material = &scene.materials[s.material as usize];
     let base = dims::BOUNCE + depth * dims::PER_BOUNCE;
+    let v = Vertex { p: s.p, ng: s.n, n, ns, dpdu: s.dpdu, wo, front: cos_o >= 0.0, material: s.material };
 
     // Next-event estimation (never at a delta vertex: it would see nothing).
+    let mut shadow = None;
     if f.num_lights > 0 && !bsdf_is_delta(material) {
         let ls = sample_light(
             scene,
@@ -115,27 +157,32 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
         if ls.pdf > 0.0 && ls.wi.dot(n) > 0.0 {
             let fv = bsdf_eval(material, ns, s.dpdu, wo, ls.wi);
             if fv.max_element() > 0.0 {
-                let shadow = spawn_ray(s.p, s.n, ls.wi);
                 st.rays += 1;
-                if !occluded(scene, &shadow, ls.dist * (1.0 - SHADOW_EPS)) {
-                    let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(material, ns, s.dpdu, wo, ls.wi)) };
-                    st.radiance += st.beta * fv * ls.radiance * (w / ls.pdf);
-                }
+                let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(material, ns, s.dpdu, wo, ls.wi)) };
+                shadow = Some(Shadow { ray: spawn_ray(s.p, s.n, ls.wi), tmax: ls.dist * (1.0 - SHADOW_EPS), radiance: st.beta * fv * ls.radiance * (w / ls.pdf) });
             }
         }
     }
+    Some((v, shadow))
+}
 
-    // BSDF sampling.
-    let (u, v) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
-    let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, true, u, v);
-    if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !bsdf_transmits(material)) {
+/// The rest of the bounce after its shadow ray: BSDF sampling of the next
+/// ray, Russian roulette.
+#[inline(always)]
+pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
+    let key = st.key;
+    let material = &scene.materials[v.material as usize];
+    let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;
+    let (u, w) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+    let bs = bsdf_sample(material, v.ns, v.dpdu, v.wo, v.front, true, u, w);
+    if bs.pdf <= 0.0 || (bs.wi.dot(v.n) <= 0.0 && !bsdf_transmits(material)) {
         st.done = true;
         return;
     }
     st.beta *= bs.weight;
     st.prev_pdf = bs.pdf;
     st.prev_delta = bs.delta;
-    st.ray = spawn_ray(s.p, s.n, bs.wi);
+    st.ray = spawn_ray(v.p, v.ng, bs.wi);
     st.depth += 1;
 
     if st.depth >= RR_DEPTH {

@@ -57,3 +57,16 @@ fn a_photon_pass_too_large_for_the_device_is_refused_with_the_numbers() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("4000000 bytes") && err.contains("photons") && err.contains("raise passes"), "{err}");
 }
+
+/// `LIAR_NO_AVX2` turns the AVX2 traversal and packet stages off (for
+/// processors without it, the same code runs); the image is the same bits.
+#[test]
+fn avx2_off_gives_the_same_image() {
+    let scene = repo().join("scenes/cornell_box.toml");
+    let (a, b) = (output_dir().join("avx2_on.exr"), output_dir().join("avx2_off.exr"));
+    for (out, env) in [(&a, vec![]), (&b, vec![("LIAR_NO_AVX2", "1")])] {
+        let (code, err) = cli(&["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--spp", "2", "--backend", "cpu"], &env);
+        assert_eq!(code, Some(0), "{err}");
+    }
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}

@@ -131,3 +131,34 @@ fn cornell_box_independent_seeds_agree() {
     let c = compare(&Estimate::from_film(&fa), &Estimate::from_film(&fb), 8);
     assert!(c.pass(), "{c}");
 }
+
+/// The packet driver (paths advanced stage by stage, `cpu/packet.rs`, and
+/// its SIMD stages for diffuse triangle scenes, `cpu/packet_diffuse.rs`)
+/// gives the same bits as tracing each path on its own with `trace_path`,
+/// the kernel's twin: on the Cornell box (SIMD stages) and on the glass
+/// box (scalar stages: dielectric and a sphere). (Without AVX2, the same
+/// stages: `cli_render::avx2_off_gives_the_same_image`.)
+#[test]
+fn the_packet_driver_gives_the_bits_of_one_path_at_a_time() {
+    use liar_gpu::cpu::{render_tile_sums, render_tiles, thread_pool, Tile};
+    use liar_gpu::film::Accum;
+    use liar_gpu::integrator::path::trace_path;
+    let check = |name: &str, simd: bool| {
+        let mut desc = load(name);
+        desc.camera.width = 40;
+        desc.camera.height = 24;
+        let scene = liar_gpu::scene_data::build_scene(&desc);
+        assert_eq!(liar_gpu::cpu::packet_applies(&scene), simd, "{name}");
+        let pool = thread_pool(Some(2)).unwrap();
+        let (w, h) = (scene.frame.width, scene.frame.height);
+        let mut one = Accum::new(w, h, 0, 20);
+        render_tiles(&scene, &mut one, 0, 20, &pool, &|_| {}, &|x, y, s| trace_path(&scene, x, y, s));
+        let mut packets = Accum::new(w, h, 0, 20);
+        render_tile_sums(&scene, &mut packets, 0, 20, &pool, &|_| {}, &|t: Tile, s0, n| liar_gpu::cpu::path_tile(&scene, t, s0, n));
+        assert_eq!(one.to_film().mean(), packets.to_film().mean(), "{name}");
+        let default = liar_gpu::cpu::render_cpu(&scene, 0, 20, Some(2), &|_| {}).unwrap().0;
+        assert_eq!(default.mean(), one.to_film().mean(), "{name}: render_cpu is the packet driver");
+    };
+    check("scenes/cornell_box.toml", true);
+    check("scenes/cornell_glass.toml", false);
+}

@@ -1,0 +1,360 @@
+//! The shading stages of the packet driver (`packet.rs`) for all
+//! [`LANES`] paths at once, in SIMD, for scenes whose surfaces are all
+//! diffuse triangles (flat-shaded, uninstanced) lit only by triangle area
+//! lights, like the Cornell box and the throughput bench's bunny.
+//!
+//! Each lane computes, operation for operation, what `path_shade` and
+//! `path_continue` compute for one path (the same IEEE additions,
+//! multiplications, divisions and square roots in the same order, glam's
+//! formulas for dot, cross and normalize written out, libm's sine and
+//! cosine per lane), so the image is the same bits as the scalar path
+//! tracer's (tests/suite/cpu.rs compares them). Written as loops over lane
+//! arrays, which the compiler turns into vector instructions (AVX2 where
+//! the processor has it: [`shade`] and [`advance`] dispatch at run time).
+//! Rare events (a path that hits a light, the Russian roulette's draw)
+//! use the same code per lane.
+
+use std::f32::consts::{FRAC_1_PI, PI};
+
+use glam::Vec3;
+
+use super::packet::LANES;
+use crate::bvh::Hit;
+use crate::geometry::ray::spawn_ray;
+use crate::integrator::path::{PathState, Shadow, RR_DEPTH, SHADOW_EPS};
+use crate::layout::tags;
+use crate::lights::{area_light_pdf, emits_towards, select_light};
+use crate::rng::{dims, pcg_hash};
+use crate::sampling::power_heuristic;
+use crate::scene_data::SceneData;
+
+type F = [f32; LANES];
+
+#[derive(Clone, Copy)]
+struct V {
+    x: F,
+    y: F,
+    z: F,
+}
+
+#[inline(always)]
+fn lanes<T: Copy + Default>(mut f: impl FnMut(usize) -> T) -> [T; LANES] {
+    let mut a = [T::default(); LANES];
+    for (i, x) in a.iter_mut().enumerate() {
+        *x = f(i);
+    }
+    a
+}
+
+#[inline(always)]
+fn v3(f: impl Fn(usize) -> Vec3) -> V {
+    let mut v = V { x: [0.0; LANES], y: [0.0; LANES], z: [0.0; LANES] };
+    for i in 0..LANES {
+        let a = f(i);
+        (v.x[i], v.y[i], v.z[i]) = (a.x, a.y, a.z);
+    }
+    v
+}
+
+impl V {
+    #[inline(always)]
+    fn at(&self, i: usize) -> Vec3 {
+        Vec3::new(self.x[i], self.y[i], self.z[i])
+    }
+    #[inline(always)]
+    fn sub(&self, o: &V) -> V {
+        V { x: lanes(|i| self.x[i] - o.x[i]), y: lanes(|i| self.y[i] - o.y[i]), z: lanes(|i| self.z[i] - o.z[i]) }
+    }
+    /// glam's `dot`: (x·x' + y·y') + z·z'.
+    #[inline(always)]
+    fn dot(&self, o: &V) -> F {
+        lanes(|i| (self.x[i] * o.x[i]) + (self.y[i] * o.y[i]) + (self.z[i] * o.z[i]))
+    }
+    /// glam's `cross`.
+    #[inline(always)]
+    fn cross(&self, o: &V) -> V {
+        V {
+            x: lanes(|i| self.y[i] * o.z[i] - o.y[i] * self.z[i]),
+            y: lanes(|i| self.z[i] * o.x[i] - o.z[i] * self.x[i]),
+            z: lanes(|i| self.x[i] * o.y[i] - o.x[i] * self.y[i]),
+        }
+    }
+    /// glam's `normalize`: self · (1 / √(self·self)).
+    #[inline(always)]
+    fn normalize(&self) -> V {
+        let d = self.dot(self);
+        let r: F = lanes(|i| 1.0 / d[i].sqrt());
+        self.scale(&r)
+    }
+    #[inline(always)]
+    fn scale(&self, s: &F) -> V {
+        V { x: lanes(|i| self.x[i] * s[i]), y: lanes(|i| self.y[i] * s[i]), z: lanes(|i| self.z[i] * s[i]) }
+    }
+    #[inline(always)]
+    fn neg_where(&self, m: &[bool; LANES]) -> V {
+        V {
+            x: lanes(|i| if m[i] { -self.x[i] } else { self.x[i] }),
+            y: lanes(|i| if m[i] { -self.y[i] } else { self.y[i] }),
+            z: lanes(|i| if m[i] { -self.z[i] } else { self.z[i] }),
+        }
+    }
+}
+
+/// `rng_f32(key, dim)` per lane.
+#[inline(always)]
+fn rng(key: &[u32; LANES], dim: &[u32; LANES]) -> F {
+    let u: [u32; LANES] = lanes(|i| pcg_hash(key[i].wrapping_add(pcg_hash(dim[i]))));
+    lanes(|i| (u[i] >> 8) as f32 * (1.0 / 16777216.0))
+}
+
+/// True when every surface of the scene is a diffuse, flat-shaded world
+/// triangle and every light a triangle light, with no sky: then [`shade`]
+/// and [`advance`] serve every path.
+pub fn applies(scene: &SceneData) -> bool {
+    let f = &scene.frame;
+    scene.spheres.is_empty()
+        && scene.instances.is_empty()
+        && scene.csgs.is_empty()
+        && f.sky_light == tags::NONE
+        && f.num_lights > 0
+        && scene.materials.iter().all(|m| m.kind == tags::MATERIAL_DIFFUSE)
+        && scene.lights.iter().all(|l| l.kind == tags::LIGHT_TRIANGLE)
+        && scene.triangles.iter().all(|t| t.flags & tags::FLAG_SHADING_NORMALS == 0)
+}
+
+/// The lanes' scattering vertices between [`shade`] and [`advance`].
+pub struct Vertices {
+    p: V,
+    ng: V,
+    n: V,
+    ns: V,
+    albedo: V,
+}
+
+impl Vertices {
+    pub fn new() -> Self {
+        let z = V { x: [0.0; LANES], y: [0.0; LANES], z: [0.0; LANES] };
+        Vertices { p: z, ng: z, n: z, ns: z, albedo: z }
+    }
+}
+
+impl Default for Vertices {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// `path_shade` for the lanes with `live[i]` (their ray traced to
+/// `hits[i]`): `cont[i]` says whether lane i goes on to [`advance`],
+/// `shadows[i]` its shadow ray.
+pub fn shade(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hits: &[Hit; LANES], vx: &mut Vertices, cont: &mut [bool; LANES], shadows: &mut [Option<Shadow>; LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::bvh::bvh8::available() {
+        // SAFETY: the processor has AVX2 (checked just now).
+        return unsafe { shade_avx2(scene, st, hits, vx, cont, shadows) };
+    }
+    shade_any(scene, st, hits, vx, cont, shadows)
+}
+
+/// [`path_continue`](crate::integrator::path::path_continue) for the lanes with `cont[i]`.
+pub fn advance(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::bvh::bvh8::available() {
+        // SAFETY: as in `shade`.
+        return unsafe { advance_avx2(scene, st, vx, cont) };
+    }
+    advance_any(scene, st, vx, cont)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn shade_avx2(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hits: &[Hit; LANES], vx: &mut Vertices, cont: &mut [bool; LANES], shadows: &mut [Option<Shadow>; LANES]) {
+    shade_any(scene, st, hits, vx, cont, shadows)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn advance_avx2(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
+    advance_any(scene, st, vx, cont)
+}
+
+#[inline(always)]
+fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hits: &[Hit; LANES], vx: &mut Vertices, cont: &mut [bool; LANES], shadows: &mut [Option<Shadow>; LANES]) {
+    let f = &scene.frame;
+    let tris = &scene.triangles;
+    // Lanes that hit something; a missing lane computes on triangle 0.
+    let live: [bool; LANES] = lanes(|i| st[i].is_some() && hits[i].prim != tags::NONE);
+    for i in 0..LANES {
+        cont[i] = false;
+        shadows[i] = None;
+        if let Some((_, s)) = &mut st[i] {
+            if hits[i].prim == tags::NONE {
+                // No sky in these scenes: a miss ends the path.
+                s.done = true;
+            }
+        }
+    }
+    if !live.iter().any(|&l| l) {
+        return;
+    }
+    let prim: [usize; LANES] = lanes(|i| if live[i] { hits[i].prim as usize } else { 0 });
+    let (hu, hv): (F, F) = (lanes(|i| hits[i].u), lanes(|i| hits[i].v));
+    let p0 = v3(|i| Vec3::from(tris[prim[i]].p0));
+    let p1 = v3(|i| Vec3::from(tris[prim[i]].p1));
+    let p2 = v3(|i| Vec3::from(tris[prim[i]].p2));
+    let flip: [bool; LANES] = lanes(|i| tris[prim[i]].flags & tags::FLAG_FLIP_NORMAL != 0);
+    // triangle_normal, triangle_point.
+    let ng = p1.sub(&p0).cross(&p2.sub(&p0)).normalize().neg_where(&flip);
+    let w0: F = lanes(|i| 1.0 - hu[i] - hv[i]);
+    let p = V {
+        x: lanes(|i| p0.x[i] * w0[i] + p1.x[i] * hu[i] + p2.x[i] * hv[i]),
+        y: lanes(|i| p0.y[i] * w0[i] + p1.y[i] * hu[i] + p2.y[i] * hv[i]),
+        z: lanes(|i| p0.z[i] * w0[i] + p1.z[i] * hu[i] + p2.z[i] * hv[i]),
+    };
+    let dir = v3(|i| st[i].as_ref().map_or(Vec3::Z, |(_, s)| s.ray.dir));
+    let wo = V { x: lanes(|i| -dir.x[i]), y: lanes(|i| -dir.y[i]), z: lanes(|i| -dir.z[i]) };
+    let cos_o = ng.dot(&wo);
+    for i in 0..LANES {
+        let Some((_, s)) = &mut st[i] else { continue };
+        if !live[i] {
+            continue;
+        }
+        // Emission (rare: the path found a light), as path_shade adds it.
+        let tri = &tris[prim[i]];
+        if tri.light != tags::NONE && emits_towards(&scene.lights[tri.light as usize], cos_o[i]) {
+            let light = &scene.lights[tri.light as usize];
+            let w = if s.depth == 0 || s.prev_delta { 1.0 } else { power_heuristic(s.prev_pdf, area_light_pdf(scene, light, s.ray.origin, hits[i].t, cos_o[i].abs())) };
+            s.radiance += s.beta * Vec3::from(light.emission) * w;
+        }
+        if s.depth + 1 >= f.max_depth {
+            s.done = true;
+        } else {
+            cont[i] = true;
+        }
+    }
+    let turn: [bool; LANES] = lanes(|i| !(cos_o[i] >= 0.0));
+    let n = ng.neg_where(&turn);
+    let side = ng.dot(&n);
+    let ns = ng.neg_where(&lanes(|i| !(side[i] >= 0.0)));
+
+    // Next-event estimation on the triangle lights.
+    let key: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| s.key));
+    let base: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| dims::BOUNCE + s.depth * dims::PER_BOUNCE));
+    let u_sel = rng(&key, &lanes(|i| base[i] + dims::LIGHT_SELECT));
+    let lu = rng(&key, &lanes(|i| base[i] + dims::LIGHT_UV));
+    let lv = rng(&key, &lanes(|i| base[i] + dims::LIGHT_UV + 1));
+    let light: [usize; LANES] = lanes(|i| select_light(&scene.light_cdf, u_sel[i]) as usize);
+    let ltri: [usize; LANES] = lanes(|i| scene.lights[light[i]].prim as usize);
+    let q0 = v3(|i| Vec3::from(tris[ltri[i]].p0));
+    let q1 = v3(|i| Vec3::from(tris[ltri[i]].p1));
+    let q2 = v3(|i| Vec3::from(tris[ltri[i]].p2));
+    let lflip: [bool; LANES] = lanes(|i| tris[ltri[i]].flags & tags::FLAG_FLIP_NORMAL != 0);
+    let su: F = lanes(|i| lu[i].sqrt());
+    let (b1, b2): (F, F) = (lanes(|i| 1.0 - su[i]), lanes(|i| lv[i] * su[i]));
+    let bw: F = lanes(|i| 1.0 - b1[i] - b2[i]);
+    let x = V {
+        x: lanes(|i| q0.x[i] * bw[i] + q1.x[i] * b1[i] + q2.x[i] * b2[i]),
+        y: lanes(|i| q0.y[i] * bw[i] + q1.y[i] * b1[i] + q2.y[i] * b2[i]),
+        z: lanes(|i| q0.z[i] * bw[i] + q1.z[i] * b1[i] + q2.z[i] * b2[i]),
+    };
+    let nl = q1.sub(&q0).cross(&q2.sub(&q0)).normalize().neg_where(&lflip);
+    let d = x.sub(&p);
+    let d2 = d.dot(&d);
+    let dist: F = lanes(|i| d2[i].sqrt());
+    let wi = V { x: lanes(|i| d.x[i] / dist[i]), y: lanes(|i| d.y[i] / dist[i]), z: lanes(|i| d.z[i] / dist[i]) };
+    let two: [bool; LANES] = lanes(|i| scene.lights[light[i]].flags & tags::LIGHT_TWO_SIDED != 0);
+    let cl = nl.dot(&wi);
+    let cos_l: F = lanes(|i| if two[i] { (-cl[i]).abs() } else { -cl[i] });
+    let sel: F = lanes(|i| scene.lights[light[i]].select_pdf);
+    let area: F = lanes(|i| scene.lights[light[i]].area);
+    let lpdf: F = lanes(|i| if cos_l[i] <= 0.0 || d2[i] == 0.0 { 0.0 } else { sel[i] * d2[i] / (cos_l[i] * area[i]) });
+    let wn = wi.dot(&n);
+    let c = ns.dot(&wi);
+    let albedo = v3(|i| {
+        let m = &scene.materials[tris[prim[i]].material as usize];
+        Vec3::new(m.albedo[0], m.albedo[1], m.albedo[2])
+    });
+    // diffuse_eval: albedo · (c/π) for c > 0.
+    let k: F = lanes(|i| FRAC_1_PI * c[i]);
+    let fv = V {
+        x: lanes(|i| if c[i] <= 0.0 { 0.0 } else { albedo.x[i] * k[i] }),
+        y: lanes(|i| if c[i] <= 0.0 { 0.0 } else { albedo.y[i] * k[i] }),
+        z: lanes(|i| if c[i] <= 0.0 { 0.0 } else { albedo.z[i] * k[i] }),
+    };
+    // diffuse_pdf and the power heuristic.
+    let bpdf: F = lanes(|i| c[i].max(0.0) * FRAC_1_PI);
+    for i in 0..LANES {
+        if !cont[i] || !(lpdf[i] > 0.0 && wn[i] > 0.0) {
+            continue;
+        }
+        let fvi = fv.at(i);
+        if !(fvi.max_element() > 0.0) {
+            continue;
+        }
+        let Some((_, s)) = &mut st[i] else { continue };
+        s.rays += 1;
+        let w = power_heuristic(lpdf[i], bpdf[i]);
+        let e = Vec3::from(scene.lights[light[i]].emission);
+        shadows[i] = Some(Shadow { ray: spawn_ray(p.at(i), ng.at(i), wi.at(i)), tmax: dist[i] * (1.0 - SHADOW_EPS), radiance: s.beta * fvi * e * (w / lpdf[i]) });
+    }
+    *vx = Vertices { p, ng, n, ns, albedo };
+}
+
+#[inline(always)]
+fn advance_any(_scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
+    let key: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| s.key));
+    let base: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| dims::BOUNCE + s.depth * dims::PER_BOUNCE));
+    let u = rng(&key, &lanes(|i| base[i] + dims::BSDF_UV));
+    let v = rng(&key, &lanes(|i| base[i] + dims::BSDF_UV + 1));
+    // cosine_hemisphere.
+    let r: F = lanes(|i| u[i].sqrt());
+    let phi: F = lanes(|i| 2.0 * PI * v[i]);
+    let z: F = lanes(|i| (1.0 - u[i]).max(0.0).sqrt());
+    let mut lx = [0.0f32; LANES];
+    let mut ly = [0.0f32; LANES];
+    for i in 0..LANES {
+        if cont[i] {
+            let (s, c) = (phi[i].sin(), phi[i].cos());
+            (lx[i], ly[i]) = (r[i] * c, r[i] * s);
+        }
+    }
+    // onb(ns).
+    let ns = &vx.ns;
+    let sg: F = lanes(|i| if ns.z[i] >= 0.0 { 1.0 } else { -1.0 });
+    let a: F = lanes(|i| -1.0 / (sg[i] + ns.z[i]));
+    let b: F = lanes(|i| ns.x[i] * ns.y[i] * a[i]);
+    let t = V { x: lanes(|i| 1.0 + sg[i] * ns.x[i] * ns.x[i] * a[i]), y: lanes(|i| sg[i] * b[i]), z: lanes(|i| -sg[i] * ns.x[i]) };
+    let bb = V { x: b, y: lanes(|i| sg[i] + ns.y[i] * ns.y[i] * a[i]), z: lanes(|i| -ns.y[i]) };
+    let wi = V {
+        x: lanes(|i| t.x[i] * lx[i] + bb.x[i] * ly[i] + ns.x[i] * z[i]),
+        y: lanes(|i| t.y[i] * lx[i] + bb.y[i] * ly[i] + ns.y[i] * z[i]),
+        z: lanes(|i| t.z[i] * lx[i] + bb.z[i] * ly[i] + ns.z[i] * z[i]),
+    }
+    .normalize();
+    let pdf: F = lanes(|i| z[i] * FRAC_1_PI);
+    let wn = wi.dot(&vx.n);
+    for i in 0..LANES {
+        if !cont[i] {
+            continue;
+        }
+        let Some((_, s)) = &mut st[i] else { continue };
+        if pdf[i] <= 0.0 || wn[i] <= 0.0 {
+            s.done = true;
+            continue;
+        }
+        s.beta *= vx.albedo.at(i);
+        s.prev_pdf = pdf[i];
+        s.prev_delta = false;
+        s.ray = spawn_ray(vx.p.at(i), vx.ng.at(i), wi.at(i));
+        s.depth += 1;
+        if s.depth >= RR_DEPTH {
+            let q = s.beta.max_element().min(0.95);
+            let roulette = crate::rng::rng_f32(s.key, base[i] + dims::ROULETTE);
+            if roulette >= q {
+                s.done = true;
+                continue;
+            }
+            s.beta /= q;
+        }
+    }
+}
