@@ -53,26 +53,31 @@ fn image_hash(film: &liar_gpu::film::Film) -> String {
 }
 
 /// Mitsuba 3's row for the Cornell box (its built-in `cornell_box()`, the
-/// same scene, `path` with max_depth 65), when the `mitsuba` Python package
-/// is installed: `scripts/mitsuba_cornell_time.py` renders it in a child
-/// process, and its render time (JIT compilation included: Mitsuba compiles
-/// its kernel on the first render) gives samples/s.
-fn mitsuba_row(root: &Path, spp: u32) -> Result<Row, String> {
+/// same scene, `path` with max_depth 65), or with `bunny` for the bunny
+/// scene (the same box with the bunny for its two boxes), when the
+/// `mitsuba` Python package is installed: `scripts/mitsuba_cornell_time.py`
+/// renders it in a child process, and its render time (JIT compilation
+/// included: Mitsuba compiles its kernel on the first render) gives
+/// samples/s.
+fn mitsuba_row(root: &Path, scene: &'static str, spp: u32, bunny: Option<&Path>) -> Result<Row, String> {
     let variant = std::env::var("LIAR_MITSUBA_VARIANT").unwrap_or_else(|_| "llvm_ad_rgb".into());
-    let out = std::process::Command::new("python3")
-        .arg(root.join("scripts/mitsuba_cornell_time.py"))
-        .arg(spp.to_string())
-        .arg(&variant)
+    let mut cmd = std::process::Command::new("python3");
+    cmd.arg(root.join("scripts/mitsuba_cornell_time.py")).arg(spp.to_string()).arg(&variant);
+    if let Some(ply) = bunny {
+        cmd.arg("--bunny").arg(ply);
+    }
+    let out = cmd
         .output()
         .map_err(|e| format!("python3: {e}"))?;
     let text = String::from_utf8_lossy(&out.stdout);
-    let line = text.lines().find(|l| l.starts_with("mitsuba ")).ok_or_else(|| {
+    // Mitsuba's log lines (colour codes included) may share stdout.
+    let line = text.lines().find_map(|l| l.find("mitsuba ").map(|k| &l[k..])).ok_or_else(|| {
         let err = String::from_utf8_lossy(&out.stderr);
         err.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("no output").trim().to_string()
     })?;
     let secs: f64 = line.split(" s render").next().and_then(|a| a.rsplit(' ').next()).and_then(|x| x.parse().ok()).ok_or(format!("unreadable: {line}"))?;
     let samples = 256.0 * 256.0 * spp as f64;
-    Ok(Row { scene: "cornell box", device: format!("Mitsuba 3 {variant} (CPU, its own threads)"), spp, samples_s: samples / secs, rays_s: f64::NAN, wall: secs, gpu: None })
+    Ok(Row { scene, device: format!("Mitsuba 3 {variant} (CPU, its own threads)"), spp, samples_s: samples / secs, rays_s: f64::NAN, wall: secs, gpu: None })
 }
 
 struct Row {
@@ -135,8 +140,9 @@ fn main() {
                 gpu: None,
             });
         }
-        if *name == "cornell box" && !cpu_only_liar {
-            match mitsuba_row(root, cpu_spp) {
+        if !cpu_only_liar {
+            let bunny = if *name == "cornell box" { None } else { liar_gpu::bench_util::shared_bunny() };
+            match mitsuba_row(root, name, cpu_spp, bunny.as_deref()) {
                 Ok(r) => rows.push(r),
                 Err(e) => println!("(Mitsuba row skipped: {e})"),
             }

@@ -192,14 +192,29 @@ mod avx2 {
         sh: RayShear,
     }
 
+    /// The ray's reciprocal direction (`safe_inverse`) and shear
+    /// (`ray_shear`) from one eight-wide division: the same quotients.
     #[inline]
     #[target_feature(enable = "avx2")]
     fn splat_ray(ray: &Ray) -> Ray8 {
-        let inv = safe_inverse(ray.dir);
+        let d = ray.dir.to_array();
+        let a = ray.dir.abs();
+        let kz = if a.x > a.y { if a.x > a.z { 0 } else { 2 } } else if a.y > a.z { 1 } else { 2 };
+        let kx = (kz + 1) % 3;
+        let ky = (kx + 1) % 3;
+        let num = [1.0, 1.0, 1.0, d[kx], d[ky], 1.0, 1.0, 1.0];
+        let den = [d[0], d[1], d[2], d[kz], d[kz], d[kz], 1.0, 1.0];
+        let mut q = [0.0f32; WIDTH];
+        // SAFETY: eight f32 each (unaligned loads and store).
+        unsafe { _mm256_storeu_ps(q.as_mut_ptr(), _mm256_div_ps(_mm256_loadu_ps(num.as_ptr()), _mm256_loadu_ps(den.as_ptr()))) };
+        let inv = |k: usize| if d[k].abs() < 1e-30 { if d[k].is_sign_negative() { -1e30 } else { 1e30 } } else { q[k] };
+        let sh = RayShear { kx, ky, kz, sx: q[3], sy: q[4], sz: q[5] };
+        debug_assert_eq!(sh.sx.to_bits(), ray_shear(ray.dir).sx.to_bits());
+        debug_assert_eq!(inv(0).to_bits(), safe_inverse(ray.dir).x.to_bits());
         Ray8 {
             o: [_mm256_set1_ps(ray.origin.x), _mm256_set1_ps(ray.origin.y), _mm256_set1_ps(ray.origin.z)],
-            inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
-            sh: ray_shear(ray.dir),
+            inv: [_mm256_set1_ps(inv(0)), _mm256_set1_ps(inv(1)), _mm256_set1_ps(inv(2))],
+            sh,
         }
     }
 
