@@ -128,35 +128,31 @@ pub fn render_tile_sums(
     tile: &TileFn,
 ) -> u64 {
     let (w, h) = (scene.frame.width, scene.frame.height);
+    let end = first_sample + spp;
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE)).flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty))).collect();
-    let mut rays = 0u64;
-    for (s0, s1) in blocks(first_sample, first_sample + spp) {
-        let n = s1 - s0;
-        let results: Vec<(Vec<[[f32; 4]; 2]>, u64)> = pool.install(|| {
-            tiles
-                .par_iter()
-                .map(|&(tx, ty)| {
-                    let (x0, y0) = (tx * TILE, ty * TILE);
-                    let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-                    let out = tile(Tile { x0, y0, x1, y1 }, s0, n);
-                    progress(((x1 - x0) * (y1 - y0) * n) as u64);
-                    out
-                })
-                .collect()
-        });
-        for (&(tx, ty), (sums, r)) in tiles.iter().zip(results) {
-            rays += r;
+    // A task is a tile through all its blocks, into an accumulator of its
+    // own, added to the image's when done: exact sums do not depend on the
+    // order of the additions, and no thread waits for the others between
+    // blocks.
+    let shared = std::sync::Mutex::new((acc, 0u64));
+    pool.install(|| {
+        tiles.par_iter().for_each(|&(tx, ty)| {
             let (x0, y0) = (tx * TILE, ty * TILE);
-            let x1 = (x0 + TILE).min(w);
-            let mut k = 0;
-            for y in y0..(y0 + TILE).min(h) {
-                for x in x0..x1 {
-                    let [s, q] = sums[k];
-                    acc.add_block((y * w + x) as usize, s, q);
-                    k += 1;
+            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let mut local = Accum::new(x1 - x0, y1 - y0, first_sample, end);
+            let mut rays = 0u64;
+            for (s0, s1) in blocks(first_sample, end) {
+                let (sums, r) = tile(Tile { x0, y0, x1, y1 }, s0, s1 - s0);
+                rays += r;
+                for (k, [s, q]) in sums.into_iter().enumerate() {
+                    local.add_block(k, s, q);
                 }
+                progress(((x1 - x0) * (y1 - y0) * (s1 - s0)) as u64);
             }
-        }
-    }
-    rays
+            let mut g = shared.lock().unwrap_or_else(|e| e.into_inner());
+            g.0.merge_at(&local, x0, y0);
+            g.1 += rays;
+        })
+    });
+    shared.into_inner().unwrap_or_else(|e| e.into_inner()).1
 }

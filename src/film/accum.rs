@@ -87,24 +87,31 @@ impl Accum {
     /// sample ranges (the caller checks that they are adjacent).
     pub fn merge(&mut self, other: &Accum) {
         assert_eq!((self.width, self.height), (other.width, other.height));
-        for (i, (a, b)) in self.window.iter_mut().zip(&other.window).enumerate() {
+        self.merge_at(other, 0, 0);
+    }
+
+    /// Adds `other`, a smaller accumulator (a tile), to the pixels from
+    /// (x0, y0) on. Exact: the order of merges does not change any value.
+    pub fn merge_at(&mut self, other: &Accum, x0: u32, y0: u32) {
+        assert!(x0 + other.width <= self.width && y0 + other.height <= self.height);
+        let at = |j: usize| ((y0 + j as u32 / other.width) * self.width + x0 + j as u32 % other.width) as usize;
+        for (j, b) in other.window.iter().enumerate() {
+            let i = at(j);
             for c in 0..CHANNELS {
-                match a[c].checked_add(b[c]) {
-                    Some(s) => a[c] = s,
+                match self.window[i][c].checked_add(b[c]) {
+                    Some(s) => self.window[i][c] = s,
                     None => {
                         let entry = self.wide.entry((i as u32, c as u8)).or_insert([0; WIDE_LIMBS]);
                         super::exact::wide_add_window(entry, b[c]);
                     }
                 }
             }
+            self.rays[i] += other.rays[j];
         }
-        for (k, w) in &other.wide {
-            wide_add(self.wide.entry(*k).or_insert([0; WIDE_LIMBS]), w);
+        for (&(j, c), w) in &other.wide {
+            wide_add(self.wide.entry((at(j as usize) as u32, c)).or_insert([0; WIDE_LIMBS]), w);
         }
-        for (a, b) in self.rays.iter_mut().zip(&other.rays) {
-            *a += b;
-        }
-        self.non_finite.extend(&other.non_finite);
+        self.non_finite.extend(other.non_finite.iter().map(|&j| at(j as usize) as u32));
         self.sample_start = self.sample_start.min(other.sample_start);
         self.sample_end = self.sample_end.max(other.sample_end);
     }
@@ -162,6 +169,31 @@ mod tests {
         }
         assert_eq!(m.to_film(), whole.to_film());
         assert_eq!(m.rays[0], 10);
+    }
+
+    #[test]
+    fn tiles_merged_at_their_place_equal_one_accumulation() {
+        // A 3×2 image from a 2×2 tile at x 0 and a 1×2 tile at x 2, with
+        // values that need the wide part and a NaN.
+        let vals = [0.3f32, f32::MAX / 2.0, 2.5e-20, f32::MAX / 2.0, 7.0, f32::NAN];
+        let mut whole = Accum::new(3, 2, 0, 16);
+        let (mut left, mut right) = (Accum::new(2, 2, 0, 16), Accum::new(1, 2, 0, 16));
+        for (k, &x) in vals.iter().cycle().take(24).enumerate() {
+            let (px, py) = (k as u32 % 3, (k as u32 / 3) % 2);
+            whole.add_block((py * 3 + px) as usize, [x, x, 1.0, 1.0], [x; 4]);
+            if px < 2 { left.add_block((py * 2 + px) as usize, [x, x, 1.0, 1.0], [x; 4]) } else { right.add_block(py as usize, [x, x, 1.0, 1.0], [x; 4]) }
+        }
+        let mut m = Accum::new(3, 2, 0, 16);
+        m.merge_at(&right, 2, 0);
+        m.merge_at(&left, 0, 0);
+        for i in 0..6 {
+            for c in 0..CHANNELS {
+                assert_eq!(m.value(i, c).to_bits(), whole.value(i, c).to_bits(), "pixel {i} channel {c}");
+            }
+        }
+        assert_eq!(m.rays, whole.rays);
+        assert_eq!(m.non_finite, whole.non_finite);
+        assert!(!m.wide.is_empty() && !m.non_finite.is_empty());
     }
 
     #[test]
