@@ -252,9 +252,11 @@ mod avx2 {
     /// The leaf's triangles eight at a time, lane k the exact arithmetic of
     /// `intersect_triangle` for triangle k; hits merged in lane order by
     /// the (t, primitive id) rule; then the other primitives one by one.
+    /// (`CALLER` only makes one copy per traversal loop, so that each has
+    /// one call site and is inlined there.)
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn intersect_leaf(scene: &SceneData, b8: &Bvh8, leaf: &Leaf8, ray: &Ray, r: &Ray8, hit: &mut Hit) {
+    fn intersect_leaf<const CALLER: u8>(scene: &SceneData, b8: &Bvh8, leaf: &Leaf8, ray: &Ray, r: &Ray8, hit: &mut Hit) {
         if leaf.triangles > 0 {
             let sh = &r.sh;
             let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);
@@ -347,7 +349,7 @@ mod avx2 {
         let (mut child, mut leaf) = (0u32, 0u32);
         loop {
             if leaf != 0 {
-                intersect_leaf(scene, b8, &b8.leaves[child as usize], ray, &r, &mut hit);
+                intersect_leaf::<0>(scene, b8, &b8.leaves[child as usize], ray, &r, &mut hit);
             } else {
                 let n = &b8.nodes[child as usize];
                 let (near, mut mask) = enter8(n, &r, hit.t);
@@ -401,7 +403,7 @@ mod avx2 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if (n.leaf_mask >> lane) & 1 != 0 {
-                    intersect_leaf(scene, b8, &b8.leaves[n.child[lane] as usize], ray, &r, &mut hit);
+                    intersect_leaf::<1>(scene, b8, &b8.leaves[n.child[lane] as usize], ray, &r, &mut hit);
                     if hit.prim != tags::NONE {
                         return hit;
                     }
