@@ -157,8 +157,8 @@ impl Bvh8 {
     }
 }
 
-/// Nearest hit (`any`: some hit) before `tmax`. Only call when
-/// [`available`] said yes.
+/// Nearest hit (`any`: some hit, its t and primitive, no barycentrics)
+/// before `tmax`. Only call when [`available`] said yes.
 pub fn traverse_bvh8(scene: &SceneData, b8: &Bvh8, ray: &Ray, tmax: f32, any: bool) -> Hit {
     #[cfg(target_arch = "x86_64")]
     {
@@ -252,11 +252,13 @@ mod avx2 {
     /// The leaf's triangles eight at a time, lane k the exact arithmetic of
     /// `intersect_triangle` for triangle k; hits merged in lane order by
     /// the (t, primitive id) rule; then the other primitives one by one.
-    /// (`CALLER` only makes one copy per traversal loop, so that each has
-    /// one call site and is inlined there.)
+    /// `ANY` (shadow rays): some triangle before `hit.t` (a miss so far)
+    /// ends it, with no barycentrics and no merging; the same triangles
+    /// count as hits as in the closest-hit test. (One copy per traversal
+    /// loop, each with one call site, so that both are inlined.)
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn intersect_leaf<const CALLER: u8>(scene: &SceneData, b8: &Bvh8, leaf: &Leaf8, ray: &Ray, r: &Ray8, hit: &mut Hit) {
+    fn intersect_leaf<const ANY: bool>(scene: &SceneData, b8: &Bvh8, leaf: &Leaf8, ray: &Ray, r: &Ray8, hit: &mut Hit) {
         if leaf.triangles > 0 {
             let sh = &r.sh;
             let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);
@@ -286,6 +288,21 @@ mod avx2 {
                     _mm256_mul_ps(w, _mm256_mul_ps(sz, cz)),
                 );
                 let t = _mm256_div_ps(t_scaled, det);
+                if ANY {
+                    // The closest-hit rule takes t < hit.t while nothing is
+                    // hit yet (t = hit.t = tmax only breaks ties between hits).
+                    let ok = _mm256_and_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(t, zero), _mm256_cmp_ps::<_CMP_LT_OQ>(t, _mm256_set1_ps(hit.t)));
+                    let m = mask & _mm256_movemask_ps(ok) as u32;
+                    if m != 0 && hit.prim == tags::NONE {
+                        let lane = m.trailing_zeros() as usize;
+                        let mut ts = [0.0f32; WIDTH];
+                        // SAFETY: eight f32 (unaligned store).
+                        unsafe { _mm256_storeu_ps(ts.as_mut_ptr(), t) };
+                        *hit = Hit { t: ts[lane], prim: leaf.prim[lane], u: 0.0, v: 0.0, inst: tags::NONE };
+                        return;
+                    }
+                    mask = 0;
+                }
                 let ok = _mm256_and_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(t, zero), _mm256_cmp_ps::<_CMP_LE_OQ>(t, _mm256_set1_ps(hit.t)));
                 mask &= _mm256_movemask_ps(ok) as u32;
                 if mask != 0 {
@@ -349,7 +366,7 @@ mod avx2 {
         let (mut child, mut leaf) = (0u32, 0u32);
         loop {
             if leaf != 0 {
-                intersect_leaf::<0>(scene, b8, &b8.leaves[child as usize], ray, &r, &mut hit);
+                intersect_leaf::<false>(scene, b8, &b8.leaves[child as usize], ray, &r, &mut hit);
             } else {
                 let n = &b8.nodes[child as usize];
                 let (near, mut mask) = enter8(n, &r, hit.t);
@@ -403,7 +420,7 @@ mod avx2 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if (n.leaf_mask >> lane) & 1 != 0 {
-                    intersect_leaf::<1>(scene, b8, &b8.leaves[n.child[lane] as usize], ray, &r, &mut hit);
+                    intersect_leaf::<true>(scene, b8, &b8.leaves[n.child[lane] as usize], ray, &r, &mut hit);
                     if hit.prim != tags::NONE {
                         return hit;
                     }

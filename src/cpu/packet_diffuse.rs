@@ -107,6 +107,37 @@ fn rng(key: &[u32; LANES], dim: &[u32; LANES]) -> F {
     lanes(|i| (u[i] >> 8) as f32 * (1.0 / 16777216.0))
 }
 
+/// `power_heuristic(a[i], b[i])` per lane: the same division (of the
+/// smaller pdf by the larger) and the same result as its branches.
+#[inline(always)]
+fn power_heuristics(a: &F, b: &F) -> F {
+    let ge: [bool; LANES] = lanes(|i| a[i] >= b[i]);
+    let num: F = lanes(|i| if ge[i] { b[i] } else { a[i] });
+    let den: F = lanes(|i| if ge[i] { a[i] } else { b[i] });
+    let r: F = lanes(|i| num[i] / den[i]);
+    let rr: F = lanes(|i| r[i] * r[i]);
+    lanes(|i| if ge[i] { if a[i] == 0.0 { 0.0 } else { 1.0 / (1.0 + rr[i]) } } else { rr[i] / (1.0 + rr[i]) })
+}
+
+/// `select_light(cdf, u[i])` per lane. The CDF is non-decreasing (a
+/// normalised running sum), so the binary search's answer, the first
+/// index below the last whose entry exceeds u, is the count of entries
+/// below the last that do not; counted in lanes for a few lights.
+#[inline(always)]
+fn select_lights(cdf: &[f32], u: &F) -> [usize; LANES] {
+    if cdf.len() > 16 {
+        return lanes(|i| select_light(cdf, u[i]) as usize);
+    }
+    let mut n = [0usize; LANES];
+    for &c in &cdf[..cdf.len() - 1] {
+        for i in 0..LANES {
+            n[i] += (c <= u[i]) as usize;
+        }
+    }
+    debug_assert!((0..LANES).all(|i| n[i] == select_light(cdf, u[i]) as usize));
+    n
+}
+
 /// True when every surface of the scene is a diffuse, flat-shaded world
 /// triangle and every light a triangle light, with no sky: then [`shade`]
 /// and [`advance`] serve every path.
@@ -243,7 +274,7 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
     let u_sel = rng(&key, &lanes(|i| base[i] + dims::LIGHT_SELECT));
     let lu = rng(&key, &lanes(|i| base[i] + dims::LIGHT_UV));
     let lv = rng(&key, &lanes(|i| base[i] + dims::LIGHT_UV + 1));
-    let light: [usize; LANES] = lanes(|i| select_light(&scene.light_cdf, u_sel[i]) as usize);
+    let light = select_lights(&scene.light_cdf, &u_sel);
     let ltri: [usize; LANES] = lanes(|i| scene.lights[light[i]].prim as usize);
     let q0 = v3(|i| Vec3::from(tris[ltri[i]].p0));
     let q1 = v3(|i| Vec3::from(tris[ltri[i]].p1));
@@ -283,6 +314,7 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
     };
     // diffuse_pdf and the power heuristic.
     let bpdf: F = lanes(|i| c[i].max(0.0) * FRAC_1_PI);
+    let w = power_heuristics(&lpdf, &bpdf);
     for i in 0..LANES {
         if !cont[i] || !(lpdf[i] > 0.0 && wn[i] > 0.0) {
             continue;
@@ -293,7 +325,7 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
         }
         let Some((_, s)) = &mut st[i] else { continue };
         s.rays += 1;
-        let w = power_heuristic(lpdf[i], bpdf[i]);
+        let w = w[i];
         let e = Vec3::from(scene.lights[light[i]].emission);
         shadows[i] = Some(Shadow { ray: spawn_ray(p.at(i), ng.at(i), wi.at(i)), tmax: dist[i] * (1.0 - SHADOW_EPS), radiance: s.beta * fvi * e * (w / lpdf[i]) });
     }
