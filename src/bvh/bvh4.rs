@@ -110,28 +110,37 @@ impl Bvh4 {
     /// The primitives of the subtree at `k`, in the BVH2's order: the
     /// triangles' corners into the SIMD lanes, the rest into `others`.
     fn make_leaf(&mut self, bvh: &Bvh, triangles: &[Triangle], k: u32) -> u32 {
-        let mut prims = Vec::with_capacity(LEAF_PRIMS);
-        gather_prims(bvh, k, &mut prims);
+        let others_first = self.others.len() as u32;
+        let tris = leaf_prims(bvh, triangles, k, &mut self.others);
         let inf = Vec4::splat(f32::INFINITY);
-        let mut leaf = Leaf4 { v: [[inf; 3]; 3], prim: [tags::NONE; 4], triangles: 0, others_first: self.others.len() as u32, others_count: 0 };
-        for p in prims {
-            let Some(t) = triangles.get(p as usize) else {
-                self.others.push(p);
-                leaf.others_count += 1;
-                continue;
-            };
-            let lane = leaf.triangles as usize;
+        let mut leaf = Leaf4 { v: [[inf; 3]; 3], prim: [tags::NONE; 4], triangles: tris.len() as u32, others_first, others_count: self.others.len() as u32 - others_first };
+        for (lane, (p, corners)) in tris.into_iter().enumerate() {
             leaf.prim[lane] = p;
-            for (corner, q) in [t.p0, t.p1, t.p2].iter().enumerate() {
-                for axis in 0..3 {
-                    leaf.v[corner][axis][lane] = q[axis];
+            for (corner, q) in corners.iter().enumerate() {
+                for (axis, &x) in q.iter().enumerate() {
+                    leaf.v[corner][axis][lane] = x;
                 }
             }
-            leaf.triangles += 1;
         }
         self.leaves.push(leaf);
         (self.leaves.len() - 1) as u32
     }
+}
+
+/// The primitives of the subtree at `k`, in the BVH2's order: its
+/// triangles as (id, corners) for a wide leaf's lanes; the ids of the
+/// others (spheres, disks) appended to `others`.
+pub(crate) fn leaf_prims(bvh: &Bvh, triangles: &[Triangle], k: u32, others: &mut Vec<u32>) -> Vec<(u32, [[f32; 3]; 3])> {
+    let mut prims = Vec::new();
+    gather_prims(bvh, k, &mut prims);
+    let mut tris = Vec::with_capacity(prims.len());
+    for p in prims {
+        match triangles.get(p as usize) {
+            Some(t) => tris.push((p, [t.p0, t.p1, t.p2])),
+            None => others.push(p),
+        }
+    }
+    tris
 }
 
 /// Primitive references under each BVH2 node.

@@ -13,7 +13,7 @@
 
 use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
 use super::Bvh;
-use crate::geometry::triangle::{ray_shear, RayShear};
+use crate::geometry::triangle::{ray_shear, shear_axes, RayShear};
 use crate::geometry::Ray;
 use crate::layout::{tags, Triangle};
 use crate::scene_data::SceneData;
@@ -127,30 +127,17 @@ impl Bvh8 {
     }
 
     fn make_leaf(&mut self, bvh: &Bvh, triangles: &[Triangle], k: u32) -> u32 {
-        let mut prims = Vec::with_capacity(LEAF8_PRIMS);
-        super::bvh4::gather_prims(bvh, k, &mut prims);
+        let others_first = self.others.len() as u32;
+        let tris = super::bvh4::leaf_prims(bvh, triangles, k, &mut self.others);
         let inf = [f32::INFINITY; WIDTH];
-        let mut leaf = Leaf8 {
-            v: [[inf; 3]; 3],
-            prim: [tags::NONE; WIDTH],
-            triangles: 0,
-            others_first: self.others.len() as u32,
-            others_count: 0,
-        };
-        for p in prims {
-            let Some(t) = triangles.get(p as usize) else {
-                self.others.push(p);
-                leaf.others_count += 1;
-                continue;
-            };
-            let lane = leaf.triangles as usize;
+        let mut leaf = Leaf8 { v: [[inf; 3]; 3], prim: [tags::NONE; WIDTH], triangles: tris.len() as u32, others_first, others_count: self.others.len() as u32 - others_first };
+        for (lane, (p, corners)) in tris.into_iter().enumerate() {
             leaf.prim[lane] = p;
-            for (corner, q) in [t.p0, t.p1, t.p2].iter().enumerate() {
-                for axis in 0..3 {
-                    leaf.v[corner][axis][lane] = q[axis];
+            for (corner, q) in corners.iter().enumerate() {
+                for (axis, &x) in q.iter().enumerate() {
+                    leaf.v[corner][axis][lane] = x;
                 }
             }
-            leaf.triangles += 1;
         }
         self.leaves.push(leaf);
         (self.leaves.len() - 1) as u32
@@ -198,10 +185,7 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     fn splat_ray(ray: &Ray) -> Ray8 {
         let d = ray.dir.to_array();
-        let a = ray.dir.abs();
-        let kz = if a.x > a.y { if a.x > a.z { 0 } else { 2 } } else if a.y > a.z { 1 } else { 2 };
-        let kx = (kz + 1) % 3;
-        let ky = (kx + 1) % 3;
+        let (kx, ky, kz) = shear_axes(ray.dir);
         let num = [1.0, 1.0, 1.0, d[kx], d[ky], 1.0, 1.0, 1.0];
         let den = [d[0], d[1], d[2], d[kz], d[kz], d[kz], 1.0, 1.0];
         let mut q = [0.0f32; WIDTH];

@@ -19,8 +19,10 @@ use crate::scene_data::SceneData;
 pub const LANES: usize = 8;
 
 /// Samples `s0 .. s0 + n` of every pixel of `t`, summed per pixel in sample
-/// order (the [`super::render::TileFn`] of the path tracer).
-pub fn path_tile(scene: &SceneData, t: Tile, s0: u32, n: u32) -> (Vec<[[f32; 4]; 2]>, u64) {
+/// order (the [`super::render::TileFn`] of the path tracer). `simd`: the
+/// scene is one for the SIMD stages (`packet_diffuse::applies`, decided
+/// once per render by the caller).
+pub fn path_tile(scene: &SceneData, simd: bool, t: Tile, s0: u32, n: u32) -> (Vec<[[f32; 4]; 2]>, u64) {
     let (tw, th) = (t.x1 - t.x0, t.y1 - t.y0);
     let total = (tw * th * n) as usize;
     // Path j is pixel j / n (row by row), sample s0 + j % n.
@@ -32,11 +34,13 @@ pub fn path_tile(scene: &SceneData, t: Tile, s0: u32, n: u32) -> (Vec<[[f32; 4];
     let mut lanes: [Option<(usize, PathState)>; LANES] = [None; LANES];
     let mut next = 0usize;
     let mut hits = [Hit::miss(0.0); LANES];
-    let mut shaded: [Option<(Vertex, Option<Shadow>)>; LANES] = [None; LANES];
-    let simd = super::packet_diffuse::applies(scene);
-    let mut vx = super::packet_diffuse::Vertices::new();
+    // Between the stages: which lanes go on to BSDF sampling, their shadow
+    // rays, and their vertices (per lane for the scalar stages, in lanes
+    // for the SIMD ones).
     let mut cont = [false; LANES];
     let mut shadows: [Option<Shadow>; LANES] = [None; LANES];
+    let mut vertices: [Option<Vertex>; LANES] = [None; LANES];
+    let mut vx = super::packet_diffuse::Vertices::new();
     loop {
         let mut any = false;
         for lane in lanes.iter_mut() {
@@ -57,42 +61,31 @@ pub fn path_tile(scene: &SceneData, t: Tile, s0: u32, n: u32) -> (Vec<[[f32; 4];
         }
         if simd {
             super::packet_diffuse::shade(scene, &mut lanes, &hits, &mut vx, &mut cont, &mut shadows);
-            for (lane, sh) in lanes.iter_mut().zip(&shadows) {
-                if let (Some((_, st)), Some(sh)) = (lane, sh) {
-                    if !occluded(scene, &sh.ray, sh.tmax) {
-                        st.radiance += sh.radiance;
-                    }
-                }
-            }
-            super::packet_diffuse::advance(scene, &mut lanes, &vx, &cont);
-            for lane in lanes.iter_mut() {
-                if let Some((j, st)) = lane {
-                    if st.done {
-                        results[*j] = (st.radiance, st.rays);
-                        *lane = None;
-                    }
-                }
-            }
-            continue;
-        }
-        for ((lane, hit), out) in lanes.iter_mut().zip(&hits).zip(shaded.iter_mut()) {
-            *out = None;
-            if let Some((_, st)) = lane {
-                *out = path_shade(scene, st, hit);
+        } else {
+            for i in 0..LANES {
+                let out = lanes[i].as_mut().and_then(|(_, st)| path_shade(scene, st, &hits[i]));
+                cont[i] = out.is_some();
+                (vertices[i], shadows[i]) = out.map_or((None, None), |(v, sh)| (Some(v), sh));
             }
         }
-        for (lane, out) in lanes.iter_mut().zip(&shaded) {
-            if let (Some((_, st)), Some((_, Some(sh)))) = (lane, out) {
+        for (lane, sh) in lanes.iter_mut().zip(&shadows) {
+            if let (Some((_, st)), Some(sh)) = (lane, sh) {
                 if !occluded(scene, &sh.ray, sh.tmax) {
                     st.radiance += sh.radiance;
                 }
             }
         }
-        for (lane, out) in lanes.iter_mut().zip(&shaded) {
-            if let Some((j, st)) = lane {
-                if let Some((v, _)) = out {
+        if simd {
+            super::packet_diffuse::advance(scene, &mut lanes, &vx, &cont);
+        } else {
+            for (lane, v) in lanes.iter_mut().zip(&vertices) {
+                if let (Some((_, st)), Some(v)) = (lane, v) {
                     path_continue(scene, st, v);
                 }
+            }
+        }
+        for lane in lanes.iter_mut() {
+            if let Some((j, st)) = lane {
                 if st.done {
                     results[*j] = (st.radiance, st.rays);
                     *lane = None;

@@ -21,11 +21,10 @@ use glam::Vec3;
 use super::packet::LANES;
 use crate::bvh::Hit;
 use crate::geometry::ray::spawn_ray;
-use crate::integrator::path::{PathState, Shadow, RR_DEPTH, SHADOW_EPS};
+use crate::integrator::path::{add_emission, russian_roulette, PathState, Shadow, SHADOW_EPS};
 use crate::layout::tags;
-use crate::lights::{area_light_pdf, emits_towards, select_light};
+use crate::lights::select_light;
 use crate::rng::{dims, pcg_hash};
-use crate::sampling::power_heuristic;
 use crate::scene_data::SceneData;
 
 type F = [f32; LANES];
@@ -251,12 +250,7 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
             continue;
         }
         // Emission (rare: the path found a light), as path_shade adds it.
-        let tri = &tris[prim[i]];
-        if tri.light != tags::NONE && emits_towards(&scene.lights[tri.light as usize], cos_o[i]) {
-            let light = &scene.lights[tri.light as usize];
-            let w = if s.depth == 0 || s.prev_delta { 1.0 } else { power_heuristic(s.prev_pdf, area_light_pdf(scene, light, s.ray.origin, hits[i].t, cos_o[i].abs())) };
-            s.radiance += s.beta * Vec3::from(light.emission) * w;
-        }
+        add_emission(scene, s, tris[prim[i]].light, hits[i].t, cos_o[i]);
         if s.depth + 1 >= f.max_depth {
             s.done = true;
         } else {
@@ -379,14 +373,6 @@ fn advance_any(_scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES],
         s.prev_delta = false;
         s.ray = spawn_ray(vx.p.at(i), vx.ng.at(i), wi.at(i));
         s.depth += 1;
-        if s.depth >= RR_DEPTH {
-            let q = s.beta.max_element().min(0.95);
-            let roulette = crate::rng::rng_f32(s.key, base[i] + dims::ROULETTE);
-            if roulette >= q {
-                s.done = true;
-                continue;
-            }
-            s.beta /= q;
-        }
+        russian_roulette(s, base[i]);
     }
 }

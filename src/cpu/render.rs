@@ -45,7 +45,8 @@ pub fn render_cpu_exact(
     let end = first_sample.checked_add(spp).ok_or("sample range overflows u32")?;
     let mut acc = Accum::new(scene.frame.width, scene.frame.height, first_sample, end);
     let start = Instant::now();
-    let rays = render_tile_sums(scene, &mut acc, first_sample, spp, &pool, progress, &|t, s0, n| super::packet::path_tile(scene, t, s0, n));
+    let simd = super::packet_diffuse::applies(scene);
+    let rays = render_tile_sums(scene, &mut acc, first_sample, spp, &pool, progress, &|t, s0, n| super::packet::path_tile(scene, simd, t, s0, n));
     let (w, h) = (scene.frame.width as u64, scene.frame.height as u64);
     let stats = RenderStats { samples: w * h * spp as u64, rays, seconds: start.elapsed().as_secs_f64() };
     Ok((acc, stats))

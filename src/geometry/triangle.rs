@@ -25,11 +25,18 @@ pub struct RayShear {
     pub sz: f32,
 }
 
-pub fn ray_shear(dir: Vec3) -> RayShear {
+/// The watertight test's axes: kz the direction's dominant one, then the
+/// next two in cyclic order.
+#[inline(always)]
+pub fn shear_axes(dir: Vec3) -> (usize, usize, usize) {
     let a = dir.abs();
     let kz = if a.x > a.y { if a.x > a.z { 0 } else { 2 } } else if a.y > a.z { 1 } else { 2 };
     let kx = (kz + 1) % 3;
-    let ky = (kx + 1) % 3;
+    (kx, (kx + 1) % 3, kz)
+}
+
+pub fn ray_shear(dir: Vec3) -> RayShear {
+    let (kx, ky, kz) = shear_axes(dir);
     let d = dir.to_array();
     RayShear { kx, ky, kz, sx: d[kx] / d[kz], sy: d[ky] / d[kz], sz: 1.0 / d[kz] }
 }

@@ -127,11 +127,7 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
     let s = surface_hit(scene, hit, ray.origin, ray.dir);
     let wo = -ray.dir;
     let cos_o = s.n.dot(wo);
-    if s.light != tags::NONE && emits_towards(&scene.lights[s.light as usize], cos_o) {
-        let light = &scene.lights[s.light as usize];
-        let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, area_light_pdf(scene, light, ray.origin, hit.t, cos_o.abs())) };
-        st.radiance += st.beta * Vec3::from(light.emission) * w;
-    }
+    add_emission(scene, st, s.light, hit.t, cos_o);
     if depth + 1 >= f.max_depth {
         st.done = true;
         return None;
@@ -184,10 +180,30 @@ pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
     st.prev_delta = bs.delta;
     st.ray = spawn_ray(v.p, v.ng, bs.wi);
     st.depth += 1;
+    russian_roulette(st, base);
+}
 
+/// The emission of area light `light` (`tags::NONE`: none) that the path's
+/// ray found at distance `t`, seen under cos θ = `cos_o`, MIS-weighted
+/// against light sampling unless it is the camera's or a delta bounce's.
+#[inline(always)]
+pub fn add_emission(scene: &SceneData, st: &mut PathState, light: u32, t: f32, cos_o: f32) {
+    if light == tags::NONE || !emits_towards(&scene.lights[light as usize], cos_o) {
+        return;
+    }
+    let light = &scene.lights[light as usize];
+    let w = if st.depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, area_light_pdf(scene, light, st.ray.origin, t, cos_o.abs())) };
+    st.radiance += st.beta * Vec3::from(light.emission) * w;
+}
+
+/// Russian roulette once the path has `RR_DEPTH` scattering events (after
+/// the bounce whose dimensions start at `base`): survival with probability
+/// min(max β, 0.95), and β divided by it.
+#[inline(always)]
+pub fn russian_roulette(st: &mut PathState, base: u32) {
     if st.depth >= RR_DEPTH {
         let q = st.beta.max_element().min(0.95);
-        if rng_f32(key, base + dims::ROULETTE) >= q {
+        if rng_f32(st.key, base + dims::ROULETTE) >= q {
             st.done = true;
             return;
         }

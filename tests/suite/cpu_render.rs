@@ -154,7 +154,7 @@ fn the_packet_driver_gives_the_bits_of_one_path_at_a_time() {
         let mut one = Accum::new(w, h, 0, 20);
         render_tiles(&scene, &mut one, 0, 20, &pool, &|_| {}, &|x, y, s| trace_path(&scene, x, y, s));
         let mut packets = Accum::new(w, h, 0, 20);
-        render_tile_sums(&scene, &mut packets, 0, 20, &pool, &|_| {}, &|t: Tile, s0, n| liar_gpu::cpu::path_tile(&scene, t, s0, n));
+        render_tile_sums(&scene, &mut packets, 0, 20, &pool, &|_| {}, &|t: Tile, s0, n| liar_gpu::cpu::path_tile(&scene, simd, t, s0, n));
         assert_eq!(one.to_film().mean(), packets.to_film().mean(), "{name}");
         let default = liar_gpu::cpu::render_cpu(&scene, 0, 20, Some(2), &|_| {}).unwrap().0;
         assert_eq!(default.mean(), one.to_film().mean(), "{name}: render_cpu is the packet driver");
