@@ -53,6 +53,9 @@ fn rates(device: &str, traced: u32, st: &PassStats, lookups: Option<(u64, f64)>)
     }
 }
 
+/// Rebuilds of the global grid timed for its row (the best is printed).
+const GRID_ROUNDS: usize = 5;
+
 fn main() {
     let count: u32 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(1_000_000);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -85,10 +88,20 @@ fn main() {
         let _ = m.lookup_test(&p, &qs).unwrap();
         // Each test query walks its neighbours twice (count, box estimate).
         rates(gpu, count, &st, Some((2 * qs.len() as u64, t.elapsed().as_secs_f64())));
-        let steps = m.profile_global_grid(&p).unwrap();
+        // Best of GRID_ROUNDS rebuilds (this machine is shared and noisy):
+        // per step, one dispatch per submission; and whole, one submission.
+        let mut steps = m.profile_global_grid(&p).unwrap();
+        let mut whole = m.time_global_grid(&p).unwrap();
+        for _ in 1..GRID_ROUNDS {
+            for (best, (_, t)) in steps.iter_mut().zip(m.profile_global_grid(&p).unwrap()) {
+                best.1 = best.1.min(t);
+            }
+            whole = whole.min(m.time_global_grid(&p).unwrap());
+        }
         let total: f64 = steps.iter().map(|s| s.1).sum();
         let list: Vec<String> = steps.iter().map(|(n, t)| format!("{n} {:.1} ms", t * 1e3)).collect();
-        println!("{gpu}: global grid of {} photons, one dispatch per submission: {} (total {:.1} ms, {:.2} M photons/s)", p.num_global, list.join(", "), total * 1e3, p.num_global as f64 / total / 1e6);
+        let n = p.num_global as f64;
+        println!("{gpu}: global grid of {} photons, best of {GRID_ROUNDS}: one submission {:.1} ms ({:.2} M photons/s); one dispatch per submission: {} (total {:.1} ms)", p.num_global, whole * 1e3, n / whole / 1e6, list.join(", "), total * 1e3);
     }
 
     if std::env::args().any(|a| a == "rates") {

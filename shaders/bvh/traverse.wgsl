@@ -26,8 +26,8 @@ fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
 
 // Entry distance into the node's box, or BOX_MISS.
 fn box_entry(n: BvhNode, origin: vec3<f32>, inv: vec3<f32>, tmax: f32) -> f32 {
-    let t0 = (v3(n.min) - origin) * inv;
-    let t1 = (v3(n.max) - origin) * inv;
+    let t0 = (n.min - origin) * inv;
+    let t1 = (n.max - origin) * inv;
     let lo = min(t0, t1);
     let hi = max(t0, t1);
     let tnear = max(max(lo.x, lo.y), max(lo.z, 0.0));

@@ -65,8 +65,8 @@ fn csg_inside(c: u32, mask: u32) -> bool {
 
 // The ray meets the triangle against its geometric normal (after flags).
 fn csg_entering(tri: Triangle, dir: vec3<f32>) -> bool {
-    let p0 = v3(tri.p0);
-    let n = cross(v3(tri.p1) - p0, v3(tri.p2) - p0);
+    let p0 = tri.p0;
+    let n = cross(tri.p1 - p0, tri.p2 - p0);
     return (dot(n, dir) < 0.0) != ((tri.flags & FLAG_FLIP_NORMAL) != 0u);
 }
 

@@ -16,7 +16,7 @@ fn intersect_disk(s: Sphere, ray: Ray, tmax: f32) -> f32 {
     if (denom == 0.0) {
         return -1.0;
     }
-    let c = v3(s.center);
+    let c = s.center;
     let t = dot(n, c - ray.origin) / denom;
     if (!(t > 0.0 && t <= tmax)) {
         return -1.0;
@@ -31,7 +31,7 @@ fn intersect_disk(s: Sphere, ray: Ray, tmax: f32) -> f32 {
 // Both distances t0 <= t1 where the line of the ray meets the sphere (any
 // sign), and z = 1; z = 0 when it misses. ray.dir must be unit length.
 fn sphere_roots(s: Sphere, ray: Ray) -> vec3<f32> {
-    let c = v3(s.center);
+    let c = s.center;
     let f = ray.origin - c;
     let b = dot(f, ray.dir);
     let l = f - b * ray.dir;
@@ -79,14 +79,14 @@ fn disk_point(s: Sphere, u: f32, v: f32) -> SphereSurface {
     let a = disk_axis(s);
     let basis = onb(a);
     let d = cosine_hemisphere(u, v);
-    let p = v3(s.center) + (basis.t * d.x + basis.b * d.y) * s.radius;
+    let p = s.center + (basis.t * d.x + basis.b * d.y) * s.radius;
     return SphereSurface(select(a, -a, (s.flags & FLAG_FLIP_NORMAL) != 0u), p);
 }
 
 // Unit geometric normal at p (outward unless flipped), and p projected back
 // onto the surface.
 fn sphere_normal_and_point(s: Sphere, p: vec3<f32>) -> SphereSurface {
-    let c = v3(s.center);
+    let c = s.center;
     if ((s.flags & FLAG_DISK) != 0u) {
         let a = disk_axis(s);
         let q = p - a * dot(a, p - c);

@@ -41,9 +41,9 @@ fn edge(p: vec2<f32>, q: vec2<f32>, wp: vec3<f32>, wq: vec3<f32>) -> f32 {
 // primitive id); t = -1 when there is none. The hit point
 // is (1-u-v) p0 + u p1 + v p2.
 fn intersect_triangle(tri: Triangle, ray: Ray, sh: RayShear, tmax: f32) -> vec3<f32> {
-    let w0 = v3(tri.p0);
-    let w1 = v3(tri.p1);
-    let w2 = v3(tri.p2);
+    let w0 = tri.p0;
+    let w1 = tri.p1;
+    let w2 = tri.p2;
     let a = w0 - ray.origin;
     let b = w1 - ray.origin;
     let c = w2 - ray.origin;
@@ -69,11 +69,11 @@ fn intersect_triangle(tri: Triangle, ray: Ray, sh: RayShear, tmax: f32) -> vec3<
 }
 
 fn triangle_normal(tri: Triangle) -> vec3<f32> {
-    let p0 = v3(tri.p0);
-    let n = normalize(cross(v3(tri.p1) - p0, v3(tri.p2) - p0));
+    let p0 = tri.p0;
+    let n = normalize(cross(tri.p1 - p0, tri.p2 - p0));
     return select(n, -n, (tri.flags & FLAG_FLIP_NORMAL) != 0u);
 }
 
 fn triangle_point(tri: Triangle, u: f32, v: f32) -> vec3<f32> {
-    return v3(tri.p0) * (1.0 - u - v) + v3(tri.p1) * u + v3(tri.p2) * v;
+    return tri.p0 * (1.0 - u - v) + tri.p1 * u + tri.p2 * v;
 }

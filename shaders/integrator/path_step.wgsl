@@ -64,7 +64,7 @@ fn path_step(st: ptr<function, PathState>) {
         if (depth != 0u && !(*st).prev_delta) {
             w = power_heuristic((*st).prev_pdf, area_light_pdf(light, ray.origin, hit.t, abs(cos_o)));
         }
-        (*st).radiance += (*st).beta * v3(light.emission) * w;
+        (*st).radiance += (*st).beta * light.emission * w;
     }
     if (depth + 1u >= frame.max_depth) {
         (*st).done = true;

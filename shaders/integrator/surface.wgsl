@@ -92,7 +92,7 @@ fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v
     if ((s.flags & FLAG_DISK) != 0u) {
         dpdu = onb(surf.n).t;
     }
-    let d = surf.p - v3(s.center);
+    let d = surf.p - s.center;
     var uv: vec2<f32>;
     if ((s.flags & FLAG_DISK) != 0u) {
         let basis = onb(disk_axis(s));

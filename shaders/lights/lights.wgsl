@@ -51,7 +51,7 @@ fn emits_towards(light: Light, cos_l: f32) -> bool {
 // 1 - cos theta_max of the cone sphere s subtends from p; negative when p is
 // (nearly) inside it.
 fn sphere_cone(s: Sphere, p: vec3<f32>) -> f32 {
-    let dc = v3(s.center) - p;
+    let dc = s.center - p;
     let d2 = dot(dc, dc);
     let r2 = s.radius * s.radius;
     if (!(d2 > r2 * CONE_MIN_D2)) {
@@ -76,7 +76,7 @@ fn spot_falloff(light: Light, cos: f32) -> f32 {
 
 fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
     let light = lights[select_light(u_select)];
-    let e = v3(light.emission);
+    let e = light.emission;
 #ifdef HAS_SKY
     if (light.kind == LIGHT_SKY) {
 #ifdef HAS_ENVMAP
@@ -93,7 +93,7 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
 #endif
 #ifdef HAS_PUNCTUAL_LIGHTS
     if (light.kind == LIGHT_POINT || light.kind == LIGHT_SPOT) {
-        let d = v3(light.position) - p;
+        let d = light.position - p;
         let d2 = dot(d, d);
         let dist = sqrt(d2);
         let wi = d / dist;
@@ -102,12 +102,12 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
         }
         var radiance = e / d2;
         if (light.kind == LIGHT_SPOT) {
-            radiance *= spot_falloff(light, -dot(wi, v3(light.direction)));
+            radiance *= spot_falloff(light, -dot(wi, light.direction));
         }
         return LightSample(wi, dist, radiance, light.select_pdf, true);
     }
     if (light.kind == LIGHT_DIRECTIONAL) {
-        return LightSample(-v3(light.direction), F32_MAX, e, light.select_pdf, true);
+        return LightSample(-light.direction, F32_MAX, e, light.select_pdf, true);
     }
 #endif
     var x: vec3<f32>;
@@ -127,7 +127,7 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
     }
     else {
         let s = spheres[light.prim];
-        let c = v3(s.center);
+        let c = s.center;
         let one_minus = sphere_cone(s, p);
         if (one_minus >= 0.0) {
             let dc = c - p;
@@ -194,5 +194,5 @@ fn sky_radiance(light: Light, dir: vec3<f32>) -> vec3<f32> {
         return env_eval(light.prim, dir);
     }
 #endif
-    return v3(light.emission);
+    return light.emission;
 }

@@ -1,13 +1,16 @@
 // GPU-shaped scene data. Twin of src/layout.rs: the same structs, the same
 // member order and offsets (tests/suite/layout.rs checks them with naga).
-// 3-vectors are array<f32, 3> (align 4), never vec3, in storage structs.
+// A 3-vector in a storage struct is a vec3<f32> only where a 4-byte member
+// follows it at an offset of 12 mod 16, so that the offsets equal those of
+// Rust's [f32; 3] (and llvmpipe loads it in one per-lane access instead of
+// three: see docs/performance.md); elsewhere array<f32, 3>.
 
 struct Triangle {
-    p0: array<f32, 3>,
+    p0: vec3<f32>,
     material: u32,
-    p1: array<f32, 3>,
+    p1: vec3<f32>,
     light: u32,
-    p2: array<f32, 3>,
+    p2: vec3<f32>,
     flags: u32,
     n0: u32,
     n1: u32,
@@ -17,7 +20,7 @@ struct Triangle {
 }
 
 struct Sphere {
-    center: array<f32, 3>,
+    center: vec3<f32>,
     radius: f32,
     material: u32,
     light: u32,
@@ -36,22 +39,22 @@ struct Material {
 }
 
 struct Light {
-    emission: array<f32, 3>,
+    emission: vec3<f32>,
     kind: u32,
     prim: u32,
     area: f32,
     select_pdf: f32,
     flags: u32,
-    position: array<f32, 3>,
+    position: vec3<f32>,
     cos_outer: f32,
-    direction: array<f32, 3>,
+    direction: vec3<f32>,
     cos_inner: f32,
 }
 
 struct BvhNode {
-    min: array<f32, 3>,
+    min: vec3<f32>,
     count: u32,
-    max: array<f32, 3>,
+    max: vec3<f32>,
     first: u32,
 }
 
@@ -89,17 +92,13 @@ struct Frame {
     film_row: u32,
 }
 
-fn v3(a: array<f32, 3>) -> vec3<f32> {
-    return vec3<f32>(a[0], a[1], a[2]);
-}
-
 // Photon mapping (src/layout.rs: Photon, GridRange, PhotonParams).
 struct Photon {
-    pos: array<f32, 3>,
+    pos: vec3<f32>,
     id: u32,
-    power: array<f32, 3>,
+    power: vec3<f32>,
     dir: u32,
-    normal: array<f32, 3>,
+    normal: vec3<f32>,
     _pad1: u32,
 }
 

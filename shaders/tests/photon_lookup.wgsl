@@ -12,8 +12,8 @@ fn photon_lookup(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let q = records[i];
-    let x = v3(q.pos);
-    let r = q.power[0];
+    let x = q.pos;
+    let r = q.power.x;
     let g = params.grids[q.id];
     let cells = grid_cells(g, x, r);
     var count = 0u;
@@ -26,13 +26,13 @@ fn photon_lookup(@builtin(global_invocation_id) gid: vec3<u32>) {
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
             let p = grid_items[g.item_off + k];
-            let d = v3(p.pos) - x;
+            let d = p.pos - x;
             if (dot(d, d) < r * r) {
                 count++;
                 ids += p.id;
             }
         }
     }
-    let e = irradiance_box(q.id, x, v3(q.normal), r);
+    let e = irradiance_box(q.id, x, q.normal, r);
     film[i] = vec4<f32>(f32(count), bitcast<f32>(ids), e.x, 0.0);
 }

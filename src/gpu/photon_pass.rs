@@ -215,12 +215,25 @@ impl<'a> GpuPhotonMapper<'a> {
     /// Rebuilds the global grid of the last `build_maps` one dispatch at a
     /// time and returns each step's wall time (for the benchmark).
     pub fn profile_global_grid(&self, params: &PhotonParams) -> Result<Vec<(&'static str, f64)>, GpuError> {
+        let (p, buckets) = self.global_grid_params(params);
+        super::photon_grid::build_grid_profiled(self.ctx, &self.pipes.grid, &self.bufs, p.num_global, buckets)
+    }
+
+    /// Rebuilds the global grid of the last `build_maps` in one submission,
+    /// as `build_maps` does, and returns its wall time (for the benchmark).
+    pub fn time_global_grid(&self, params: &PhotonParams) -> Result<f64, GpuError> {
+        let (p, buckets) = self.global_grid_params(params);
+        let t = Instant::now();
+        super::photon_grid::build_grid(self.ctx, &self.pipes.grid, &self.bufs, p.num_global, buckets)?;
+        Ok(t.elapsed().as_secs_f64())
+    }
+
+    fn global_grid_params(&self, params: &PhotonParams) -> (PhotonParams, u32) {
         let mut p = *params;
         p.build_grid = tags::GRID_GLOBAL;
         p.build_n = p.num_global;
         write_params(self.ctx, &self.bufs, &p);
-        let buckets = p.grids[tags::GRID_GLOBAL as usize].mask + 1;
-        super::photon_grid::build_grid_profiled(self.ctx, &self.pipes.grid, &self.bufs, p.num_global, buckets)
+        (p, p.grids[tags::GRID_GLOBAL as usize].mask + 1)
     }
 
     pub fn read_film(&self, spp: u32) -> Result<(Film, u64), GpuError> {

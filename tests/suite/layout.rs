@@ -46,6 +46,9 @@ fn check_layouts(kernel: &str, rust: Vec<(&str, u32, Vec<(&str, u32)>)>) {
         let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("{name} is not a struct") };
         assert_eq!(*span, size, "{name}: WGSL size {span}, Rust {size}");
         assert_eq!(layouter[handle].size, size, "{name}");
+        // (vec3 members make a struct 16-aligned: its array stride must
+        // still be the Rust size.)
+        assert_eq!(layouter[handle].to_stride(), size, "{name}: WGSL array stride");
         let wgsl_fields: Vec<(&str, u32)> = members.iter().map(|m| (m.name.as_deref().unwrap_or("?"), m.offset)).collect();
         assert_eq!(wgsl_fields, fields, "{name}: (member, offset) differ");
     }

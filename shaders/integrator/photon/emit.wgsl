@@ -26,7 +26,7 @@ fn disk_origin(c: vec3<f32>, r: f32, d: vec3<f32>, u: f32, v: f32) -> vec3<f32> 
 
 fn emit_photon(key: u32) -> Emitted {
     let light = lights[select_light(rng_f32(key, PDIM_LIGHT_SELECT))];
-    let le = v3(light.emission);
+    let le = light.emission;
     let scale = 1.0 / (light.select_pdf * f32(params.paths));
 #ifdef HAS_SKY
     if (light.kind == LIGHT_SKY) {
@@ -52,20 +52,20 @@ fn emit_photon(key: u32) -> Emitted {
 #ifdef HAS_PUNCTUAL_LIGHTS
     if (light.kind == LIGHT_POINT) {
         let d = uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
-        return Emitted(Ray(v3(light.position), d), le * (4.0 * PI * scale));
+        return Emitted(Ray(light.position, d), le * (4.0 * PI * scale));
     }
     if (light.kind == LIGHT_SPOT) {
-        let axis = v3(light.direction);
+        let axis = light.direction;
         let one_minus = 1.0 - light.cos_outer;
         let cos_t = 1.0 - rng_f32(key, PDIM_LIGHT_DIR) * one_minus;
         let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
         let phi = 2.0 * PI * rng_f32(key, PDIM_LIGHT_DIR + 1u);
         let sb = onb(axis);
         let d = normalize(sb.t * (sin_t * cos(phi)) + sb.b * (sin_t * sin(phi)) + axis * cos_t);
-        return Emitted(Ray(v3(light.position), d), le * (spot_falloff(light, cos_t) * 2.0 * PI * one_minus * scale));
+        return Emitted(Ray(light.position, d), le * (spot_falloff(light, cos_t) * 2.0 * PI * one_minus * scale));
     }
     if (light.kind == LIGHT_DIRECTIONAL) {
-        let d = v3(light.direction);
+        let d = light.direction;
         let c = params.scene_sphere.xyz;
         let r = params.scene_sphere.w;
         let o = disk_origin(c, r, d, rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
@@ -88,7 +88,7 @@ fn emit_photon(key: u32) -> Emitted {
         if (light.kind == LIGHT_DISK) {
             surf = disk_point(s, u0, u1);
         } else {
-            surf = sphere_normal_and_point(s, v3(s.center) + uniform_sphere(u0, u1) * s.radius);
+            surf = sphere_normal_and_point(s, s.center + uniform_sphere(u0, u1) * s.radius);
         }
         p = surf.p;
         n = surf.n;
@@ -155,17 +155,17 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         if (!bsdf_is_delta(material)) {
             var stored_caustic = false;
             let id = index * MAX_PHOTON_BOUNCES + bounce;
-            var ph = Photon(array<f32, 3>(s.p.x, s.p.y, s.p.z), id, array<f32, 3>(0.0, 0.0, 0.0), oct_encode(wo), array<f32, 3>(n.x, n.y, n.z), 0u);
+            var ph = Photon(s.p, id, vec3<f32>(0.0), oct_encode(wo), n, 0u);
 #ifdef HAS_CAUSTICS
             if (all_specular && bounce > 0u) {
-                ph.power = array<f32, 3>(beta.x, beta.y, beta.z);
+                ph.power = beta;
                 store_photon(true, ph);
                 stored_caustic = true;
             }
 #endif
             if (!stored_caustic && rng_f32(key, base + PDIM_STORE) * params.q < 1.0) {
                 let pw = beta * params.q;
-                ph.power = array<f32, 3>(pw.x, pw.y, pw.z);
+                ph.power = pw;
                 store_photon(false, ph);
             }
         }

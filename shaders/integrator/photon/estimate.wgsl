@@ -19,10 +19,10 @@ fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) ->
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
             let p = grid_items[g.item_off + k];
-            let d = v3(p.pos) - x;
+            let d = p.pos - x;
             let d2 = dot(d, d);
-            if (d2 < r2 && dot(n, v3(p.normal)) >= NORMAL_COS) {
-                sum += v3(p.power) * select(1.0, 1.0 - sqrt(d2) / r, cone);
+            if (d2 < r2 && dot(n, p.normal) >= NORMAL_COS) {
+                sum += p.power * select(1.0, 1.0 - sqrt(d2) / r, cone);
             }
         }
     }
@@ -65,11 +65,11 @@ fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
             let rec = grid_items[g.item_off + k];
-            let d = v3(rec.pos) - x;
+            let d = rec.pos - x;
             let d2 = dot(d, d);
-            if (d2 < r * r && d2 < best && dot(n, v3(rec.normal)) >= NORMAL_COS) {
+            if (d2 < r * r && d2 < best && dot(n, rec.normal) >= NORMAL_COS) {
                 best = d2;
-                e = v3(rec.power);
+                e = rec.power;
             }
         }
     }

@@ -70,7 +70,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
         if (camera && s.light != NONE && emits_towards(lights[s.light], cos_o)) {
-            out.l += out.beta * v3(lights[s.light].emission);
+            out.l += out.beta * lights[s.light].emission;
         }
         let n = select(-s.n, s.n, cos_o >= 0.0);
         let m = materials[s.material];
@@ -117,15 +117,15 @@ fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Mater
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
             let p = grid_items[g.item_off + k];
-            let d = v3(p.pos) - s.p;
+            let d = p.pos - s.p;
             let d2 = dot(d, d);
-            if (d2 < r2 && dot(n, v3(p.normal)) >= NORMAL_COS) {
+            if (d2 < r2 && dot(n, p.normal) >= NORMAL_COS) {
                 let wp = oct_decode(p.dir);
                 // Flux per geometric area: eval(ns) / |ng . wp|.
                 let cp = dot(n, wp);
                 if (cp > 1e-4) {
                     let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / cp;
-                    sum += v3(p.power) * f * select(1.0, 1.0 - sqrt(d2) / r, cone);
+                    sum += p.power * f * select(1.0, 1.0 - sqrt(d2) / r, cone);
                 }
             }
         }

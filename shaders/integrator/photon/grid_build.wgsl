@@ -57,7 +57,7 @@ fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         return;
     }
     let g = build_range();
-    let b = cell_bucket(cell_of(v3(item.pos), g.inv_cell), g.mask);
+    let b = cell_bucket(cell_of(item.pos, g.inv_cell), g.mask);
     scratch_bucket[i] = b;
     atomicAdd(&scratch_count[b], 1u);
 }

@@ -10,14 +10,14 @@ fn make_records(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         return;
     }
     let p = grid_items[params.grids[GRID_GLOBAL].item_off + slot];
-    var rec = Photon(p.pos, NONE, array<f32, 3>(0.0, 0.0, 0.0), 0u, p.normal, 0u);
+    var rec = Photon(p.pos, NONE, vec3<f32>(0.0), 0u, p.normal, 0u);
     if (carries_record(frame.seed, params.pass_index, p.id, params.record_fraction)) {
-        let x = v3(p.pos);
-        let n = v3(p.normal);
+        let x = p.pos;
+        let n = p.normal;
         let r = params.radius;
         let e = irradiance_both(x, n, r);
         rec.id = slot;
-        rec.power = array<f32, 3>(e.x, e.y, e.z);
+        rec.power = e;
     }
     records[slot] = rec;
 }
