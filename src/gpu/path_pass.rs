@@ -11,7 +11,7 @@ use std::time::Instant;
 use super::compose::{compose, Features};
 use super::kernels;
 use super::readback::read_buffer;
-use super::upload::{output_buffer, upload_scene, SceneBuffers};
+use super::upload::{output_buffer, upload_scene, OutputBinding, SceneBuffers};
 use super::{GpuContext, GpuError};
 use crate::film::{Accum, Film, SAMPLE_BLOCK};
 use crate::scene_data::SceneData;
@@ -45,7 +45,7 @@ pub struct BoundKernel {
 
 impl BoundKernel {
     pub fn new(ctx: &GpuContext, scene: &SceneData, kernel: (&str, &str), features: &Features, output_bytes: u64) -> Result<Self, GpuError> {
-        let buffers = upload_scene(ctx, scene, features, 1)?;
+        let buffers = upload_scene(ctx, scene, features, &[OutputBinding::Storage])?;
         let wgsl = compose(kernel.0, &buffers.features).map_err(GpuError::Compose)?;
         let pipeline = ctx.pipelines(kernel.0, &wgsl, &[kernel.1], &buffers.pipeline_layout)?.remove(0);
         let output = output_buffer(ctx, "film / kernel output", output_bytes)?;

@@ -5,7 +5,7 @@
 //! device is refused with the numbers instead of a device loss.
 
 use super::readback::read_range;
-use super::upload::{output_buffer, SceneBuffers};
+use super::upload::{output_buffer, uniform_buffer, OutputBinding, SceneBuffers};
 use super::{GpuContext, GpuError};
 use crate::layout::{Photon, PhotonParams};
 
@@ -27,6 +27,13 @@ pub const SCRATCH_KEY: usize = 11;
 pub const BLOCK_SUMS: usize = 12;
 pub const SCRATCH_SORTED: usize = 13;
 pub const COUNT: usize = 14;
+
+/// The params are a uniform buffer, the rest read-write storage.
+pub const BINDINGS: [OutputBinding; COUNT] = {
+    let mut b = [OutputBinding::Storage; COUNT];
+    b[PARAMS] = OutputBinding::Uniform;
+    b
+};
 
 const LABELS: [&str; COUNT] = [
     "photon params",
@@ -57,7 +64,12 @@ impl PhotonBuffers {
         let mut sizes = vec![256u64; COUNT];
         sizes[PARAMS] = std::mem::size_of::<PhotonParams>() as u64;
         sizes[FILM] = film_bytes;
-        let buffers = (0..COUNT).map(|i| output_buffer(ctx, LABELS[i], sizes[i])).collect::<Result<Vec<_>, _>>()?;
+        let buffers = (0..COUNT)
+            .map(|i| match BINDINGS[i] {
+                OutputBinding::Uniform => Ok(uniform_buffer(ctx, LABELS[i], sizes[i])),
+                OutputBinding::Storage => output_buffer(ctx, LABELS[i], sizes[i]),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let bind_group = Self::bind(ctx, scene, &buffers);
         Ok(Self { buffers, sizes, bind_group })
     }

@@ -77,7 +77,7 @@ pub struct GpuPhotonMapper<'a> {
 
 impl<'a> GpuPhotonMapper<'a> {
     pub fn new(ctx: &'a GpuContext, scene: &'a SceneData, settings: &PhotonSettings) -> Result<Self, GpuError> {
-        let scene_bufs = upload_scene(ctx, scene, &Features::of_scene(scene), pb::COUNT as u32)?;
+        let scene_bufs = upload_scene(ctx, scene, &Features::of_scene(scene), &pb::BINDINGS)?;
         let pipes = pipelines(ctx, &scene_bufs.features, &scene_bufs.pipeline_layout)?;
         let (w, h) = (scene.frame.width, scene.frame.height);
         // 32 bytes a pixel; above the limit, bands of rows (see `gather`).
@@ -117,7 +117,7 @@ impl<'a> GpuPhotonMapper<'a> {
                 (pb::SCRATCH_BUCKET, items * 4),
                 (pb::SCRATCH_COUNT, max_buckets * 4),
                 (pb::SCRATCH_IDX, items * 4),
-                (pb::SCRATCH_KEY, items * 4),
+                (pb::SCRATCH_KEY, items.div_ceil(4) * 16),
                 (pb::SCRATCH_SORTED, items * 4),
                 (pb::BLOCK_SUMS, max_buckets.div_ceil(256) * 4),
             ],

@@ -29,6 +29,14 @@ pub struct SceneBuffers {
     pub features: Features,
 }
 
+/// What a kernel's binding from [`OUTPUT_BINDING`] on holds: parameters
+/// written by the host (a uniform buffer), or read-write storage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputBinding {
+    Uniform,
+    Storage,
+}
+
 /// Number of scene bindings before the output binding.
 pub const OUTPUT_BINDING: u32 = 8;
 /// Chunks of a split array; chunk k ≥ 1 of the triangles is at binding
@@ -83,7 +91,7 @@ fn storage_buffer<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data:
 /// the features when the triangles or the nodes exceed the device's
 /// storage-binding limit: kernels are composed with
 /// [`SceneBuffers::features`].
-pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, outputs: u32) -> Result<SceneBuffers, GpuError> {
+pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, outputs: &[OutputBinding]) -> Result<SceneBuffers, GpuError> {
     let frame = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("frame"),
         size: std::mem::size_of::<Frame>() as u64,
@@ -140,8 +148,12 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     for (b, _) in &storage {
         entries.push(entry(*b, wgpu::BufferBindingType::Storage { read_only: true }));
     }
-    for b in OUTPUT_BINDING..OUTPUT_BINDING + outputs {
-        entries.push(entry(b, wgpu::BufferBindingType::Storage { read_only: false }));
+    for (b, kind) in (OUTPUT_BINDING..).zip(outputs) {
+        let ty = match kind {
+            OutputBinding::Uniform => wgpu::BufferBindingType::Uniform,
+            OutputBinding::Storage => wgpu::BufferBindingType::Storage { read_only: false },
+        };
+        entries.push(entry(b, ty));
     }
     let layout = ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("scene"), entries: &entries });
     let pipeline_layout = ctx.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -190,6 +202,16 @@ impl SceneBuffers {
         let frame = Frame { tri_shift: self.shifts.0, node_shift: self.shifts.1, ..*frame };
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&frame));
     }
+}
+
+/// A uniform buffer of `bytes` bytes that the host writes.
+pub fn uniform_buffer(ctx: &GpuContext, label: &'static str, bytes: u64) -> wgpu::Buffer {
+    ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: bytes.max(16),
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
 }
 
 /// A read-write storage buffer of `bytes` bytes for a kernel's output.

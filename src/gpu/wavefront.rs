@@ -11,7 +11,7 @@ use super::compose::{compose, Features};
 use super::kernels;
 use super::path_pass::GpuStats;
 use super::readback::{read_buffer, read_film};
-use super::upload::{output_buffer, upload_scene};
+use super::upload::{output_buffer, upload_scene, OutputBinding};
 use super::{GpuContext, GpuError};
 use crate::film::Film;
 use crate::scene_data::SceneData;
@@ -29,7 +29,7 @@ pub fn render_gpu_wavefront(
     let (w, h) = (scene.frame.width, scene.frame.height);
     let pixels = w as u64 * h as u64;
     let t = Instant::now();
-    let buffers = upload_scene(ctx, scene, features, 2)?;
+    let buffers = upload_scene(ctx, scene, features, &[OutputBinding::Storage; 2])?;
     let features = &buffers.features;
     let wgsl = compose(kernels::WF_START.0, features).map_err(GpuError::Compose)?;
     let entries = [kernels::WF_START.1, kernels::WF_BOUNCE.1, kernels::WF_FINISH.1];

@@ -3,7 +3,9 @@
 // photon kernel; each declares the bindings it uses.
 #import shared/bindings.wgsl
 
-@group(0) @binding(8) var<storage, read_write> params: PhotonParams;
+// A uniform, not a storage buffer: llvmpipe reads a uniform member with one
+// scalar load, a storage one with a loop over the SIMD lanes.
+@group(0) @binding(8) var<uniform> params: PhotonParams;
 // [0] caustic photons stored, [1] global photons stored, [2] photon rays.
 @group(0) @binding(9) var<storage, read_write> counters: array<atomic<u32>>;
 @group(0) @binding(10) var<storage, read_write> raw_caustic: array<Photon>;
@@ -19,7 +21,9 @@
 @group(0) @binding(16) var<storage, read_write> scratch_bucket: array<u32>;
 @group(0) @binding(17) var<storage, read_write> scratch_count: array<atomic<u32>>;
 @group(0) @binding(18) var<storage, read_write> scratch_idx: array<u32>;
-@group(0) @binding(19) var<storage, read_write> scratch_key: array<u32>;
+// (The keys four to an element: grid_rank reads a bucket's keys with a
+// quarter of the loads; key_at and set_key address them one by one.)
+@group(0) @binding(19) var<storage, read_write> scratch_key: array<vec4<u32>>;
 @group(0) @binding(20) var<storage, read_write> block_sums: array<u32>;
 // The bucket-ordered item indices after ranking by id.
 @group(0) @binding(21) var<storage, read_write> scratch_sorted: array<u32>;

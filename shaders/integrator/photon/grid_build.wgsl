@@ -154,7 +154,7 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let g = build_range();
     let slot = grid_start[g.start_off + b] + atomicAdd(&scratch_count[b], 1u);
     scratch_idx[slot] = i;
-    scratch_key[slot] = src_item(i).id;
+    set_key(slot, src_item(i).id);
 }
 
 // Buckets of at most RANK_MAX items are put in id order by grid_rank, one
@@ -175,33 +175,46 @@ fn grid_rank(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     if (range.y - range.x > RANK_MAX) {
         return;
     }
-    let key = scratch_key[slot];
+    let key = key_at(slot);
+    // Four keys per load (llvmpipe pays per load, not per byte), the lanes
+    // outside the bucket masked off.
     var rank = 0u;
-    for (var j = range.x; j < range.y; j++) {
-        rank += select(0u, 1u, scratch_key[j] < key);
+    for (var q = range.x / 4u; q < (range.y + 3u) / 4u; q++) {
+        let k = scratch_key[q];
+        let j = vec4<u32>(4u * q) + vec4<u32>(0u, 1u, 2u, 3u);
+        let smaller = (k < vec4<u32>(key)) & (j >= vec4<u32>(range.x)) & (j < vec4<u32>(range.y));
+        rank += dot(select(vec4<u32>(0u), vec4<u32>(1u), smaller), vec4<u32>(1u));
     }
     scratch_sorted[range.x + rank] = idx;
+}
+
+fn key_at(slot: u32) -> u32 {
+    return scratch_key[slot / 4u][slot % 4u];
+}
+
+fn set_key(slot: u32, key: u32) {
+    scratch_key[slot / 4u][slot % 4u] = key;
 }
 
 // Insertion sort with stride `gap` of a bucket's slots by id.
 fn sort_slots(first: u32, n: u32, gap: u32) {
     for (var i = gap; i < n; i++) {
-        let key = scratch_key[first + i];
+        let key = key_at(first + i);
         let idx = scratch_idx[first + i];
         var j = i;
         loop {
             if (j < gap) {
                 break;
             }
-            let k = scratch_key[first + j - gap];
+            let k = key_at(first + j - gap);
             if (k <= key) {
                 break;
             }
-            scratch_key[first + j] = k;
+            set_key(first + j, k);
             scratch_idx[first + j] = scratch_idx[first + j - gap];
             j -= gap;
         }
-        scratch_key[first + j] = key;
+        set_key(first + j, key);
         scratch_idx[first + j] = idx;
     }
 }
