@@ -31,7 +31,7 @@ pub fn encode_grid_build(enc: &mut wgpu::CommandEncoder, p: &GridPipelines, bufs
 }
 
 /// The build's dispatches: (name, pipeline, workgroups).
-fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::ComputePipeline, (u32, u32)); 10] {
+fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::ComputePipeline, (u32, u32)); 9] {
     let over_buckets = groups_2d(buckets.div_ceil(256));
     let over_items = groups_2d(n.div_ceil(256));
     [
@@ -40,7 +40,6 @@ fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::Comp
         ("scan blocks", &p.scan_blocks, over_buckets),
         ("scan top", &p.scan_top, (1, 1)),
         ("scan add", &p.scan_add, over_buckets),
-        ("clear", &p.clear, over_buckets),
         ("place", &p.place, over_items),
         ("rank", &p.rank, over_items),
         ("sort", &p.sort, groups_2d(buckets.div_ceil(64))),

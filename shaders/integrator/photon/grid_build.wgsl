@@ -2,14 +2,15 @@
 // items): the GPU side of PhotonGrid::build (src/integrator/photon/grid.rs;
 // host steps in src/gpu/photon_grid.rs). A counting sort:
 //   grid_clear  - zero the bucket counts
-//   grid_count  - each item's bucket; count per bucket (atomic adds commute)
+//   grid_count  - each item's bucket; count per bucket (atomic adds commute),
+//                 the count before its own add kept as the item's cursor
 //   grid_scan_* - exclusive prefix sum of the counts into grid_start
-//   grid_clear, grid_place - an item's slot is its bucket start plus a cursor
+//   grid_place  - an item's slot is its bucket start plus its cursor
 //   grid_rank   - each slot's rank by photon id within its bucket (ids are
 //                 unique) gives its place, for buckets of up to RANK_MAX
 //   grid_sort   - a larger bucket sorted by one invocation (Shell sort)
 //   grid_copy   - each slot's item copied into grid_items.
-// The cursor order of grid_place depends on thread timing; the sort by id
+// The cursor order of grid_count depends on thread timing; the sort by id
 // removes it, so the grid is the same, bit for bit, on every run.
 #import integrator/photon/grid.wgsl
 
@@ -59,7 +60,8 @@ fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let g = build_range();
     let b = cell_bucket(cell_of(item.pos, g.inv_cell), g.mask);
     scratch_bucket[i] = b;
-    atomicAdd(&scratch_count[b], 1u);
+    // (scratch_sorted is free until grid_rank: it holds the cursors.)
+    scratch_sorted[i] = atomicAdd(&scratch_count[b], 1u);
 }
 
 var<workgroup> scan_tmp: array<u32, 256>;
@@ -152,7 +154,7 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         return;
     }
     let g = build_range();
-    let slot = grid_start[g.start_off + b] + atomicAdd(&scratch_count[b], 1u);
+    let slot = grid_start[g.start_off + b] + scratch_sorted[i];
     scratch_idx[slot] = i;
     set_key(slot, src_item(i).id);
 }
