@@ -102,6 +102,22 @@ struct Photon {
     _pad1: u32,
 }
 
+// A Photon as stored: its 48 bytes as three vectors (pos + id, power + dir,
+// normal + pad), in the member order above.
+struct PhotonWords {
+    a: vec4<u32>,
+    b: vec4<u32>,
+    c: vec4<u32>,
+}
+
+fn photon(w: PhotonWords) -> Photon {
+    return Photon(bitcast<vec3<f32>>(w.a.xyz), w.a.w, bitcast<vec3<f32>>(w.b.xyz), w.b.w, bitcast<vec3<f32>>(w.c.xyz), w.c.w);
+}
+
+fn words(p: Photon) -> PhotonWords {
+    return PhotonWords(vec4<u32>(bitcast<vec3<u32>>(p.pos), p.id), vec4<u32>(bitcast<vec3<u32>>(p.power), p.dir), vec4<u32>(bitcast<vec3<u32>>(p.normal), p._pad1));
+}
+
 struct GridRange {
     start_off: u32,
     item_off: u32,

@@ -11,7 +11,7 @@ fn photon_lookup(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= params.build_n) {
         return;
     }
-    let q = records[i];
+    let q = photon(records[i]);
     let x = q.pos;
     let r = q.power.x;
     let g = params.grids[q.id];
@@ -25,7 +25,7 @@ fn photon_lookup(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
-            let p = grid_items[g.item_off + k];
+            let p = photon(grid_items[g.item_off + k]);
             let d = p.pos - x;
             if (dot(d, d) < r * r) {
                 count++;

@@ -6,15 +6,18 @@
 // A uniform, not a storage buffer: llvmpipe reads a uniform member with one
 // scalar load, a storage one with a loop over the SIMD lanes.
 @group(0) @binding(8) var<uniform> params: PhotonParams;
+// The photon arrays hold PhotonWords (shared/types.wgsl): a photon is three
+// vector loads or stores, which llvmpipe does in three loops over the SIMD
+// lanes instead of six; photon() and words() convert.
 // [0] caustic photons stored, [1] global photons stored, [2] photon rays.
 @group(0) @binding(9) var<storage, read_write> counters: array<atomic<u32>>;
-@group(0) @binding(10) var<storage, read_write> raw_caustic: array<Photon>;
-@group(0) @binding(11) var<storage, read_write> raw_global: array<Photon>;
+@group(0) @binding(10) var<storage, read_write> raw_caustic: array<PhotonWords>;
+@group(0) @binding(11) var<storage, read_write> raw_global: array<PhotonWords>;
 // Every grid's bucket starts and items, at the offsets of params.grids.
 @group(0) @binding(12) var<storage, read_write> grid_start: array<u32>;
-@group(0) @binding(13) var<storage, read_write> grid_items: array<Photon>;
+@group(0) @binding(13) var<storage, read_write> grid_items: array<PhotonWords>;
 // One slot per global photon in grid order (id = NONE: no record).
-@group(0) @binding(14) var<storage, read_write> records: array<Photon>;
+@group(0) @binding(14) var<storage, read_write> records: array<PhotonWords>;
 @group(0) @binding(15) var<storage, read_write> film: array<vec4<f32>>;
 // Grid-build scratch: each item's bucket, per-bucket counts and cursors,
 // the bucket-ordered item indices and their ids, block sums of the scan.

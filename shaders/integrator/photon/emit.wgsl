@@ -115,12 +115,12 @@ fn store_photon(caustic: bool, ph: Photon) {
     if (caustic) {
         let slot = atomicAdd(&counters[0], 1u);
         if (slot < params.capacity) {
-            raw_caustic[slot] = ph;
+            raw_caustic[slot] = words(ph);
         }
     } else {
         let slot = atomicAdd(&counters[1], 1u);
         if (slot < params.capacity) {
-            raw_global[slot] = ph;
+            raw_global[slot] = words(ph);
         }
     }
 }

@@ -18,7 +18,7 @@ fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) ->
         }
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
-            let p = grid_items[g.item_off + k];
+            let p = photon(grid_items[g.item_off + k]);
             let d = p.pos - x;
             let d2 = dot(d, d);
             if (d2 < r2 && dot(n, p.normal) >= NORMAL_COS) {
@@ -64,7 +64,7 @@ fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
         }
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
-            let rec = grid_items[g.item_off + k];
+            let rec = photon(grid_items[g.item_off + k]);
             let d = rec.pos - x;
             let d2 = dot(d, d);
             if (d2 < r * r && d2 < best && dot(n, rec.normal) >= NORMAL_COS) {

@@ -116,7 +116,7 @@ fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Mater
         }
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
-            let p = grid_items[g.item_off + k];
+            let p = photon(grid_items[g.item_off + k]);
             let d = p.pos - s.p;
             let d2 = dot(d, d);
             if (d2 < r2 && dot(n, p.normal) >= NORMAL_COS) {

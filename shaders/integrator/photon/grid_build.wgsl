@@ -16,7 +16,7 @@
 
 const SCAN_WG: u32 = 256u;
 
-fn src_item(i: u32) -> Photon {
+fn src_item(i: u32) -> PhotonWords {
     switch params.build_grid {
         case GRID_CAUSTIC: {
             return raw_caustic[i];
@@ -52,7 +52,7 @@ fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     if (i >= params.build_n) {
         return;
     }
-    let item = src_item(i);
+    let item = photon(src_item(i));
     if (item.id == NONE) {
         scratch_bucket[i] = NONE;
         return;
@@ -156,7 +156,7 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let g = build_range();
     let slot = grid_start[g.start_off + b] + scratch_sorted[i];
     scratch_idx[slot] = i;
-    set_key(slot, src_item(i).id);
+    set_key(slot, src_item(i).a.w);
 }
 
 // Buckets of at most RANK_MAX items are put in id order by grid_rank, one

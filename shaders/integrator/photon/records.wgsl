@@ -9,7 +9,7 @@ fn make_records(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
     if (slot >= params.num_global) {
         return;
     }
-    let p = grid_items[params.grids[GRID_GLOBAL].item_off + slot];
+    let p = photon(grid_items[params.grids[GRID_GLOBAL].item_off + slot]);
     var rec = Photon(p.pos, NONE, vec3<f32>(0.0), 0u, p.normal, 0u);
     if (carries_record(frame.seed, params.pass_index, p.id, params.record_fraction)) {
         let x = p.pos;
@@ -19,5 +19,5 @@ fn make_records(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         rec.id = slot;
         rec.power = e;
     }
-    records[slot] = rec;
+    records[slot] = words(rec);
 }
