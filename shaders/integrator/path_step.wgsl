@@ -44,7 +44,7 @@ fn path_step(st: ptr<function, PathState>) {
     if (hit.prim == NONE) {
 #ifdef HAS_SKY
         if (frame.sky_light != NONE) {
-            let sky = lights[frame.sky_light];
+            let sky = light_at(frame.sky_light);
             var w = 1.0;
             if (depth != 0u && !(*st).prev_delta) {
                 w = power_heuristic((*st).prev_pdf, sky_light_pdf(sky, ray.dir));
@@ -58,8 +58,8 @@ fn path_step(st: ptr<function, PathState>) {
     let s = surface_hit(hit, ray.origin, ray.dir);
     let wo = -ray.dir;
     let cos_o = dot(s.n, wo);
-    if (s.light != NONE && emits_towards(lights[s.light], cos_o)) {
-        let light = lights[s.light];
+    if (s.light != NONE && emits_towards(light_at(s.light), cos_o)) {
+        let light = light_at(s.light);
         var w = 1.0;
         if (depth != 0u && !(*st).prev_delta) {
             w = power_heuristic((*st).prev_pdf, area_light_pdf(light, ray.origin, hit.t, abs(cos_o)));

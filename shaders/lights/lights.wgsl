@@ -75,7 +75,7 @@ fn spot_falloff(light: Light, cos: f32) -> f32 {
 #endif
 
 fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
-    let light = lights[select_light(u_select)];
+    let light = light_at(select_light(u_select));
     let e = light.emission;
 #ifdef HAS_SKY
     if (light.kind == LIGHT_SKY) {

@@ -1,4 +1,8 @@
 // The scene's bind group (group 0), in the order of src/gpu/upload.rs.
+// Triangles, lights and BVH2 nodes are stored as vec4 words (the *Words
+// structs of shared/types.wgsl) and read through triangle_at, light_at and
+// bvh_node_at: llvmpipe loads each vector in one loop over the SIMD lanes,
+// each scalar member in one of its own.
 // Triangles and BVH nodes are read through triangle_at, bvh_node_at and
 // cw_node_at: with SPLIT_GEOMETRY (a scene above the device's storage-
 // binding limit) each array is cut into 6 chunks of 2^shift elements
@@ -8,32 +12,35 @@
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 #ifdef SPLIT_GEOMETRY
-@group(0) @binding(1) var<storage, read> triangles_0: array<Triangle>;
-@group(0) @binding(32) var<storage, read> triangles_1: array<Triangle>;
-@group(0) @binding(33) var<storage, read> triangles_2: array<Triangle>;
-@group(0) @binding(34) var<storage, read> triangles_3: array<Triangle>;
-@group(0) @binding(35) var<storage, read> triangles_4: array<Triangle>;
-@group(0) @binding(36) var<storage, read> triangles_5: array<Triangle>;
+@group(0) @binding(1) var<storage, read> triangles_0: array<TriangleWords>;
+@group(0) @binding(32) var<storage, read> triangles_1: array<TriangleWords>;
+@group(0) @binding(33) var<storage, read> triangles_2: array<TriangleWords>;
+@group(0) @binding(34) var<storage, read> triangles_3: array<TriangleWords>;
+@group(0) @binding(35) var<storage, read> triangles_4: array<TriangleWords>;
+@group(0) @binding(36) var<storage, read> triangles_5: array<TriangleWords>;
 fn triangle_at(i: u32) -> Triangle {
     let j = i & ((1u << frame.tri_shift) - 1u);
     switch (i >> frame.tri_shift) {
-        case 0u: { return triangles_0[j]; }
-        case 1u: { return triangles_1[j]; }
-        case 2u: { return triangles_2[j]; }
-        case 3u: { return triangles_3[j]; }
-        case 4u: { return triangles_4[j]; }
-        default: { return triangles_5[j]; }
+        case 0u: { return triangle(triangles_0[j]); }
+        case 1u: { return triangle(triangles_1[j]); }
+        case 2u: { return triangle(triangles_2[j]); }
+        case 3u: { return triangle(triangles_3[j]); }
+        case 4u: { return triangle(triangles_4[j]); }
+        default: { return triangle(triangles_5[j]); }
     }
 }
 #else
-@group(0) @binding(1) var<storage, read> triangles: array<Triangle>;
+@group(0) @binding(1) var<storage, read> triangles: array<TriangleWords>;
 fn triangle_at(i: u32) -> Triangle {
-    return triangles[i];
+    return triangle(triangles[i]);
 }
 #endif
 @group(0) @binding(2) var<storage, read> spheres: array<Sphere>;
 @group(0) @binding(3) var<storage, read> materials: array<Material>;
-@group(0) @binding(4) var<storage, read> lights: array<Light>;
+@group(0) @binding(4) var<storage, read> lights: array<LightWords>;
+fn light_at(i: u32) -> Light {
+    return light(lights[i]);
+}
 @group(0) @binding(5) var<storage, read> light_cdf: array<f32>;
 #ifdef BVH_CWBVH
 #ifdef SPLIT_GEOMETRY
@@ -62,27 +69,27 @@ fn cw_node_at(i: u32) -> CwNode {
 #endif
 #else
 #ifdef SPLIT_GEOMETRY
-@group(0) @binding(6) var<storage, read> bvh_nodes_0: array<BvhNode>;
-@group(0) @binding(40) var<storage, read> bvh_nodes_1: array<BvhNode>;
-@group(0) @binding(41) var<storage, read> bvh_nodes_2: array<BvhNode>;
-@group(0) @binding(42) var<storage, read> bvh_nodes_3: array<BvhNode>;
-@group(0) @binding(43) var<storage, read> bvh_nodes_4: array<BvhNode>;
-@group(0) @binding(44) var<storage, read> bvh_nodes_5: array<BvhNode>;
+@group(0) @binding(6) var<storage, read> bvh_nodes_0: array<BvhNodeWords>;
+@group(0) @binding(40) var<storage, read> bvh_nodes_1: array<BvhNodeWords>;
+@group(0) @binding(41) var<storage, read> bvh_nodes_2: array<BvhNodeWords>;
+@group(0) @binding(42) var<storage, read> bvh_nodes_3: array<BvhNodeWords>;
+@group(0) @binding(43) var<storage, read> bvh_nodes_4: array<BvhNodeWords>;
+@group(0) @binding(44) var<storage, read> bvh_nodes_5: array<BvhNodeWords>;
 fn bvh_node_at(i: u32) -> BvhNode {
     let j = i & ((1u << frame.node_shift) - 1u);
     switch (i >> frame.node_shift) {
-        case 0u: { return bvh_nodes_0[j]; }
-        case 1u: { return bvh_nodes_1[j]; }
-        case 2u: { return bvh_nodes_2[j]; }
-        case 3u: { return bvh_nodes_3[j]; }
-        case 4u: { return bvh_nodes_4[j]; }
-        default: { return bvh_nodes_5[j]; }
+        case 0u: { return bvh_node(bvh_nodes_0[j]); }
+        case 1u: { return bvh_node(bvh_nodes_1[j]); }
+        case 2u: { return bvh_node(bvh_nodes_2[j]); }
+        case 3u: { return bvh_node(bvh_nodes_3[j]); }
+        case 4u: { return bvh_node(bvh_nodes_4[j]); }
+        default: { return bvh_node(bvh_nodes_5[j]); }
     }
 }
 #else
-@group(0) @binding(6) var<storage, read> bvh_nodes: array<BvhNode>;
+@group(0) @binding(6) var<storage, read> bvh_nodes: array<BvhNodeWords>;
 fn bvh_node_at(i: u32) -> BvhNode {
-    return bvh_nodes[i];
+    return bvh_node(bvh_nodes[i]);
 }
 #endif
 #endif

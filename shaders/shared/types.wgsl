@@ -2,8 +2,11 @@
 // member order and offsets (tests/suite/layout.rs checks them with naga).
 // A 3-vector in a storage struct is a vec3<f32> only where a 4-byte member
 // follows it at an offset of 12 mod 16, so that the offsets equal those of
-// Rust's [f32; 3] (and llvmpipe loads it in one per-lane access instead of
-// three: see docs/performance.md); elsewhere array<f32, 3>.
+// Rust's [f32; 3]; elsewhere array<f32, 3>. The structs read most are
+// stored as vec4 words (TriangleWords, LightWords, BvhNodeWords,
+// PhotonWords) and decoded in member order by triangle(), light(), ...:
+// llvmpipe pays per load, one loop over the SIMD lanes for each vector or
+// scalar (docs/performance.md), so four vec4 loads beat ten member loads.
 
 struct Triangle {
     p0: vec3<f32>,
@@ -17,6 +20,18 @@ struct Triangle {
     n2: u32,
     // Index of its corner uvs (aux block at frame.uv_base), or NONE.
     uv: u32,
+}
+
+// A Triangle as stored: its 64 bytes as four vectors, in member order.
+struct TriangleWords {
+    a: vec4<u32>,
+    b: vec4<u32>,
+    c: vec4<u32>,
+    d: vec4<u32>,
+}
+
+fn triangle(w: TriangleWords) -> Triangle {
+    return Triangle(bitcast<vec3<f32>>(w.a.xyz), w.a.w, bitcast<vec3<f32>>(w.b.xyz), w.b.w, bitcast<vec3<f32>>(w.c.xyz), w.c.w, w.d.x, w.d.y, w.d.z, w.d.w);
 }
 
 struct Sphere {
@@ -51,11 +66,33 @@ struct Light {
     cos_inner: f32,
 }
 
+// A Light as stored: its 64 bytes as four vectors, in member order.
+struct LightWords {
+    a: vec4<u32>,
+    b: vec4<u32>,
+    c: vec4<u32>,
+    d: vec4<u32>,
+}
+
+fn light(w: LightWords) -> Light {
+    return Light(bitcast<vec3<f32>>(w.a.xyz), w.a.w, w.b.x, bitcast<f32>(w.b.y), bitcast<f32>(w.b.z), w.b.w, bitcast<vec3<f32>>(w.c.xyz), bitcast<f32>(w.c.w), bitcast<vec3<f32>>(w.d.xyz), bitcast<f32>(w.d.w));
+}
+
 struct BvhNode {
     min: vec3<f32>,
     count: u32,
     max: vec3<f32>,
     first: u32,
+}
+
+// A BvhNode as stored: its 32 bytes as two vectors, in member order.
+struct BvhNodeWords {
+    a: vec4<u32>,
+    b: vec4<u32>,
+}
+
+fn bvh_node(w: BvhNodeWords) -> BvhNode {
+    return BvhNode(bitcast<vec3<f32>>(w.a.xyz), w.a.w, bitcast<vec3<f32>>(w.b.xyz), w.b.w);
 }
 
 // A CWBVH node: obvhs's 80-byte CwBvhNode as 20 words (encoding documented

@@ -25,7 +25,7 @@ fn disk_origin(c: vec3<f32>, r: f32, d: vec3<f32>, u: f32, v: f32) -> vec3<f32> 
 }
 
 fn emit_photon(key: u32) -> Emitted {
-    let light = lights[select_light(rng_f32(key, PDIM_LIGHT_SELECT))];
+    let light = light_at(select_light(rng_f32(key, PDIM_LIGHT_SELECT)));
     let le = light.emission;
     let scale = 1.0 / (light.select_pdf * f32(params.paths));
 #ifdef HAS_SKY

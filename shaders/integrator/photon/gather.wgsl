@@ -61,7 +61,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         if (hit.prim == NONE) {
 #ifdef HAS_SKY
             if (camera && frame.sky_light != NONE) {
-                out.l += out.beta * sky_radiance(lights[frame.sky_light], ray.dir);
+                out.l += out.beta * sky_radiance(light_at(frame.sky_light), ray.dir);
             }
 #endif
             return out;
@@ -69,8 +69,8 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         let s = surface_hit(hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
-        if (camera && s.light != NONE && emits_towards(lights[s.light], cos_o)) {
-            out.l += out.beta * lights[s.light].emission;
+        if (camera && s.light != NONE && emits_towards(light_at(s.light), cos_o)) {
+            out.l += out.beta * light_at(s.light).emission;
         }
         let n = select(-s.n, s.n, cos_o >= 0.0);
         let m = materials[s.material];
