@@ -41,7 +41,7 @@ pub enum OutputBinding {
 pub const OUTPUT_BINDING: u32 = 8;
 /// Chunks of a split array; chunk k ≥ 1 of the triangles is at binding
 /// `TRIANGLE_CHUNK_BINDING + k - 1`, of the nodes at `NODE_CHUNK_BINDING + k - 1`.
-/// Six: the photon kernels' 7 scene and 14 output bindings plus 2 × 5
+/// Six: the photon kernels' 7 scene and 13 storage output bindings plus 2 × 5
 /// chunks stay within lavapipe's 32 storage buffers per stage; 6 × 128 MiB
 /// of triangles is 12.5 M of them.
 pub const GEOMETRY_CHUNKS: u32 = 6;
