@@ -39,11 +39,14 @@ fn load(root: &Path, size: u32) -> SceneData {
     build_scene(&d)
 }
 
-fn rates(device: &str, traced: u32, st: &PassStats, lookups: Option<(u64, f64)>) {
+/// One device's row; returns its photon-tracing rays/s.
+fn rates(device: &str, traced: u32, rays: u64, st: &PassStats, lookups: Option<(u64, f64)>) -> f64 {
     let stored = (st.caustic_photons + st.global_photons) as f64;
+    let rays_per_s = rays as f64 / st.trace_seconds;
     print!(
-        "{device:<44} {:>10.2} M paths/s {:>10.2} M photons/s grid {:>8.3} M records/s",
+        "{device:<44} {:>10.2} M paths/s ({:.2} M rays/s) {:>10.2} M photons/s grid {:>8.3} M records/s",
         traced as f64 / st.trace_seconds / 1e6,
+        rays_per_s / 1e6,
         stored / st.grid_seconds / 1e6,
         st.records as f64 / st.record_seconds / 1e6,
     );
@@ -51,6 +54,7 @@ fn rates(device: &str, traced: u32, st: &PassStats, lookups: Option<(u64, f64)>)
         Some((n, s)) => println!(" {:>8.2} M lookups/s", n as f64 / s / 1e6),
         None => println!(),
     }
+    rays_per_s
 }
 
 /// Rebuilds of the global grid timed for its row (the best is printed).
@@ -69,25 +73,31 @@ fn main() {
     let params = pass_params(&scene, &s, 0);
     let pool = thread_pool(None).unwrap();
     let mut st = PassStats::default();
-    let (maps, _) = build_maps(&scene, &params, &pool, &mut st);
+    let (maps, rays) = build_maps(&scene, &params, &pool, &mut st);
     let queries: Vec<&Photon> = maps.global.items.iter().step_by(7).collect();
     let t = Instant::now();
     let _sum: f32 = pool.install(|| queries.par_iter().map(|p| irradiance_box(&maps.global, Vec3::from(p.pos), Vec3::from(p.normal), maps.radius).x).sum());
-    rates(&cpu, count, &st, Some((queries.len() as u64, t.elapsed().as_secs_f64())));
+    let photon_rays = rates(&cpu, count, rays, &st, Some((queries.len() as u64, t.elapsed().as_secs_f64())));
+    // The same scene path-traced on the same device: the photon pass's
+    // tracing per ray against the path tracer's (camera, bounce and
+    // shadow rays).
+    let (_, ps) = render_cpu(&scene, 0, 64, None, &|_| {}).unwrap();
+    let path_rays = ps.rays as f64 / ps.seconds;
+    println!("{cpu:<44} path tracer, same scene, 64 spp: {:.2} M rays/s; photon tracing per ray {:.2}x its speed", path_rays / 1e6, photon_rays / path_rays);
     if let (Some(ctx), Some(gpu)) = (&ctx, &gpu) {
         let mut m = GpuPhotonMapper::new(ctx, &scene, &s).unwrap();
         let mut p = params;
         let mut st = PassStats::default();
         m.build_maps(&mut p, &mut PassStats::default()).unwrap(); // warm-up
         let mut p2 = params;
-        m.build_maps(&mut p2, &mut st).unwrap();
+        let rays = m.build_maps(&mut p2, &mut st).unwrap();
         p = p2;
         let qs: Vec<Photon> = queries.iter().map(|q| Photon { id: tags::GRID_GLOBAL, power: [maps.radius, 0.0, 0.0], ..**q }).collect();
         let _ = m.lookup_test(&p, &qs[..qs.len().min(1024)]).unwrap(); // compile
         let t = Instant::now();
         let _ = m.lookup_test(&p, &qs).unwrap();
         // Each test query walks its neighbours twice (count, box estimate).
-        rates(gpu, count, &st, Some((2 * qs.len() as u64, t.elapsed().as_secs_f64())));
+        rates(gpu, count, rays, &st, Some((2 * qs.len() as u64, t.elapsed().as_secs_f64())));
         // Best of GRID_ROUNDS rebuilds (this machine is shared and noisy):
         // per step, one dispatch per submission; and whole, one submission.
         let mut steps = m.profile_global_grid(&p).unwrap();
