@@ -1,9 +1,10 @@
 //! GPU-shaped data: every struct here is `#[repr(C)]` + `Pod`, uploaded as is,
 //! and has a WGSL twin of the same name in `shaders/shared/types.wgsl`.
-//! `tests/layout.rs` parses the WGSL with naga and checks that sizes and member
-//! offsets agree. No `vec3` in storage structs: 3-vectors are `[f32; 3]` ↔
-//! `array<f32, 3>` (align 4), so Rust and WGSL layouts are identical by
-//! construction.
+//! `tests/suite/layout.rs` parses the WGSL with naga and checks that sizes,
+//! member offsets and array strides agree. No glam `Vec3` here: 3-vectors
+//! are `[f32; 3]`, each followed by a 4-byte member at 12 mod 16, so that
+//! WGSL's `vec3<f32>` (align 16) lands on the same offsets. WGSL stores the
+//! most-read structs as vec4 words of these bytes (`TriangleWords`, …).
 
 use bytemuck::{Pod, Zeroable};
 

@@ -2,7 +2,7 @@
 // member order and offsets (tests/suite/layout.rs checks them with naga).
 // A 3-vector in a storage struct is a vec3<f32> only where a 4-byte member
 // follows it at an offset of 12 mod 16, so that the offsets equal those of
-// Rust's [f32; 3]; elsewhere array<f32, 3>. The structs read most are
+// Rust's [f32; 3] (all of them do now). The structs read most are
 // stored as vec4 words (TriangleWords, LightWords, BvhNodeWords,
 // PhotonWords) and decoded in member order by triangle(), light(), ...:
 // llvmpipe pays per load, one loop over the SIMD lanes for each vector or
