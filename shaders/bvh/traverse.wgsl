@@ -58,7 +58,7 @@ fn intersect_prim_in(prim: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<func
     }
 #ifdef HAS_SPHERES
     else {
-        let t = intersect_sphere(spheres[prim - frame.num_triangles], ray, (*hit).t);
+        let t = intersect_sphere(sphere_at(prim - frame.num_triangles), ray, (*hit).t);
         if (closer(t, prim, inst, *hit)) {
             *hit = Hit(t, prim, 0.0, 0.0, inst);
         }

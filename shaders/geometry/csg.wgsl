@@ -78,7 +78,7 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
 #ifdef HAS_SPHERES
         let s = leaf & ~CSG_LEAF_SPHERE;
         let prim = frame.num_triangles + s;
-        let r = sphere_roots(spheres[s], ray);
+        let r = sphere_roots(sphere_at(s), ray);
         // A tangent ray (equal roots) touches without crossing.
         if (r.z != 0.0 && r.x != r.y) {
             if (r.x > 0.0 && csg_after(r.x, prim, t0, p0)) {

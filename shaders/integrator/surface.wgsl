@@ -85,7 +85,7 @@ fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v
         return SurfaceHit(triangle_point(tri, u, v), n, ns, dpdu, tri.material, tri.light, NONE, uv);
     }
 #ifdef HAS_SPHERES
-    let s = spheres[prim - frame.num_triangles];
+    let s = sphere_at(prim - frame.num_triangles);
     let surf = sphere_normal_and_point(s, origin + dir * t);
     // Spheres: longitude around +Y; disks: the first axis of their frame.
     var dpdu = cross(vec3<f32>(0.0, 1.0, 0.0), surf.n);

@@ -121,12 +121,12 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
     }
 #ifdef HAS_SPHERES
     else if (light.kind == LIGHT_DISK) {
-        let surf = disk_point(spheres[light.prim], u, v);
+        let surf = disk_point(sphere_at(light.prim), u, v);
         x = surf.p;
         n = surf.n;
     }
     else {
-        let s = spheres[light.prim];
+        let s = sphere_at(light.prim);
         let c = s.center;
         let one_minus = sphere_cone(s, p);
         if (one_minus >= 0.0) {
@@ -170,7 +170,7 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
 fn area_light_pdf(light: Light, origin: vec3<f32>, dist: f32, cos_l: f32) -> f32 {
 #ifdef HAS_SPHERES
     if (light.kind == LIGHT_SPHERE) {
-        let one_minus = sphere_cone(spheres[light.prim], origin);
+        let one_minus = sphere_cone(sphere_at(light.prim), origin);
         if (one_minus >= 0.0) {
             return light.select_pdf / (2.0 * PI * one_minus);
         }

@@ -1,7 +1,7 @@
 // The scene's bind group (group 0), in the order of src/gpu/upload.rs.
-// Triangles, lights and BVH2 nodes are stored as vec4 words (the *Words
-// structs of shared/types.wgsl) and read through triangle_at, light_at and
-// bvh_node_at: llvmpipe loads each vector in one loop over the SIMD lanes,
+// Triangles, spheres, lights and BVH2 nodes are stored as vec4 words (the *Words
+// structs of shared/types.wgsl) and read through triangle_at, sphere_at,
+// light_at and bvh_node_at: llvmpipe loads each vector in one loop over the SIMD lanes,
 // each scalar member in one of its own.
 // Triangles and BVH nodes are read through triangle_at, bvh_node_at and
 // cw_node_at: with SPLIT_GEOMETRY (a scene above the device's storage-
@@ -35,7 +35,10 @@ fn triangle_at(i: u32) -> Triangle {
     return triangle(triangles[i]);
 }
 #endif
-@group(0) @binding(2) var<storage, read> spheres: array<Sphere>;
+@group(0) @binding(2) var<storage, read> spheres: array<SphereWords>;
+fn sphere_at(i: u32) -> Sphere {
+    return sphere(spheres[i]);
+}
 @group(0) @binding(3) var<storage, read> materials: array<Material>;
 @group(0) @binding(4) var<storage, read> lights: array<LightWords>;
 fn light_at(i: u32) -> Light {

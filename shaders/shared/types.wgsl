@@ -3,8 +3,8 @@
 // A 3-vector in a storage struct is a vec3<f32> only where a 4-byte member
 // follows it at an offset of 12 mod 16, so that the offsets equal those of
 // Rust's [f32; 3] (all of them do now). The structs read most are
-// stored as vec4 words (TriangleWords, LightWords, BvhNodeWords,
-// PhotonWords) and decoded in member order by triangle(), light(), ...:
+// stored as vec4 words (TriangleWords, SphereWords, LightWords,
+// BvhNodeWords, PhotonWords) and decoded in member order by triangle(), light(), ...:
 // llvmpipe pays per load, one loop over the SIMD lanes for each vector or
 // scalar (docs/performance.md), so four vec4 loads beat ten member loads.
 
@@ -42,6 +42,16 @@ struct Sphere {
     flags: u32,
     // A disk's normal (FLAG_DISK), octahedral.
     axis: u32,
+}
+
+// A Sphere as stored: its 32 bytes as two vectors, in member order.
+struct SphereWords {
+    a: vec4<u32>,
+    b: vec4<u32>,
+}
+
+fn sphere(w: SphereWords) -> Sphere {
+    return Sphere(bitcast<vec3<f32>>(w.a.xyz), bitcast<f32>(w.a.w), w.b.x, w.b.y, w.b.z, w.b.w);
 }
 
 struct Material {

@@ -25,7 +25,7 @@ fn rust_structs_match_wgsl_structs() {
             sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, uv_base, num_csgs, csg_base, tri_shift, node_shift, film_row),
     ]);
     // The stored forms, decoded in member order by triangle(), light(), ...
-    check_sizes("integrator/path.wgsl", &[("TriangleWords", size_of::<Triangle>()), ("LightWords", size_of::<Light>())]);
+    check_sizes("integrator/path.wgsl", &[("TriangleWords", size_of::<Triangle>()), ("SphereWords", size_of::<Sphere>()), ("LightWords", size_of::<Light>())]);
     check_sizes("integrator/photon/gather.wgsl", &[("PhotonWords", size_of::<Photon>())]);
     check_sizes("integrator/photon/emit.wgsl", &[("BvhNodeWords", size_of::<BvhNode>())]);
     check_layouts("integrator/photon/gather.wgsl", vec![

@@ -83,7 +83,7 @@ fn emit_photon(key: u32) -> Emitted {
         n = triangle_normal(tri);
     } else {
 #ifdef HAS_SPHERES
-        let s = spheres[light.prim];
+        let s = sphere_at(light.prim);
         var surf: SphereSurface;
         if (light.kind == LIGHT_DISK) {
             surf = disk_point(s, u0, u1);
