@@ -70,7 +70,7 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
         while (prims.y != 0u) {
             let local = firstLeadingBit(prims.y);
             prims.y &= ~(1u << local);
-            intersect_prim(prim_refs[prims.x + local], ray, sh, &hit);
+            intersect_prim(prim_ref_at(prims.x + local), ray, sh, &hit);
             if (any_hit && hit.prim != NONE) {
                 return hit;
             }

@@ -11,6 +11,18 @@
 #import shared/types.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
+#ifdef HOT_GEOMETRY
+// A small scene's whole CWBVH, triangles and primitive references, as a
+// uniform (HOT_GEOMETRY, added by src/gpu/upload.rs when they fit): the
+// accessors below read them from it. llvmpipe gathers from a uniform
+// instead of looping over the lanes as for a storage buffer.
+struct Hot {
+    nodes: array<CwNode, HOT_NODES>,
+    tris: array<TriangleWords, HOT_TRIS>,
+    refs: array<vec4<u32>, HOT_REFS / 4>,
+}
+@group(0) @binding(30) var<uniform> hot: Hot;
+#endif
 #ifdef SPLIT_GEOMETRY
 @group(0) @binding(1) var<storage, read> triangles_0: array<TriangleWords>;
 @group(0) @binding(32) var<storage, read> triangles_1: array<TriangleWords>;
@@ -32,7 +44,11 @@ fn triangle_at(i: u32) -> Triangle {
 #else
 @group(0) @binding(1) var<storage, read> triangles: array<TriangleWords>;
 fn triangle_at(i: u32) -> Triangle {
+#ifdef HOT_GEOMETRY
+    return triangle(hot.tris[i]);
+#else
     return triangle(triangles[i]);
+#endif
 }
 #endif
 @group(0) @binding(2) var<storage, read> spheres: array<SphereWords>;
@@ -67,7 +83,11 @@ fn cw_node_at(i: u32) -> CwNode {
 #else
 @group(0) @binding(6) var<storage, read> cw_nodes: array<CwNode>;
 fn cw_node_at(i: u32) -> CwNode {
+#ifdef HOT_GEOMETRY
+    return hot.nodes[i];
+#else
     return cw_nodes[i];
+#endif
 }
 #endif
 #else
@@ -97,3 +117,10 @@ fn bvh_node_at(i: u32) -> BvhNode {
 #endif
 #endif
 @group(0) @binding(7) var<storage, read> prim_refs: array<u32>;
+fn prim_ref_at(i: u32) -> u32 {
+#ifdef HOT_GEOMETRY
+    return hot.refs[i / 4u][i % 4u];
+#else
+    return prim_refs[i];
+#endif
+}

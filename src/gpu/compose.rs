@@ -41,6 +41,7 @@ pub const FEATURES: &[&str] = &[
     "HAS_INSTANCES",
     "HAS_CSG",
     "SPLIT_GEOMETRY",
+    "HOT_GEOMETRY",
 ];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -184,6 +185,9 @@ pub fn prelude() -> String {
     }
     s += &u("BVH_STACK_SIZE", crate::bvh::STACK_SIZE as u32);
     s += &u("CW_STACK_SIZE", 32);
+    s += &u("HOT_NODES", super::upload::HOT_NODES as u32);
+    s += &u("HOT_TRIS", super::upload::HOT_TRIS as u32);
+    s += &u("HOT_REFS", super::upload::HOT_REFS as u32);
     s += &u("PATH_WG_X", super::path_pass::PATH_WG.0);
     s += &u("PATH_WG_Y", super::path_pass::PATH_WG.1);
     s += &format!("const SHADOW_EPS: f32 = {:e};\n", crate::integrator::path::SHADOW_EPS);

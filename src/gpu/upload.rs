@@ -17,6 +17,10 @@ use crate::scene_data::SceneData;
 
 pub struct SceneBuffers {
     pub frame: wgpu::Buffer,
+    /// A small scene's CWBVH nodes, triangles and primitive references as a
+    /// uniform buffer ([`HOT_BINDING`], `Hot` in shared/bindings.wgsl),
+    /// with `HOT_GEOMETRY`; else 16 unread bytes.
+    pub hot: wgpu::Buffer,
     /// (binding, buffer) of every storage buffer of the scene.
     pub storage: Vec<(u32, wgpu::Buffer)>,
     pub layout: wgpu::BindGroupLayout,
@@ -27,6 +31,32 @@ pub struct SceneBuffers {
     /// The features asked for, plus `SPLIT_GEOMETRY` where the upload
     /// split the geometry: what the kernels must be composed with.
     pub features: Features,
+}
+
+/// A scene of at most [`HOT_NODES`] CWBVH nodes, [`HOT_TRIS`] triangles
+/// and [`HOT_REFS`] primitive references is also uploaded as one uniform
+/// buffer (feature `HOT_GEOMETRY`), and the kernels read those from it:
+/// llvmpipe reads a uniform with one gather per component, a storage
+/// buffer with a loop over the SIMD lanes. (Reading only the first nodes
+/// from it, with a branch, made the bunny slower.) 57 KiB: within the
+/// 64 KiB that every device binds as a uniform.
+pub const HOT_BINDING: u32 = 30;
+pub const HOT_NODES: usize = 512;
+pub const HOT_TRIS: usize = 256;
+pub const HOT_REFS: usize = 256;
+
+/// The bytes of the hot buffer: nodes, triangles, references (each block
+/// zero-padded to its full length).
+fn hot_bytes(cw_nodes: &[u8], triangles: &[u8], prim_refs: &[u32]) -> Vec<u8> {
+    let mut out = vec![0u8; HOT_NODES * 80 + HOT_TRIS * 64 + HOT_REFS * 4];
+    let n = cw_nodes.len().min(HOT_NODES * 80);
+    out[..n].copy_from_slice(&cw_nodes[..n]);
+    let t = triangles.len().min(HOT_TRIS * 64);
+    out[HOT_NODES * 80..HOT_NODES * 80 + t].copy_from_slice(&triangles[..t]);
+    let r = prim_refs.len().min(HOT_REFS);
+    let base = HOT_NODES * 80 + HOT_TRIS * 64;
+    out[base..base + 4 * r].copy_from_slice(bytemuck::cast_slice(&prim_refs[..r]));
+    out
 }
 
 /// What a kernel's binding from [`OUTPUT_BINDING`] on holds: parameters
@@ -125,6 +155,17 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         Some(cw) => (array_buffers(ctx, "CWBVH nodes", &cw.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &cw.prim_refs),
         None => (array_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &scene.bvh.prim_refs),
     };
+    let hot_fits = cw.is_some_and(|cw| cw.nodes.len() <= HOT_NODES) && scene.triangles.len() <= HOT_TRIS && prim_refs.len() <= HOT_REFS;
+    if hot_fits && !split {
+        features.0.insert("HOT_GEOMETRY");
+    }
+    let cw_bytes: &[u8] = cw.map_or(&[], |cw| bytemuck::cast_slice(cw.nodes.as_slice()));
+    let hot_contents = if features.0.contains("HOT_GEOMETRY") { hot_bytes(cw_bytes, bytemuck::cast_slice(scene.triangles.as_slice()), prim_refs) } else { vec![0; 16] };
+    let hot = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("small scene's geometry (HOT_GEOMETRY)"),
+        contents: &hot_contents,
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
     let storage = vec![
         triangles,
         storage_buffer(ctx, "spheres", &scene.spheres)?,
@@ -144,7 +185,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
         count: None,
     };
-    let mut entries = vec![entry(0, wgpu::BufferBindingType::Uniform)];
+    let mut entries = vec![entry(0, wgpu::BufferBindingType::Uniform), entry(HOT_BINDING, wgpu::BufferBindingType::Uniform)];
     for (b, _) in &storage {
         entries.push(entry(*b, wgpu::BufferBindingType::Storage { read_only: true }));
     }
@@ -161,7 +202,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    Ok(SceneBuffers { frame, storage, layout, pipeline_layout, shifts, features })
+    Ok(SceneBuffers { frame, hot, storage, layout, pipeline_layout, shifts, features })
 }
 
 /// An array as one buffer, or with `split` in chunks: returns the first
@@ -187,7 +228,10 @@ fn array_buffers<T: Pod + Default>(
 impl SceneBuffers {
     /// Binds the scene and `outputs` (bindings 8, 9, …).
     pub fn bind_group(&self, ctx: &GpuContext, outputs: &[&wgpu::Buffer]) -> wgpu::BindGroup {
-        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: self.frame.as_entire_binding() }];
+        let mut entries = vec![
+            wgpu::BindGroupEntry { binding: 0, resource: self.frame.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: HOT_BINDING, resource: self.hot.as_entire_binding() },
+        ];
         for (binding, b) in &self.storage {
             entries.push(wgpu::BindGroupEntry { binding: *binding, resource: b.as_entire_binding() });
         }
