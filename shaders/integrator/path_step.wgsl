@@ -72,7 +72,7 @@ fn path_step(st: ptr<function, PathState>) {
     }
     let n = select(-s.n, s.n, cos_o >= 0.0);
     let ns = turned_shading_normal(s, n);
-    let material = materials[s.material];
+    let material = material_at(s.material);
     let base = DIM_BOUNCE + depth * DIM_PER_BOUNCE;
 
     // Next-event estimation (never at a delta vertex).

@@ -57,8 +57,28 @@ fn sphere_at(i: u32) -> Sphere {
 }
 @group(0) @binding(3) var<storage, read> materials: array<Material>;
 @group(0) @binding(4) var<storage, read> lights: array<LightWords>;
+#ifdef HOT_SHADING
+// A scene's materials and lights as a uniform too, when they fit
+// (HOT_SHADING, added by src/gpu/upload.rs as HOT_GEOMETRY is).
+struct HotShading {
+    materials: array<MaterialWords, HOT_MATERIALS>,
+    lights: array<LightWords, HOT_LIGHTS>,
+}
+@group(0) @binding(31) var<uniform> hot_shading: HotShading;
+#endif
+fn material_at(i: u32) -> Material {
+#ifdef HOT_SHADING
+    return material(hot_shading.materials[i]);
+#else
+    return materials[i];
+#endif
+}
 fn light_at(i: u32) -> Light {
+#ifdef HOT_SHADING
+    return light(hot_shading.lights[i]);
+#else
     return light(lights[i]);
+#endif
 }
 @group(0) @binding(5) var<storage, read> light_cdf: array<f32>;
 #ifdef BVH_CWBVH

@@ -63,6 +63,21 @@ struct Material {
     tangent: vec4<f32>,
 }
 
+// A Material as a uniform holds it (HOT_SHADING): the kind and its padding
+// as one vector, since a uniform's array<u32, 3> would need a 16-byte
+// stride.
+struct MaterialWords {
+    head: vec4<u32>,
+    albedo: vec4<f32>,
+    params: vec4<f32>,
+    extra: vec4<f32>,
+    tangent: vec4<f32>,
+}
+
+fn material(w: MaterialWords) -> Material {
+    return Material(w.head.x, array<u32, 3>(w.head.y, w.head.z, w.head.w), w.albedo, w.params, w.extra, w.tangent);
+}
+
 struct Light {
     emission: vec3<f32>,
     kind: u32,

@@ -21,7 +21,7 @@ fn bsdf_test(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let c = i / frame.height;
-    let m = materials[c / 3u];
+    let m = material_at(c / 3u);
     let co = BSDF_TEST_COS[c % 3u];
     let s = sqrt(1.0 - co * co);
     let wo = vec3<f32>(s * cos(0.3), s * sin(0.3), co);

@@ -42,6 +42,7 @@ pub const FEATURES: &[&str] = &[
     "HAS_CSG",
     "SPLIT_GEOMETRY",
     "HOT_GEOMETRY",
+    "HOT_SHADING",
 ];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -188,6 +189,8 @@ pub fn prelude() -> String {
     s += &u("HOT_NODES", super::upload::HOT_NODES as u32);
     s += &u("HOT_TRIS", super::upload::HOT_TRIS as u32);
     s += &u("HOT_REFS", super::upload::HOT_REFS as u32);
+    s += &u("HOT_MATERIALS", super::upload::HOT_MATERIALS as u32);
+    s += &u("HOT_LIGHTS", super::upload::HOT_LIGHTS as u32);
     s += &u("PATH_WG_X", super::path_pass::PATH_WG.0);
     s += &u("PATH_WG_Y", super::path_pass::PATH_WG.1);
     s += &format!("const SHADOW_EPS: f32 = {:e};\n", crate::integrator::path::SHADOW_EPS);

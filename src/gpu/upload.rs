@@ -21,6 +21,8 @@ pub struct SceneBuffers {
     /// uniform buffer ([`HOT_BINDING`], `Hot` in shared/bindings.wgsl),
     /// with `HOT_GEOMETRY`; else 16 unread bytes.
     pub hot: wgpu::Buffer,
+    /// Its materials and lights as a uniform buffer, with `HOT_SHADING`.
+    pub hot_shading: wgpu::Buffer,
     /// (binding, buffer) of every storage buffer of the scene.
     pub storage: Vec<(u32, wgpu::Buffer)>,
     pub layout: wgpu::BindGroupLayout,
@@ -44,6 +46,20 @@ pub const HOT_BINDING: u32 = 30;
 pub const HOT_NODES: usize = 512;
 pub const HOT_TRIS: usize = 256;
 pub const HOT_REFS: usize = 256;
+
+/// Likewise a scene of at most [`HOT_MATERIALS`] materials and
+/// [`HOT_LIGHTS`] lights has them in a uniform buffer too (binding
+/// [`HOT_SHADING_BINDING`], feature `HOT_SHADING`; 36 KiB).
+pub const HOT_SHADING_BINDING: u32 = 31;
+pub const HOT_MATERIALS: usize = 256;
+pub const HOT_LIGHTS: usize = 256;
+
+fn hot_shading_bytes(materials: &[u8], lights: &[u8]) -> Vec<u8> {
+    let mut out = vec![0u8; HOT_MATERIALS * 80 + HOT_LIGHTS * 64];
+    out[..materials.len()].copy_from_slice(materials);
+    out[HOT_MATERIALS * 80..HOT_MATERIALS * 80 + lights.len()].copy_from_slice(lights);
+    out
+}
 
 /// The bytes of the hot buffer: nodes, triangles, references (each block
 /// zero-padded to its full length).
@@ -166,6 +182,19 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         contents: &hot_contents,
         usage: wgpu::BufferUsages::UNIFORM,
     });
+    if !split && scene.materials.len() <= HOT_MATERIALS && scene.lights.len() <= HOT_LIGHTS {
+        features.0.insert("HOT_SHADING");
+    }
+    let shading_contents = if features.0.contains("HOT_SHADING") {
+        hot_shading_bytes(bytemuck::cast_slice(scene.materials.as_slice()), bytemuck::cast_slice(scene.lights.as_slice()))
+    } else {
+        vec![0; 16]
+    };
+    let hot_shading = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("materials and lights (HOT_SHADING)"),
+        contents: &shading_contents,
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
     let storage = vec![
         triangles,
         storage_buffer(ctx, "spheres", &scene.spheres)?,
@@ -185,7 +214,11 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
         count: None,
     };
-    let mut entries = vec![entry(0, wgpu::BufferBindingType::Uniform), entry(HOT_BINDING, wgpu::BufferBindingType::Uniform)];
+    let mut entries = vec![
+        entry(0, wgpu::BufferBindingType::Uniform),
+        entry(HOT_BINDING, wgpu::BufferBindingType::Uniform),
+        entry(HOT_SHADING_BINDING, wgpu::BufferBindingType::Uniform),
+    ];
     for (b, _) in &storage {
         entries.push(entry(*b, wgpu::BufferBindingType::Storage { read_only: true }));
     }
@@ -202,7 +235,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    Ok(SceneBuffers { frame, hot, storage, layout, pipeline_layout, shifts, features })
+    Ok(SceneBuffers { frame, hot, hot_shading, storage, layout, pipeline_layout, shifts, features })
 }
 
 /// An array as one buffer, or with `split` in chunks: returns the first
@@ -231,6 +264,7 @@ impl SceneBuffers {
         let mut entries = vec![
             wgpu::BindGroupEntry { binding: 0, resource: self.frame.as_entire_binding() },
             wgpu::BindGroupEntry { binding: HOT_BINDING, resource: self.hot.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: HOT_SHADING_BINDING, resource: self.hot_shading.as_entire_binding() },
         ];
         for (binding, b) in &self.storage {
             entries.push(wgpu::BindGroupEntry { binding: *binding, resource: b.as_entire_binding() });

@@ -89,7 +89,8 @@ fn what_cannot_fit_even_split_is_refused_with_the_numbers() {
 
 /// A scene small enough (the Cornell box: 36 triangles) has its CWBVH,
 /// triangles and primitive references read from one uniform buffer
-/// (`HOT_GEOMETRY`); split over storage chunks instead, it renders the
+/// (`HOT_GEOMETRY`), and its materials and lights from another
+/// (`HOT_SHADING`); split over storage chunks instead, it renders the
 /// same bits. (The photon tests' small scenes take the uniform path too,
 /// and store exactly the CPU's photons.)
 #[test]
@@ -98,8 +99,8 @@ fn a_small_scene_read_from_a_uniform_renders_the_same_bits() {
     let (_, s) = small(load("scenes/cornell_box.toml"), 24, 4, 9);
     let s = s.with_cwbvh();
     let (hot, st) = render_gpu(ctx, &s, 0, 4, &|_| {}).unwrap();
-    assert!(st.features.contains(&"HOT_GEOMETRY"), "{:?}", st.features);
+    assert!(st.features.contains(&"HOT_GEOMETRY") && st.features.contains(&"HOT_SHADING"), "{:?}", st.features);
     let (split, st) = render_gpu(&small_dev, &s, 0, 4, &|_| {}).unwrap();
-    assert!(st.features.contains(&"SPLIT_GEOMETRY") && !st.features.contains(&"HOT_GEOMETRY"), "{:?}", st.features);
+    assert!(st.features.contains(&"SPLIT_GEOMETRY") && !st.features.contains(&"HOT_GEOMETRY") && !st.features.contains(&"HOT_SHADING"), "{:?}", st.features);
     assert!(same_bits(&hot, &split), "the uniform geometry renders another image");
 }

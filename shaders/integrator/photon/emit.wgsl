@@ -150,7 +150,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
         let n = select(-s.n, s.n, cos_o >= 0.0);
-        let material = materials[s.material];
+        let material = material_at(s.material);
         let base = PDIM_BOUNCE + bounce * PDIM_PER_BOUNCE;
         if (!bsdf_is_delta(material)) {
             var stored_caustic = false;

@@ -73,7 +73,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
             out.l += out.beta * light_at(s.light).emission;
         }
         let n = select(-s.n, s.n, cos_o >= 0.0);
-        let m = materials[s.material];
+        let m = material_at(s.material);
         if (!bsdf_is_delta(m)) {
             out.v = Vertex(s, n, wo, cos_o >= 0.0, hit.t, true);
             return out;
@@ -164,7 +164,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     }
     var v = c.v;
     let r = params.radius;
-    let m = materials[v.s.material];
+    let m = material_at(v.s.material);
     if (params.final_gather == 0u) {
         if (!lambert_estimate(v.s, m)) {
             return Sample(l + beta * radiance_both(v.s, v.n, v.wo, m, r), rays);
@@ -178,7 +178,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
 #endif
     for (var level = 0u; level <= MAX_CORNER_LEVELS; level++) {
         let base = GDIM_LEVEL + level * GDIM_PER_LEVEL;
-        let mv = materials[v.s.material];
+        let mv = material_at(v.s.material);
         let bs = bsdf_sample(mv, turned_shading_normal(v.s, v.n), v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + GDIM_BSDF_UV), rng_f32(key, base + GDIM_BSDF_UV + 1u));
         if (bs.pdf <= 0.0 || (dot(bs.wi, v.n) <= 0.0 && !bsdf_transmits(mv))) {
             break;
@@ -192,7 +192,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
             break;
         }
         let y = g.v;
-        let my = materials[y.s.material];
+        let my = material_at(y.s.material);
         if (y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS) {
             l += beta * direct(y.s, y.n, y.wo, my, key, base + GDIM_CORNER_NEE, &rays);
 #ifdef HAS_CAUSTICS
