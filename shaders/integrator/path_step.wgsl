@@ -58,13 +58,15 @@ fn path_step(st: ptr<function, PathState>) {
     let s = surface_hit(hit, ray.origin, ray.dir);
     let wo = -ray.dir;
     let cos_o = dot(s.n, wo);
-    if (s.light != NONE && emits_towards(light_at(s.light), cos_o)) {
+    if (s.light != NONE) {
         let light = light_at(s.light);
-        var w = 1.0;
-        if (depth != 0u && !(*st).prev_delta) {
-            w = power_heuristic((*st).prev_pdf, area_light_pdf(light, ray.origin, hit.t, abs(cos_o)));
+        if (emits_towards(light, cos_o)) {
+            var w = 1.0;
+            if (depth != 0u && !(*st).prev_delta) {
+                w = power_heuristic((*st).prev_pdf, area_light_pdf(light, ray.origin, hit.t, abs(cos_o)));
+            }
+            (*st).radiance += (*st).beta * light.emission * w;
         }
-        (*st).radiance += (*st).beta * light.emission * w;
     }
     if (depth + 1u >= frame.max_depth) {
         (*st).done = true;

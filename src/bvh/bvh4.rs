@@ -17,6 +17,7 @@ use std::mem::MaybeUninit;
 use glam::{Vec3A, Vec4};
 
 use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
+use super::near_stack::NearStack;
 use super::Bvh;
 use crate::geometry::triangle::{ray_shear, RayShear};
 use crate::geometry::Ray;
@@ -265,13 +266,6 @@ fn splat_ray(ray: &Ray) -> ([Vec4; 3], [Vec4; 3], RayShear) {
     (o, [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)], ray_shear(ray.dir))
 }
 
-/// Stack entry `i`, below the stack pointer (so written).
-#[inline(always)]
-fn entry(stack: &[MaybeUninit<(u32, u32, f32)>; BVH4_STACK], i: usize) -> (u32, u32, f32) {
-    // SAFETY: callers read only indices below `sp`, each written by a push.
-    unsafe { stack[i].assume_init() }
-}
-
 /// Nearest hit (`any`: some hit) before `tmax`, nearest child first.
 pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bool) -> Hit {
     if any {
@@ -282,11 +276,8 @@ pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bo
         return hit;
     }
     let (o, inv, sh) = splat_ray(ray);
-    // Entries: (child, leaf, entry distance); popped nearest first. Not
-    // zeroed (3 KiB a ray: a memset took a tenth of the render); entries
-    // below `sp` are always written.
-    let mut stack = [MaybeUninit::<(u32, u32, f32)>::uninit(); BVH4_STACK];
-    let mut sp = 0usize;
+    // Entries: (child, leaf, entry distance); popped nearest first.
+    let mut stack = NearStack::<BVH4_STACK>::new();
     let (mut child, mut leaf) = (0u32, 0u32);
     loop {
         if leaf != 0 {
@@ -295,37 +286,22 @@ pub fn traverse_bvh4(scene: &SceneData, b4: &Bvh4, ray: &Ray, tmax: f32, any: bo
             let n = &b4.nodes[child as usize];
             let (near, mut mask) = enter4(n, &o, &inv, hit.t);
             if mask != 0 {
-                // Push the entered children farthest first (at most four:
-                // insertion into the stack's top), then take the nearest.
-                let base = sp;
+                // Push the entered children farthest first, then take the
+                // nearest.
+                let base = stack.height();
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    let e = (n.child[lane], n.leaf[lane], near[lane]);
-                    let mut j = sp;
-                    while j > base && entry(&stack, j - 1).2 < e.2 {
-                        stack[j] = stack[j - 1];
-                        j -= 1;
-                    }
-                    stack[j] = MaybeUninit::new(e);
-                    sp += 1;
+                    stack.push_sorted(base, (n.child[lane], n.leaf[lane], near[lane]));
                 }
-                sp -= 1;
-                (child, leaf, _) = entry(&stack, sp);
+                (child, leaf) = stack.take_top();
                 continue;
             }
         }
         // Pop the next entry that may still hold something closer.
-        loop {
-            if sp == 0 {
-                return hit;
-            }
-            sp -= 1;
-            let e = entry(&stack, sp);
-            if e.2 <= hit.t * BOX_TIE_SCALE {
-                (child, leaf) = (e.0, e.1);
-                break;
-            }
+        match stack.pop_closer(hit.t) {
+            Some(next) => (child, leaf) = next,
+            None => return hit,
         }
     }
 }

@@ -12,6 +12,7 @@
 //! so the closest hit, and the image, stay the same bits.
 
 use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
+use super::near_stack::NearStack;
 use super::Bvh;
 use crate::geometry::triangle::{ray_shear, shear_axes, RayShear};
 use crate::geometry::Ray;
@@ -339,14 +340,8 @@ mod avx2 {
     pub(super) fn traverse_closest(scene: &SceneData, b8: &Bvh8, ray: &Ray, tmax: f32) -> Hit {
         let mut hit = Hit::miss(tmax);
         let r = splat_ray(ray);
-        // (child, is leaf, entry distance), popped nearest first; not zeroed
-        // (entries below `sp` are always written).
-        let mut stack = [MaybeUninit::<(u32, u32, f32)>::uninit(); BVH8_STACK];
-        let mut sp = 0usize;
-        let entry = |stack: &[MaybeUninit<(u32, u32, f32)>; BVH8_STACK], i: usize| -> (u32, u32, f32) {
-            // SAFETY: only indices below `sp` are read, each written by a push.
-            unsafe { stack[i].assume_init() }
-        };
+        // (child, is leaf, entry distance), popped nearest first.
+        let mut stack = NearStack::<BVH8_STACK>::new();
         let (mut child, mut leaf) = (0u32, 0u32);
         loop {
             if leaf != 0 {
@@ -358,34 +353,19 @@ mod avx2 {
                     let mut nears = [0.0f32; WIDTH];
                     // SAFETY: eight f32 (unaligned store).
                     unsafe { _mm256_storeu_ps(nears.as_mut_ptr(), near) };
-                    let base = sp;
+                    let base = stack.height();
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        let e = (n.child[lane], (n.leaf_mask >> lane) & 1, nears[lane]);
-                        let mut j = sp;
-                        while j > base && entry(&stack, j - 1).2 < e.2 {
-                            stack[j] = stack[j - 1];
-                            j -= 1;
-                        }
-                        stack[j] = MaybeUninit::new(e);
-                        sp += 1;
+                        stack.push_sorted(base, (n.child[lane], (n.leaf_mask >> lane) & 1, nears[lane]));
                     }
-                    sp -= 1;
-                    (child, leaf, _) = entry(&stack, sp);
+                    (child, leaf) = stack.take_top();
                     continue;
                 }
             }
-            loop {
-                if sp == 0 {
-                    return hit;
-                }
-                sp -= 1;
-                let e = entry(&stack, sp);
-                if e.2 <= hit.t * BOX_TIE_SCALE {
-                    (child, leaf) = (e.0, e.1);
-                    break;
-                }
+            match stack.pop_closer(hit.t) {
+                Some(next) => (child, leaf) = next,
+                None => return hit,
             }
         }
     }

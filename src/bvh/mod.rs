@@ -5,6 +5,7 @@
 pub mod bvh4;
 pub mod bvh8;
 pub mod cwbvh;
+mod near_stack;
 mod two_level;
 mod traverse;
 

@@ -54,25 +54,26 @@ pub const HOT_SHADING_BINDING: u32 = 31;
 pub const HOT_MATERIALS: usize = 256;
 pub const HOT_LIGHTS: usize = 256;
 
-fn hot_shading_bytes(materials: &[u8], lights: &[u8]) -> Vec<u8> {
-    let mut out = vec![0u8; HOT_MATERIALS * 80 + HOT_LIGHTS * 64];
-    out[..materials.len()].copy_from_slice(materials);
-    out[HOT_MATERIALS * 80..HOT_MATERIALS * 80 + lights.len()].copy_from_slice(lights);
-    out
+/// One array of a hot uniform: its bytes and its capacity in bytes
+/// (`cap` elements, the WGSL array's fixed length).
+fn block<T: Pod>(data: &[T], cap: usize) -> (&[u8], usize) {
+    (bytemuck::cast_slice(data), cap * std::mem::size_of::<T>())
 }
 
-/// The bytes of the hot buffer: nodes, triangles, references (each block
-/// zero-padded to its full length).
-fn hot_bytes(cw_nodes: &[u8], triangles: &[u8], prim_refs: &[u32]) -> Vec<u8> {
-    let mut out = vec![0u8; HOT_NODES * 80 + HOT_TRIS * 64 + HOT_REFS * 4];
-    let n = cw_nodes.len().min(HOT_NODES * 80);
-    out[..n].copy_from_slice(&cw_nodes[..n]);
-    let t = triangles.len().min(HOT_TRIS * 64);
-    out[HOT_NODES * 80..HOT_NODES * 80 + t].copy_from_slice(&triangles[..t]);
-    let r = prim_refs.len().min(HOT_REFS);
-    let base = HOT_NODES * 80 + HOT_TRIS * 64;
-    out[base..base + 4 * r].copy_from_slice(bytemuck::cast_slice(&prim_refs[..r]));
-    out
+/// A uniform buffer of `blocks` back to back, each zero-padded to its
+/// capacity (the layout of `Hot` / `HotShading` in shared/bindings.wgsl),
+/// when the scene uses it (`on`); else 16 bytes the kernels do not read.
+fn hot_uniform(ctx: &GpuContext, label: &'static str, on: bool, blocks: &[(&[u8], usize)]) -> wgpu::Buffer {
+    let mut contents = vec![0u8; 16];
+    if on {
+        contents = Vec::with_capacity(blocks.iter().map(|b| b.1).sum());
+        for &(bytes, cap) in blocks {
+            assert!(bytes.len() <= cap, "{label}: {} bytes in a block of {cap}", bytes.len());
+            contents.extend_from_slice(bytes);
+            contents.resize(contents.len() + cap - bytes.len(), 0);
+        }
+    }
+    ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: &contents, usage: wgpu::BufferUsages::UNIFORM })
 }
 
 /// What a kernel's binding from [`OUTPUT_BINDING`] on holds: parameters
@@ -171,30 +172,21 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         Some(cw) => (array_buffers(ctx, "CWBVH nodes", &cw.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &cw.prim_refs),
         None => (array_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &scene.bvh.prim_refs),
     };
-    let hot_fits = cw.is_some_and(|cw| cw.nodes.len() <= HOT_NODES) && scene.triangles.len() <= HOT_TRIS && prim_refs.len() <= HOT_REFS;
-    if hot_fits && !split {
-        features.0.insert("HOT_GEOMETRY");
+    let hot_geometry = !split && cw.is_some_and(|cw| cw.nodes.len() <= HOT_NODES) && scene.triangles.len() <= HOT_TRIS && prim_refs.len() <= HOT_REFS;
+    let hot_shading = !split && scene.materials.len() <= HOT_MATERIALS && scene.lights.len() <= HOT_LIGHTS;
+    for (on, name) in [(hot_geometry, "HOT_GEOMETRY"), (hot_shading, "HOT_SHADING")] {
+        if on {
+            features.0.insert(name);
+        }
     }
-    let cw_bytes: &[u8] = cw.map_or(&[], |cw| bytemuck::cast_slice(cw.nodes.as_slice()));
-    let hot_contents = if features.0.contains("HOT_GEOMETRY") { hot_bytes(cw_bytes, bytemuck::cast_slice(scene.triangles.as_slice()), prim_refs) } else { vec![0; 16] };
-    let hot = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("small scene's geometry (HOT_GEOMETRY)"),
-        contents: &hot_contents,
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
-    if !split && scene.materials.len() <= HOT_MATERIALS && scene.lights.len() <= HOT_LIGHTS {
-        features.0.insert("HOT_SHADING");
-    }
-    let shading_contents = if features.0.contains("HOT_SHADING") {
-        hot_shading_bytes(bytemuck::cast_slice(scene.materials.as_slice()), bytemuck::cast_slice(scene.lights.as_slice()))
-    } else {
-        vec![0; 16]
-    };
-    let hot_shading = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("materials and lights (HOT_SHADING)"),
-        contents: &shading_contents,
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
+    let cw_nodes = cw.map_or(&[][..], |cw| cw.nodes.as_slice());
+    let hot = hot_uniform(
+        ctx,
+        "small scene's geometry (HOT_GEOMETRY)",
+        hot_geometry,
+        &[block(cw_nodes, HOT_NODES), block(&scene.triangles, HOT_TRIS), block(prim_refs, HOT_REFS)],
+    );
+    let hot_shading = hot_uniform(ctx, "materials and lights (HOT_SHADING)", hot_shading, &[block(&scene.materials, HOT_MATERIALS), block(&scene.lights, HOT_LIGHTS)]);
     let storage = vec![
         triangles,
         storage_buffer(ctx, "spheres", &scene.spheres)?,

@@ -23,20 +23,25 @@ fn rust_structs_match_wgsl_structs() {
         rust_layout!(BvhNode; min, count, max, first),
         rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
             sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, uv_base, num_csgs, csg_base, tri_shift, node_shift, film_row),
+    ], &[
+        // The stored forms, decoded in member order by triangle(), light(), ...
+        ("TriangleWords", size_of::<Triangle>()),
+        ("SphereWords", size_of::<Sphere>()),
+        ("MaterialWords", size_of::<Material>()),
+        ("LightWords", size_of::<Light>()),
+        ("BvhNodeWords", size_of::<BvhNode>()),
     ]);
-    // The stored forms, decoded in member order by triangle(), light(), ...
-    check_sizes("integrator/path.wgsl", &[("TriangleWords", size_of::<Triangle>()), ("SphereWords", size_of::<Sphere>()), ("LightWords", size_of::<Light>())]);
-    check_sizes("integrator/photon/gather.wgsl", &[("PhotonWords", size_of::<Photon>())]);
-    check_sizes("integrator/photon/emit.wgsl", &[("BvhNodeWords", size_of::<BvhNode>())]);
     check_layouts("integrator/photon/gather.wgsl", vec![
         rust_layout!(Photon; pos, id, power, dir, normal, _pad1),
         rust_layout!(GridRange; start_off, item_off, mask, inv_cell),
         rust_layout!(PhotonParams; scene_sphere, pass_index, paths, capacity, q, radius, caustic_radius, record_fraction,
             final_gather, num_caustic, num_global, build_grid, build_n, emit_base, _pad0, _pad1, _pad2, grids),
-    ]);
+    ], &[("PhotonWords", size_of::<Photon>())]);
 }
 
-fn check_layouts(kernel: &str, rust: Vec<(&str, u32, Vec<(&str, u32)>)>) {
+/// The structs `rust` (size and member offsets) and the stored forms
+/// `stored` (array stride) of the composed kernel against Rust.
+fn check_layouts(kernel: &str, rust: Vec<(&str, u32, Vec<(&str, u32)>)>, stored: &[(&str, usize)]) {
     let wgsl = compose(kernel, &Features::all()).unwrap();
     let module = validate(&wgsl).unwrap();
     let mut layouter = naga::proc::Layouter::default();
@@ -56,14 +61,7 @@ fn check_layouts(kernel: &str, rust: Vec<(&str, u32, Vec<(&str, u32)>)>) {
         let wgsl_fields: Vec<(&str, u32)> = members.iter().map(|m| (m.name.as_deref().unwrap_or("?"), m.offset)).collect();
         assert_eq!(wgsl_fields, fields, "{name}: (member, offset) differ");
     }
-}
-
-fn check_sizes(kernel: &str, structs: &[(&str, usize)]) {
-    let wgsl = compose(kernel, &Features::all()).unwrap();
-    let module = validate(&wgsl).unwrap();
-    let mut layouter = naga::proc::Layouter::default();
-    layouter.update(module.to_ctx()).unwrap();
-    for &(name, size) in structs {
+    for &(name, size) in stored {
         let (handle, _) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("no WGSL struct {name}"));
         assert_eq!(layouter[handle].to_stride() as usize, size, "{name}: WGSL stride, Rust size");
     }

@@ -69,8 +69,11 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         let s = surface_hit(hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
-        if (camera && s.light != NONE && emits_towards(light_at(s.light), cos_o)) {
-            out.l += out.beta * light_at(s.light).emission;
+        if (camera && s.light != NONE) {
+            let light = light_at(s.light);
+            if (emits_towards(light, cos_o)) {
+                out.l += out.beta * light.emission;
+            }
         }
         let n = select(-s.n, s.n, cos_o >= 0.0);
         let m = material_at(s.material);
