@@ -28,3 +28,4 @@ pub mod sampling;
 pub mod scene;
 pub mod scene_data;
 pub mod stats;
+pub mod trig;

@@ -10,7 +10,8 @@ pub fn cosine_hemisphere(u: f32, v: f32) -> Vec3 {
     let r = u.sqrt();
     let phi = 2.0 * PI * v;
     let z = (1.0 - u).max(0.0).sqrt();
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let (sin, cos) = crate::trig::sin_cos(phi);
+    Vec3::new(r * cos, r * sin, z)
 }
 
 /// Uniform direction on the unit sphere; pdf = 1 / (4π).
@@ -19,7 +20,8 @@ pub fn uniform_sphere(u: f32, v: f32) -> Vec3 {
     let z = 1.0 - 2.0 * u;
     let r = (1.0 - z * z).max(0.0).sqrt();
     let phi = 2.0 * PI * v;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let (sin, cos) = crate::trig::sin_cos(phi);
+    Vec3::new(r * cos, r * sin, z)
 }
 
 /// Uniform barycentrics (b1, b2) on a triangle; the point is

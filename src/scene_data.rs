@@ -436,7 +436,8 @@ fn mean_projected_area(scene: &SceneData) -> f64 {
         let z = 1.0 - (2.0 * k as f32 + 1.0) / dirs as f32;
         let phi = k as f32 * 2.399_963_2;
         let s = (1.0 - z * z).max(0.0).sqrt();
-        let d = Vec3::new(s * phi.cos(), s * phi.sin(), z);
+        let (sin, cos) = crate::trig::sin_cos(phi);
+        let d = Vec3::new(s * cos, s * sin, z);
         let (t, b) = crate::sampling::onb(d);
         for i in 0..grid {
             for j in 0..grid {

@@ -107,7 +107,7 @@ fn sample_half(m: &Material, u: f32, v: f32) -> Vec3 {
         2 => PI + base,
         _ => 2.0 * PI - base,
     };
-    let (sp, cp) = phi.sin_cos();
+    let (sp, cp) = crate::trig::sin_cos(phi);
     let e = nu * cp * cp + nv * sp * sp;
     let cos_t = (1.0 - v).max(0.0).powf(1.0 / (e + 1.0));
     let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();

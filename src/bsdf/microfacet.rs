@@ -45,9 +45,10 @@ pub fn ggx_sample_visible(wo: Vec3, ax: f32, ay: f32, u: f32, v: f32) -> Vec3 {
     let t2 = vh.cross(t1);
     let r = u.sqrt();
     let phi = 2.0 * PI * v;
-    let p1 = r * phi.cos();
+    let (sin, cos) = crate::trig::sin_cos(phi);
+    let p1 = r * cos;
     let s = 0.5 * (1.0 + vh.z);
-    let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * (r * phi.sin());
+    let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * (r * sin);
     let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
     Vec3::new(ax * nh.x, ay * nh.y, nh.z.max(1e-6)).normalize()
 }

@@ -64,13 +64,15 @@ pub struct Bvh8 {
 }
 
 /// True when this processor runs the AVX2 traversal (and the packet
-/// driver's AVX2 stages), unless `LIAR_NO_AVX2` is set. Checked once.
+/// driver's AVX2 stages, whose sine and cosine also use FMA: every
+/// processor with AVX2 but a few early ones has it), unless `LIAR_NO_AVX2`
+/// is set. Checked once.
 pub fn available() -> bool {
     static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *AVX2.get_or_init(|| {
         #[cfg(target_arch = "x86_64")]
         {
-            std::arch::is_x86_feature_detected!("avx2") && std::env::var_os("LIAR_NO_AVX2").is_none()
+            std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::env::var_os("LIAR_NO_AVX2").is_none()
         }
         #[cfg(not(target_arch = "x86_64"))]
         {

@@ -106,6 +106,19 @@ fn rng(key: &[u32; LANES], dim: &[u32; LANES]) -> F {
     lanes(|i| (u[i] >> 8) as f32 * (1.0 / 16777216.0))
 }
 
+/// `trig::sin_cos(x[i])` per lane: eight at once with AVX2 and FMA
+/// where the processor has them (the same bits).
+#[inline(always)]
+fn sin_cos(x: &F) -> (F, F) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::bvh::bvh8::available() {
+        // SAFETY: `available()` says the processor has AVX2 and FMA.
+        return unsafe { crate::trig::x86::sin_cos8(x) };
+    }
+    let sc: [(f32, f32); LANES] = lanes(|i| crate::trig::sin_cos(x[i]));
+    (lanes(|i| sc[i].0), lanes(|i| sc[i].1))
+}
+
 /// `power_heuristic(a[i], b[i])` per lane: the same division (of the
 /// smaller pdf by the larger) and the same result as its branches.
 #[inline(always)]
@@ -203,7 +216,7 @@ fn shade_avx2(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], h
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn advance_avx2(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
     advance_any(scene, st, vx, cont)
 }
@@ -336,14 +349,9 @@ fn advance_any(_scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES],
     let r: F = lanes(|i| u[i].sqrt());
     let phi: F = lanes(|i| 2.0 * PI * v[i]);
     let z: F = lanes(|i| (1.0 - u[i]).max(0.0).sqrt());
-    let mut lx = [0.0f32; LANES];
-    let mut ly = [0.0f32; LANES];
-    for i in 0..LANES {
-        if cont[i] {
-            let (s, c) = (phi[i].sin(), phi[i].cos());
-            (lx[i], ly[i]) = (r[i] * c, r[i] * s);
-        }
-    }
+    let (sin, cos) = sin_cos(&phi);
+    let lx: F = lanes(|i| r[i] * cos[i]);
+    let ly: F = lanes(|i| r[i] * sin[i]);
     // onb(ns).
     let ns = &vx.ns;
     let sg: F = lanes(|i| if ns.z[i] >= 0.0 { 1.0 } else { -1.0 });

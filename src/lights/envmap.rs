@@ -25,6 +25,7 @@
 
 use glam::{Mat3, Vec3};
 use std::f32::consts::PI;
+use crate::trig::sin_cos;
 
 pub const ENV_HEADER: usize = 16;
 pub const MAPPING_LATLONG: u32 = 0;
@@ -52,7 +53,7 @@ pub fn load_env_image(path: &std::path::Path) -> Result<(u32, u32, Vec<[f32; 3]>
 /// i.e. per unit of [0, 1]² four times that; 0 outside the probe's disk).
 pub fn jacobian(mapping: u32, x: f32, y: f32) -> f32 {
     if mapping == MAPPING_LATLONG {
-        2.0 * PI * PI * (PI * y).sin()
+        2.0 * PI * PI * sin_cos(PI * y).0
     } else {
         let (s, t) = (2.0 * x - 1.0, 1.0 - 2.0 * y);
         let r = (s * s + t * t).sqrt();
@@ -62,7 +63,7 @@ pub fn jacobian(mapping: u32, x: f32, y: f32) -> f32 {
         if r < 1e-6 {
             return 4.0 * PI * PI;
         }
-        4.0 * PI * (PI * r).sin() / r
+        4.0 * PI * sin_cos(PI * r).0 / r
     }
 }
 
@@ -70,8 +71,8 @@ pub fn jacobian(mapping: u32, x: f32, y: f32) -> f32 {
 pub fn image_to_dir(mapping: u32, x: f32, y: f32) -> Vec3 {
     if mapping == MAPPING_LATLONG {
         let (phi, theta) = (2.0 * PI * x, PI * y);
-        let (st, ct) = theta.sin_cos();
-        Vec3::new(st * phi.sin(), ct, -st * phi.cos())
+        let ((st, ct), (sp, cp)) = (sin_cos(theta), sin_cos(phi));
+        Vec3::new(st * sp, ct, -st * cp)
     } else {
         let (s, t) = (2.0 * x - 1.0, 1.0 - 2.0 * y);
         let r = (s * s + t * t).sqrt();
@@ -79,8 +80,8 @@ pub fn image_to_dir(mapping: u32, x: f32, y: f32) -> Vec3 {
             return Vec3::new(0.0, 0.0, -1.0);
         }
         let theta = PI * r.min(1.0);
-        let st = theta.sin();
-        Vec3::new(st * s / r, st * t / r, -theta.cos())
+        let (st, ct) = sin_cos(theta);
+        Vec3::new(st * s / r, st * t / r, -ct)
     }
 }
 

@@ -143,7 +143,8 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_select: f32, u: f32, v: f32) -
                 let sin_t = sin2_t.sqrt();
                 let phi = 2.0 * PI * v;
                 let (t, b) = onb(axis);
-                let wi = (t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + axis * cos_t).normalize();
+                let (sp, cp) = crate::trig::sin_cos(phi);
+                let wi = (t * (sin_t * cp) + b * (sin_t * sp) + axis * cos_t).normalize();
                 let ds = d2.sqrt() * cos_t - (s.radius * s.radius - d2 * sin2_t).max(0.0).sqrt();
                 cone_pdf = Some(light.select_pdf / (2.0 * PI * one_minus));
                 let (n, x) = sphere_normal_and_point(s, p + wi * ds);

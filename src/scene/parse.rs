@@ -907,7 +907,8 @@ pub fn disk(center: Vec3, radius: f32, normal: Vec3, segments: u32) -> (Vec<Vec3
     let mut p = vec![center];
     for k in 0..segments {
         let a = 2.0 * std::f32::consts::PI * k as f32 / segments as f32;
-        p.push(center + (t * a.cos() + b * a.sin()) * radius);
+        let (sin, cos) = crate::trig::sin_cos(a);
+        p.push(center + (t * cos + b * sin) * radius);
     }
     let idx = (0..segments).map(|k| [0, 1 + k, 1 + (k + 1) % segments]).collect();
     (p, idx)

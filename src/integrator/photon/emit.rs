@@ -83,7 +83,8 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
             let sin = (1.0 - cos * cos).max(0.0).sqrt();
             let phi = 2.0 * PI * u(dims::LIGHT_DIR + 1);
             let (t, b) = onb(axis);
-            let d = (t * (sin * phi.cos()) + b * (sin * phi.sin()) + axis * cos).normalize();
+            let (sp, cp) = crate::trig::sin_cos(phi);
+            let d = (t * (sin * cp) + b * (sin * sp) + axis * cos).normalize();
             let power = le * (crate::lights::spot_falloff(light, cos) * 2.0 * PI * one_minus * scale);
             return (Ray { origin: Vec3::from(light.position), dir: d }, power);
         }
