@@ -33,26 +33,43 @@ pub const BVH8_STACK: usize = 512;
 /// Eight child boxes, lane k for child k. An empty lane has min = max =
 /// +inf, which no ray enters.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 pub struct Bvh8Node {
     pub min: [[f32; WIDTH]; 3],
     pub max: [[f32; WIDTH]; 3],
-    /// Per lane: the child node's index, or the leaf's index in `leaves`.
+    /// Per lane: the child node's index, or a leaf word ([`leaf_word`]:
+    /// the leaf's index in `leaves`, its triangle count and whether it has
+    /// other primitives), so that the leaf itself holds only what its test
+    /// reads.
     pub child: [u32; WIDTH],
     /// Bit k set: lane k is a leaf.
     pub leaf_mask: u32,
 }
 
-/// Up to eight triangles with their corners in lanes (`v[corner][axis]`),
-/// and the leaf's other primitives as a list.
+/// Up to eight triangles with their corners in lanes (`v[corner][axis]`)
+/// and their primitive ids: 320 bytes, five cache lines.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 pub struct Leaf8 {
     pub v: [[[f32; WIDTH]; 3]; 3],
     pub prim: [u32; WIDTH],
-    pub triangles: u32,
-    pub others_first: u32,
-    pub others_count: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<Leaf8>() == 320 && std::mem::size_of::<Bvh8Node>() == 256);
+
+/// A leaf word: bits 0..27 the leaf's index, 27..31 its triangle count
+/// (0..=8), bit 31 set when it also has other primitives (spheres, disks:
+/// `Bvh8::leaf_others`).
+const LEAF_INDEX_BITS: u32 = 27;
+const LEAF_OTHERS: u32 = 1 << 31;
+
+fn leaf_word(index: u32, triangles: u32, others: bool) -> u32 {
+    index | triangles << LEAF_INDEX_BITS | if others { LEAF_OTHERS } else { 0 }
+}
+
+#[inline(always)]
+fn leaf_index(word: u32) -> usize {
+    (word & ((1 << LEAF_INDEX_BITS) - 1)) as usize
 }
 
 #[derive(Clone, Debug)]
@@ -60,8 +77,17 @@ pub struct Bvh8 {
     pub nodes: Vec<Bvh8Node>,
     pub leaves: Vec<Leaf8>,
     pub others: Vec<u32>,
+    /// Per leaf: its other primitives, `others[first .. first + count]`.
+    pub leaf_others: Vec<(u32, u32)>,
     pub depth: u32,
+    /// Too large for a core's cache ([`PREFETCH_BYTES`]): the traversal
+    /// asks for each entered child's lines ahead of its visit.
+    pub prefetch: bool,
 }
+
+/// Nodes and leaves above this many bytes are prefetched (a 2 MiB L2 holds
+/// them below it, and prefetching them only costs instructions).
+pub const PREFETCH_BYTES: usize = 1 << 20;
 
 /// True when this processor runs the AVX2 traversal (and the packet
 /// driver's AVX2 stages, whose sine and cosine also use FMA: every
@@ -93,9 +119,15 @@ impl Bvh8 {
             nodes: Vec::with_capacity(bvh.nodes.len() / 8 + 1),
             leaves: Vec::new(),
             others: Vec::new(),
+            leaf_others: Vec::new(),
             depth: 0,
+            prefetch: false,
         };
         out.fold(bvh, &refs, triangles, 0, 1);
+        if out.leaves.len() >= 1 << LEAF_INDEX_BITS {
+            return None;
+        }
+        out.prefetch = out.nodes.len() * std::mem::size_of::<Bvh8Node>() + out.leaves.len() * std::mem::size_of::<Leaf8>() > PREFETCH_BYTES;
         (out.depth as usize * WIDTH <= BVH8_STACK).then_some(out)
     }
 
@@ -133,7 +165,9 @@ impl Bvh8 {
         let others_first = self.others.len() as u32;
         let tris = super::bvh4::leaf_prims(bvh, triangles, k, &mut self.others);
         let inf = [f32::INFINITY; WIDTH];
-        let mut leaf = Leaf8 { v: [[inf; 3]; 3], prim: [tags::NONE; WIDTH], triangles: tris.len() as u32, others_first, others_count: self.others.len() as u32 - others_first };
+        let others_count = self.others.len() as u32 - others_first;
+        let word = leaf_word(self.leaves.len() as u32, tris.len() as u32, others_count > 0);
+        let mut leaf = Leaf8 { v: [[inf; 3]; 3], prim: [tags::NONE; WIDTH] };
         for (lane, (p, corners)) in tris.into_iter().enumerate() {
             leaf.prim[lane] = p;
             for (corner, q) in corners.iter().enumerate() {
@@ -143,7 +177,8 @@ impl Bvh8 {
             }
         }
         self.leaves.push(leaf);
-        (self.leaves.len() - 1) as u32
+        self.leaf_others.push((others_first, others_count));
+        word
     }
 }
 
@@ -245,8 +280,10 @@ mod avx2 {
     /// loop, each with one call site, so that both are inlined.)
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn intersect_leaf<const ANY: bool>(scene: &SceneData, b8: &Bvh8, leaf: &Leaf8, ray: &Ray, r: &Ray8, hit: &mut Hit) {
-        if leaf.triangles > 0 {
+    fn intersect_leaf<const ANY: bool>(scene: &SceneData, b8: &Bvh8, word: u32, ray: &Ray, r: &Ray8, hit: &mut Hit) {
+        let leaf = &b8.leaves[leaf_index(word)];
+        let triangles = (word >> LEAF_INDEX_BITS) & 0xf;
+        if triangles > 0 {
             let sh = &r.sh;
             let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);
             let (sx, sy, sz) = (_mm256_set1_ps(sh.sx), _mm256_set1_ps(sh.sy), _mm256_set1_ps(sh.sz));
@@ -267,7 +304,7 @@ mod avx2 {
             // The inside test first: most leaves are missed by every
             // triangle, and then the division is not needed.
             let inside = _mm256_andnot_ps(_mm256_and_ps(neg, pos), _mm256_cmp_ps::<_CMP_NEQ_UQ>(det, zero));
-            let lanes = (1u32 << leaf.triangles) - 1;
+            let lanes = (1u32 << triangles) - 1;
             let mut mask = _mm256_movemask_ps(inside) as u32 & lanes;
             if mask != 0 {
                 let t_scaled = _mm256_add_ps(
@@ -324,16 +361,36 @@ mod avx2 {
                 }
             }
         }
-        if leaf.others_count > 0 {
-            intersect_others(scene, b8, leaf, ray, &r.sh, hit);
+        if word & LEAF_OTHERS != 0 {
+            intersect_others(scene, b8, leaf_index(word), ray, &r.sh, hit);
+        }
+    }
+
+    /// Asks for the cache lines of child `lane` of `n` (a node or a
+    /// leaf), so that they are on their way while the ray works elsewhere.
+    #[inline(always)]
+    fn prefetch_child(b8: &Bvh8, n: &Bvh8Node, lane: usize) {
+        if !b8.prefetch {
+            return;
+        }
+        let c = n.child[lane] as usize;
+        let (p, bytes) = if (n.leaf_mask >> lane) & 1 != 0 {
+            (b8.leaves.as_ptr().wrapping_add(leaf_index(c as u32)) as *const i8, std::mem::size_of::<Leaf8>())
+        } else {
+            (b8.nodes.as_ptr().wrapping_add(c) as *const i8, std::mem::size_of::<Bvh8Node>())
+        };
+        for off in (0..bytes).step_by(64) {
+            // SAFETY: a prefetch is a hint and never faults.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(off)) };
         }
     }
 
     /// A leaf's spheres and disks (kept out of line, so that the triangle
     /// test inlines into the traversal loops).
     #[inline(never)]
-    fn intersect_others(scene: &SceneData, b8: &Bvh8, leaf: &Leaf8, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
-        for i in leaf.others_first..leaf.others_first + leaf.others_count {
+    fn intersect_others(scene: &SceneData, b8: &Bvh8, leaf: usize, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
+        let (first, count) = b8.leaf_others[leaf];
+        for i in first..first + count {
             intersect_prim(scene, b8.others[i as usize], ray, sh, hit);
         }
     }
@@ -347,7 +404,7 @@ mod avx2 {
         let (mut child, mut leaf) = (0u32, 0u32);
         loop {
             if leaf != 0 {
-                intersect_leaf::<false>(scene, b8, &b8.leaves[child as usize], ray, &r, &mut hit);
+                intersect_leaf::<false>(scene, b8, child, ray, &r, &mut hit);
             } else {
                 let n = &b8.nodes[child as usize];
                 let (near, mut mask) = enter8(n, &r, hit.t);
@@ -359,6 +416,7 @@ mod avx2 {
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
+                        prefetch_child(b8, n, lane);
                         stack.push_sorted(base, (n.child[lane], (n.leaf_mask >> lane) & 1, nears[lane]));
                     }
                     (child, leaf) = stack.take_top();
@@ -386,11 +444,12 @@ mod avx2 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if (n.leaf_mask >> lane) & 1 != 0 {
-                    intersect_leaf::<true>(scene, b8, &b8.leaves[n.child[lane] as usize], ray, &r, &mut hit);
+                    intersect_leaf::<true>(scene, b8, n.child[lane], ray, &r, &mut hit);
                     if hit.prim != tags::NONE {
                         return hit;
                     }
                 } else {
+                    prefetch_child(b8, n, lane);
                     stack[sp] = MaybeUninit::new(n.child[lane]);
                     sp += 1;
                 }

@@ -128,7 +128,11 @@ fn power_heuristics(a: &F, b: &F) -> F {
     let den: F = lanes(|i| if ge[i] { a[i] } else { b[i] });
     let r: F = lanes(|i| num[i] / den[i]);
     let rr: F = lanes(|i| r[i] * r[i]);
-    lanes(|i| if ge[i] { if a[i] == 0.0 { 0.0 } else { 1.0 / (1.0 + rr[i]) } } else { rr[i] / (1.0 + rr[i]) })
+    // Both quotients in every lane, then the one its branch takes: the
+    // divisions vectorize, and each lane keeps its own answer.
+    let one: F = lanes(|i| 1.0 / (1.0 + rr[i]));
+    let frac: F = lanes(|i| rr[i] / (1.0 + rr[i]));
+    lanes(|i| if ge[i] { if a[i] == 0.0 { 0.0 } else { one[i] } } else { frac[i] })
 }
 
 /// `select_light(cdf, u[i])` per lane. The CDF is non-decreasing (a
@@ -305,7 +309,8 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
     let cos_l: F = lanes(|i| if two[i] { (-cl[i]).abs() } else { -cl[i] });
     let sel: F = lanes(|i| scene.lights[light[i]].select_pdf);
     let area: F = lanes(|i| scene.lights[light[i]].area);
-    let lpdf: F = lanes(|i| if cos_l[i] <= 0.0 || d2[i] == 0.0 { 0.0 } else { sel[i] * d2[i] / (cos_l[i] * area[i]) });
+    let lpdf_any: F = lanes(|i| sel[i] * d2[i] / (cos_l[i] * area[i]));
+    let lpdf: F = lanes(|i| if cos_l[i] <= 0.0 || d2[i] == 0.0 { 0.0 } else { lpdf_any[i] });
     let wn = wi.dot(&n);
     let c = ns.dot(&wi);
     let albedo = v3(|i| {
