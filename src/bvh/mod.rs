@@ -55,7 +55,15 @@ pub const MAX_PRIMS_PER_LEAF: u32 = 2;
 /// Builds the BVH: large triangles are first split into several tight boxes
 /// (obvhs's spatial pre-splits, which matter for scenes of big quads such as
 /// the Cornell box), sphere boxes are appended, then PLOC, reinsertion and
-/// leaf collapse with obvhs's `slow_build` settings.
+/// leaf collapse with obvhs's `very_slow_build` settings up to
+/// [`THOROUGH_BUILD_PRIMS`] primitives, `slow_build` above.
+/// Scenes up to this many primitives get obvhs's `very_slow_build` (five
+/// times the reinsertion passes). Its tree is worth the time there: the
+/// bunny's shadow rays test 1.53 leaves instead of 2.58 (the same hits,
+/// 0.12 s more to build); ten million triangles would take 133 s to build
+/// instead of 51.
+pub const THOROUGH_BUILD_PRIMS: usize = 500_000;
+
 pub fn build_bvh(triangles: &[Triangle], spheres: &[Sphere]) -> Bvh {
     let ids: Vec<u32> = (0..triangles.len() as u32).collect();
     let extra = spheres.iter().enumerate().map(|(i, s)| (sphere_aabb(s), (triangles.len() + i) as u32)).collect();
@@ -70,7 +78,8 @@ pub fn build_bvh_over(triangles: &[Triangle], tri_ids: &[u32], extra: Vec<(Aabb,
         let empty = BvhNode { min: [0.0; 3], max: [0.0; 3], count: 0, first: 0 };
         return Bvh { nodes: vec![empty], prim_refs: Vec::new() };
     }
-    let params = BvhBuildParams::slow_build();
+    let prims = tri_ids.len() + extra.len();
+    let params = if prims <= THOROUGH_BUILD_PRIMS { BvhBuildParams::very_slow_build() } else { BvhBuildParams::slow_build() };
     // obvhs wants primitive ids 0..n: build on positions in this list, then
     // map back to the scene's ids (the same for a scene without instances).
     let global: Vec<u32> = tri_ids.iter().copied().chain(extra.iter().map(|e| e.1)).collect();
