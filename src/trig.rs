@@ -139,6 +139,11 @@ pub mod x86 {
     }
 
     /// (sin x, cos x) of eight lanes.
+    ///
+    /// # Safety
+    ///
+    /// Call only on a processor with AVX2 and FMA (as every caller
+    /// outside an AVX2+FMA function must, `unsafe`).
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     pub fn sin_cos8(x: &[f32; 8]) -> ([f32; 8], [f32; 8]) {
