@@ -30,10 +30,9 @@ const S1: f64 = -0.16666654943701084;
 const S2: f64 = 0.008332178146138854;
 const S3: f64 = -0.00019517298981385725;
 
-/// `abstop12(x)` at and above which the reduction is needed (|x| ≥ 0.75),
-/// below which x is tiny (|x| < 2^-12: sin x = x, cos x = 1), and at and
-/// above which the fast reduction no longer holds (|x| ≥ 119.5).
-const TOP_REDUCE: u32 = 0x3f4;
+/// `abstop12(x)` below which x is tiny (|x| < 2^-12: sin x = x, cos x =
+/// 1), and at and above which the fast reduction no longer holds
+/// (|x| ≥ 119.5).
 const TOP_TINY: u32 = 0x398;
 const TOP_LARGE: u32 = 0x42f;
 
@@ -71,9 +70,10 @@ fn sin_cos_any(x: f32) -> (f32, f32) {
         return (x.sin(), x.cos());
     }
     let xd = x as f64;
-    // Below TOP_REDUCE the quadrant is 0 and the reduced angle x itself
-    // (|x| < π/4): the same as the formula's answer.
-    let n = if top < TOP_REDUCE { 0 } else { ((xd * HPI_INV) as i32).wrapping_add(0x80_0000) >> 24 };
+    // Truncation toward zero, then the quadrant: 0 for |x| < π/4, where
+    // the reduced angle is x itself (glibc branches there to the same
+    // answer).
+    let n = ((xd * HPI_INV) as i32).wrapping_add(0x80_0000) >> 24;
     let r = (-(n as f64)).mul_add(HPI, xd);
     let (s, c) = poly(r, n);
     if n & 1 != 0 {
@@ -114,8 +114,7 @@ pub mod x86 {
     #[target_feature(enable = "avx2,fma")]
     fn half(x: __m128) -> (__m128, __m128) {
         let xd = _mm256_cvtps_pd(x);
-        // Truncation toward zero, as C's (int) cast; then the quadrant,
-        // which is 0 below the reduction's threshold (|x| < 0.75 < π/4).
+        // Truncation toward zero, then the quadrant, as `sin_cos_any`.
         let q = _mm256_cvttpd_epi32(_mm256_mul_pd(xd, _mm256_set1_pd(HPI_INV)));
         let n = _mm_srai_epi32::<24>(_mm_add_epi32(q, _mm_set1_epi32(0x80_0000)));
         let r = _mm256_fnmadd_pd(_mm256_cvtepi32_pd(n), _mm256_set1_pd(HPI), xd);

@@ -160,7 +160,7 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
         let n = bvh_node_at(idx);
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
-                let pr = prim_refs[i];
+                let pr = prim_ref_at(i);
                 // Past the primitives: instances, then CSG solids.
 #ifdef HAS_INSTANCES
                 if (pr >= frame.num_triangles + frame.num_spheres && pr < frame.num_triangles + frame.num_spheres + frame.num_instances) {
@@ -202,7 +202,7 @@ fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit:
         let n = bvh_node_at(idx);
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
-                intersect_prim_in(prim_refs[i], inst, ray, sh, hit);
+                intersect_prim_in(prim_ref_at(i), inst, ray, sh, hit);
             }
             if (any_hit && (*hit).prim != NONE) {
                 return;

@@ -100,7 +100,7 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
         let n = bvh_node_at(idx);
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
-                let prim = prim_refs[i];
+                let prim = prim_ref_at(i);
                 let tri = triangle_at(prim);
                 let h = intersect_triangle(tri, ray, sh, best.t);
                 if (h.x > 0.0 && csg_after(h.x, prim, t0, p0) && (h.x < best.t || (h.x == best.t && prim < best.prim))) {

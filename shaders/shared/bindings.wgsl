@@ -1,13 +1,15 @@
 // The scene's bind group (group 0), in the order of src/gpu/upload.rs.
-// Triangles, spheres, lights and BVH2 nodes are stored as vec4 words (the *Words
-// structs of shared/types.wgsl) and read through triangle_at, sphere_at,
-// light_at and bvh_node_at: llvmpipe loads each vector in one loop over the SIMD lanes,
-// each scalar member in one of its own.
-// Triangles and BVH nodes are read through triangle_at, bvh_node_at and
-// cw_node_at: with SPLIT_GEOMETRY (a scene above the device's storage-
-// binding limit) each array is cut into 6 chunks of 2^shift elements
-// (frame.tri_shift, frame.node_shift), chunk 0 at its usual binding, the
-// others at bindings 32.. (triangles) and 40.. (nodes).
+// Every scene array is read through an accessor (triangle_at, sphere_at,
+// material_at, light_at, bvh_node_at, cw_node_at, prim_ref_at), which hides
+// how it is stored:
+// - triangles, spheres, lights and BVH2 nodes as vec4 words (the *Words
+//   structs of shared/types.wgsl): llvmpipe loads each vector in one loop
+//   over the SIMD lanes, each scalar member in one of its own;
+// - with SPLIT_GEOMETRY (a scene above the device's storage-binding limit)
+//   the triangles and nodes cut into 6 chunks of 2^shift elements
+//   (frame.tri_shift, frame.node_shift), chunk 0 at its usual binding, the
+//   others at bindings 32.. (triangles) and 40.. (nodes);
+// - with HOT_GEOMETRY / HOT_SHADING a small scene's arrays from uniforms.
 #import shared/types.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;

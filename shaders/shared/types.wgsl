@@ -176,6 +176,11 @@ fn photon(w: PhotonWords) -> Photon {
     return Photon(bitcast<vec3<f32>>(w.a.xyz), w.a.w, bitcast<vec3<f32>>(w.b.xyz), w.b.w, bitcast<vec3<f32>>(w.c.xyz), w.c.w);
 }
 
+// Its id alone (one vector read where photon() reads three).
+fn photon_id(w: PhotonWords) -> u32 {
+    return w.a.w;
+}
+
 fn words(p: Photon) -> PhotonWords {
     return PhotonWords(vec4<u32>(bitcast<vec3<u32>>(p.pos), p.id), vec4<u32>(bitcast<vec3<u32>>(p.power), p.dir), vec4<u32>(bitcast<vec3<u32>>(p.normal), p._pad1));
 }

@@ -173,8 +173,8 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         None => (array_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &scene.bvh.prim_refs),
     };
     let hot_geometry = !split && cw.is_some_and(|cw| cw.nodes.len() <= HOT_NODES) && scene.triangles.len() <= HOT_TRIS && prim_refs.len() <= HOT_REFS;
-    let hot_shading = !split && scene.materials.len() <= HOT_MATERIALS && scene.lights.len() <= HOT_LIGHTS;
-    for (on, name) in [(hot_geometry, "HOT_GEOMETRY"), (hot_shading, "HOT_SHADING")] {
+    let shading_fits = !split && scene.materials.len() <= HOT_MATERIALS && scene.lights.len() <= HOT_LIGHTS;
+    for (on, name) in [(hot_geometry, "HOT_GEOMETRY"), (shading_fits, "HOT_SHADING")] {
         if on {
             features.0.insert(name);
         }
@@ -186,7 +186,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         hot_geometry,
         &[block(cw_nodes, HOT_NODES), block(&scene.triangles, HOT_TRIS), block(prim_refs, HOT_REFS)],
     );
-    let hot_shading = hot_uniform(ctx, "materials and lights (HOT_SHADING)", hot_shading, &[block(&scene.materials, HOT_MATERIALS), block(&scene.lights, HOT_LIGHTS)]);
+    let hot_shading = hot_uniform(ctx, "materials and lights (HOT_SHADING)", shading_fits, &[block(&scene.materials, HOT_MATERIALS), block(&scene.lights, HOT_LIGHTS)]);
     let storage = vec![
         triangles,
         storage_buffer(ctx, "spheres", &scene.spheres)?,

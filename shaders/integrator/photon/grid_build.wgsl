@@ -156,7 +156,7 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let g = build_range();
     let slot = grid_start[g.start_off + b] + scratch_sorted[i];
     scratch_idx[slot] = i;
-    set_key(slot, src_item(i).a.w);
+    set_key(slot, photon_id(src_item(i)));
 }
 
 // Buckets of at most RANK_MAX items are put in id order by grid_rank, one
