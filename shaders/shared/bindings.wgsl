@@ -25,6 +25,18 @@ struct Hot {
 }
 @group(0) @binding(30) var<uniform> hot: Hot;
 #endif
+#ifdef TEX_GEOMETRY
+// A larger scene's CWBVH, triangles and primitive references as rgba32uint
+// textures (TEX_GEOMETRY, added by src/gpu/upload.rs when they fit), rows of
+// 2^TEX_SHIFT texels: llvmpipe fetches a texel for all SIMD lanes without
+// the per-lane loop of a storage load.
+@group(0) @binding(45) var tex_nodes: texture_2d<u32>;
+@group(0) @binding(46) var tex_tris: texture_2d<u32>;
+@group(0) @binding(47) var tex_refs: texture_2d<u32>;
+fn tex_at(i: u32) -> vec2<u32> {
+    return vec2<u32>(i & ((1u << TEX_SHIFT) - 1u), i >> TEX_SHIFT);
+}
+#endif
 #ifdef SPLIT_GEOMETRY
 @group(0) @binding(1) var<storage, read> triangles_0: array<TriangleWords>;
 @group(0) @binding(32) var<storage, read> triangles_1: array<TriangleWords>;
@@ -49,7 +61,12 @@ fn triangle_at(i: u32) -> Triangle {
 #ifdef HOT_GEOMETRY
     return triangle(hot.tris[i]);
 #else
+#ifdef TEX_GEOMETRY
+    let k = 4u * i;
+    return triangle(TriangleWords(textureLoad(tex_tris, tex_at(k), 0), textureLoad(tex_tris, tex_at(k + 1u), 0), textureLoad(tex_tris, tex_at(k + 2u), 0), textureLoad(tex_tris, tex_at(k + 3u), 0)));
+#else
     return triangle(triangles[i]);
+#endif
 #endif
 }
 #endif
@@ -108,7 +125,12 @@ fn cw_node_at(i: u32) -> CwNode {
 #ifdef HOT_GEOMETRY
     return hot.nodes[i];
 #else
+#ifdef TEX_GEOMETRY
+    let k = 5u * i;
+    return CwNode(array<vec4<u32>, 5>(textureLoad(tex_nodes, tex_at(k), 0), textureLoad(tex_nodes, tex_at(k + 1u), 0), textureLoad(tex_nodes, tex_at(k + 2u), 0), textureLoad(tex_nodes, tex_at(k + 3u), 0), textureLoad(tex_nodes, tex_at(k + 4u), 0)));
+#else
     return cw_nodes[i];
+#endif
 #endif
 }
 #endif
@@ -143,6 +165,10 @@ fn prim_ref_at(i: u32) -> u32 {
 #ifdef HOT_GEOMETRY
     return hot.refs[i / 4u][i % 4u];
 #else
+#ifdef TEX_GEOMETRY
+    return textureLoad(tex_refs, tex_at(i / 4u), 0)[i % 4u];
+#else
     return prim_refs[i];
+#endif
 #endif
 }

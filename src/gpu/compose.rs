@@ -43,6 +43,7 @@ pub const FEATURES: &[&str] = &[
     "SPLIT_GEOMETRY",
     "HOT_GEOMETRY",
     "HOT_SHADING",
+    "TEX_GEOMETRY",
 ];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -191,6 +192,7 @@ pub fn prelude() -> String {
     s += &u("HOT_REFS", super::upload::HOT_REFS as u32);
     s += &u("HOT_MATERIALS", super::upload::HOT_MATERIALS as u32);
     s += &u("HOT_LIGHTS", super::upload::HOT_LIGHTS as u32);
+    s += &u("TEX_SHIFT", super::upload::TEX_SHIFT);
     s += &u("PATH_WG_X", super::path_pass::PATH_WG.0);
     s += &u("PATH_WG_Y", super::path_pass::PATH_WG.1);
     s += &format!("const SHADOW_EPS: f32 = {:e};\n", crate::integrator::path::SHADOW_EPS);

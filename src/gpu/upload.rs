@@ -23,6 +23,9 @@ pub struct SceneBuffers {
     pub hot: wgpu::Buffer,
     /// Its materials and lights as a uniform buffer, with `HOT_SHADING`.
     pub hot_shading: wgpu::Buffer,
+    /// The CWBVH nodes, triangles and primitive references as textures
+    /// (bindings [`TEX_BINDING`]..), with `TEX_GEOMETRY`; else 1×1 texels.
+    pub textures: Vec<wgpu::TextureView>,
     /// (binding, buffer) of every storage buffer of the scene.
     pub storage: Vec<(u32, wgpu::Buffer)>,
     pub layout: wgpu::BindGroupLayout,
@@ -53,6 +56,46 @@ pub const HOT_REFS: usize = 256;
 pub const HOT_SHADING_BINDING: u32 = 31;
 pub const HOT_MATERIALS: usize = 256;
 pub const HOT_LIGHTS: usize = 256;
+
+/// A scene that is neither hot nor split has its CWBVH nodes, triangles
+/// and primitive references also uploaded as rgba32uint textures of rows of
+/// 2^[`TEX_SHIFT`] texels (feature `TEX_GEOMETRY`; bindings `TEX_BINDING`,
+/// `+ 1`, `+ 2`), when they fit the device's 2D texture size: llvmpipe
+/// fetches a texel for its SIMD lanes at once, where a storage load loops
+/// over them.
+pub const TEX_BINDING: u32 = 45;
+pub const TEX_SHIFT: u32 = 12;
+
+/// `words` (a whole number of 16-byte texels) as an rgba32uint texture of
+/// rows of 2^TEX_SHIFT texels (one row if fewer), zero-padded; `None` when
+/// it is taller than the device allows.
+fn data_texture(ctx: &GpuContext, label: &'static str, words: &[u32]) -> Option<wgpu::TextureView> {
+    let texels = (words.len() / 4).max(1);
+    let row = 1usize << TEX_SHIFT;
+    let (width, height) = if texels <= row { (texels, 1) } else { (row, texels.div_ceil(row)) };
+    let max = ctx.device.limits().max_texture_dimension_2d as usize;
+    if width > max || height > max {
+        return None;
+    }
+    let mut data = vec![0u32; width * height * 4];
+    data[..words.len()].copy_from_slice(words);
+    let texture = ctx.device.create_texture_with_data(
+        &ctx.queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: width as u32, height: height as u32, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Uint,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        bytemuck::cast_slice(&data),
+    );
+    Some(texture.create_view(&wgpu::TextureViewDescriptor::default()))
+}
 
 /// One array of a hot uniform: its bytes and its capacity in bytes
 /// (`cap` elements, the WGSL array's fixed length).
@@ -167,12 +210,32 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     let mut shifts = (0, 0);
     // Chunks k ≥ 1 of the split arrays, with their bindings.
     let mut chunks = Vec::new();
-    let triangles = array_buffers(ctx, "triangles", &scene.triangles, split, TRIANGLE_CHUNK_BINDING, &mut shifts.0, &mut chunks)?;
-    let (nodes, prim_refs) = match cw {
-        Some(cw) => (array_buffers(ctx, "CWBVH nodes", &cw.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &cw.prim_refs),
-        None => (array_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?, &scene.bvh.prim_refs),
-    };
+    let prim_refs = cw.map_or(&scene.bvh.prim_refs, |cw| &cw.prim_refs);
     let hot_geometry = !split && cw.is_some_and(|cw| cw.nodes.len() <= HOT_NODES) && scene.triangles.len() <= HOT_TRIS && prim_refs.len() <= HOT_REFS;
+    // A CWBVH scene that is neither split nor hot reads its geometry from
+    // textures where they fit; its storage bindings then hold one element.
+    let mut textures = None;
+    if let (Some(cw), false, false) = (cw, split, hot_geometry) {
+        let mut refs = prim_refs.clone();
+        refs.resize(prim_refs.len().div_ceil(4) * 4, 0);
+        let views = [
+            data_texture(ctx, "CWBVH nodes (TEX_GEOMETRY)", bytemuck::cast_slice(&cw.nodes)),
+            data_texture(ctx, "triangles (TEX_GEOMETRY)", bytemuck::cast_slice(&scene.triangles)),
+            data_texture(ctx, "primitive references (TEX_GEOMETRY)", &refs),
+        ];
+        if views.iter().all(Option::is_some) {
+            textures = Some(views.into_iter().flatten().collect::<Vec<_>>());
+            features.0.insert("TEX_GEOMETRY");
+        }
+    }
+    let tex = textures.is_some();
+    let textures = textures.unwrap_or_else(|| (0..3).map(|_| data_texture(ctx, "unread texel", &[0; 4]).expect("one texel fits")).collect());
+    let triangles = array_buffers(ctx, "triangles", if tex { &[] } else { &scene.triangles }, split, TRIANGLE_CHUNK_BINDING, &mut shifts.0, &mut chunks)?;
+    let nodes = match cw {
+        Some(cw) => array_buffers(ctx, "CWBVH nodes", if tex { &[] } else { &cw.nodes }, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?,
+        None => array_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?,
+    };
+    let ref_buffer = storage_buffer(ctx, "BVH primitive references", if tex { &[] } else { prim_refs })?;
     let shading_fits = !split && scene.materials.len() <= HOT_MATERIALS && scene.lights.len() <= HOT_LIGHTS;
     for (on, name) in [(hot_geometry, "HOT_GEOMETRY"), (shading_fits, "HOT_SHADING")] {
         if on {
@@ -197,7 +260,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         // texture coordinates (frame.uv_base) and the CSG records.
         storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", &scene.aux_words())?,
         nodes,
-        storage_buffer(ctx, "BVH primitive references", prim_refs)?,
+        ref_buffer,
     ];
     let storage: Vec<(u32, wgpu::Buffer)> = storage.into_iter().enumerate().map(|(i, b)| (i as u32 + 1, b)).chain(chunks).collect();
     let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
@@ -214,6 +277,14 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     for (b, _) in &storage {
         entries.push(entry(*b, wgpu::BufferBindingType::Storage { read_only: true }));
     }
+    for b in TEX_BINDING..TEX_BINDING + 3 {
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: b,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Uint, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+            count: None,
+        });
+    }
     for (b, kind) in (OUTPUT_BINDING..).zip(outputs) {
         let ty = match kind {
             OutputBinding::Uniform => wgpu::BufferBindingType::Uniform,
@@ -227,7 +298,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    Ok(SceneBuffers { frame, hot, hot_shading, storage, layout, pipeline_layout, shifts, features })
+    Ok(SceneBuffers { frame, hot, hot_shading, textures, storage, layout, pipeline_layout, shifts, features })
 }
 
 /// An array as one buffer, or with `split` in chunks: returns the first
@@ -260,6 +331,9 @@ impl SceneBuffers {
         ];
         for (binding, b) in &self.storage {
             entries.push(wgpu::BindGroupEntry { binding: *binding, resource: b.as_entire_binding() });
+        }
+        for (binding, view) in (TEX_BINDING..).zip(&self.textures) {
+            entries.push(wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(view) });
         }
         for (i, out) in outputs.iter().enumerate() {
             entries.push(wgpu::BindGroupEntry { binding: OUTPUT_BINDING + i as u32, resource: out.as_entire_binding() });

@@ -39,16 +39,19 @@ fn same_bits(a: &liar_gpu::film::Film, b: &liar_gpu::film::Film) -> bool {
 
 /// With a 256 KiB limit the triangles take 3 chunks, and a 96 × 96 film
 /// (288 KiB) is rendered in two bands of rows. Both give the unlimited
-/// device's image bit for bit, and agree with the CPU statistically.
+/// device's image bit for bit, and agree with the CPU statistically. (The
+/// unlimited device reads this scene's geometry from textures,
+/// `TEX_GEOMETRY`, so the texture path is checked against the storage
+/// chunks here, for the path tracer and, below, the photon mapper.)
 #[test]
 fn scenes_above_the_binding_limit_render_split_and_unchanged() {
     let Some((ctx, small)) = limited(256 << 10) else { return };
     let s = scene(32);
     assert!(std::mem::size_of_val(s.triangles.as_slice()) > 3 * (256 << 10) - (64 << 10), "the triangles must need 3 chunks");
     let (whole, st) = render_gpu(ctx, &s, 0, 8, &|_| {}).unwrap();
-    assert!(!st.features.contains(&"SPLIT_GEOMETRY"));
+    assert!(!st.features.contains(&"SPLIT_GEOMETRY") && st.features.contains(&"TEX_GEOMETRY"), "{:?}", st.features);
     let (split, st) = render_gpu(&small, &s, 0, 8, &|_| {}).unwrap();
-    assert!(st.features.contains(&"SPLIT_GEOMETRY"), "{:?}", st.features);
+    assert!(st.features.contains(&"SPLIT_GEOMETRY") && !st.features.contains(&"TEX_GEOMETRY"), "{:?}", st.features);
     assert!(same_bits(&whole, &split), "the split scene renders another image");
     let cpu = render_cpu(&s, 8, 2);
     let c = compare(&Estimate::from_film(&cpu), &Estimate::from_film(&split), 4);
