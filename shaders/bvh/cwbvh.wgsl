@@ -48,6 +48,28 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
     return hit;
 }
 
+// The primitive at slot i of the CWBVH's references.
+fn intersect_slot(i: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
+#ifdef TEX_GEOMETRY
+    // Its corners from the leaf-ordered texture (bindings.wgsl: tex_leaf).
+    let a = textureLoad(tex_leaf, tex_at(3u * i), 0);
+    let prim = a.w;
+    if (prim < frame.num_triangles) {
+        let b = textureLoad(tex_leaf, tex_at(3u * i + 1u), 0);
+        let c = textureLoad(tex_leaf, tex_at(3u * i + 2u), 0);
+        let tri = Triangle(bitcast<vec3<f32>>(a.xyz), 0u, bitcast<vec3<f32>>(b.xyz), 0u, bitcast<vec3<f32>>(c.xyz), 0u, 0u, 0u, 0u, 0u);
+        let h = intersect_triangle(tri, ray, sh, (*hit).t);
+        if (closer(h.x, prim, NONE, *hit)) {
+            *hit = Hit(h.x, prim, h.y, h.z, NONE);
+        }
+        return;
+    }
+    intersect_prim(prim, ray, sh, hit);
+#else
+    intersect_prim(prim_ref_at(i), ray, sh, hit);
+#endif
+}
+
 // The traversal stack lives at module scope: WGSL zero-initialises a
 // function's local array on every call, and on llvmpipe that store (a
 // scratch array per SIMD lane) cost more than the traversal itself.
@@ -70,7 +92,7 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
         while (prims.y != 0u) {
             let local = firstLeadingBit(prims.y);
             prims.y &= ~(1u << local);
-            intersect_prim(prim_ref_at(prims.x + local), ray, sh, &hit);
+            intersect_slot(prims.x + local, ray, sh, &hit);
             if (any_hit && hit.prim != NONE) {
                 return hit;
             }

@@ -29,10 +29,14 @@ struct Hot {
 // A larger scene's CWBVH, triangles and primitive references as rgba32uint
 // textures (TEX_GEOMETRY, added by src/gpu/upload.rs when they fit), rows of
 // 2^TEX_SHIFT texels: llvmpipe fetches a texel for all SIMD lanes without
-// the per-lane loop of a storage load.
+// the per-lane loop of a storage load. tex_leaf holds the primitive
+// references in CWBVH order, three texels each: its triangle's corners
+// (zeros for a sphere) with the primitive's id in the first texel's w, so
+// the traversal reads a leaf's triangles in one place and without going
+// through the reference (cwbvh.wgsl: intersect_slot).
 @group(0) @binding(45) var tex_nodes: texture_2d<u32>;
 @group(0) @binding(46) var tex_tris: texture_2d<u32>;
-@group(0) @binding(47) var tex_refs: texture_2d<u32>;
+@group(0) @binding(47) var tex_leaf: texture_2d<u32>;
 fn tex_at(i: u32) -> vec2<u32> {
     return vec2<u32>(i & ((1u << TEX_SHIFT) - 1u), i >> TEX_SHIFT);
 }
@@ -166,7 +170,7 @@ fn prim_ref_at(i: u32) -> u32 {
     return hot.refs[i / 4u][i % 4u];
 #else
 #ifdef TEX_GEOMETRY
-    return textureLoad(tex_refs, tex_at(i / 4u), 0)[i % 4u];
+    return textureLoad(tex_leaf, tex_at(3u * i), 0).w;
 #else
     return prim_refs[i];
 #endif

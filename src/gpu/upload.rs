@@ -216,12 +216,20 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     // textures where they fit; its storage bindings then hold one element.
     let mut textures = None;
     if let (Some(cw), false, false) = (cw, split, hot_geometry) {
-        let mut refs = prim_refs.clone();
-        refs.resize(prim_refs.len().div_ceil(4) * 4, 0);
+        // Three texels per reference: its triangle's corners, its id in the first's w.
+        let mut leaf = vec![0u32; prim_refs.len() * 12];
+        for (slot, &r) in leaf.chunks_exact_mut(12).zip(prim_refs) {
+            if let Some(t) = scene.triangles.get(r as usize) {
+                for (k, p) in [t.p0, t.p1, t.p2].iter().enumerate() {
+                    slot[4 * k..4 * k + 3].copy_from_slice(bytemuck::cast_slice(p));
+                }
+            }
+            slot[3] = r;
+        }
         let views = [
             data_texture(ctx, "CWBVH nodes (TEX_GEOMETRY)", bytemuck::cast_slice(&cw.nodes)),
             data_texture(ctx, "triangles (TEX_GEOMETRY)", bytemuck::cast_slice(&scene.triangles)),
-            data_texture(ctx, "primitive references (TEX_GEOMETRY)", &refs),
+            data_texture(ctx, "primitive references and their corners (TEX_GEOMETRY)", &leaf),
         ];
         if views.iter().all(Option::is_some) {
             textures = Some(views.into_iter().flatten().collect::<Vec<_>>());
