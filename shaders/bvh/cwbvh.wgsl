@@ -48,15 +48,17 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
     return hit;
 }
 
-// The primitive at slot i of the CWBVH's references.
+// The primitive at slot i of the CWBVH's references. A hot or textured
+// scene has the slots' triangle corners in CWBVH order (bindings.wgsl:
+// leaf_texel), so a leaf's triangles are read in one place and not through
+// the reference.
 fn intersect_slot(i: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
-#ifdef TEX_GEOMETRY
-    // Its corners from the leaf-ordered texture (bindings.wgsl: tex_leaf).
-    let a = textureLoad(tex_leaf, tex_at(3u * i), 0);
+#ifdef HOT_GEOMETRY || TEX_GEOMETRY
+    let a = leaf_texel(3u * i);
     let prim = a.w;
     if (prim < frame.num_triangles) {
-        let b = textureLoad(tex_leaf, tex_at(3u * i + 1u), 0);
-        let c = textureLoad(tex_leaf, tex_at(3u * i + 2u), 0);
+        let b = leaf_texel(3u * i + 1u);
+        let c = leaf_texel(3u * i + 2u);
         let tri = Triangle(bitcast<vec3<f32>>(a.xyz), 0u, bitcast<vec3<f32>>(b.xyz), 0u, bitcast<vec3<f32>>(c.xyz), 0u, 0u, 0u, 0u, 0u);
         let h = intersect_triangle(tri, ray, sh, (*hit).t);
         if (closer(h.x, prim, NONE, *hit)) {

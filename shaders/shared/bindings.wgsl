@@ -18,28 +18,37 @@
 // uniform (HOT_GEOMETRY, added by src/gpu/upload.rs when they fit): the
 // accessors below read them from it. llvmpipe gathers from a uniform
 // instead of looping over the lanes as for a storage buffer.
+// Its references are stored as leaf texels (leaf_texel below).
 struct Hot {
     nodes: array<CwNode, HOT_NODES>,
     tris: array<TriangleWords, HOT_TRIS>,
-    refs: array<vec4<u32>, HOT_REFS / 4>,
+    leaf: array<vec4<u32>, 3 * HOT_REFS>,
 }
 @group(0) @binding(30) var<uniform> hot: Hot;
+// The primitive references in CWBVH order, three texels each: the
+// triangle's corners (zeros for a sphere), the primitive's id in the first
+// texel's w (cwbvh.wgsl: intersect_slot).
+fn leaf_texel(k: u32) -> vec4<u32> {
+    return hot.leaf[k];
+}
 #endif
 #ifdef TEX_GEOMETRY
 // A larger scene's CWBVH, triangles and primitive references as rgba32uint
 // textures (TEX_GEOMETRY, added by src/gpu/upload.rs when they fit), rows of
 // 2^TEX_SHIFT texels: llvmpipe fetches a texel for all SIMD lanes without
-// the per-lane loop of a storage load. tex_leaf holds the primitive
-// references in CWBVH order, three texels each: its triangle's corners
-// (zeros for a sphere) with the primitive's id in the first texel's w, so
-// the traversal reads a leaf's triangles in one place and without going
-// through the reference (cwbvh.wgsl: intersect_slot).
+// the per-lane loop of a storage load. tex_leaf holds the references as
+// leaf texels (as Hot.leaf does).
 @group(0) @binding(45) var tex_nodes: texture_2d<u32>;
 @group(0) @binding(46) var tex_tris: texture_2d<u32>;
 @group(0) @binding(47) var tex_leaf: texture_2d<u32>;
 fn tex_at(i: u32) -> vec2<u32> {
     return vec2<u32>(i & ((1u << TEX_SHIFT) - 1u), i >> TEX_SHIFT);
 }
+#ifndef HOT_GEOMETRY
+fn leaf_texel(k: u32) -> vec4<u32> {
+    return textureLoad(tex_leaf, tex_at(k), 0);
+}
+#endif
 #endif
 #ifdef SPLIT_GEOMETRY
 @group(0) @binding(1) var<storage, read> triangles_0: array<TriangleWords>;
@@ -167,10 +176,10 @@ fn bvh_node_at(i: u32) -> BvhNode {
 @group(0) @binding(7) var<storage, read> prim_refs: array<u32>;
 fn prim_ref_at(i: u32) -> u32 {
 #ifdef HOT_GEOMETRY
-    return hot.refs[i / 4u][i % 4u];
+    return leaf_texel(3u * i).w;
 #else
 #ifdef TEX_GEOMETRY
-    return textureLoad(tex_leaf, tex_at(3u * i), 0).w;
+    return leaf_texel(3u * i).w;
 #else
     return prim_refs[i];
 #endif

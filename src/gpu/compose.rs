@@ -4,7 +4,7 @@
 //! - `#import path/file.wgsl` inlines a file once (later imports of the same
 //!   file are dropped), recursively;
 //! - `#ifdef NAME`, `#ifndef NAME`, `#else`, `#endif` keep or drop lines by the
-//!   feature set (nesting allowed);
+//!   feature set (nesting allowed); `#ifdef A || B` keeps them when either is set;
 //! - every composed shader starts with a prelude of constants generated from
 //!   the Rust side (tags, RNG dimensions, integrator constants), so the two
 //!   can never drift.
@@ -238,8 +238,8 @@ fn include(path: &str, features: &Features, seen: &mut BTreeSet<String>, out: &m
     for (i, line) in src.lines().enumerate() {
         let t = line.trim();
         let at = || format!("{path}:{}", i + 1);
-        if let Some(name) = t.strip_prefix("#ifdef ") {
-            let on = features.0.contains(name.trim());
+        if let Some(names) = t.strip_prefix("#ifdef ") {
+            let on = names.split("||").any(|name| features.0.contains(name.trim()));
             stack.push((on, on));
         } else if let Some(name) = t.strip_prefix("#ifndef ") {
             let on = !features.0.contains(name.trim());

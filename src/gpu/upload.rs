@@ -43,10 +43,12 @@ pub struct SceneBuffers {
 /// buffer (feature `HOT_GEOMETRY`), and the kernels read those from it:
 /// llvmpipe reads a uniform with one gather per component, a storage
 /// buffer with a loop over the SIMD lanes. (Reading only the first nodes
-/// from it, with a branch, made the bunny slower.) 57 KiB: within the
-/// 64 KiB that every device binds as a uniform.
+/// from it, with a branch, made the bunny slower.) The references are
+/// stored as leaf texels ([`leaf_texels`]). 48 KiB: within the 64 KiB that
+/// every device binds as a uniform. (256 references make far fewer than
+/// 256 nodes: a node has up to eight children.)
 pub const HOT_BINDING: u32 = 30;
-pub const HOT_NODES: usize = 512;
+pub const HOT_NODES: usize = 256;
 pub const HOT_TRIS: usize = 256;
 pub const HOT_REFS: usize = 256;
 
@@ -95,6 +97,22 @@ fn data_texture(ctx: &GpuContext, label: &'static str, words: &[u32]) -> Option<
         bytemuck::cast_slice(&data),
     );
     Some(texture.create_view(&wgpu::TextureViewDescriptor::default()))
+}
+
+/// The primitive references as leaf texels (`leaf_texel` in
+/// shared/bindings.wgsl): three 16-byte texels per reference, its
+/// triangle's corners (zeros for a sphere) and its id in the first's w.
+fn leaf_texels(scene: &SceneData, prim_refs: &[u32]) -> Vec<u32> {
+    let mut leaf = vec![0u32; prim_refs.len() * 12];
+    for (slot, &r) in leaf.chunks_exact_mut(12).zip(prim_refs) {
+        if let Some(t) = scene.triangles.get(r as usize) {
+            for (k, p) in [t.p0, t.p1, t.p2].iter().enumerate() {
+                slot[4 * k..4 * k + 3].copy_from_slice(bytemuck::cast_slice(p));
+            }
+        }
+        slot[3] = r;
+    }
+    leaf
 }
 
 /// One array of a hot uniform: its bytes and its capacity in bytes
@@ -216,16 +234,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     // textures where they fit; its storage bindings then hold one element.
     let mut textures = None;
     if let (Some(cw), false, false) = (cw, split, hot_geometry) {
-        // Three texels per reference: its triangle's corners, its id in the first's w.
-        let mut leaf = vec![0u32; prim_refs.len() * 12];
-        for (slot, &r) in leaf.chunks_exact_mut(12).zip(prim_refs) {
-            if let Some(t) = scene.triangles.get(r as usize) {
-                for (k, p) in [t.p0, t.p1, t.p2].iter().enumerate() {
-                    slot[4 * k..4 * k + 3].copy_from_slice(bytemuck::cast_slice(p));
-                }
-            }
-            slot[3] = r;
-        }
+        let leaf = leaf_texels(scene, prim_refs);
         let views = [
             data_texture(ctx, "CWBVH nodes (TEX_GEOMETRY)", bytemuck::cast_slice(&cw.nodes)),
             data_texture(ctx, "triangles (TEX_GEOMETRY)", bytemuck::cast_slice(&scene.triangles)),
@@ -251,11 +260,12 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         }
     }
     let cw_nodes = cw.map_or(&[][..], |cw| cw.nodes.as_slice());
+    let hot_leaf = if hot_geometry { leaf_texels(scene, prim_refs) } else { Vec::new() };
     let hot = hot_uniform(
         ctx,
         "small scene's geometry (HOT_GEOMETRY)",
         hot_geometry,
-        &[block(cw_nodes, HOT_NODES), block(&scene.triangles, HOT_TRIS), block(prim_refs, HOT_REFS)],
+        &[block(cw_nodes, HOT_NODES), block(&scene.triangles, HOT_TRIS), block(hot_leaf.as_slice(), 12 * HOT_REFS)],
     );
     let hot_shading = hot_uniform(ctx, "materials and lights (HOT_SHADING)", shading_fits, &[block(&scene.materials, HOT_MATERIALS), block(&scene.lights, HOT_LIGHTS)]);
     let storage = vec![

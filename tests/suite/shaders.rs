@@ -52,6 +52,34 @@ fn features_switch_code_in_and_out() {
     assert_eq!(Features::of_scene(&cb).names(), vec!["BVH_CWBVH", "MAT_DIFFUSE"]);
 }
 
+/// `#ifdef A || B` keeps its lines when either feature is set: the CWBVH
+/// reads leaf texels from the hot uniform or from the textures, and
+/// references through storage otherwise.
+#[test]
+fn ifdef_of_either_feature() {
+    let leaf = |names: &[&'static str]| {
+        let f = Features(names.iter().copied().chain(["BVH_CWBVH"]).collect());
+        compose("integrator/path.wgsl", &f).unwrap().contains("leaf_texel(3u * i)")
+    };
+    assert!(leaf(&["HOT_GEOMETRY"]) && leaf(&["TEX_GEOMETRY"]) && leaf(&["HOT_GEOMETRY", "TEX_GEOMETRY"]));
+    assert!(!leaf(&[]) && !leaf(&["SPLIT_GEOMETRY"]));
+}
+
+/// The textures that `TEX_GEOMETRY` declares are at the upload's bindings.
+#[test]
+fn tex_geometry_bindings_match_the_upload() {
+    use liar_gpu::gpu::upload::TEX_BINDING;
+    let f = Features(["BVH_CWBVH", "TEX_GEOMETRY"].into_iter().collect());
+    let module = validate(&compose("integrator/path.wgsl", &f).unwrap()).unwrap();
+    let textures: BTreeSet<u32> = module
+        .global_variables
+        .iter()
+        .filter(|(_, g)| matches!(module.types[g.ty].inner, naga::TypeInner::Image { .. }))
+        .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
+        .collect();
+    assert_eq!(textures, (TEX_BINDING..TEX_BINDING + 3).collect());
+}
+
 #[test]
 fn composer_reports_bad_directives() {
     // Unknown files and unbalanced conditionals are errors, not silent output.
