@@ -49,24 +49,30 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
 }
 
 // The primitive at slot i of the CWBVH's references. A hot or textured
-// scene has the slots' triangle corners in CWBVH order (bindings.wgsl:
-// leaf_texel), so a leaf's triangles are read in one place and not through
+// scene has the slots' triangles and spheres in CWBVH order (bindings.wgsl:
+// leaf_texel), so a leaf's primitives are read in one place and not through
 // the reference.
 fn intersect_slot(i: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
 #ifdef HOT_GEOMETRY || TEX_GEOMETRY
     let a = leaf_texel(3u * i);
+    let b = leaf_texel(3u * i + 1u);
+    let c = leaf_texel(3u * i + 2u);
     let prim = a.w;
     if (prim < frame.num_triangles) {
-        let b = leaf_texel(3u * i + 1u);
-        let c = leaf_texel(3u * i + 2u);
         let tri = Triangle(bitcast<vec3<f32>>(a.xyz), 0u, bitcast<vec3<f32>>(b.xyz), 0u, bitcast<vec3<f32>>(c.xyz), 0u, 0u, 0u, 0u, 0u);
         let h = intersect_triangle(tri, ray, sh, (*hit).t);
         if (closer(h.x, prim, NONE, *hit)) {
             *hit = Hit(h.x, prim, h.y, h.z, NONE);
         }
-        return;
     }
-    intersect_prim(prim, ray, sh, hit);
+#ifdef HAS_SPHERES
+    else {
+        let t = intersect_sphere(sphere(SphereWords(b, c)), ray, (*hit).t);
+        if (closer(t, prim, NONE, *hit)) {
+            *hit = Hit(t, prim, 0.0, 0.0, NONE);
+        }
+    }
+#endif
 #else
     intersect_prim(prim_ref_at(i), ray, sh, hit);
 #endif

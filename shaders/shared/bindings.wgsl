@@ -26,8 +26,9 @@ struct Hot {
 }
 @group(0) @binding(30) var<uniform> hot: Hot;
 // The primitive references in CWBVH order, three texels each: the
-// triangle's corners (zeros for a sphere), the primitive's id in the first
-// texel's w (cwbvh.wgsl: intersect_slot).
+// primitive's id in the first texel's w, then a triangle's corners in the
+// three xyz or a sphere's SphereWords in the second and third texels
+// (src/gpu/upload.rs: leaf_texels; cwbvh.wgsl: intersect_slot).
 fn leaf_texel(k: u32) -> vec4<u32> {
     return hot.leaf[k];
 }

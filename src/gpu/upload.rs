@@ -100,8 +100,9 @@ fn data_texture(ctx: &GpuContext, label: &'static str, words: &[u32]) -> Option<
 }
 
 /// The primitive references as leaf texels (`leaf_texel` in
-/// shared/bindings.wgsl): three 16-byte texels per reference, its
-/// triangle's corners (zeros for a sphere) and its id in the first's w.
+/// shared/bindings.wgsl): three 16-byte texels per reference, its id in the
+/// first's w; then a triangle's corners in the three xyz, or a sphere's two
+/// words (`Sphere`'s 32 bytes) in the second and third texels.
 fn leaf_texels(scene: &SceneData, prim_refs: &[u32]) -> Vec<u32> {
     let mut leaf = vec![0u32; prim_refs.len() * 12];
     for (slot, &r) in leaf.chunks_exact_mut(12).zip(prim_refs) {
@@ -109,6 +110,8 @@ fn leaf_texels(scene: &SceneData, prim_refs: &[u32]) -> Vec<u32> {
             for (k, p) in [t.p0, t.p1, t.p2].iter().enumerate() {
                 slot[4 * k..4 * k + 3].copy_from_slice(bytemuck::cast_slice(p));
             }
+        } else if let Some(sp) = scene.spheres.get(r as usize - scene.triangles.len()) {
+            slot[4..12].copy_from_slice(bytemuck::cast_slice(std::slice::from_ref(sp)));
         }
         slot[3] = r;
     }
