@@ -30,7 +30,7 @@ fn select_light(u: f32) -> u32 {
     var hi = frame.num_lights - 1u;
     while (lo < hi) {
         let mid = (lo + hi) / 2u;
-        if (u < light_cdf[mid]) {
+        if (u < light_cdf_at(mid)) {
             hi = mid;
         } else {
             lo = mid + 1u;

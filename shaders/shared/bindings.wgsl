@@ -96,6 +96,8 @@ fn sphere_at(i: u32) -> Sphere {
 struct HotShading {
     materials: array<MaterialWords, HOT_MATERIALS>,
     lights: array<LightWords, HOT_LIGHTS>,
+    // The light CDF (light_cdf[0 .. num_lights]), four to a vector.
+    cdf: array<vec4<f32>, HOT_LIGHTS / 4>,
 }
 @group(0) @binding(31) var<uniform> hot_shading: HotShading;
 #endif
@@ -114,6 +116,14 @@ fn light_at(i: u32) -> Light {
 #endif
 }
 @group(0) @binding(5) var<storage, read> light_cdf: array<f32>;
+// Entry i < frame.num_lights of the light CDF.
+fn light_cdf_at(i: u32) -> f32 {
+#ifdef HOT_SHADING
+    return hot_shading.cdf[i / 4u][i % 4u];
+#else
+    return light_cdf[i];
+#endif
+}
 #ifdef BVH_CWBVH
 #ifdef SPLIT_GEOMETRY
 @group(0) @binding(6) var<storage, read> cw_nodes_0: array<CwNode>;

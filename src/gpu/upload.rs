@@ -54,7 +54,8 @@ pub const HOT_REFS: usize = 256;
 
 /// Likewise a scene of at most [`HOT_MATERIALS`] materials and
 /// [`HOT_LIGHTS`] lights has them in a uniform buffer too (binding
-/// [`HOT_SHADING_BINDING`], feature `HOT_SHADING`; 36 KiB).
+/// [`HOT_SHADING_BINDING`], feature `HOT_SHADING`), with the light CDF
+/// (37 KiB).
 pub const HOT_SHADING_BINDING: u32 = 31;
 pub const HOT_MATERIALS: usize = 256;
 pub const HOT_LIGHTS: usize = 256;
@@ -270,7 +271,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         hot_geometry,
         &[block(cw_nodes, HOT_NODES), block(&scene.triangles, HOT_TRIS), block(hot_leaf.as_slice(), 12 * HOT_REFS)],
     );
-    let hot_shading = hot_uniform(ctx, "materials and lights (HOT_SHADING)", shading_fits, &[block(&scene.materials, HOT_MATERIALS), block(&scene.lights, HOT_LIGHTS)]);
+    let hot_shading = hot_uniform(ctx, "materials and lights (HOT_SHADING)", shading_fits, &[block(&scene.materials, HOT_MATERIALS), block(&scene.lights, HOT_LIGHTS), block(&scene.light_cdf, HOT_LIGHTS)]);
     let storage = vec![
         triangles,
         storage_buffer(ctx, "spheres", &scene.spheres)?,
