@@ -10,9 +10,10 @@
 //! `--no-mitsuba` leaves it out). On Debian bookworm its LLVM backend needs
 //! `DRJIT_LIBLLVM_PATH` pointing at a libLLVM.so.19 (docs/performance.md).
 //!
-//! `--rounds=R`: the CPU rows of a scene take turns R times and each keeps
-//! its fastest round (this machine is shared; best-of-R is the steadiest
-//! figure).
+//! `--rounds=R`: every row of a scene (CPU, Mitsuba, GPU) takes its turn
+//! in each of R rounds and keeps its fastest (this machine is shared;
+//! best-of-R is the steadiest figure, and no row is favoured by the moment
+//! it ran at).
 //!
 //! Each CPU row also prints the first 12 hex digits of the SHA-256 of its
 //! image's mean (f32 bits): a speed change to the CPU reference must leave
@@ -116,63 +117,73 @@ fn main() {
         if scene.bvh8.is_some() {
             configs.insert(1, ("BVH4", &bvh4));
         }
-        // The machine is shared: the configurations take turns for `rounds`
-        // rounds and each row keeps its fastest round.
-        let mut best: Vec<Option<(liar_gpu::cpu::RenderStats, String)>> = vec![None; configs.len()];
+        let bunny = if *name == "cornell box" { None } else { liar_gpu::bench_util::shared_bunny() };
+        let gpu_configs = [("megakernel", "BVH2"), ("megakernel", "CWBVH"), ("wavefront", "CWBVH")];
+        // The machine is shared: every row of a scene (CPU, Mitsuba, GPU)
+        // takes its turn in each of `rounds` rounds and keeps its fastest.
+        let mut best: Vec<Option<Row>> = Vec::new();
+        let mut keep = |k: usize, row: Row| {
+            if best.len() <= k {
+                best.resize_with(k + 1, || None);
+            }
+            if best[k].as_ref().is_none_or(|b| row.samples_s > b.samples_s) {
+                best[k] = Some(row);
+            }
+        };
         for _ in 0..rounds {
-            for (k, (_, s)) in configs.iter().enumerate() {
+            for (k, (bvh, s)) in configs.iter().enumerate() {
                 let _ = liar_gpu::cpu::render_cpu(s, 0, 1, None, &|_| {});
                 let (film, st) = liar_gpu::cpu::render_cpu(s, 0, cpu_spp, None, &|_| {}).expect("cpu render");
-                if best[k].as_ref().is_none_or(|(b, _)| st.seconds < b.seconds) {
-                    best[k] = Some((st, image_hash(&film)));
+                keep(
+                    k,
+                    Row {
+                        scene: name,
+                        device: format!("{cpu} {bvh} [{}]", image_hash(&film)),
+                        spp: cpu_spp,
+                        samples_s: st.samples as f64 / st.seconds,
+                        rays_s: st.rays as f64 / st.seconds,
+                        wall: st.seconds,
+                        gpu: None,
+                    },
+                );
+            }
+            let k = configs.len();
+            if !cpu_only_liar {
+                match mitsuba_row(root, name, cpu_spp, bunny.as_deref()) {
+                    Ok(r) => keep(k, r),
+                    Err(e) => println!("(Mitsuba row skipped: {e})"),
                 }
             }
-        }
-        for ((bvh, _), b) in configs.iter().zip(best) {
-            let (st, hash) = b.expect("at least one round");
-            rows.push(Row {
-                scene: name,
-                device: format!("{cpu} {bvh} [{hash}]"),
-                spp: cpu_spp,
-                samples_s: st.samples as f64 / st.seconds,
-                rays_s: st.rays as f64 / st.seconds,
-                wall: st.seconds,
-                gpu: None,
-            });
-        }
-        if !cpu_only_liar {
-            let bunny = if *name == "cornell box" { None } else { liar_gpu::bench_util::shared_bunny() };
-            match mitsuba_row(root, name, cpu_spp, bunny.as_deref()) {
-                Ok(r) => rows.push(r),
-                Err(e) => println!("(Mitsuba row skipped: {e})"),
-            }
-        }
-        let Some(ctx) = &gpu else { continue };
-        let scene = with_cw;
-        for (kind, bvh) in [("megakernel", "BVH2"), ("megakernel", "CWBVH"), ("wavefront", "CWBVH")] {
-            let mut f = Features::of_scene(&scene);
-            if bvh == "BVH2" {
-                f.0.remove("BVH_CWBVH");
-            }
-            let render = |spp| {
-                if kind == "wavefront" {
-                    render_gpu_wavefront(ctx, &scene, &f, 0, spp, &|_| {})
-                } else {
-                    render_gpu_with(ctx, &scene, &f, 0, spp, &|_| {})
+            let Some(ctx) = &gpu else { continue };
+            for (j, (kind, bvh)) in gpu_configs.iter().enumerate() {
+                let mut f = Features::of_scene(&with_cw);
+                if *bvh == "BVH2" {
+                    f.0.remove("BVH_CWBVH");
                 }
-            };
-            let _ = render(1);
-            let (_, s) = render(gpu_spp).expect("gpu render");
-            rows.push(Row {
-                scene: name,
-                device: format!("GPU {} {kind} {bvh}", ctx.info.name),
-                spp: gpu_spp,
-                samples_s: s.samples as f64 / s.seconds,
-                rays_s: s.rays as f64 / s.seconds,
-                wall: s.seconds,
-                gpu: s.gpu_seconds,
-            });
+                let render = |spp| {
+                    if *kind == "wavefront" {
+                        render_gpu_wavefront(ctx, &with_cw, &f, 0, spp, &|_| {})
+                    } else {
+                        render_gpu_with(ctx, &with_cw, &f, 0, spp, &|_| {})
+                    }
+                };
+                let _ = render(1);
+                let (_, s) = render(gpu_spp).expect("gpu render");
+                keep(
+                    k + 1 + j,
+                    Row {
+                        scene: name,
+                        device: format!("GPU {} {kind} {bvh}", ctx.info.name),
+                        spp: gpu_spp,
+                        samples_s: s.samples as f64 / s.seconds,
+                        rays_s: s.rays as f64 / s.seconds,
+                        wall: s.seconds,
+                        gpu: s.gpu_seconds,
+                    },
+                );
+            }
         }
+        rows.extend(best.into_iter().flatten());
     }
     println!("{:<18} {:<62} {:>5} {:>12} {:>12} {:>8} {:>8} {:>8}", "scene", "device", "spp", "samples/s", "rays/s", "wall s", "GPU s", "vs CPU");
     // Ratios are against the first CPU row of each scene (the default: the BVH8 with AVX2, else the BVH4).
