@@ -70,7 +70,7 @@ fn intersect_prim_in(prim: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<func
 // Word w of instance k's record (src/layout.rs: Instance), stored after the
 // environment block of the light_cdf buffer.
 fn instance_word(k: u32, w: u32) -> f32 {
-    return light_cdf[frame.instance_base + k * INSTANCE_WORDS + w];
+    return aux_at(frame.instance_base + k * INSTANCE_WORDS + w);
 }
 
 // Row r of instance k's world-to-object (m = 0) or object-to-world (m = 1)

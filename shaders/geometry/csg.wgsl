@@ -25,7 +25,7 @@ var<private> csg_next: array<Crossing, CSG_MAX_LEAVES>;
 var<private> bvh_stack_csg: array<u32, BVH_STACK_SIZE>;
 
 fn csg_word(c: u32, w: u32) -> u32 {
-    return bitcast<u32>(light_cdf[frame.csg_base + c * CSG_WORDS + w]);
+    return bitcast<u32>(aux_at(frame.csg_base + c * CSG_WORDS + w));
 }
 
 // (t, prim) strictly after (t0, p0) in the crossing order.

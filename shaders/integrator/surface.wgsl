@@ -80,7 +80,7 @@ fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v
         var uv = vec2<f32>(u, v);
         if (tri.uv != NONE) {
             let b = frame.uv_base + 6u * tri.uv;
-            uv = vec2<f32>(light_cdf[b], light_cdf[b + 1u]) * (1.0 - u - v) + vec2<f32>(light_cdf[b + 2u], light_cdf[b + 3u]) * u + vec2<f32>(light_cdf[b + 4u], light_cdf[b + 5u]) * v;
+            uv = vec2<f32>(aux_at(b), aux_at(b + 1u)) * (1.0 - u - v) + vec2<f32>(aux_at(b + 2u), aux_at(b + 3u)) * u + vec2<f32>(aux_at(b + 4u), aux_at(b + 5u)) * v;
         }
         return SurfaceHit(triangle_point(tri, u, v), n, ns, dpdu, tri.material, tri.light, NONE, uv);
     }

@@ -19,11 +19,11 @@ fn env_header(base: u32) -> EnvHeader {
     let b = base;
     // Stored as rows of world -> map; mat3x3 takes columns.
     let rot = mat3x3<f32>(
-        vec3<f32>(light_cdf[b], light_cdf[b + 3u], light_cdf[b + 6u]),
-        vec3<f32>(light_cdf[b + 1u], light_cdf[b + 4u], light_cdf[b + 7u]),
-        vec3<f32>(light_cdf[b + 2u], light_cdf[b + 5u], light_cdf[b + 8u]),
+        vec3<f32>(aux_at(b), aux_at(b + 3u), aux_at(b + 6u)),
+        vec3<f32>(aux_at(b + 1u), aux_at(b + 4u), aux_at(b + 7u)),
+        vec3<f32>(aux_at(b + 2u), aux_at(b + 5u), aux_at(b + 8u)),
     );
-    return EnvHeader(rot, light_cdf[b + 9u], u32(light_cdf[b + 10u]), u32(light_cdf[b + 11u]), u32(light_cdf[b + 12u]));
+    return EnvHeader(rot, aux_at(b + 9u), u32(aux_at(b + 10u)), u32(aux_at(b + 11u)), u32(aux_at(b + 12u)));
 }
 
 fn env_jacobian(mapping: u32, x: f32, y: f32) -> f32 {
@@ -80,7 +80,7 @@ fn env_dir_to_image(mapping: u32, d: vec3<f32>) -> vec2<f32> {
 
 fn env_texel(base: u32, w: u32, i: u32, j: u32) -> vec3<f32> {
     let k = base + ENV_HEADER + 3u * (i * w + j);
-    return vec3<f32>(light_cdf[k], light_cdf[k + 1u], light_cdf[k + 2u]);
+    return vec3<f32>(aux_at(k), aux_at(k + 1u), aux_at(k + 2u));
 }
 
 fn env_eval(base: u32, dir: vec3<f32>) -> vec3<f32> {
@@ -118,7 +118,7 @@ fn env_find(off: u32, n: u32, u: f32) -> u32 {
     var hi = n - 1u;
     while (lo < hi) {
         let mid = (lo + hi + 1u) / 2u;
-        if (light_cdf[off + mid] <= u) {
+        if (aux_at(off + mid) <= u) {
             lo = mid;
         } else {
             hi = mid - 1u;
@@ -137,15 +137,15 @@ fn env_sample(base: u32, u: f32, v: f32) -> EnvSample {
     let mo = base + ENV_HEADER + 3u * hd.w * hd.h;
     let co = mo + hd.h + 1u;
     let i = env_find(mo, hd.h, u);
-    let pr = light_cdf[mo + i + 1u] - light_cdf[mo + i];
+    let pr = aux_at(mo + i + 1u) - aux_at(mo + i);
     let ro = co + i * (hd.w + 1u);
     let j = env_find(ro, hd.w, v);
-    let pc = light_cdf[ro + j + 1u] - light_cdf[ro + j];
+    let pc = aux_at(ro + j + 1u) - aux_at(ro + j);
     if (!(pr > 0.0 && pc > 0.0)) {
         return EnvSample(vec3<f32>(0.0, 0.0, 1.0), 0.0);
     }
-    let fy = clamp((u - light_cdf[mo + i]) / pr, 0.0, 1.0);
-    let fx = clamp((v - light_cdf[ro + j]) / pc, 0.0, 1.0);
+    let fy = clamp((u - aux_at(mo + i)) / pr, 0.0, 1.0);
+    let fx = clamp((v - aux_at(ro + j)) / pc, 0.0, 1.0);
     let x = (f32(j) + fx) / f32(hd.w);
     let y = (f32(i) + fy) / f32(hd.h);
     let jac = env_jacobian(hd.mapping, x, y);
@@ -167,8 +167,8 @@ fn env_pdf(base: u32, dir: vec3<f32>) -> f32 {
     let co = mo + hd.h + 1u;
     let i = min(u32(uv.y * f32(hd.h)), hd.h - 1u);
     let j = min(u32(uv.x * f32(hd.w)), hd.w - 1u);
-    let pr = light_cdf[mo + i + 1u] - light_cdf[mo + i];
+    let pr = aux_at(mo + i + 1u) - aux_at(mo + i);
     let ro = co + i * (hd.w + 1u);
-    let pc = light_cdf[ro + j + 1u] - light_cdf[ro + j];
+    let pc = aux_at(ro + j + 1u) - aux_at(ro + j);
     return pr * pc * f32(hd.w * hd.h) / jac;
 }

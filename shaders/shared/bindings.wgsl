@@ -13,6 +13,10 @@
 #import shared/types.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
+// Texel i of a data texture (TEX_GEOMETRY, TEX_AUX): rows of 2^TEX_SHIFT.
+fn tex_at(i: u32) -> vec2<u32> {
+    return vec2<u32>(i & ((1u << TEX_SHIFT) - 1u), i >> TEX_SHIFT);
+}
 #ifdef HOT_GEOMETRY
 // A small scene's whole CWBVH, triangles and primitive references, as a
 // uniform (HOT_GEOMETRY, added by src/gpu/upload.rs when they fit): the
@@ -42,9 +46,6 @@ fn leaf_texel(k: u32) -> vec4<u32> {
 @group(0) @binding(45) var tex_nodes: texture_2d<u32>;
 @group(0) @binding(46) var tex_tris: texture_2d<u32>;
 @group(0) @binding(47) var tex_leaf: texture_2d<u32>;
-fn tex_at(i: u32) -> vec2<u32> {
-    return vec2<u32>(i & ((1u << TEX_SHIFT) - 1u), i >> TEX_SHIFT);
-}
 #ifndef HOT_GEOMETRY
 fn leaf_texel(k: u32) -> vec4<u32> {
     return textureLoad(tex_leaf, tex_at(k), 0);
@@ -115,13 +116,28 @@ fn light_at(i: u32) -> Light {
     return light(lights[i]);
 #endif
 }
+// The auxiliary block (src/scene_data.rs: aux_words): the light CDF, the
+// environment map, the instances' records, the triangles' texture
+// coordinates and the CSG records, as f32 words, read through aux_at: from
+// an rgba32uint texture where it fits (TEX_AUX, four words to a texel),
+// else from storage.
 @group(0) @binding(5) var<storage, read> light_cdf: array<f32>;
+#ifdef TEX_AUX
+@group(0) @binding(48) var tex_aux: texture_2d<u32>;
+#endif
+fn aux_at(i: u32) -> f32 {
+#ifdef TEX_AUX
+    return bitcast<f32>(textureLoad(tex_aux, tex_at(i / 4u), 0)[i % 4u]);
+#else
+    return light_cdf[i];
+#endif
+}
 // Entry i < frame.num_lights of the light CDF.
 fn light_cdf_at(i: u32) -> f32 {
 #ifdef HOT_SHADING
     return hot_shading.cdf[i / 4u][i % 4u];
 #else
-    return light_cdf[i];
+    return aux_at(i);
 #endif
 }
 #ifdef BVH_CWBVH

@@ -44,6 +44,7 @@ pub const FEATURES: &[&str] = &[
     "HOT_GEOMETRY",
     "HOT_SHADING",
     "TEX_GEOMETRY",
+    "TEX_AUX",
 ];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]

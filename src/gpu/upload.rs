@@ -24,7 +24,8 @@ pub struct SceneBuffers {
     /// Its materials and lights as a uniform buffer, with `HOT_SHADING`.
     pub hot_shading: wgpu::Buffer,
     /// The CWBVH nodes, triangles and primitive references as textures
-    /// (bindings [`TEX_BINDING`]..), with `TEX_GEOMETRY`; else 1×1 texels.
+    /// (bindings [`TEX_BINDING`]..), with `TEX_GEOMETRY`, and the
+    /// auxiliary words (the fourth), with `TEX_AUX`; else 1×1 texels.
     pub textures: Vec<wgpu::TextureView>,
     /// (binding, buffer) of every storage buffer of the scene.
     pub storage: Vec<(u32, wgpu::Buffer)>,
@@ -67,19 +68,31 @@ pub const HOT_LIGHTS: usize = 256;
 /// fetches a texel for its SIMD lanes at once, where a storage load loops
 /// over them.
 pub const TEX_BINDING: u32 = 45;
+/// Textures from [`TEX_BINDING`] on: nodes, triangles, leaf texels (the
+/// three of `TEX_GEOMETRY`) and the auxiliary words (`TEX_AUX`).
+pub const TEXTURES: u32 = 4;
 pub const TEX_SHIFT: u32 = 12;
 
 /// `words` (a whole number of 16-byte texels) as an rgba32uint texture of
 /// rows of 2^TEX_SHIFT texels (one row if fewer), zero-padded; `None` when
-/// it is taller than the device allows.
+/// it is wider or taller than [`GpuContext::texture_limit`].
 fn data_texture(ctx: &GpuContext, label: &'static str, words: &[u32]) -> Option<wgpu::TextureView> {
     let texels = (words.len() / 4).max(1);
     let row = 1usize << TEX_SHIFT;
     let (width, height) = if texels <= row { (texels, 1) } else { (row, texels.div_ceil(row)) };
-    let max = ctx.device.limits().max_texture_dimension_2d as usize;
+    let max = ctx.texture_limit as usize;
     if width > max || height > max {
         return None;
     }
+    Some(texture_of(ctx, label, words, width, height))
+}
+
+/// The 1×1 texture bound where a data texture is not used.
+fn unread_texture(ctx: &GpuContext) -> wgpu::TextureView {
+    texture_of(ctx, "unread texel", &[0; 4], 1, 1)
+}
+
+fn texture_of(ctx: &GpuContext, label: &'static str, words: &[u32], width: usize, height: usize) -> wgpu::TextureView {
     let mut data = vec![0u32; width * height * 4];
     data[..words.len()].copy_from_slice(words);
     let texture = ctx.device.create_texture_with_data(
@@ -97,7 +110,7 @@ fn data_texture(ctx: &GpuContext, label: &'static str, words: &[u32]) -> Option<
         wgpu::util::TextureDataOrder::LayerMajor,
         bytemuck::cast_slice(&data),
     );
-    Some(texture.create_view(&wgpu::TextureViewDescriptor::default()))
+    texture.create_view(&wgpu::TextureViewDescriptor::default())
 }
 
 /// The primitive references as leaf texels (`leaf_texel` in
@@ -250,7 +263,17 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         }
     }
     let tex = textures.is_some();
-    let textures = textures.unwrap_or_else(|| (0..3).map(|_| data_texture(ctx, "unread texel", &[0; 4]).expect("one texel fits")).collect());
+    let mut textures = textures.unwrap_or_else(|| (0..3).map(|_| unread_texture(ctx)).collect());
+    // The auxiliary words as a texture too (TEX_AUX), four to a texel,
+    // where they fit; the storage binding then holds one word.
+    let mut aux = scene.aux_words();
+    aux.resize(aux.len().div_ceil(4) * 4, 0.0);
+    let aux_texture = data_texture(ctx, "light CDF, environment map, instances, uvs and CSG records (TEX_AUX)", bytemuck::cast_slice(&aux));
+    let tex_aux = aux_texture.is_some();
+    if tex_aux {
+        features.0.insert("TEX_AUX");
+    }
+    textures.push(aux_texture.unwrap_or_else(|| unread_texture(ctx)));
     let triangles = array_buffers(ctx, "triangles", if tex { &[] } else { &scene.triangles }, split, TRIANGLE_CHUNK_BINDING, &mut shifts.0, &mut chunks)?;
     let nodes = match cw {
         Some(cw) => array_buffers(ctx, "CWBVH nodes", if tex { &[] } else { &cw.nodes }, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?,
@@ -280,7 +303,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         // The environment map's block follows the CDF (lights::envmap), then
         // the instances' records (frame.instance_base), the triangles'
         // texture coordinates (frame.uv_base) and the CSG records.
-        storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", &scene.aux_words())?,
+        storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", if tex_aux { &[] } else { &aux })?,
         nodes,
         ref_buffer,
     ];
@@ -299,7 +322,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     for (b, _) in &storage {
         entries.push(entry(*b, wgpu::BufferBindingType::Storage { read_only: true }));
     }
-    for b in TEX_BINDING..TEX_BINDING + 3 {
+    for b in TEX_BINDING..TEX_BINDING + TEXTURES {
         entries.push(wgpu::BindGroupLayoutEntry {
             binding: b,
             visibility: wgpu::ShaderStages::COMPUTE,

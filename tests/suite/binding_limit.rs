@@ -107,3 +107,29 @@ fn a_small_scene_read_from_a_uniform_renders_the_same_bits() {
     assert!(st.features.contains(&"SPLIT_GEOMETRY") && !st.features.contains(&"HOT_GEOMETRY") && !st.features.contains(&"HOT_SHADING"), "{:?}", st.features);
     assert!(same_bits(&hot, &split), "the uniform geometry renders another image");
 }
+
+/// Data textures (`TEX_GEOMETRY`: the bunny-sized path; `TEX_AUX`: the
+/// environment map, instances, uvs and CSG records) and plain storage (a
+/// device whose texture limit is 0) render the same bits: the environment
+/// map scene, the instanced scene, the CSG scene, and the scene above with
+/// its 12 288 triangles.
+#[test]
+fn data_textures_and_storage_render_the_same_bits() {
+    let Some(ctx) = crate::gpu::gpu() else { return };
+    let Ok(mut plain) = GpuContext::new(None) else { return };
+    plain.texture_limit = 0;
+    let mut scenes: Vec<(&str, SceneData)> = ["scenes/sunrise_glass.toml", "scenes/instances.toml", "scenes/csg.toml"]
+        .into_iter()
+        .map(|p| (p, small(load(p), 24, 2, 3).1))
+        .collect();
+    scenes.push(("12 288 triangles", scene(24)));
+    for (name, s) in &scenes {
+        let (tex, st) = render_gpu(ctx, s, 0, 2, &|_| {}).unwrap();
+        assert!(st.features.contains(&"TEX_AUX"), "{name}: {:?}", st.features);
+        let big = s.triangles.len() > liar_gpu::gpu::upload::HOT_TRIS && !s.two_level();
+        assert_eq!(st.features.contains(&"TEX_GEOMETRY"), big, "{name}: {:?}", st.features);
+        let (storage, st) = render_gpu(&plain, s, 0, 2, &|_| {}).unwrap();
+        assert!(!st.features.contains(&"TEX_AUX") && !st.features.contains(&"TEX_GEOMETRY"), "{name}: {:?}", st.features);
+        assert!(same_bits(&tex, &storage), "{name}: textures and storage render different images");
+    }
+}

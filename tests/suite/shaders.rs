@@ -65,11 +65,12 @@ fn ifdef_of_either_feature() {
     assert!(!leaf(&[]) && !leaf(&["SPLIT_GEOMETRY"]));
 }
 
-/// The textures that `TEX_GEOMETRY` declares are at the upload's bindings.
+/// The textures that `TEX_GEOMETRY` and `TEX_AUX` declare are at the
+/// upload's bindings.
 #[test]
 fn tex_geometry_bindings_match_the_upload() {
-    use liar_gpu::gpu::upload::TEX_BINDING;
-    let f = Features(["BVH_CWBVH", "TEX_GEOMETRY"].into_iter().collect());
+    use liar_gpu::gpu::upload::{TEXTURES, TEX_BINDING};
+    let f = Features(["BVH_CWBVH", "TEX_GEOMETRY", "TEX_AUX"].into_iter().collect());
     let module = validate(&compose("integrator/path.wgsl", &f).unwrap()).unwrap();
     let textures: BTreeSet<u32> = module
         .global_variables
@@ -77,7 +78,7 @@ fn tex_geometry_bindings_match_the_upload() {
         .filter(|(_, g)| matches!(module.types[g.ty].inner, naga::TypeInner::Image { .. }))
         .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
         .collect();
-    assert_eq!(textures, (TEX_BINDING..TEX_BINDING + 3).collect());
+    assert_eq!(textures, (TEX_BINDING..TEX_BINDING + TEXTURES).collect());
 }
 
 #[test]
