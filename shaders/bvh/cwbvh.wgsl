@@ -48,15 +48,15 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
     return hit;
 }
 
-// The primitive at slot i of the CWBVH's references. A hot or textured
-// scene has the slots' triangles and spheres in CWBVH order (bindings.wgsl:
-// leaf_texel), so a leaf's primitives are read in one place and not through
-// the reference.
+// The primitive at slot i of the CWBVH's references. With LEAF_WORDS the
+// slots hold their triangles' corners and spheres' words in CWBVH order
+// (bindings.wgsl: leaf_word), so a leaf's primitives are read in one place
+// and not through the reference.
 fn intersect_slot(i: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
-#ifdef HOT_GEOMETRY || TEX_GEOMETRY
-    let a = leaf_texel(3u * i);
-    let b = leaf_texel(3u * i + 1u);
-    let c = leaf_texel(3u * i + 2u);
+#ifdef LEAF_WORDS
+    let a = leaf_word(3u * i);
+    let b = leaf_word(3u * i + 1u);
+    let c = leaf_word(3u * i + 2u);
     let prim = a.w;
     if (prim < frame.num_triangles) {
         let tri = Triangle(bitcast<vec3<f32>>(a.xyz), 0u, bitcast<vec3<f32>>(b.xyz), 0u, bitcast<vec3<f32>>(c.xyz), 0u, 0u, 0u, 0u, 0u);

@@ -9,48 +9,23 @@
 //   the triangles and nodes cut into 6 chunks of 2^shift elements
 //   (frame.tri_shift, frame.node_shift), chunk 0 at its usual binding, the
 //   others at bindings 32.. (triangles) and 40.. (nodes);
-// - with HOT_GEOMETRY / HOT_SHADING a small scene's arrays from uniforms.
+// - with HOT_GEOMETRY / HOT_SHADING a small scene's arrays from uniforms;
+// - with LEAF_WORDS the CWBVH's references with their primitives' data.
 #import shared/types.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
-// Texel i of a data texture (TEX_GEOMETRY, TEX_AUX): rows of 2^TEX_SHIFT.
-fn tex_at(i: u32) -> vec2<u32> {
-    return vec2<u32>(i & ((1u << TEX_SHIFT) - 1u), i >> TEX_SHIFT);
-}
 #ifdef HOT_GEOMETRY
 // A small scene's whole CWBVH, triangles and primitive references, as a
 // uniform (HOT_GEOMETRY, added by src/gpu/upload.rs when they fit): the
 // accessors below read them from it. llvmpipe gathers from a uniform
-// instead of looping over the lanes as for a storage buffer.
-// Its references are stored as leaf texels (leaf_texel below).
+// instead of looping over the lanes as for a storage buffer. Its
+// references are leaf words (LEAF_WORDS, leaf_word below).
 struct Hot {
     nodes: array<CwNode, HOT_NODES>,
     tris: array<TriangleWords, HOT_TRIS>,
     leaf: array<vec4<u32>, 3 * HOT_REFS>,
 }
 @group(0) @binding(30) var<uniform> hot: Hot;
-// The primitive references in CWBVH order, three texels each: the
-// primitive's id in the first texel's w, then a triangle's corners in the
-// three xyz or a sphere's SphereWords in the second and third texels
-// (src/gpu/upload.rs: leaf_texels; cwbvh.wgsl: intersect_slot).
-fn leaf_texel(k: u32) -> vec4<u32> {
-    return hot.leaf[k];
-}
-#endif
-#ifdef TEX_GEOMETRY
-// A larger scene's CWBVH, triangles and primitive references as rgba32uint
-// textures (TEX_GEOMETRY, added by src/gpu/upload.rs when they fit), rows of
-// 2^TEX_SHIFT texels: llvmpipe fetches a texel for all SIMD lanes without
-// the per-lane loop of a storage load. tex_leaf holds the references as
-// leaf texels (as Hot.leaf does).
-@group(0) @binding(45) var tex_nodes: texture_2d<u32>;
-@group(0) @binding(46) var tex_tris: texture_2d<u32>;
-@group(0) @binding(47) var tex_leaf: texture_2d<u32>;
-#ifndef HOT_GEOMETRY
-fn leaf_texel(k: u32) -> vec4<u32> {
-    return textureLoad(tex_leaf, tex_at(k), 0);
-}
-#endif
 #endif
 #ifdef SPLIT_GEOMETRY
 @group(0) @binding(1) var<storage, read> triangles_0: array<TriangleWords>;
@@ -76,12 +51,7 @@ fn triangle_at(i: u32) -> Triangle {
 #ifdef HOT_GEOMETRY
     return triangle(hot.tris[i]);
 #else
-#ifdef TEX_GEOMETRY
-    let k = 4u * i;
-    return triangle(TriangleWords(textureLoad(tex_tris, tex_at(k), 0), textureLoad(tex_tris, tex_at(k + 1u), 0), textureLoad(tex_tris, tex_at(k + 2u), 0), textureLoad(tex_tris, tex_at(k + 3u), 0)));
-#else
     return triangle(triangles[i]);
-#endif
 #endif
 }
 #endif
@@ -118,19 +88,10 @@ fn light_at(i: u32) -> Light {
 }
 // The auxiliary block (src/scene_data.rs: aux_words): the light CDF, the
 // environment map, the instances' records, the triangles' texture
-// coordinates and the CSG records, as f32 words, read through aux_at: from
-// an rgba32uint texture where it fits (TEX_AUX, four words to a texel),
-// else from storage.
+// coordinates and the CSG records, as f32 words, read through aux_at.
 @group(0) @binding(5) var<storage, read> light_cdf: array<f32>;
-#ifdef TEX_AUX
-@group(0) @binding(48) var tex_aux: texture_2d<u32>;
-#endif
 fn aux_at(i: u32) -> f32 {
-#ifdef TEX_AUX
-    return bitcast<f32>(textureLoad(tex_aux, tex_at(i / 4u), 0)[i % 4u]);
-#else
     return light_cdf[i];
-#endif
 }
 // Entry i < frame.num_lights of the light CDF.
 fn light_cdf_at(i: u32) -> f32 {
@@ -165,12 +126,7 @@ fn cw_node_at(i: u32) -> CwNode {
 #ifdef HOT_GEOMETRY
     return hot.nodes[i];
 #else
-#ifdef TEX_GEOMETRY
-    let k = 5u * i;
-    return CwNode(array<vec4<u32>, 5>(textureLoad(tex_nodes, tex_at(k), 0), textureLoad(tex_nodes, tex_at(k + 1u), 0), textureLoad(tex_nodes, tex_at(k + 2u), 0), textureLoad(tex_nodes, tex_at(k + 3u), 0), textureLoad(tex_nodes, tex_at(k + 4u), 0)));
-#else
     return cw_nodes[i];
-#endif
 #endif
 }
 #endif
@@ -200,15 +156,32 @@ fn bvh_node_at(i: u32) -> BvhNode {
 }
 #endif
 #endif
+#ifdef LEAF_WORDS
+// The primitive references as leaf words (LEAF_WORDS: a CWBVH scene that
+// is not split; src/gpu/upload.rs: leaf_words): in CWBVH order, three
+// vectors per reference, the primitive's id in the first's w, then a
+// triangle's corners in the three xyz or a sphere's SphereWords in the
+// second and third. A leaf's primitives lie side by side and are read
+// without a dependent load through the reference (cwbvh.wgsl:
+// intersect_slot). From the hot uniform with HOT_GEOMETRY.
+@group(0) @binding(7) var<storage, read> leaf_words: array<vec4<u32>>;
+fn leaf_word(k: u32) -> vec4<u32> {
+#ifdef HOT_GEOMETRY
+    return hot.leaf[k];
+#else
+    return leaf_words[k];
+#endif
+}
+fn prim_ref_at(i: u32) -> u32 {
+    return leaf_word(3u * i).w;
+}
+#else
 @group(0) @binding(7) var<storage, read> prim_refs: array<u32>;
 fn prim_ref_at(i: u32) -> u32 {
 #ifdef HOT_GEOMETRY
-    return leaf_texel(3u * i).w;
-#else
-#ifdef TEX_GEOMETRY
-    return leaf_texel(3u * i).w;
+    return hot.leaf[3u * i].w;
 #else
     return prim_refs[i];
 #endif
-#endif
 }
+#endif

@@ -4,7 +4,7 @@
 //! - `#import path/file.wgsl` inlines a file once (later imports of the same
 //!   file are dropped), recursively;
 //! - `#ifdef NAME`, `#ifndef NAME`, `#else`, `#endif` keep or drop lines by the
-//!   feature set (nesting allowed); `#ifdef A || B` keeps them when either is set;
+//!   feature set (nesting allowed);
 //! - every composed shader starts with a prelude of constants generated from
 //!   the Rust side (tags, RNG dimensions, integrator constants), so the two
 //!   can never drift.
@@ -43,8 +43,7 @@ pub const FEATURES: &[&str] = &[
     "SPLIT_GEOMETRY",
     "HOT_GEOMETRY",
     "HOT_SHADING",
-    "TEX_GEOMETRY",
-    "TEX_AUX",
+    "LEAF_WORDS",
 ];
 
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -193,7 +192,6 @@ pub fn prelude() -> String {
     s += &u("HOT_REFS", super::upload::HOT_REFS as u32);
     s += &u("HOT_MATERIALS", super::upload::HOT_MATERIALS as u32);
     s += &u("HOT_LIGHTS", super::upload::HOT_LIGHTS as u32);
-    s += &u("TEX_SHIFT", super::upload::TEX_SHIFT);
     s += &u("PATH_WG_X", super::path_pass::PATH_WG.0);
     s += &u("PATH_WG_Y", super::path_pass::PATH_WG.1);
     s += &format!("const SHADOW_EPS: f32 = {:e};\n", crate::integrator::path::SHADOW_EPS);
@@ -239,8 +237,8 @@ fn include(path: &str, features: &Features, seen: &mut BTreeSet<String>, out: &m
     for (i, line) in src.lines().enumerate() {
         let t = line.trim();
         let at = || format!("{path}:{}", i + 1);
-        if let Some(names) = t.strip_prefix("#ifdef ") {
-            let on = names.split("||").any(|name| features.0.contains(name.trim()));
+        if let Some(name) = t.strip_prefix("#ifdef ") {
+            let on = features.0.contains(name.trim());
             stack.push((on, on));
         } else if let Some(name) = t.strip_prefix("#ifndef ") {
             let on = !features.0.contains(name.trim());

@@ -22,10 +22,6 @@ pub struct GpuContext {
     /// (lavapipe: 128 MiB), or `LIAR_MAX_STORAGE_BINDING` when that is
     /// lower (for testing the refusal path).
     pub storage_limit: u64,
-    /// Largest width and height of the data textures we will create
-    /// (`TEX_GEOMETRY`, `TEX_AUX`): the device's 2D limit; 0 keeps every
-    /// array in storage (tests compare the two).
-    pub texture_limit: u32,
     lost: Arc<Mutex<Option<String>>>,
     errors: Arc<Mutex<Vec<String>>>,
 }
@@ -139,8 +135,7 @@ impl GpuContext {
         if let Some(l) = std::env::var("LIAR_MAX_STORAGE_BINDING").ok().and_then(|v| v.parse::<u64>().ok()) {
             storage_limit = storage_limit.min(l);
         }
-        let texture_limit = device.limits().max_texture_dimension_2d;
-        Ok(Self { adapter, device, queue, info, timestamps, storage_limit, texture_limit, lost, errors })
+        Ok(Self { adapter, device, queue, info, timestamps, storage_limit, lost, errors })
     }
 
     /// Fails with the first validation error or device loss seen so far.

@@ -23,10 +23,6 @@ pub struct SceneBuffers {
     pub hot: wgpu::Buffer,
     /// Its materials and lights as a uniform buffer, with `HOT_SHADING`.
     pub hot_shading: wgpu::Buffer,
-    /// The CWBVH nodes, triangles and primitive references as textures
-    /// (bindings [`TEX_BINDING`]..), with `TEX_GEOMETRY`, and the
-    /// auxiliary words (the fourth), with `TEX_AUX`; else 1×1 texels.
-    pub textures: Vec<wgpu::TextureView>,
     /// (binding, buffer) of every storage buffer of the scene.
     pub storage: Vec<(u32, wgpu::Buffer)>,
     pub layout: wgpu::BindGroupLayout,
@@ -45,7 +41,7 @@ pub struct SceneBuffers {
 /// llvmpipe reads a uniform with one gather per component, a storage
 /// buffer with a loop over the SIMD lanes. (Reading only the first nodes
 /// from it, with a branch, made the bunny slower.) The references are
-/// stored as leaf texels ([`leaf_texels`]). 48 KiB: within the 64 KiB that
+/// stored as leaf words ([`leaf_words`]). 48 KiB: within the 64 KiB that
 /// every device binds as a uniform. (256 references make far fewer than
 /// 256 nodes: a node has up to eight children.)
 pub const HOT_BINDING: u32 = 30;
@@ -61,63 +57,13 @@ pub const HOT_SHADING_BINDING: u32 = 31;
 pub const HOT_MATERIALS: usize = 256;
 pub const HOT_LIGHTS: usize = 256;
 
-/// A scene that is neither hot nor split has its CWBVH nodes, triangles
-/// and primitive references also uploaded as rgba32uint textures of rows of
-/// 2^[`TEX_SHIFT`] texels (feature `TEX_GEOMETRY`; bindings `TEX_BINDING`,
-/// `+ 1`, `+ 2`), when they fit the device's 2D texture size: llvmpipe
-/// fetches a texel for its SIMD lanes at once, where a storage load loops
-/// over them.
-pub const TEX_BINDING: u32 = 45;
-/// Textures from [`TEX_BINDING`] on: nodes, triangles, leaf texels (the
-/// three of `TEX_GEOMETRY`) and the auxiliary words (`TEX_AUX`).
-pub const TEXTURES: u32 = 4;
-pub const TEX_SHIFT: u32 = 12;
-
-/// `words` (a whole number of 16-byte texels) as an rgba32uint texture of
-/// rows of 2^TEX_SHIFT texels (one row if fewer), zero-padded; `None` when
-/// it is wider or taller than [`GpuContext::texture_limit`].
-fn data_texture(ctx: &GpuContext, label: &'static str, words: &[u32]) -> Option<wgpu::TextureView> {
-    let texels = (words.len() / 4).max(1);
-    let row = 1usize << TEX_SHIFT;
-    let (width, height) = if texels <= row { (texels, 1) } else { (row, texels.div_ceil(row)) };
-    let max = ctx.texture_limit as usize;
-    if width > max || height > max {
-        return None;
-    }
-    Some(texture_of(ctx, label, words, width, height))
-}
-
-/// The 1×1 texture bound where a data texture is not used.
-fn unread_texture(ctx: &GpuContext) -> wgpu::TextureView {
-    texture_of(ctx, "unread texel", &[0; 4], 1, 1)
-}
-
-fn texture_of(ctx: &GpuContext, label: &'static str, words: &[u32], width: usize, height: usize) -> wgpu::TextureView {
-    let mut data = vec![0u32; width * height * 4];
-    data[..words.len()].copy_from_slice(words);
-    let texture = ctx.device.create_texture_with_data(
-        &ctx.queue,
-        &wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d { width: width as u32, height: height as u32, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba32Uint,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        bytemuck::cast_slice(&data),
-    );
-    texture.create_view(&wgpu::TextureViewDescriptor::default())
-}
-
-/// The primitive references as leaf texels (`leaf_texel` in
-/// shared/bindings.wgsl): three 16-byte texels per reference, its id in the
-/// first's w; then a triangle's corners in the three xyz, or a sphere's two
-/// words (`Sphere`'s 32 bytes) in the second and third texels.
-fn leaf_texels(scene: &SceneData, prim_refs: &[u32]) -> Vec<u32> {
+/// The primitive references as leaf words (`leaf_word` in
+/// shared/bindings.wgsl, feature `LEAF_WORDS`): three 16-byte vectors per
+/// reference, its id in the first's w; then a triangle's corners in the
+/// three xyz, or a sphere's two words (`Sphere`'s 32 bytes) in the second
+/// and third. Measured on lavapipe: the bunny 1.4–1.5× faster than with the
+/// references and triangles apart (docs/performance.md).
+fn leaf_words(scene: &SceneData, prim_refs: &[u32]) -> Vec<u32> {
     let mut leaf = vec![0u32; prim_refs.len() * 12];
     for (slot, &r) in leaf.chunks_exact_mut(12).zip(prim_refs) {
         if let Some(t) = scene.triangles.get(r as usize) {
@@ -247,39 +193,25 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     let mut chunks = Vec::new();
     let prim_refs = cw.map_or(&scene.bvh.prim_refs, |cw| &cw.prim_refs);
     let hot_geometry = !split && cw.is_some_and(|cw| cw.nodes.len() <= HOT_NODES) && scene.triangles.len() <= HOT_TRIS && prim_refs.len() <= HOT_REFS;
-    // A CWBVH scene that is neither split nor hot reads its geometry from
-    // textures where they fit; its storage bindings then hold one element.
-    let mut textures = None;
-    if let (Some(cw), false, false) = (cw, split, hot_geometry) {
-        let leaf = leaf_texels(scene, prim_refs);
-        let views = [
-            data_texture(ctx, "CWBVH nodes (TEX_GEOMETRY)", bytemuck::cast_slice(&cw.nodes)),
-            data_texture(ctx, "triangles (TEX_GEOMETRY)", bytemuck::cast_slice(&scene.triangles)),
-            data_texture(ctx, "primitive references and their corners (TEX_GEOMETRY)", &leaf),
-        ];
-        if views.iter().all(Option::is_some) {
-            textures = Some(views.into_iter().flatten().collect::<Vec<_>>());
-            features.0.insert("TEX_GEOMETRY");
-        }
+    // A CWBVH scene that is not split stores its references as leaf words
+    // (LEAF_WORDS), where they fit a binding; a hot one in its uniform.
+    let leaf = match cw {
+        Some(_) if !split && prim_refs.len() as u64 * 48 <= limit => Some(leaf_words(scene, prim_refs)),
+        _ => None,
+    };
+    if leaf.is_some() {
+        features.0.insert("LEAF_WORDS");
     }
-    let tex = textures.is_some();
-    let mut textures = textures.unwrap_or_else(|| (0..3).map(|_| unread_texture(ctx)).collect());
-    // The auxiliary words as a texture too (TEX_AUX), four to a texel,
-    // where they fit; the storage binding then holds one word.
-    let mut aux = scene.aux_words();
-    aux.resize(aux.len().div_ceil(4) * 4, 0.0);
-    let aux_texture = data_texture(ctx, "light CDF, environment map, instances, uvs and CSG records (TEX_AUX)", bytemuck::cast_slice(&aux));
-    let tex_aux = aux_texture.is_some();
-    if tex_aux {
-        features.0.insert("TEX_AUX");
-    }
-    textures.push(aux_texture.unwrap_or_else(|| unread_texture(ctx)));
-    let triangles = array_buffers(ctx, "triangles", if tex { &[] } else { &scene.triangles }, split, TRIANGLE_CHUNK_BINDING, &mut shifts.0, &mut chunks)?;
+    let triangles = array_buffers(ctx, "triangles", &scene.triangles, split, TRIANGLE_CHUNK_BINDING, &mut shifts.0, &mut chunks)?;
     let nodes = match cw {
-        Some(cw) => array_buffers(ctx, "CWBVH nodes", if tex { &[] } else { &cw.nodes }, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?,
+        Some(cw) => array_buffers(ctx, "CWBVH nodes", &cw.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?,
         None => array_buffers(ctx, "BVH nodes", &scene.bvh.nodes, split, NODE_CHUNK_BINDING, &mut shifts.1, &mut chunks)?,
     };
-    let ref_buffer = storage_buffer(ctx, "BVH primitive references", if tex { &[] } else { prim_refs })?;
+    let ref_buffer = match &leaf {
+        Some(words) if !hot_geometry => storage_buffer(ctx, "BVH primitive references as leaf words", words)?,
+        Some(_) => storage_buffer::<u32>(ctx, "BVH primitive references (in the hot uniform)", &[])?,
+        None => storage_buffer(ctx, "BVH primitive references", prim_refs)?,
+    };
     let shading_fits = !split && scene.materials.len() <= HOT_MATERIALS && scene.lights.len() <= HOT_LIGHTS;
     for (on, name) in [(hot_geometry, "HOT_GEOMETRY"), (shading_fits, "HOT_SHADING")] {
         if on {
@@ -287,12 +219,12 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         }
     }
     let cw_nodes = cw.map_or(&[][..], |cw| cw.nodes.as_slice());
-    let hot_leaf = if hot_geometry { leaf_texels(scene, prim_refs) } else { Vec::new() };
+    let hot_leaf = if hot_geometry { leaf.as_deref().unwrap_or_default() } else { &[] };
     let hot = hot_uniform(
         ctx,
         "small scene's geometry (HOT_GEOMETRY)",
         hot_geometry,
-        &[block(cw_nodes, HOT_NODES), block(&scene.triangles, HOT_TRIS), block(hot_leaf.as_slice(), 12 * HOT_REFS)],
+        &[block(cw_nodes, HOT_NODES), block(&scene.triangles, HOT_TRIS), block(hot_leaf, 12 * HOT_REFS)],
     );
     let hot_shading = hot_uniform(ctx, "materials and lights (HOT_SHADING)", shading_fits, &[block(&scene.materials, HOT_MATERIALS), block(&scene.lights, HOT_LIGHTS), block(&scene.light_cdf, HOT_LIGHTS)]);
     let storage = vec![
@@ -303,7 +235,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         // The environment map's block follows the CDF (lights::envmap), then
         // the instances' records (frame.instance_base), the triangles'
         // texture coordinates (frame.uv_base) and the CSG records.
-        storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", if tex_aux { &[] } else { &aux })?,
+        storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", &scene.aux_words())?,
         nodes,
         ref_buffer,
     ];
@@ -322,14 +254,6 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     for (b, _) in &storage {
         entries.push(entry(*b, wgpu::BufferBindingType::Storage { read_only: true }));
     }
-    for b in TEX_BINDING..TEX_BINDING + TEXTURES {
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: b,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Uint, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
-            count: None,
-        });
-    }
     for (b, kind) in (OUTPUT_BINDING..).zip(outputs) {
         let ty = match kind {
             OutputBinding::Uniform => wgpu::BufferBindingType::Uniform,
@@ -343,7 +267,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    Ok(SceneBuffers { frame, hot, hot_shading, textures, storage, layout, pipeline_layout, shifts, features })
+    Ok(SceneBuffers { frame, hot, hot_shading, storage, layout, pipeline_layout, shifts, features })
 }
 
 /// An array as one buffer, or with `split` in chunks: returns the first
@@ -376,9 +300,6 @@ impl SceneBuffers {
         ];
         for (binding, b) in &self.storage {
             entries.push(wgpu::BindGroupEntry { binding: *binding, resource: b.as_entire_binding() });
-        }
-        for (binding, view) in (TEX_BINDING..).zip(&self.textures) {
-            entries.push(wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(view) });
         }
         for (i, out) in outputs.iter().enumerate() {
             entries.push(wgpu::BindGroupEntry { binding: OUTPUT_BINDING + i as u32, resource: out.as_entire_binding() });

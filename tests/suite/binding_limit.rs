@@ -40,18 +40,19 @@ fn same_bits(a: &liar_gpu::film::Film, b: &liar_gpu::film::Film) -> bool {
 /// With a 256 KiB limit the triangles take 3 chunks, and a 96 × 96 film
 /// (288 KiB) is rendered in two bands of rows. Both give the unlimited
 /// device's image bit for bit, and agree with the CPU statistically. (The
-/// unlimited device reads this scene's geometry from textures,
-/// `TEX_GEOMETRY`, so the texture path is checked against the storage
-/// chunks here, for the path tracer and, below, the photon mapper.)
+/// unlimited device stores this scene's references as leaf words,
+/// `LEAF_WORDS`, the split one as plain references beside the triangles,
+/// so the two leaf tests are checked against each other here, for the
+/// path tracer and, below, the photon mapper.)
 #[test]
 fn scenes_above_the_binding_limit_render_split_and_unchanged() {
     let Some((ctx, small)) = limited(256 << 10) else { return };
     let s = scene(32);
     assert!(std::mem::size_of_val(s.triangles.as_slice()) > 3 * (256 << 10) - (64 << 10), "the triangles must need 3 chunks");
     let (whole, st) = render_gpu(ctx, &s, 0, 8, &|_| {}).unwrap();
-    assert!(!st.features.contains(&"SPLIT_GEOMETRY") && st.features.contains(&"TEX_GEOMETRY"), "{:?}", st.features);
+    assert!(!st.features.contains(&"SPLIT_GEOMETRY") && st.features.contains(&"LEAF_WORDS"), "{:?}", st.features);
     let (split, st) = render_gpu(&small, &s, 0, 8, &|_| {}).unwrap();
-    assert!(st.features.contains(&"SPLIT_GEOMETRY") && !st.features.contains(&"TEX_GEOMETRY"), "{:?}", st.features);
+    assert!(st.features.contains(&"SPLIT_GEOMETRY") && !st.features.contains(&"LEAF_WORDS"), "{:?}", st.features);
     assert!(same_bits(&whole, &split), "the split scene renders another image");
     let cpu = render_cpu(&s, 8, 2);
     let c = compare(&Estimate::from_film(&cpu), &Estimate::from_film(&split), 4);
@@ -108,28 +109,3 @@ fn a_small_scene_read_from_a_uniform_renders_the_same_bits() {
     assert!(same_bits(&hot, &split), "the uniform geometry renders another image");
 }
 
-/// Data textures (`TEX_GEOMETRY`: the bunny-sized path; `TEX_AUX`: the
-/// environment map, instances, uvs and CSG records) and plain storage (a
-/// device whose texture limit is 0) render the same bits: the environment
-/// map scene, the instanced scene, the CSG scene, and the scene above with
-/// its 12 288 triangles.
-#[test]
-fn data_textures_and_storage_render_the_same_bits() {
-    let Some(ctx) = crate::gpu::gpu() else { return };
-    let Ok(mut plain) = GpuContext::new(None) else { return };
-    plain.texture_limit = 0;
-    let mut scenes: Vec<(&str, SceneData)> = ["scenes/sunrise_glass.toml", "scenes/instances.toml", "scenes/csg.toml"]
-        .into_iter()
-        .map(|p| (p, small(load(p), 24, 2, 3).1))
-        .collect();
-    scenes.push(("12 288 triangles", scene(24)));
-    for (name, s) in &scenes {
-        let (tex, st) = render_gpu(ctx, s, 0, 2, &|_| {}).unwrap();
-        assert!(st.features.contains(&"TEX_AUX"), "{name}: {:?}", st.features);
-        let big = s.triangles.len() > liar_gpu::gpu::upload::HOT_TRIS && !s.two_level();
-        assert_eq!(st.features.contains(&"TEX_GEOMETRY"), big, "{name}: {:?}", st.features);
-        let (storage, st) = render_gpu(&plain, s, 0, 2, &|_| {}).unwrap();
-        assert!(!st.features.contains(&"TEX_AUX") && !st.features.contains(&"TEX_GEOMETRY"), "{name}: {:?}", st.features);
-        assert!(same_bits(&tex, &storage), "{name}: textures and storage render different images");
-    }
-}

@@ -52,33 +52,16 @@ fn features_switch_code_in_and_out() {
     assert_eq!(Features::of_scene(&cb).names(), vec!["BVH_CWBVH", "MAT_DIFFUSE"]);
 }
 
-/// `#ifdef A || B` keeps its lines when either feature is set: the CWBVH
-/// reads leaf texels from the hot uniform or from the textures, and
-/// references through storage otherwise.
+/// With `LEAF_WORDS` the CWBVH tests the primitives stored beside its
+/// references (leaf words); without, it reads each reference's triangle.
 #[test]
-fn ifdef_of_either_feature() {
+fn leaf_words_switch_the_leaf_test() {
     let leaf = |names: &[&'static str]| {
         let f = Features(names.iter().copied().chain(["BVH_CWBVH"]).collect());
-        compose("integrator/path.wgsl", &f).unwrap().contains("leaf_texel(3u * i)")
+        compose("integrator/path.wgsl", &f).unwrap().contains("leaf_word(3u * i + 1u)")
     };
-    assert!(leaf(&["HOT_GEOMETRY"]) && leaf(&["TEX_GEOMETRY"]) && leaf(&["HOT_GEOMETRY", "TEX_GEOMETRY"]));
-    assert!(!leaf(&[]) && !leaf(&["SPLIT_GEOMETRY"]));
-}
-
-/// The textures that `TEX_GEOMETRY` and `TEX_AUX` declare are at the
-/// upload's bindings.
-#[test]
-fn tex_geometry_bindings_match_the_upload() {
-    use liar_gpu::gpu::upload::{TEXTURES, TEX_BINDING};
-    let f = Features(["BVH_CWBVH", "TEX_GEOMETRY", "TEX_AUX"].into_iter().collect());
-    let module = validate(&compose("integrator/path.wgsl", &f).unwrap()).unwrap();
-    let textures: BTreeSet<u32> = module
-        .global_variables
-        .iter()
-        .filter(|(_, g)| matches!(module.types[g.ty].inner, naga::TypeInner::Image { .. }))
-        .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
-        .collect();
-    assert_eq!(textures, (TEX_BINDING..TEX_BINDING + TEXTURES).collect());
+    assert!(leaf(&["LEAF_WORDS"]) && leaf(&["LEAF_WORDS", "HOT_GEOMETRY"]));
+    assert!(!leaf(&[]) && !leaf(&["HOT_GEOMETRY"]) && !leaf(&["SPLIT_GEOMETRY"]));
 }
 
 #[test]
