@@ -48,36 +48,6 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
     return hit;
 }
 
-// The primitive at slot i of the CWBVH's references. With LEAF_WORDS the
-// slots hold their triangles' corners and spheres' words in CWBVH order
-// (bindings.wgsl: leaf_word), so a leaf's primitives are read in one place
-// and not through the reference.
-fn intersect_slot(i: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
-#ifdef LEAF_WORDS
-    let a = leaf_word(3u * i);
-    let b = leaf_word(3u * i + 1u);
-    let c = leaf_word(3u * i + 2u);
-    let prim = a.w;
-    if (prim < frame.num_triangles) {
-        let tri = Triangle(bitcast<vec3<f32>>(a.xyz), 0u, bitcast<vec3<f32>>(b.xyz), 0u, bitcast<vec3<f32>>(c.xyz), 0u, 0u, 0u, 0u, 0u);
-        let h = intersect_triangle(tri, ray, sh, (*hit).t);
-        if (closer(h.x, prim, NONE, *hit)) {
-            *hit = Hit(h.x, prim, h.y, h.z, NONE);
-        }
-    }
-#ifdef HAS_SPHERES
-    else {
-        let t = intersect_sphere(sphere(SphereWords(b, c)), ray, (*hit).t);
-        if (closer(t, prim, NONE, *hit)) {
-            *hit = Hit(t, prim, 0.0, 0.0, NONE);
-        }
-    }
-#endif
-#else
-    intersect_prim(prim_ref_at(i), ray, sh, hit);
-#endif
-}
-
 // The traversal stack lives at module scope: WGSL zero-initialises a
 // function's local array on every call, and on llvmpipe that store (a
 // scratch array per SIMD lane) cost more than the traversal itself.
@@ -100,7 +70,7 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
         while (prims.y != 0u) {
             let local = firstLeadingBit(prims.y);
             prims.y &= ~(1u << local);
-            intersect_slot(prims.x + local, ray, sh, &hit);
+            intersect_slot(prims.x + local, NONE, ray, sh, &hit);
             if (any_hit && hit.prim != NONE) {
                 return hit;
             }

@@ -44,10 +44,6 @@ fn closer(t: f32, prim: u32, inst: u32, hit: Hit) -> bool {
     return t > 0.0 && (t < hit.t || (t == hit.t && (prim < hit.prim || (prim == hit.prim && inst < hit.inst)) && hit.prim != NONE));
 }
 
-fn intersect_prim(prim: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
-    intersect_prim_in(prim, NONE, ray, sh, hit);
-}
-
 // A primitive of instance inst (ray in its object space), or of the world.
 fn intersect_prim_in(prim: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
     if (prim < frame.num_triangles) {
@@ -63,6 +59,37 @@ fn intersect_prim_in(prim: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<func
             *hit = Hit(t, prim, 0.0, 0.0, inst);
         }
     }
+#endif
+}
+
+// The primitive at slot i of the BVH's references, of instance inst (or
+// NONE: the world). With LEAF_WORDS the slots hold their triangles'
+// corners and spheres' words in the BVH's order (bindings.wgsl:
+// leaf_word), so a leaf's primitives are read in one place and not through
+// the reference.
+fn intersect_slot(i: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<function, Hit>) {
+#ifdef LEAF_WORDS
+    let a = leaf_word(3u * i);
+    let b = leaf_word(3u * i + 1u);
+    let c = leaf_word(3u * i + 2u);
+    let prim = a.w;
+    if (prim < frame.num_triangles) {
+        let tri = Triangle(bitcast<vec3<f32>>(a.xyz), 0u, bitcast<vec3<f32>>(b.xyz), 0u, bitcast<vec3<f32>>(c.xyz), 0u, 0u, 0u, 0u, 0u);
+        let h = intersect_triangle(tri, ray, sh, (*hit).t);
+        if (closer(h.x, prim, inst, *hit)) {
+            *hit = Hit(h.x, prim, h.y, h.z, inst);
+        }
+    }
+#ifdef HAS_SPHERES
+    else {
+        let t = intersect_sphere(sphere(SphereWords(b, c)), ray, (*hit).t);
+        if (closer(t, prim, inst, *hit)) {
+            *hit = Hit(t, prim, 0.0, 0.0, inst);
+        }
+    }
+#endif
+#else
+    intersect_prim_in(prim_ref_at(i), inst, ray, sh, hit);
 #endif
 }
 
@@ -175,7 +202,7 @@ fn walk_top(ray: Ray, hit: ptr<function, Hit>, any_hit: bool) {
                     continue;
                 }
 #endif
-                intersect_prim(pr, ray, sh, hit);
+                intersect_slot(i, NONE, ray, sh, hit);
             }
             if (any_hit && (*hit).prim != NONE) {
                 return;
@@ -202,7 +229,7 @@ fn walk_object(root: u32, inst: u32, ray: Ray, hit: ptr<function, Hit>, any_hit:
         let n = bvh_node_at(idx);
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
-                intersect_prim_in(prim_ref_at(i), inst, ray, sh, hit);
+                intersect_slot(i, inst, ray, sh, hit);
             }
             if (any_hit && (*hit).prim != NONE) {
                 return;

@@ -157,12 +157,12 @@ fn bvh_node_at(i: u32) -> BvhNode {
 #endif
 #endif
 #ifdef LEAF_WORDS
-// The primitive references as leaf words (LEAF_WORDS: a CWBVH scene that
-// is not split; src/gpu/upload.rs: leaf_words): in CWBVH order, three
+// The primitive references as leaf words (LEAF_WORDS: a scene that is not
+// split; src/gpu/upload.rs: leaf_words): in the BVH's order, three
 // vectors per reference, the primitive's id in the first's w, then a
 // triangle's corners in the three xyz or a sphere's SphereWords in the
 // second and third. A leaf's primitives lie side by side and are read
-// without a dependent load through the reference (cwbvh.wgsl:
+// without a dependent load through the reference (traverse.wgsl:
 // intersect_slot). From the hot uniform with HOT_GEOMETRY.
 @group(0) @binding(7) var<storage, read> leaf_words: array<vec4<u32>>;
 fn leaf_word(k: u32) -> vec4<u32> {

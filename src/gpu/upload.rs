@@ -193,12 +193,9 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     let mut chunks = Vec::new();
     let prim_refs = cw.map_or(&scene.bvh.prim_refs, |cw| &cw.prim_refs);
     let hot_geometry = !split && cw.is_some_and(|cw| cw.nodes.len() <= HOT_NODES) && scene.triangles.len() <= HOT_TRIS && prim_refs.len() <= HOT_REFS;
-    // A CWBVH scene that is not split stores its references as leaf words
+    // A scene that is not split stores its references as leaf words
     // (LEAF_WORDS), where they fit a binding; a hot one in its uniform.
-    let leaf = match cw {
-        Some(_) if !split && prim_refs.len() as u64 * 48 <= limit => Some(leaf_words(scene, prim_refs)),
-        _ => None,
-    };
+    let leaf = (!split && prim_refs.len() as u64 * 48 <= limit).then(|| leaf_words(scene, prim_refs));
     if leaf.is_some() {
         features.0.insert("LEAF_WORDS");
     }
