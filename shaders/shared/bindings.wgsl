@@ -10,7 +10,7 @@
 //   (frame.tri_shift, frame.node_shift), chunk 0 at its usual binding, the
 //   others at bindings 32.. (triangles) and 40.. (nodes);
 // - with HOT_GEOMETRY / HOT_SHADING a small scene's arrays from uniforms;
-// - with LEAF_WORDS the CWBVH's references with their primitives' data.
+// - with LEAF_WORDS the BVH's references beside their primitives' data.
 #import shared/types.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -160,8 +160,9 @@ fn storage_buffer<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data:
 /// Uploads the scene; with feature `BVH_CWBVH` bindings 6 and 7 hold the
 /// CWBVH (the scene's own, or one built here). Adds `SPLIT_GEOMETRY` to
 /// the features when the triangles or the nodes exceed the device's
-/// storage-binding limit: kernels are composed with
-/// [`SceneBuffers::features`].
+/// storage-binding limit, else `LEAF_WORDS` (binding 7 then holds
+/// [`leaf_words`]) and, for small scenes, `HOT_GEOMETRY` / `HOT_SHADING`:
+/// kernels are composed with [`SceneBuffers::features`].
 pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, outputs: &[OutputBinding]) -> Result<SceneBuffers, GpuError> {
     let frame = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("frame"),
