@@ -72,6 +72,11 @@ fn leaf_index(word: u32) -> usize {
     (word & ((1 << LEAF_INDEX_BITS) - 1)) as usize
 }
 
+#[inline(always)]
+fn leaf_triangles(word: u32) -> u32 {
+    (word >> LEAF_INDEX_BITS) & 0xf
+}
+
 #[derive(Clone, Debug)]
 pub struct Bvh8 {
     pub nodes: Vec<Bvh8Node>,
@@ -282,7 +287,7 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     fn intersect_leaf<const ANY: bool>(scene: &SceneData, b8: &Bvh8, word: u32, ray: &Ray, r: &Ray8, hit: &mut Hit) {
         let leaf = &b8.leaves[leaf_index(word)];
-        let triangles = (word >> LEAF_INDEX_BITS) & 0xf;
+        let triangles = leaf_triangles(word);
         if triangles > 0 {
             let sh = &r.sh;
             let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);

@@ -217,7 +217,8 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         }
     }
     let cw_nodes = cw.map_or(&[][..], |cw| cw.nodes.as_slice());
-    let hot_leaf = if hot_geometry { leaf.as_deref().unwrap_or_default() } else { &[] };
+    // (A hot scene is not split, so it has its leaf words.)
+    let hot_leaf = leaf.as_deref().filter(|_| hot_geometry).unwrap_or_default();
     let hot = hot_uniform(
         ctx,
         "small scene's geometry (HOT_GEOMETRY)",

@@ -108,4 +108,3 @@ fn a_small_scene_read_from_a_uniform_renders_the_same_bits() {
     assert!(st.features.contains(&"SPLIT_GEOMETRY") && !st.features.contains(&"HOT_GEOMETRY") && !st.features.contains(&"HOT_SHADING"), "{:?}", st.features);
     assert!(same_bits(&hot, &split), "the uniform geometry renders another image");
 }
-
