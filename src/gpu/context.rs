@@ -219,11 +219,12 @@ pub fn adapter_report(filter: Option<&str>) -> String {
             s += &format!("chosen: {} ({:?})\n", i.name, i.backend);
             s += &format!(
                 "limits: max_storage_buffer_binding_size {} B ({} MiB), max_buffer_size {} MiB, max_storage_buffers_per_shader_stage {}, \
-                 max_compute_workgroups_per_dimension {}, max_compute_invocations_per_workgroup {}\n",
+                 max_uniform_buffer_binding_size {} B, max_compute_workgroups_per_dimension {}, max_compute_invocations_per_workgroup {}\n",
                 l.max_storage_buffer_binding_size,
                 l.max_storage_buffer_binding_size >> 20,
                 l.max_buffer_size >> 20,
                 l.max_storage_buffers_per_shader_stage,
+                l.max_uniform_buffer_binding_size,
                 l.max_compute_workgroups_per_dimension,
                 l.max_compute_invocations_per_workgroup
             );
