@@ -67,12 +67,21 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
     var current = vec2<u32>(0u, 0x80000000u);
     var prims = vec2<u32>(0u, 0u);
     loop {
-        while (prims.y != 0u) {
-            let local = firstLeadingBit(prims.y);
-            prims.y &= ~(1u << local);
-            intersect_slot(prims.x + local, NONE, ray, sh, &hit);
-            if (any_hit && hit.prim != NONE) {
-                return hit;
+        // The leaf triangles entered, one per pass, as a do-while: llvmpipe
+        // runs a loop's body once more, masked, after its last lane is done,
+        // so the test at the end saves that pass whenever a lane had a
+        // triangle (docs/performance.md, lavapipe).
+        loop {
+            if (prims.y != 0u) {
+                let local = firstLeadingBit(prims.y);
+                prims.y &= ~(1u << local);
+                intersect_slot(prims.x + local, NONE, ray, sh, &hit);
+                if (any_hit && hit.prim != NONE) {
+                    return hit;
+                }
+            }
+            if (prims.y == 0u) {
+                break;
             }
         }
         prims = vec2<u32>(0u, 0u);
