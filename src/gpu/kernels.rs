@@ -77,6 +77,15 @@ pub const ALL: &[(&str, &str)] = &[
     GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP,
 ];
 
+/// The source of `path`: the embedded copy, or with `LIAR_SHADER_DIR` set
+/// (a developer's switch, for trying a kernel change without a rebuild)
+/// that directory's file of the same path when it has one.
 pub fn source(path: &str) -> Option<&'static str> {
+    if let Some(dir) = std::env::var_os("LIAR_SHADER_DIR") {
+        if let Ok(text) = std::fs::read_to_string(std::path::Path::new(&dir).join(path)) {
+            // Kernels are composed a few times per process: the leak is small.
+            return Some(Box::leak(text.into_boxed_str()));
+        }
+    }
     SOURCES.iter().find(|(p, _)| *p == path).map(|(_, s)| *s)
 }
