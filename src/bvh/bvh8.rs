@@ -13,6 +13,7 @@
 
 use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
 use super::near_stack::NearStack;
+use super::huge_pages::PageArray;
 use super::Bvh;
 use crate::geometry::triangle::{ray_shear, shear_axes, RayShear};
 use crate::geometry::Ray;
@@ -79,8 +80,9 @@ fn leaf_triangles(word: u32) -> u32 {
 
 #[derive(Clone, Debug)]
 pub struct Bvh8 {
-    pub nodes: Vec<Bvh8Node>,
-    pub leaves: Vec<Leaf8>,
+    /// In huge pages where the system allows (`huge_pages.rs`).
+    pub nodes: PageArray<Bvh8Node>,
+    pub leaves: PageArray<Leaf8>,
     pub others: Vec<u32>,
     /// Per leaf: its other primitives, `others[first .. first + count]`.
     pub leaf_others: Vec<(u32, u32)>,
@@ -112,6 +114,15 @@ pub fn available() -> bool {
     })
 }
 
+/// The BVH8 while [`Bvh8::from_bvh2`] folds it.
+struct Build {
+    nodes: Vec<Bvh8Node>,
+    leaves: Vec<Leaf8>,
+    others: Vec<u32>,
+    leaf_others: Vec<(u32, u32)>,
+    depth: u32,
+}
+
 impl Bvh8 {
     /// Folds `bvh` into eight-wide nodes (as `Bvh4::from_bvh2` folds it
     /// into four-wide ones). `None` for an empty scene or one too deep.
@@ -120,22 +131,24 @@ impl Bvh8 {
             return None;
         }
         let refs = super::bvh4::count_all_refs(bvh);
-        let mut out = Bvh8 {
-            nodes: Vec::with_capacity(bvh.nodes.len() / 8 + 1),
-            leaves: Vec::new(),
-            others: Vec::new(),
-            leaf_others: Vec::new(),
-            depth: 0,
-            prefetch: false,
-        };
-        out.fold(bvh, &refs, triangles, 0, 1);
-        if out.leaves.len() >= 1 << LEAF_INDEX_BITS {
+        let mut b = Build { nodes: Vec::with_capacity(bvh.nodes.len() / 8 + 1), leaves: Vec::new(), others: Vec::new(), leaf_others: Vec::new(), depth: 0 };
+        b.fold(bvh, &refs, triangles, 0, 1);
+        if b.leaves.len() >= 1 << LEAF_INDEX_BITS || b.depth as usize * WIDTH > BVH8_STACK {
             return None;
         }
-        out.prefetch = out.nodes.len() * std::mem::size_of::<Bvh8Node>() + out.leaves.len() * std::mem::size_of::<Leaf8>() > PREFETCH_BYTES;
-        (out.depth as usize * WIDTH <= BVH8_STACK).then_some(out)
+        let prefetch = b.nodes.len() * std::mem::size_of::<Bvh8Node>() + b.leaves.len() * std::mem::size_of::<Leaf8>() > PREFETCH_BYTES;
+        Some(Bvh8 {
+            nodes: PageArray::new(&b.nodes),
+            leaves: PageArray::new(&b.leaves),
+            others: b.others,
+            leaf_others: b.leaf_others,
+            depth: b.depth,
+            prefetch,
+        })
     }
+}
 
+impl Build {
     fn fold(&mut self, bvh: &Bvh, refs: &[u32], triangles: &[Triangle], root: u32, depth: u32) -> u32 {
         self.depth = self.depth.max(depth);
         let kids = super::bvh4::open_children(bvh, refs, root, WIDTH, LEAF8_PRIMS);

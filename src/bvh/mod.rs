@@ -4,6 +4,7 @@
 
 pub mod bvh4;
 pub mod bvh8;
+pub mod huge_pages;
 pub mod cwbvh;
 mod near_stack;
 mod two_level;
