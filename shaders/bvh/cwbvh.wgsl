@@ -70,7 +70,8 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
         // The leaf triangles entered, one per pass, as a do-while: llvmpipe
         // runs a loop's body once more, masked, after its last lane is done,
         // so the test at the end saves that pass whenever a lane had a
-        // triangle (docs/performance.md, lavapipe).
+        // triangle (docs/performance.md, lavapipe). The same visits as the
+        // while loop of the CPU twin (src/bvh/cwbvh.rs).
         loop {
             if (prims.y != 0u) {
                 let local = firstLeadingBit(prims.y);

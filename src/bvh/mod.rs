@@ -4,8 +4,8 @@
 
 pub mod bvh4;
 pub mod bvh8;
-pub mod huge_pages;
 pub mod cwbvh;
+pub mod huge_pages;
 mod near_stack;
 mod two_level;
 mod traverse;
