@@ -92,8 +92,9 @@ def report(code_dir, ips_path):
     loops = []
     for a in addrs:
         m = re.match(r"j\w+\s+0x([0-9a-f]+)", code[a])
-        if m and 0 < a - int(m.group(1), 16) and a - int(m.group(1), 16) > 200:
-            loops.append((int(m.group(1), 16), a))
+        target = int(m.group(1), 16) if m else a
+        if a - target > 200:
+            loops.append((target, a))
     sizes = collections.Counter(a - t for t, a in loops)
     outer = max((s for s, n in sizes.items() if n >= 3), default=None)
     print(f"{total} samples, {sum(samples.values())} in the dumped JIT code")

@@ -186,7 +186,7 @@ pub struct Frame {
     pub row_start: u32,
     pub row_count: u32,
     /// Instances: how many, and where their records start in the
-    /// `light_cdf` buffer (f32 words, after the environment map's block).
+    /// auxiliary words (`aux_words`, binding 5; after the environment map's block).
     pub num_instances: u32,
     pub instance_base: u32,
     /// Where the triangles' texture coordinates start in that buffer.
@@ -206,7 +206,7 @@ pub struct Frame {
 /// One placed copy of an object (`[objects.NAME]`): its triangles live once,
 /// in object space, under their own BVH (the bottom level); the top-level
 /// BVH holds this instance's world box. 28 words, uploaded as f32 (u32s by
-/// bit pattern) after the environment block of the `light_cdf` buffer.
+/// bit pattern) after the environment block of the auxiliary words (`aux_words`, binding 5).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Instance {
@@ -221,7 +221,7 @@ pub struct Instance {
     pub _pad: [u32; 2],
 }
 
-/// Words of one [`Instance`] in the `light_cdf` buffer.
+/// Words of one [`Instance`] in the auxiliary words (`aux_words`, binding 5).
 pub const INSTANCE_WORDS: u32 = 28;
 /// The word of [`Instance::root`] within a record.
 pub const INSTANCE_ROOT_WORD: u32 = (std::mem::offset_of!(Instance, root) / 4) as u32;
@@ -236,7 +236,7 @@ pub const CSG_MAX_EVENTS: u32 = 4096;
 /// A CSG solid (`type = "csg"`): its solids and its boolean tree. The
 /// top-level BVH holds its box as reference `num_triangles + num_spheres +
 /// num_instances + index`. 12 words, after the instances in the
-/// `light_cdf` buffer (`Frame::csg_base`).
+/// auxiliary words (`aux_words`, binding 5; `Frame::csg_base`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Csg {
@@ -251,7 +251,7 @@ pub struct Csg {
     pub num_codes: u32,
 }
 
-/// Words of one [`Csg`] in the `light_cdf` buffer.
+/// Words of one [`Csg`] in the auxiliary words (`aux_words`, binding 5).
 pub const CSG_WORDS: u32 = 12;
 
 /// One photon stored on a non-delta surface, or one precomputed irradiance

@@ -41,7 +41,7 @@ pub struct SceneData {
     pub object_triangles: Vec<(u32, u32)>,
     /// Per-corner texture coordinates (u0, v0, u1, v1, u2, v2) of the
     /// triangles whose `uv` is not `tags::NONE`; uploaded after the
-    /// instances in the `light_cdf` buffer, at `frame.uv_base`.
+    /// instances in the auxiliary words (`aux_words`, binding 5), at `frame.uv_base`.
     pub uvs: Vec<[f32; 6]>,
     /// Spheres below this index are in the top-level BVH; those after
     /// belong to CSG solids.
@@ -65,12 +65,12 @@ impl SceneData {
     }
 
     /// The instances' records as the GPU reads them (after the environment
-    /// block in the `light_cdf` buffer, at `frame.instance_base`).
+    /// block in the auxiliary words (`aux_words`, binding 5), at `frame.instance_base`).
     pub fn instance_words(&self) -> Vec<f32> {
         bytemuck::cast_slice(&self.instances).to_vec()
     }
 
-    /// The auxiliary block of the `light_cdf` buffer: the CDF, the
+    /// The auxiliary block (`aux_words`, binding 5): the light CDF, the
     /// environment map, the instances (at `frame.instance_base`), the
     /// texture coordinates (at `frame.uv_base`) and the CSG solids (at
     /// `frame.csg_base`).

@@ -95,7 +95,7 @@ fn intersect_slot(i: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<function, 
 
 #ifdef HAS_INSTANCES
 // Word w of instance k's record (src/layout.rs: Instance), stored after the
-// environment block of the light_cdf buffer.
+// environment block of the auxiliary words (aux_at).
 fn instance_word(k: u32, w: u32) -> f32 {
     return aux_at(frame.instance_base + k * INSTANCE_WORDS + w);
 }

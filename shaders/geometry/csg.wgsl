@@ -5,7 +5,7 @@
 // solid's bit, and the first crossing that changes the tree's answer is the
 // hit (INST_TURNED where the result's inside lies on the solid's outside).
 // Records: src/layout.rs Csg, CSG_WORDS words at frame.csg_base in the
-// light_cdf buffer: leaves 0..8, program 8..10, num_leaves 10, num_codes 11.
+// auxiliary words (aux_at): leaves 0..8, program 8..10, num_leaves 10, num_codes 11.
 #import shared/bindings.wgsl
 #import geometry/triangle.wgsl
 #ifdef HAS_SPHERES

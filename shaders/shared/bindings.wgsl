@@ -67,7 +67,7 @@ fn sphere_at(i: u32) -> Sphere {
 struct HotShading {
     materials: array<MaterialWords, HOT_MATERIALS>,
     lights: array<LightWords, HOT_LIGHTS>,
-    // The light CDF (light_cdf[0 .. num_lights]), four to a vector.
+    // The light CDF (aux_at(0 .. num_lights)), four to a vector.
     cdf: array<vec4<f32>, HOT_LIGHTS / 4>,
 }
 @group(0) @binding(31) var<uniform> hot_shading: HotShading;
@@ -89,9 +89,9 @@ fn light_at(i: u32) -> Light {
 // The auxiliary block (src/scene_data.rs: aux_words): the light CDF, the
 // environment map, the instances' records, the triangles' texture
 // coordinates and the CSG records, as f32 words, read through aux_at.
-@group(0) @binding(5) var<storage, read> light_cdf: array<f32>;
+@group(0) @binding(5) var<storage, read> aux_words: array<f32>;
 fn aux_at(i: u32) -> f32 {
-    return light_cdf[i];
+    return aux_words[i];
 }
 // Entry i < frame.num_lights of the light CDF.
 fn light_cdf_at(i: u32) -> f32 {
