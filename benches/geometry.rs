@@ -63,7 +63,7 @@ fn main() {
         Ok(ctx) => {
             let (_, g) = liar_gpu::gpu::render_gpu(&ctx, &scene, 0, spp, &|_| {}).unwrap();
             let rays = g.rays as f64 / g.seconds;
-            println!("| GPU: {} | {:.3} M | {:.3} M ({:.2}× the CPU) |", ctx.info.name, g.samples as f64 / g.seconds / 1e6, rays / 1e6, rays / cpu_rays);
+            println!("| GPU: {} | {:.3} M | {:.3} M ({:.2}× the CPU) |", ctx.device_label(), g.samples as f64 / g.seconds / 1e6, rays / 1e6, rays / cpu_rays);
         }
         Err(e) => println!("| GPU | — | — ({e}) |"),
     }

@@ -65,7 +65,7 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let cpu = format!("CPU {} ({} threads)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
     let ctx = GpuContext::new(None).map_err(|e| println!("(GPU rows skipped: {e})")).ok();
-    let gpu = ctx.as_ref().map(|c| format!("GPU {}", c.info.name));
+    let gpu = ctx.as_ref().map(|c| format!("GPU {}", c.device_label()));
 
     println!("== pass rates, cornell_glass, {count} photon paths ==");
     let scene = load(root, 64);

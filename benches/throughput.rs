@@ -173,7 +173,7 @@ fn main() {
                     k + 1 + j,
                     Row {
                         scene: name,
-                        device: format!("GPU {} {kind} {bvh}", ctx.info.name),
+                        device: format!("GPU {} {kind} {bvh}", ctx.device_label()),
                         spp: gpu_spp,
                         samples_s: s.samples as f64 / s.seconds,
                         rays_s: s.rays as f64 / s.seconds,

@@ -3,13 +3,22 @@
 //! real GPU first (discrete, integrated, virtual), then a software one
 //! (lavapipe reports "llvmpipe").
 
+use std::collections::HashSet;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use super::GpuError;
 
-/// Longest we wait for any one submission before calling it a hang.
+/// Longest we wait for any one submission's work before calling it a hang.
 pub const SUBMIT_TIMEOUT: Duration = Duration::from_secs(120);
+
+/// Extra time allowed for a submission that is the first to run a new
+/// pipeline: llvmpipe compiles a compute shader's machine code lazily, at
+/// its first dispatch, so that wait includes the compilation (Mesa 25 from
+/// a cold shader cache: seconds to a minute per kernel variant on 2
+/// loaded cores). The work itself still gets [`SUBMIT_TIMEOUT`].
+pub const COMPILE_ALLOWANCE: Duration = Duration::from_secs(600);
 
 pub struct GpuContext {
     pub adapter: wgpu::Adapter,
@@ -24,6 +33,10 @@ pub struct GpuContext {
     pub storage_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
     errors: Arc<Mutex<Vec<String>>>,
+    /// Pipelines created and not yet dispatched ([`GpuContext::first_use`]).
+    fresh: Mutex<HashSet<wgpu::ComputePipeline>>,
+    /// A submission not yet waited for runs a pipeline for the first time.
+    compiling: AtomicBool,
 }
 
 /// Mesa's Vulkan drivers (lavapipe included) print "XDG_RUNTIME_DIR is
@@ -135,7 +148,7 @@ impl GpuContext {
         if let Some(l) = std::env::var("LIAR_MAX_STORAGE_BINDING").ok().and_then(|v| v.parse::<u64>().ok()) {
             storage_limit = storage_limit.min(l);
         }
-        Ok(Self { adapter, device, queue, info, timestamps, storage_limit, lost, errors })
+        Ok(Self { adapter, device, queue, info, timestamps, storage_limit, lost, errors, fresh: Mutex::new(HashSet::new()), compiling: AtomicBool::new(false) })
     }
 
     /// Fails with the first validation error or device loss seen so far.
@@ -149,15 +162,33 @@ impl GpuContext {
         Ok(())
     }
 
-    /// Waits for `submission`, at most [`SUBMIT_TIMEOUT`].
+    /// Notes that `pipeline` is about to be recorded into a submission:
+    /// the first time, that submission's wait gets [`COMPILE_ALLOWANCE`]
+    /// on top of [`SUBMIT_TIMEOUT`]. Every `set_pipeline` goes through here.
+    pub fn first_use(&self, pipeline: &wgpu::ComputePipeline) {
+        if self.fresh.lock().unwrap().remove(pipeline) {
+            self.compiling.store(true, Ordering::Relaxed);
+        }
+    }
+
+    /// Waits for `submission`, at most [`SUBMIT_TIMEOUT`] (plus
+    /// [`COMPILE_ALLOWANCE`] when it is the first to run a pipeline).
     pub fn wait(&self, submission: wgpu::SubmissionIndex, what: &str) -> Result<(), GpuError> {
-        let r = self.device.poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: Some(SUBMIT_TIMEOUT) });
+        let compiling = self.compiling.swap(false, Ordering::Relaxed);
+        let timeout = if compiling { SUBMIT_TIMEOUT + COMPILE_ALLOWANCE } else { SUBMIT_TIMEOUT };
+        let r = self.device.poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: Some(timeout) });
         self.check()?;
         match r {
             Ok(_) => Ok(()),
-            Err(wgpu::PollError::Timeout) => Err(GpuError::Timeout { what: what.to_string(), seconds: SUBMIT_TIMEOUT.as_secs() }),
+            Err(wgpu::PollError::Timeout) => Err(GpuError::Timeout { what: what.to_string(), seconds: timeout.as_secs() }),
             Err(e) => Err(GpuError::Lost(e.to_string())),
         }
+    }
+
+    /// The adapter and its driver with version, as benches and summaries
+    /// name the device: "llvmpipe (LLVM 15.0.6, 256 bits), Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)".
+    pub fn device_label(&self) -> String {
+        device_label(&self.info)
     }
 
     pub fn max_storage_binding(&self) -> u64 {
@@ -178,7 +209,7 @@ impl GpuContext {
             label: Some(label),
             source: wgpu::ShaderSource::Wgsl(wgsl.into()),
         });
-        let pipelines = entries
+        let pipelines: Vec<wgpu::ComputePipeline> = entries
             .iter()
             .map(|entry| {
                 self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -194,7 +225,17 @@ impl GpuContext {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Validation(format!("{label}: {e}")));
         }
+        self.fresh.lock().unwrap().extend(pipelines.iter().cloned());
         Ok(pipelines)
+    }
+}
+
+/// See [`GpuContext::device_label`].
+pub fn device_label(info: &wgpu::AdapterInfo) -> String {
+    if info.driver_info.is_empty() {
+        info.name.clone()
+    } else {
+        format!("{}, {}", info.name, info.driver_info)
     }
 }
 
@@ -217,6 +258,10 @@ pub fn adapter_report(filter: Option<&str>) -> String {
             let i = a.get_info();
             let l = a.limits();
             s += &format!("chosen: {} ({:?})\n", i.name, i.backend);
+            s += &format!("driver: {} {}\n", i.driver, i.driver_info);
+            if let Some(icd) = std::env::var_os("VK_ICD_FILENAMES").or_else(|| std::env::var_os("VK_DRIVER_FILES")) {
+                s += &format!("Vulkan drivers from: {}\n", icd.to_string_lossy());
+            }
             s += &format!(
                 "limits: max_storage_buffer_binding_size {} B ({} MiB), max_buffer_size {} MiB, max_storage_buffers_per_shader_stage {}, \
                  max_uniform_buffer_binding_size {} B, max_compute_workgroups_per_dimension {}, max_compute_invocations_per_workgroup {}\n",
@@ -233,4 +278,37 @@ pub fn adapter_report(filter: Option<&str>) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every `set_pipeline` in the GPU backend is preceded by
+    /// `ctx.first_use(..)` of the same pipeline, so that the first
+    /// submission to run it gets the compile allowance.
+    #[test]
+    fn every_set_pipeline_is_noted_as_first_use() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/gpu");
+        let mut sites = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            // The code, not this test.
+            let code = text.split("#[cfg(test)]").next().unwrap();
+            let lines: Vec<&str> = code.lines().collect();
+            for (i, line) in lines.iter().enumerate() {
+                let Some(at) = line.find("pass.set_pipeline(") else { continue };
+                sites += 1;
+                let arg = &line[at + "pass.set_pipeline(".len()..];
+                let prev = if i > 0 { lines[i - 1].trim() } else { "" };
+                assert!(
+                    prev.starts_with("ctx.first_use(") && prev[..prev.len() - 1].ends_with(arg.trim_end_matches(';')),
+                    "{}:{}: `{}` is not preceded by ctx.first_use of the same pipeline",
+                    path.display(),
+                    i + 1,
+                    line.trim()
+                );
+            }
+        }
+        assert!(sites >= 5, "found only {sites} set_pipeline sites");
+    }
 }

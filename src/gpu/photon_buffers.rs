@@ -114,6 +114,7 @@ pub fn dispatch(ctx: &GpuContext, pipeline: &wgpu::ComputePipeline, bufs: &Photo
     let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(what) });
     {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(what), timestamp_writes: None });
+        ctx.first_use(pipeline);
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &bufs.bind_group, &[]);
         pass.dispatch_workgroups(groups.0, groups.1, 1);

@@ -26,8 +26,8 @@ pub fn groups_2d(total: u32) -> (u32, u32) {
 
 /// Records the dispatches that build grid `params.build_grid` from
 /// `n` source items into `buckets` buckets (the params must be written).
-pub fn encode_grid_build(enc: &mut wgpu::CommandEncoder, p: &GridPipelines, bufs: &PhotonBuffers, n: u32, buckets: u32) {
-    encode_steps(enc, &steps(p, n, buckets), bufs);
+pub fn encode_grid_build(ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, p: &GridPipelines, bufs: &PhotonBuffers, n: u32, buckets: u32) {
+    encode_steps(ctx, enc, &steps(p, n, buckets), bufs);
 }
 
 /// The build's dispatches: (name, pipeline, workgroups).
@@ -47,9 +47,10 @@ fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::Comp
     ]
 }
 
-fn encode_steps(enc: &mut wgpu::CommandEncoder, steps: &[(&'static str, &wgpu::ComputePipeline, (u32, u32))], bufs: &PhotonBuffers) {
+fn encode_steps(ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, steps: &[(&'static str, &wgpu::ComputePipeline, (u32, u32))], bufs: &PhotonBuffers) {
     for &(_, pipeline, (x, y)) in steps {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("grid build"), timestamp_writes: None });
+        ctx.first_use(pipeline);
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &bufs.bind_group, &[]);
         pass.dispatch_workgroups(x, y, 1);
@@ -59,7 +60,7 @@ fn encode_steps(enc: &mut wgpu::CommandEncoder, steps: &[(&'static str, &wgpu::C
 /// Builds one grid and waits for it.
 pub fn build_grid(ctx: &GpuContext, p: &GridPipelines, bufs: &PhotonBuffers, n: u32, buckets: u32) -> Result<(), GpuError> {
     let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("grid build") });
-    encode_grid_build(&mut enc, p, bufs, n, buckets);
+    encode_grid_build(ctx, &mut enc, p, bufs, n, buckets);
     let sub = ctx.queue.submit([enc.finish()]);
     ctx.wait(sub, "building a photon grid")
 }
@@ -70,7 +71,7 @@ pub fn build_grid_profiled(ctx: &GpuContext, p: &GridPipelines, bufs: &PhotonBuf
     for step in steps(p, n, buckets) {
         let t = std::time::Instant::now();
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("grid build step") });
-        encode_steps(&mut enc, &[step], bufs);
+        encode_steps(ctx, &mut enc, &[step], bufs);
         let sub = ctx.queue.submit([enc.finish()]);
         ctx.wait(sub, "building a photon grid")?;
         times.push((step.0, t.elapsed().as_secs_f64()));

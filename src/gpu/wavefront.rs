@@ -53,6 +53,7 @@ pub fn render_gpu_wavefront(
                 let mut pass = enc.begin_compute_pass(&Default::default());
                 pass.set_bind_group(0, &bind, &[]);
                 if first {
+                    ctx.first_use(&p[0]);
                     pass.set_pipeline(&p[0]);
                     pass.dispatch_workgroups(groups_2d.0, groups_2d.1, 1);
                 }
@@ -61,7 +62,8 @@ pub fn render_gpu_wavefront(
                 enc.clear_buffer(&wave, 0, Some(4));
                 let mut pass = enc.begin_compute_pass(&Default::default());
                 pass.set_bind_group(0, &bind, &[]);
-                pass.set_pipeline(&p[1]);
+                ctx.first_use(&p[1]);
+                    pass.set_pipeline(&p[1]);
                 pass.dispatch_workgroups(groups_1d, 1, 1);
             }
             first = false;
@@ -77,7 +79,8 @@ pub fn render_gpu_wavefront(
         {
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_bind_group(0, &bind, &[]);
-            pass.set_pipeline(&p[2]);
+            ctx.first_use(&p[2]);
+                    pass.set_pipeline(&p[2]);
             pass.dispatch_workgroups(groups_1d, 1, 1);
         }
         let sub = ctx.queue.submit([enc.finish()]);
