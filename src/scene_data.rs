@@ -356,6 +356,9 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.max_depth = desc.render.max_depth;
     frame.row_count = desc.camera.height;
     frame.seed = desc.render.seed;
+    // The near-origin rule of the ray offset follows the scene's size
+    // (1 for scenes of unit size and above: geometry::ray::ray_offset_scale).
+    frame.cam_pos[3] = crate::geometry::ray::ray_offset_scale(max_abs_coordinate(&bvh));
     // The BVH4 and the CWBVH are one-level: instanced scenes traverse the
     // two-level BVH2 on both backends.
     let one_level = instances.is_empty() && csgs.is_empty();
@@ -465,6 +468,16 @@ fn mean_projected_area(scene: &SceneData) -> f64 {
 
 pub fn luminance(c: [f32; 3]) -> f32 {
     0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+}
+
+/// The largest coordinate magnitude of the scene's bounding box (world
+/// space, instances and CSG included: the root of the BVH2).
+fn max_abs_coordinate(bvh: &Bvh) -> f32 {
+    if bvh.prim_refs.is_empty() && bvh.nodes.len() <= 1 {
+        return 0.0;
+    }
+    let n = &bvh.nodes[0];
+    Vec3::from(n.min).abs().max(Vec3::from(n.max).abs()).max_element()
 }
 
 fn camera_frame(c: &CameraDesc) -> Frame {

@@ -88,9 +88,9 @@ fn path_step(st: ptr<function, PathState>) {
         if (ls.pdf > 0.0 && dot(ls.wi, n) > 0.0) {
             let fv = bsdf_eval(material, ns, s.dpdu, wo, ls.wi);
             if (max(fv.x, max(fv.y, fv.z)) > 0.0) {
-                let shadow = spawn_ray(s.p, s.n, ls.wi);
+                let shadow = spawn_ray(s.p, s.n, ls.wi, frame.cam_pos.w);
                 (*st).rays++;
-                if (!occluded(shadow, ls.dist * (1.0 - SHADOW_EPS))) {
+                if (!occluded(shadow, shadow_tmax(s.p, shadow.origin, ls.dist, SHADOW_EPS))) {
                     var w = 1.0;
                     if (!ls.delta) {
                         w = power_heuristic(ls.pdf, bsdf_pdf(material, ns, s.dpdu, wo, ls.wi));
@@ -112,7 +112,7 @@ fn path_step(st: ptr<function, PathState>) {
     (*st).beta *= bs.weight;
     (*st).prev_pdf = bs.pdf;
     (*st).prev_delta = bs.delta;
-    (*st).ray = spawn_ray(s.p, s.n, bs.wi);
+    (*st).ray = spawn_ray(s.p, s.n, bs.wi, frame.cam_pos.w);
     (*st).depth++;
 
     if ((*st).depth >= RR_DEPTH) {

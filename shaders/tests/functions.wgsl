@@ -39,7 +39,7 @@ fn functions(@builtin(global_invocation_id) gid: vec3<u32>) {
     out[base + 3u] = vec4<f32>(basis.b, tri.y);
     out[base + 4u] = vec4<f32>(diffuse_eval(m, n, wo, wi), diffuse_pdf(m, n, wo, wi));
     out[base + 5u] = vec4<f32>(ds.wi, ds.pdf);
-    out[base + 6u] = vec4<f32>(offset_ray_origin(p, n), 0.0);
+    out[base + 6u] = vec4<f32>(offset_ray_origin(p, n, frame.cam_pos.w), 0.0);
     out[base + 7u] = vec4<f32>(ds.weight, 0.0);
     out[base + 8u] = vec4<f32>(n, scale);
     out[base + 9u] = vec4<f32>(gs.wi, gs.pdf);

@@ -20,7 +20,7 @@ use glam::Vec3;
 
 use super::packet::LANES;
 use crate::bvh::Hit;
-use crate::geometry::ray::spawn_ray;
+use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::integrator::path::{add_emission, russian_roulette, PathState, Shadow, SHADOW_EPS};
 use crate::layout::tags;
 use crate::lights::select_light;
@@ -339,13 +339,15 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
         s.rays += 1;
         let w = w[i];
         let e = Vec3::from(scene.lights[light[i]].emission);
-        shadows[i] = Some(Shadow { ray: spawn_ray(p.at(i), ng.at(i), wi.at(i)), tmax: dist[i] * (1.0 - SHADOW_EPS), radiance: s.beta * fvi * e * (w / lpdf[i]) });
+        let ray = spawn_ray(p.at(i), ng.at(i), wi.at(i), scene.frame.cam_pos[3]);
+        let tmax = shadow_tmax(p.at(i), ray.origin, dist[i], SHADOW_EPS);
+        shadows[i] = Some(Shadow { ray, tmax, radiance: s.beta * fvi * e * (w / lpdf[i]) });
     }
     *vx = Vertices { p, ng, n, ns, albedo };
 }
 
 #[inline(always)]
-fn advance_any(_scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
+fn advance_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
     let key: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| s.key));
     let base: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| dims::BOUNCE + s.depth * dims::PER_BOUNCE));
     let u = rng(&key, &lanes(|i| base[i] + dims::BSDF_UV));
@@ -384,7 +386,7 @@ fn advance_any(_scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES],
         s.beta *= vx.albedo.at(i);
         s.prev_pdf = pdf[i];
         s.prev_delta = false;
-        s.ray = spawn_ray(vx.p.at(i), vx.ng.at(i), wi.at(i));
+        s.ray = spawn_ray(vx.p.at(i), vx.ng.at(i), wi.at(i), scene.frame.cam_pos[3]);
         s.depth += 1;
         russian_roulette(s, base[i]);
     }

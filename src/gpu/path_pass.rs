@@ -63,6 +63,7 @@ impl BoundKernel {
                 end_of_pass_write_index: Some(1),
             });
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("kernel"), timestamp_writes });
+            ctx.first_use(&self.pipeline);
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.dispatch_workgroups(workgroups.0, workgroups.1, 1);
@@ -142,48 +143,74 @@ pub fn render_gpu_exact(
     spp: u32,
     progress: &dyn Fn(u64),
 ) -> Result<(Accum, GpuStats), GpuError> {
-    let (w, h) = (scene.frame.width, scene.frame.height);
-    let pixels = w as u64 * h as u64;
-    let t = Instant::now();
-    // 32 bytes a pixel; an image above the storage-binding limit (lavapipe:
-    // 2048 × 2048) is rendered in bands of rows that fit, one after the
-    // other, each through every sample (the sums are exact, so the image
-    // does not depend on the bands).
-    let band = film_band_rows(ctx, w, h);
-    let kernel = BoundKernel::new(ctx, scene, kernels::PATH, features, w as u64 * band as u64 * 32)?;
-    let compile_seconds = t.elapsed().as_secs_f64();
-    let timer = Timer::new(ctx);
-    let mut stats = GpuStats { compile_seconds, features: kernel.buffers.features.names(), ..Default::default() };
-    let end = first_sample.checked_add(spp).ok_or_else(|| GpuError::Lost("sample range overflows u32".into()))?;
-    let mut acc = Accum::new(w, h, first_sample, end);
-    let start = Instant::now();
-    let mut gpu = 0.0f64;
-    for r0 in (0..h).step_by(band as usize) {
-        let rows = (r0, band.min(h - r0));
-        let mut fold = |_: (u32, u32)| -> Result<(), GpuError> { fold_block(ctx, &kernel.output, &mut acc, rows) };
-        stats.dispatches += sample_loop(
-            ctx,
-            scene,
-            &kernel.buffers,
-            rows,
-            first_sample,
-            spp,
-            progress,
-            &mut |groups| {
-                kernel.dispatch(ctx, groups, timer.as_ref())?;
-                if let Some(timer) = &timer {
-                    gpu += timer.seconds(ctx)?;
-                }
-                Ok(())
-            },
-            Some(&mut fold),
-        )?;
+    let mut r = PathRenderer::new(ctx, scene, features)?;
+    r.render(first_sample, spp, progress)
+}
+
+/// The path kernel compiled and bound to an uploaded scene, for rendering
+/// sample ranges one after the other (progressive renders: `--time`,
+/// `--until-error`, a stop at Ctrl-C) without compiling again.
+pub struct PathRenderer<'a> {
+    ctx: &'a GpuContext,
+    scene: &'a SceneData,
+    kernel: BoundKernel,
+    timer: Option<Timer>,
+    band: u32,
+    /// Shader composition, scene upload and pipeline creation, seconds.
+    pub compile_seconds: f64,
+}
+
+impl<'a> PathRenderer<'a> {
+    pub fn new(ctx: &'a GpuContext, scene: &'a SceneData, features: &Features) -> Result<Self, GpuError> {
+        let (w, h) = (scene.frame.width, scene.frame.height);
+        let t = Instant::now();
+        // 32 bytes a pixel; an image above the storage-binding limit (lavapipe:
+        // 2048 × 2048) is rendered in bands of rows that fit, one after the
+        // other, each through every sample (the sums are exact, so the image
+        // does not depend on the bands).
+        let band = film_band_rows(ctx, w, h);
+        let kernel = BoundKernel::new(ctx, scene, kernels::PATH, features, w as u64 * band as u64 * 32)?;
+        let compile_seconds = t.elapsed().as_secs_f64();
+        Ok(Self { ctx, scene, kernel, timer: Timer::new(ctx), band, compile_seconds })
     }
-    stats.seconds = start.elapsed().as_secs_f64();
-    stats.gpu_seconds = timer.map(|_| gpu);
-    stats.rays = acc.total_rays();
-    stats.samples = pixels * spp as u64;
-    Ok((acc, stats))
+
+    /// Samples `first_sample .. first_sample + spp` of every pixel.
+    pub fn render(&mut self, first_sample: u32, spp: u32, progress: &dyn Fn(u64)) -> Result<(Accum, GpuStats), GpuError> {
+        let (ctx, scene, kernel, timer) = (self.ctx, self.scene, &self.kernel, &self.timer);
+        let (w, h) = (scene.frame.width, scene.frame.height);
+        let pixels = w as u64 * h as u64;
+        let mut stats = GpuStats { compile_seconds: self.compile_seconds, features: kernel.buffers.features.names(), ..Default::default() };
+        let end = first_sample.checked_add(spp).ok_or_else(|| GpuError::Lost("sample range overflows u32".into()))?;
+        let mut acc = Accum::new(w, h, first_sample, end);
+        let start = Instant::now();
+        let mut gpu = 0.0f64;
+        for r0 in (0..h).step_by(self.band as usize) {
+            let rows = (r0, self.band.min(h - r0));
+            let mut fold = |_: (u32, u32)| -> Result<(), GpuError> { fold_block(ctx, &kernel.output, &mut acc, rows) };
+            stats.dispatches += sample_loop(
+                ctx,
+                scene,
+                &kernel.buffers,
+                rows,
+                first_sample,
+                spp,
+                progress,
+                &mut |groups| {
+                    kernel.dispatch(ctx, groups, timer.as_ref())?;
+                    if let Some(timer) = timer {
+                        gpu += timer.seconds(ctx)?;
+                    }
+                    Ok(())
+                },
+                Some(&mut fold),
+            )?;
+        }
+        stats.seconds = start.elapsed().as_secs_f64();
+        stats.gpu_seconds = timer.as_ref().map(|_| gpu);
+        stats.rays = acc.total_rays();
+        stats.samples = pixels * spp as u64;
+        Ok((acc, stats))
+    }
 }
 
 /// Rows of a film band: as many rows of `width` pixels (32 bytes each) as

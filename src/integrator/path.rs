@@ -16,7 +16,7 @@ use glam::Vec3;
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_pdf, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
-use crate::geometry::ray::spawn_ray;
+use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::layout::tags;
 use crate::lights::{area_light_pdf, emits_towards, sample_light, sky_light_pdf, sky_radiance};
 use crate::rng::{dims, rng_f32, rng_key};
@@ -155,7 +155,9 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
             if fv.max_element() > 0.0 {
                 st.rays += 1;
                 let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(material, ns, s.dpdu, wo, ls.wi)) };
-                shadow = Some(Shadow { ray: spawn_ray(s.p, s.n, ls.wi), tmax: ls.dist * (1.0 - SHADOW_EPS), radiance: st.beta * fv * ls.radiance * (w / ls.pdf) });
+                let ray = spawn_ray(s.p, s.n, ls.wi, scene.frame.cam_pos[3]);
+                let tmax = shadow_tmax(s.p, ray.origin, ls.dist, SHADOW_EPS);
+                shadow = Some(Shadow { ray, tmax, radiance: st.beta * fv * ls.radiance * (w / ls.pdf) });
             }
         }
     }
@@ -178,7 +180,7 @@ pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
     st.beta *= bs.weight;
     st.prev_pdf = bs.pdf;
     st.prev_delta = bs.delta;
-    st.ray = spawn_ray(v.p, v.ng, bs.wi);
+    st.ray = spawn_ray(v.p, v.ng, bs.wi, scene.frame.cam_pos[3]);
     st.depth += 1;
     russian_roulette(st, base);
 }

@@ -180,6 +180,8 @@ fn sampling_and_bsdf_functions_agree_on_4096_inputs() {
     let mut frame = data.frame;
     frame.width = n;
     frame.seed = 5;
+    // A scaled near-origin offset rule (a scene of size 1/64).
+    frame.cam_pos[3] = 1.0 / 64.0;
     let out = run(ctx, &data, kernels::FUNCTIONS, frame, n as u64 * 11 * 16, (n.div_ceil(64), 1));
     let g: &[[f32; 4]] = bytemuck::cast_slice(&out);
     let m = liar_gpu::layout::Material { albedo: [0.3, 0.5, 0.7, 0.0], ..Default::default() };
@@ -231,7 +233,7 @@ fn sampling_and_bsdf_functions_agree_on_4096_inputs() {
         let gn = Vec3::new(r[8][0], r[8][1], r[8][2]);
         let scale = r[8][3];
         let p = (Vec3::new(u, v, rng_f32(key, 9)) - 0.5) * scale;
-        let o = offset_ray_origin(p, gn);
+        let o = offset_ray_origin(p, gn, frame.cam_pos[3]);
         assert_eq!(o.to_array(), [r[6][0], r[6][1], r[6][2]], "offset_ray_origin input {i} (p {p}, n {gn})");
     }
     eprintln!("worst relative error / tolerance: {:.3} ({})", worst.0, worst.1);
@@ -314,7 +316,7 @@ fn a_scene_too_large_for_a_binding_is_refused_with_the_limit_named() {
 #[test]
 fn without_an_adapter_gpu_is_an_error_and_auto_falls_back_to_the_cpu() {
     let scene = output_dir().join("no_adapter.toml");
-    std::fs::write(&scene, "[camera]\nposition = [0, 0, 4]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[render]\nspp = 1\n").unwrap();
+    std::fs::write(&scene, "[camera]\nposition = [0, 0, 4]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[render]\nspp = 1\n[sky]\nradiance = [1, 1, 1]\n").unwrap();
     let out = output_dir().join("no_adapter.png");
     let (o, s) = (out.to_str().unwrap(), scene.to_str().unwrap());
     // An ICD list that names nothing hides every Vulkan driver.

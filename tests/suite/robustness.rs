@@ -82,12 +82,14 @@ fn spawned_rays_never_hit_their_own_triangle() {
         if !n.is_finite() {
             continue;
         }
+        // As a scene of this one triangle would have it.
+        let offset_scale = liar_gpu::geometry::ray::ray_offset_scale(p(0).abs().max(p(1).abs()).max(p(2).abs()).max_element());
         for j in 0..1000u32 {
             let k = rng_key(8, i, j);
             let (b1, b2) = liar_gpu::sampling::uniform_triangle(rng_f32(k, 0), rng_f32(k, 1));
             let x = triangle_point(&tri, b1, b2);
             let d = uniform_sphere(rng_f32(k, 2), rng_f32(k, 3));
-            let ray = spawn_ray(x, n, d);
+            let ray = spawn_ray(x, n, d, offset_scale);
             if intersect_triangle(&tri, &ray, &ray_shear(ray.dir), f32::MAX).is_some() {
                 self_hits += 1;
             }
@@ -104,6 +106,7 @@ fn spawned_rays_never_hit_their_own_sphere() {
         let radius = 10f32.powf(-6.0 + 12.0 * rng_f32(key, 0));
         let c = (Vec3::new(rng_f32(key, 1), rng_f32(key, 2), rng_f32(key, 3)) - 0.5) * radius * 10.0;
         let s = liar_gpu::layout::Sphere { center: c.into(), radius, ..Default::default() };
+        let offset_scale = liar_gpu::geometry::ray::ray_offset_scale(c.abs().max_element() + radius);
         for j in 0..500u32 {
             let k = rng_key(10, i, j);
             let raw = c + uniform_sphere(rng_f32(k, 0), rng_f32(k, 1)) * radius;
@@ -114,7 +117,7 @@ fn spawned_rays_never_hit_their_own_sphere() {
             if d.dot(n) < 0.0 {
                 d = -d;
             }
-            let ray = spawn_ray(x, n, d);
+            let ray = spawn_ray(x, n, d, offset_scale);
             if liar_gpu::geometry::sphere::intersect_sphere(&s, &ray, f32::MAX).is_some() {
                 self_hits += 1;
             }

@@ -108,7 +108,7 @@ fn emit_photon(key: u32) -> Emitted {
     let l = cosine_hemisphere(min(ud, 1.0), rng_f32(key, PDIM_LIGHT_DIR + 1u));
     let basis = onb(n);
     let d = normalize(basis.t * l.x + basis.b * l.y + n * l.z);
-    return Emitted(spawn_ray(p, n, d), le * (PI * light.area * sides * scale));
+    return Emitted(spawn_ray(p, n, d, frame.cam_pos.w), le * (PI * light.area * sides * scale));
 }
 
 fn store_photon(caustic: bool, ph: Photon) {
@@ -185,7 +185,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         }
         beta = next / q;
         all_specular = all_specular && bs.delta;
-        ray = spawn_ray(s.p, s.n, bs.wi);
+        ray = spawn_ray(s.p, s.n, bs.wi, frame.cam_pos.w);
     }
     atomicAdd(&counters[2], rays);
 }

@@ -41,7 +41,8 @@ fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: 
         return vec3<f32>(0.0);
     }
     *rays += 1u;
-    if (occluded(spawn_ray(s.p, s.n, ls.wi), ls.dist * (1.0 - SHADOW_EPS))) {
+    let shadow = spawn_ray(s.p, s.n, ls.wi, frame.cam_pos.w);
+    if (occluded(shadow, shadow_tmax(s.p, shadow.origin, ls.dist, SHADOW_EPS))) {
         return vec3<f32>(0.0);
     }
     return f * ls.radiance / ls.pdf;
@@ -89,7 +90,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
             return out;
         }
         out.beta *= bs.weight;
-        ray = spawn_ray(s.p, s.n, bs.wi);
+        ray = spawn_ray(s.p, s.n, bs.wi, frame.cam_pos.w);
         k++;
     }
     return out;
@@ -187,7 +188,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
             break;
         }
         beta *= bs.weight;
-        let g = follow_chain(spawn_ray(v.s.p, v.s.n, bs.wi), beta, bs.delta, key, base + GDIM_CHAIN, MAX_GATHER_CHAIN);
+        let g = follow_chain(spawn_ray(v.s.p, v.s.n, bs.wi, frame.cam_pos.w), beta, bs.delta, key, base + GDIM_CHAIN, MAX_GATHER_CHAIN);
         l += g.l;
         beta = g.beta;
         rays += g.rays;

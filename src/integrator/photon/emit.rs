@@ -123,7 +123,7 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
     let (t, b) = onb(n);
     let d = (t * l.x + b * l.y + n * l.z).normalize();
     // Φ = π A Le per emitting side of a Lambertian emitter.
-    (spawn_ray(p, n, d), le * (PI * light.area * sides * scale))
+    (spawn_ray(p, n, d, scene.frame.cam_pos[3]), le * (PI * light.area * sides * scale))
 }
 
 /// Traces photon path `index` of the pass and hands every stored photon to
@@ -172,7 +172,7 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
         }
         beta = next / q;
         all_specular &= bs.delta;
-        ray = spawn_ray(s.p, s.n, bs.wi);
+        ray = spawn_ray(s.p, s.n, bs.wi, scene.frame.cam_pos[3]);
     }
     rays
 }

@@ -33,7 +33,7 @@ use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
 use crate::camera::camera_ray;
-use crate::geometry::ray::spawn_ray;
+use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::geometry::Ray;
 use crate::integrator::path::SHADOW_EPS;
 use crate::integrator::surface::{surface_hit, turned_shading_normal, SurfaceHit};
@@ -67,7 +67,8 @@ fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, ke
         return Vec3::ZERO;
     }
     *rays += 1;
-    if occluded(scene, &spawn_ray(s.p, s.n, ls.wi), ls.dist * (1.0 - SHADOW_EPS)) {
+    let ray = spawn_ray(s.p, s.n, ls.wi, scene.frame.cam_pos[3]);
+    if occluded(scene, &ray, shadow_tmax(s.p, ray.origin, ls.dist, SHADOW_EPS)) {
         return Vec3::ZERO;
     }
     f * ls.radiance / ls.pdf
@@ -119,7 +120,7 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
             return None;
         }
         *beta *= bs.weight;
-        ray = spawn_ray(s.p, s.n, bs.wi);
+        ray = spawn_ray(s.p, s.n, bs.wi, scene.frame.cam_pos[3]);
         k += 1;
     }
 }
@@ -190,7 +191,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
             break;
         }
         beta *= bs.weight;
-        let ray = spawn_ray(v.s.p, v.s.n, bs.wi);
+        let ray = spawn_ray(v.s.p, v.s.n, bs.wi, scene.frame.cam_pos[3]);
         let Some(y) = follow_chain(scene, ray, &mut beta, &mut l, bs.delta, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
             break;
         };
