@@ -18,7 +18,8 @@ use liar_gpu::film::{Accum, Film, SAMPLE_BLOCK};
 use liar_gpu::gpu::context::{adapter_filter, best_adapter};
 use liar_gpu::gpu::photon_pass::render_photon_gpu;
 use liar_gpu::gpu::compose::Features;
-use liar_gpu::gpu::path_pass::render_gpu_exact;
+use liar_gpu::gpu::path_pass::{render_gpu_exact, PathRenderer};
+use liar_gpu::progressive::{render_progressive, Reached, StopReason, StopRule};
 use liar_gpu::gpu::{GpuContext, GpuError};
 use liar_gpu::image_io::write_output;
 use liar_gpu::scene::{load_scene, Backend, Integrator, SceneDesc, MAX_PHOTONS, MAX_SPP};
@@ -70,6 +71,44 @@ pub struct RenderArgs {
     /// (`.part`) or a directory for it (default: the current directory).
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
+    /// Render progressively until this many seconds are spent (path
+    /// tracer; whole blocks of 16 samples, none started that would overrun;
+    /// --spp, if given, still bounds it). The image is the one `--spp N`
+    /// gives for the N reached.
+    #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
+    time: Option<f64>,
+    /// Render progressively until the image's own estimated relMSE (its
+    /// variance, not its bias) is at most E (path tracer; --spp, if given,
+    /// still bounds it).
+    #[arg(long, value_name = "E", value_parser = positive_error)]
+    until_error: Option<f64>,
+    /// Print the render plan and exit without rendering: the effects the
+    /// scene calls for (with file:line:col), the passes that run, the
+    /// compiled GPU features and CPU paths, the buffers and the memory
+    /// against the device's limits. `--explain=json`: one JSON object
+    /// (schema: docs/explain.md).
+    #[arg(long, value_enum, value_name = "FORMAT", num_args = 0..=1, require_equals = true, default_missing_value = "text")]
+    explain: Option<ExplainFormat>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ExplainFormat {
+    Text,
+    Json,
+}
+
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1e7 => Ok(v),
+        _ => Err(format!("`{s}` is not a number of seconds in (0, 1e7]")),
+    }
+}
+
+fn positive_error(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a relMSE > 0 (e.g. 0.002)")),
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -110,21 +149,42 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
     p.passes = args.passes.unwrap_or(p.passes);
     p.gather_rays = args.gather_rays.unwrap_or(p.gather_rays);
     if p.passes as u64 * p.gather_rays as u64 > MAX_SPP as u64 {
-        return Err(format!("--passes × --gather-rays = {} samples per pixel; at most {MAX_SPP}", p.passes as u64 * p.gather_rays as u64));
+        return Err(format!("error: --passes × --gather-rays = {} samples per pixel; at most {MAX_SPP}", p.passes as u64 * p.gather_rays as u64));
+    }
+    if (args.time.is_some() || args.until_error.is_some()) && (desc.render.integrator == Integrator::Photon || args.shard.is_some()) {
+        return Err("error: --time and --until-error apply to the path tracer without --shard (the photon integrator's passes cannot be stopped early yet)".into());
     }
     if args.shard.is_some() {
         return Ok(());
     }
     if !args.output.is_empty() {
         for o in &args.output {
-            liar_gpu::scene::check_output_ext(&o.to_string_lossy()).map_err(|e| format!("{e}\n   = expected a file name ending in .exr or .png"))?;
+            liar_gpu::scene::check_output_ext(&o.to_string_lossy()).map_err(|e| format!("error: {e}\n   = expected a file name ending in .exr or .png"))?;
         }
         desc.render.outputs = args.output.clone();
     }
+    let from_scene = args.output.is_empty();
     for o in &desc.render.outputs {
-        check_writable(o)?;
+        if let Err(e) = check_writable(o) {
+            // The scene's own `render.output`: point at it in the file.
+            if let Some(located) = from_scene.then(|| locate_output(&args.scene, o, &e)).flatten() {
+                return Err(located);
+            }
+            return Err(format!("error: {e}"));
+        }
     }
     Ok(())
+}
+
+/// `message` as a located scene error at the string `path` in the scene
+/// file's `output` (None when it cannot be found there).
+fn locate_output(scene: &Path, path: &Path, message: &str) -> Option<String> {
+    let text = std::fs::read_to_string(scene).ok()?;
+    let key = text.find("output")?;
+    let name = path.to_string_lossy();
+    let at = ["\"", "'"].iter().filter_map(|q| text[key..].find(&format!("{q}{name}{q}")).map(|i| key + i)).min()?;
+    let e = liar_gpu::scene::SceneError::at(scene, &text, at..at + name.len() + 2, message).expected("a file in an existing, writable directory (or -o)");
+    Some(e.to_string())
 }
 
 /// Refuses an output that cannot be written, before any rendering.
@@ -180,39 +240,60 @@ struct Rendered {
     seconds: f64,
     device: String,
     photons: Option<PhotonStats>,
+    /// What a progressive render reached (`--time`, `--until-error`, Ctrl-C).
+    reached: Option<Reached>,
+}
+
+fn progressive_result(acc: Accum, reached: Reached, backend: String, device: String) -> Rendered {
+    let (w, h) = (acc.width as u64, acc.height as u64);
+    let rays = acc.total_rays();
+    Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: w * h * reached.spp as u64, rays, seconds: reached.seconds, device, photons: None, reached: Some(reached) }
 }
 
 /// Renders path-tracer samples `range.0 .. range.1` (the whole image
 /// without `--shard`) or the photon integrator.
-fn run_cpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), threads: Option<usize>, bar: &ProgressBar) -> Result<Rendered, (i32, String)> {
+fn run_cpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<StopRule>, threads: Option<usize>, bar: &ProgressBar) -> Result<Rendered, (i32, String)> {
     let t = threads.unwrap_or_else(rayon::current_num_threads);
     let device = format!("cpu ({t} threads)");
     let backend = farm::cpu_backend_name();
-    match desc.render.integrator {
-        Integrator::Path => {
-            let (acc, s) = render_cpu_exact(scene, range.0, range.1 - range.0, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
-            Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None })
+    match (desc.render.integrator, stop) {
+        (Integrator::Path, Some(rule)) => {
+            let (acc, reached) = render_progressive(scene.frame.width, scene.frame.height, range.0, rule, &mut |s0, n| {
+                render_cpu_exact(scene, s0, n, threads, &|k| bar.inc(k)).map(|r| r.0)
+            })
+            .map_err(|e| (1, e))?;
+            Ok(progressive_result(acc, reached, backend, device))
         }
-        Integrator::Photon => {
+        (Integrator::Path, None) => {
+            let (acc, s) = render_cpu_exact(scene, range.0, range.1 - range.0, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
+            Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None, reached: None })
+        }
+        (Integrator::Photon, _) => {
             let (film, s) = render_photon_cpu(scene, &desc.photons, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
-            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s) })
+            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: None })
         }
     }
 }
 
-fn run_gpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), ctx: &GpuContext, bar: &ProgressBar) -> Result<Rendered, GpuError> {
+fn run_gpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<StopRule>, ctx: &GpuContext, bar: &ProgressBar) -> Result<Rendered, GpuError> {
     let backend = farm::gpu_backend_name(&ctx.info);
-    match desc.render.integrator {
-        Integrator::Path => {
+    match (desc.render.integrator, stop) {
+        (Integrator::Path, Some(rule)) => {
+            let mut renderer = PathRenderer::new(ctx, scene, &Features::of_scene(scene))?;
+            let (acc, reached) =
+                render_progressive(scene.frame.width, scene.frame.height, range.0, rule, &mut |s0, n| renderer.render(s0, n, &|k| bar.inc(k)).map(|r| r.0))?;
+            Ok(progressive_result(acc, reached, backend, format!("gpu ({})", ctx.device_label())))
+        }
+        (Integrator::Path, None) => {
             let (acc, s) = render_gpu_exact(ctx, scene, &Features::of_scene(scene), range.0, range.1 - range.0, &|n| bar.inc(n))?;
             let gpu_time = s.gpu_seconds.map(|g| format!(", {g:.2} s GPU time")).unwrap_or_default();
-            let device = format!("gpu ({}{gpu_time}, {} dispatches)", ctx.info.name, s.dispatches);
-            Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None })
+            let device = format!("gpu ({}{gpu_time}, {} dispatches)", ctx.device_label(), s.dispatches);
+            Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None, reached: None })
         }
-        Integrator::Photon => {
+        (Integrator::Photon, _) => {
             let (film, s) = render_photon_gpu(ctx, scene, &desc.photons, &|n| bar.inc(n))?;
-            let device = format!("gpu ({})", ctx.info.name);
-            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s) })
+            let device = format!("gpu ({})", ctx.device_label());
+            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: None })
         }
     }
 }
@@ -235,6 +316,12 @@ fn plan_shard(args: &RenderArgs, desc: &SceneDesc, spec: &str) -> Result<ShardPl
     let path = match args.output.as_slice() {
         [] => PathBuf::from(default_name),
         [o] if o.is_dir() => o.join(default_name),
+        // A directory that does not exist yet (`-o parts/`, or a name
+        // without an extension): made, as a farm's first shard needs it.
+        [o] if !o.exists() && (o.to_string_lossy().ends_with('/') || o.extension().is_none()) => {
+            std::fs::create_dir_all(o).map_err(|e| format!("cannot create the directory `{}` for the part file: {e}", o.display()))?;
+            o.join(default_name)
+        }
         [o] if o.extension().is_some_and(|e| e == "part") => o.clone(),
         [o] => return Err(format!("--shard writes a part file: `-o {}` must end in .part or be an existing directory", o.display())),
         _ => return Err("--shard writes one part file: give at most one -o".into()),
@@ -252,7 +339,7 @@ pub fn render(args: RenderArgs) -> i32 {
         }
     };
     if let Err(e) = apply(&args, &mut desc) {
-        eprintln!("error: {e}");
+        eprintln!("{e}");
         return 2;
     }
     let plan = match args.shard.as_deref().map(|spec| plan_shard(&args, &desc, spec)).transpose() {
@@ -278,6 +365,21 @@ pub fn render(args: RenderArgs) -> i32 {
         eprintln!("note: --spp does not apply to the photon integrator: it takes passes × gather rays samples per pixel (--passes, --gather-rays)");
     }
     let filter = adapter_filter(args.adapter.as_deref());
+    if let Some(format) = args.explain {
+        let scene = build_scene(&desc);
+        let source = std::fs::read_to_string(&args.scene).unwrap_or_default();
+        // The device to check the plan against: the one --backend gpu
+        // would use, when there is an adapter at all.
+        let ctx = if desc.render.backend == Backend::Cpu { None } else { GpuContext::new(filter.as_deref()).ok() };
+        let plan = liar_gpu::plan::plan(&desc, &scene, &source, ctx.as_ref());
+        use std::io::Write;
+        let text = match format {
+            ExplainFormat::Text => plan.to_string(),
+            ExplainFormat::Json => serde_json::to_string_pretty(&plan).expect("a plan serialises") + "\n",
+        };
+        let _ = std::io::stdout().lock().write_all(text.as_bytes());
+        return 0;
+    }
     let (gpu, note) = match choose_gpu(desc.render.backend, filter.as_deref()) {
         Ok(g) => g,
         Err(e) => {
@@ -289,23 +391,50 @@ pub fn render(args: RenderArgs) -> i32 {
         eprintln!("note: {n}");
     }
     let scene = build_scene(&desc);
+    if scene.lights.is_empty() {
+        eprintln!(
+            "error: `{}` has no emitter and no sky, so it would render black: give a shape `emission = [r, g, b]`, add a [[lights]] entry or a [sky] (docs/scene-format.md)",
+            args.scene.display()
+        );
+        return 2;
+    }
     let (w, h) = (desc.camera.width, desc.camera.height);
     let range = plan.as_ref().map(|p| p.range).unwrap_or((0, desc.render.spp));
     let spp = match desc.render.integrator {
         Integrator::Path => range.1 - range.0,
         Integrator::Photon => desc.photons.passes * desc.photons.gather_rays,
     };
-    let bar = progress_bar(w as u64 * h as u64 * spp as u64);
+    // The path tracer renders progressively (whole blocks of samples, the
+    // same bits as one pass), so that --time, --until-error and Ctrl-C can
+    // stop it; shards render their exact range.
+    let open_ended = args.time.is_some() || args.until_error.is_some();
+    let stop = (plan.is_none() && desc.render.integrator == Integrator::Path).then(|| StopRule {
+        max_spp: if open_ended && args.spp.is_none() { MAX_SPP } else { desc.render.spp },
+        seconds: args.time,
+        rel_mse: args.until_error,
+    });
+    liar_gpu::progressive::set_cancellable(stop.is_some());
+    // Ctrl-C or SIGTERM: a progressive render stops after the chunk in
+    // progress and writes what it has (exit 130); anything else, or a
+    // second signal, exits at once.
+    let _ = ctrlc::set_handler(|| {
+        if !liar_gpu::progressive::request_cancel() {
+            eprintln!("\ninterrupted");
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: stopping after the samples in progress (again to quit at once)");
+    });
+    let bar = if open_ended { spinner() } else { progress_bar(w as u64 * h as u64 * spp as u64) };
     let threads = args.threads.map(|t| t as usize);
     let result = match &gpu {
-        None => run_cpu(&desc, &scene, range, threads, &bar),
-        Some(ctx) => match run_gpu(&desc, &scene, range, ctx, &bar) {
+        None => run_cpu(&desc, &scene, range, stop, threads, &bar),
+        Some(ctx) => match run_gpu(&desc, &scene, range, stop, ctx, &bar) {
             Ok(r) => Ok(r),
             // With --backend auto, a scene the device cannot hold goes to the CPU.
             Err(e @ (GpuError::TooLarge { .. } | GpuError::TooLargeSplit { .. } | GpuError::PhotonsTooLarge { .. })) if desc.render.backend == Backend::Auto => {
                 bar.suspend(|| eprintln!("note: rendering on the CPU: {e}"));
                 bar.reset();
-                run_cpu(&desc, &scene, range, threads, &bar)
+                run_cpu(&desc, &scene, range, stop, threads, &bar)
             }
             Err(e @ (GpuError::TooLarge { .. } | GpuError::TooLargeSplit { .. } | GpuError::PhotonsTooLarge { .. })) => Err((2, format!("--backend gpu: {e}; or use --backend cpu"))),
             Err(e) => Err((1, format!("GPU render failed: {e}"))),
@@ -361,6 +490,16 @@ pub fn render(args: RenderArgs) -> i32 {
         print_passes(p);
     }
     let outs: Vec<String> = outputs.iter().map(|p| p.display().to_string()).collect();
+    let spp = r.reached.map_or(spp, |x| x.spp);
+    if let Some(x) = r.reached.filter(|x| open_ended || x.reason == StopReason::Cancelled) {
+        eprintln!(
+            "stopped by {}: {} spp, estimated relMSE {:.3e} (the image's variance, not its bias), {:.2} s",
+            x.reason.describe(),
+            x.spp,
+            x.rel_mse,
+            x.seconds
+        );
+    }
     eprintln!(
         "{w}x{h}, {spp} spp, {:.2} s wall on {}: {:.3} M samples/s, {:.3} M rays/s -> {}",
         r.seconds,
@@ -372,7 +511,18 @@ pub fn render(args: RenderArgs) -> i32 {
     if !r.film.all_finite_non_negative() {
         eprintln!("warning: the image has non-finite or negative values");
     }
+    if r.reached.is_some_and(|x| x.reason == StopReason::Cancelled) {
+        return 130;
+    }
     0
+}
+
+/// A progress display for open-ended renders (`--time`, `--until-error`).
+fn spinner() -> ProgressBar {
+    let target = if std::io::stderr().is_terminal() { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() };
+    let bar = ProgressBar::with_draw_target(None, target);
+    bar.set_style(ProgressStyle::with_template("{spinner} {human_pos} pixel-samples, {elapsed} elapsed").unwrap_or_else(|_| ProgressStyle::default_spinner()));
+    bar
 }
 
 /// One line per photon pass (the first and last few when there are many).

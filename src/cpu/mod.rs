@@ -4,7 +4,7 @@
 
 pub mod photon;
 mod packet;
-mod packet_diffuse;
+pub mod packet_diffuse;
 mod render;
 
 pub use render::{render_cpu, render_cpu_exact, render_tile_sums, render_tiles, thread_pool, RenderStats, SampleFn, Tile, TileFn, TILE};

@@ -153,10 +153,20 @@ pub fn number(v: &Value, key: &str, min: f64, max: f64) -> Result<f64> {
         Some(x) if x < min || x > max => err(
             v.span(),
             format!("`{key}` = {x} is out of range"),
-            format!("a number in [{min}, {max}]"),
+            format!("a number in [{}, {}]", bound(min), bound(max)),
         ),
         Some(x) => Ok(x),
         None => err(v.span(), format!("`{key}` is not a valid number"), "a number"),
+    }
+}
+
+/// A range bound as docs/scene-format.md writes it: 1e-30 and 1e18, not
+/// thirty zeros.
+fn bound(x: f64) -> String {
+    if x != 0.0 && (x.abs() < 1e-4 || x.abs() >= 1e7) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 

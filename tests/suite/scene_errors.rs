@@ -160,7 +160,8 @@ fn cli_exits_2_with_location_for_a_broken_scene() {
 fn cli_renders_a_tiny_scene_to_exr_and_png() {
     let dir = crate::common::output_dir();
     let scene = dir.join("tiny.toml");
-    std::fs::write(&scene, GOOD).unwrap();
+    // Lit: a scene with no emitter and no sky is refused (it renders black).
+    std::fs::write(&scene, format!("{GOOD}\n[sky]\nradiance = [1, 1, 1]\n")).unwrap();
     let exr = dir.join("tiny.exr");
     let png = dir.join("tiny.png");
     let out = Command::new(env!("CARGO_BIN_EXE_liar-gpu"))

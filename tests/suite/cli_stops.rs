@@ -1,0 +1,147 @@
+//! Progressive renders from the command line (`--time`, `--until-error`,
+//! Ctrl-C) and the refusals a new user met (issue 21, items 2 and 6).
+
+use std::path::PathBuf;
+
+use liar_gpu::image_io::{read_exr, read_exr_spp};
+
+use crate::common::*;
+
+/// The Cornell box at 32 × 32, written where the tests write.
+fn small_box(name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join("scenes/cornell_box.toml")).unwrap().replace("resolution = [256, 256]", "resolution = [32, 32]");
+    assert!(text.contains("[32, 32]"));
+    let path = output_dir().join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn s(p: &std::path::Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn until_error_stops_at_the_image_of_the_spp_it_reached() {
+    let scene = small_box("until_error");
+    let (a, b) = (output_dir().join("until_error.exr"), output_dir().join("until_error_spp.exr"));
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--until-error", "0.01", "-o", s(&a)], &[]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("stopped by the error target"), "{err}");
+    let spp = read_exr_spp(&a).unwrap();
+    assert!(spp >= 16 && spp < 1 << 20, "{spp}");
+    // Its own estimate, recomputed from the file, is below the target.
+    let (_, _, mean, var) = read_exr(&a).unwrap();
+    let var = var.unwrap();
+    let e: f64 = mean.iter().zip(&var).map(|(m, v)| (0..3).map(|c| v[c] as f64 / (m[c] as f64 * m[c] as f64 + 0.01)).sum::<f64>()).sum::<f64>() / (3 * mean.len()) as f64;
+    assert!(e <= 0.01, "estimated relMSE {e}");
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--spp", &spp.to_string(), "-o", s(&b)], &[]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "--until-error's image is not --spp {spp}'s");
+}
+
+#[test]
+fn a_time_budget_stops_the_render_near_it() {
+    let scene = small_box("time_budget");
+    let out = output_dir().join("time_budget.exr");
+    let t = std::time::Instant::now();
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--time", "1.5", "-o", s(&out)], &[]);
+    let wall = t.elapsed().as_secs_f64();
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("stopped by the time budget"), "{err}");
+    assert!(read_exr_spp(&out).unwrap() % 16 == 0);
+    // Generous: the process also builds the scene and writes the files.
+    assert!(wall < 1.5 + 5.0, "took {wall} s");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn ctrl_c_writes_the_image_reached_and_exits_130() {
+    let scene = small_box("interrupted");
+    let out = output_dir().join("interrupted.exr");
+    let _ = std::fs::remove_file(&out);
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_liar-gpu"))
+        .args(["render", s(&scene), "--backend", "cpu", "--spp", "1048576", "-o", s(&out)])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    // SAFETY: kill(2) on our own child's pid.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let status = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&status.stderr);
+    assert_eq!(status.status.code(), Some(130), "{err}");
+    assert!(err.contains("stopped by an interrupt"), "{err}");
+    let spp = read_exr_spp(&out).expect("the partial image was written");
+    assert!(spp > 0 && spp < 1048576 && spp % 16 == 0, "spp {spp}");
+    assert!(err.contains(&format!("{spp} spp")), "{err}");
+}
+
+#[test]
+fn a_scene_without_emitters_is_refused() {
+    let text = "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[materials.w]\ntype = \"diffuse\"\nalbedo = [0.5, 0.5, 0.5]\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"w\"\n";
+    let scene = output_dir().join("dark.toml");
+    std::fs::write(&scene, text).unwrap();
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "-o", s(&output_dir().join("dark.exr"))], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no emitter and no sky"), "{err}");
+}
+
+#[test]
+fn a_missing_directory_in_the_scenes_output_is_located() {
+    let text = std::fs::read_to_string(repo().join("scenes/furnace.toml")).unwrap();
+    let text = text.lines().map(|l| if l.starts_with("output") { "output = [\"no_such_dir/f.exr\"]" } else { l }).collect::<Vec<_>>().join("\n");
+    assert!(text.contains("no_such_dir"));
+    let scene = output_dir().join("bad_output_dir.toml");
+    std::fs::write(&scene, &text).unwrap();
+    let line = text.lines().position(|l| l.contains("no_such_dir")).unwrap() + 1;
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu"], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains(&format!("bad_output_dir.toml:{line}:")) && err.contains("does not exist"), "{err}");
+}
+
+#[test]
+fn a_shard_directory_is_created() {
+    let scene = small_box("shard_dir");
+    let dir = output_dir().join("parts_made_here");
+    let _ = std::fs::remove_dir_all(&dir);
+    let arg = format!("{}/", dir.display());
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--spp", "32", "--shard", "0/2", "-o", &arg], &[]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(dir.join("shard_dir.shard-0-of-2.part").exists(), "{err}");
+}
+
+#[test]
+fn ranges_are_printed_as_the_docs_write_them() {
+    let text = std::fs::read_to_string(repo().join("scenes/cornell_box.toml")).unwrap() + "\n[photons]\nradius = -1\n";
+    let scene = output_dir().join("radius.toml");
+    std::fs::write(&scene, text).unwrap();
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu"], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("[1e-30, 1e18]") && !err.contains("0.00000000"), "{err}");
+}
+
+#[test]
+fn compare_says_it_reads_exr_and_refuses_unknown_noise() {
+    let png = output_dir().join("cmp_a.png");
+    let exr = output_dir().join("cmp_b.exr");
+    let scene = small_box("cmp");
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--spp", "16", "-o", s(&png), "-o", s(&exr)], &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, err) = cli(&["compare", s(&png), s(&exr)], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("compare reads EXR files") && err.contains("is not an EXR"), "{err}");
+    // An EXR without variance channels: refused, not compared as exact.
+    let film = liar_gpu::film::Film::new(32, 32);
+    let plain = output_dir().join("cmp_plain.exr");
+    write_plain_exr(&plain, &film);
+    let (code, err) = cli(&["compare", s(&plain), s(&exr)], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no variance channels"), "{err}");
+}
+
+/// An RGB-only EXR, as another tool would write it.
+fn write_plain_exr(path: &std::path::Path, film: &liar_gpu::film::Film) {
+    use exr::prelude::*;
+    let (w, h) = (film.width as usize, film.height as usize);
+    write_rgb_file(path, w, h, |_, _| (0.5f32, 0.5f32, 0.5f32)).unwrap();
+}
