@@ -93,6 +93,67 @@ pub fn estimated_rel_mse(film: &Film) -> f64 {
     sum / (3 * mean.len()).max(1) as f64
 }
 
+/// The photon mapper's estimate of its own error: samples within a pass
+/// share one photon map, so the within-pass variance would underestimate;
+/// the unit is the pass. After K ≥ 2 passes with pass means m_k (per pixel
+/// and channel) and their mean m, Var(m) ≈ Σ(m_k − m)² / (K(K − 1)), and the
+/// estimate is the mean of Var(m)/(m² + 0.01). It covers the variance
+/// between passes, not the bias the radius leaves (that shrinks as passes
+/// go on, but no estimate here sees it).
+#[derive(Debug, Clone, Default)]
+pub struct PassSpread {
+    sum: Vec<[f64; 3]>,
+    sum_sq: Vec<[f64; 3]>,
+    /// The cumulative sums and sample count of the last film seen.
+    prev: Vec<[f64; 3]>,
+    prev_spp: u32,
+    passes: u32,
+}
+
+impl PassSpread {
+    /// Adds the pass that took the cumulative image from the last one seen
+    /// to `film` (sums over all samples so far).
+    pub fn add(&mut self, film: &Film) {
+        let n = film.sum.len();
+        if self.prev.is_empty() {
+            *self = Self { sum: vec![[0.0; 3]; n], sum_sq: vec![[0.0; 3]; n], prev: vec![[0.0; 3]; n], prev_spp: 0, passes: 0 };
+        }
+        let g = film.spp.saturating_sub(self.prev_spp).max(1) as f64;
+        for i in 0..n {
+            for c in 0..3 {
+                let s = film.sum[i][c] as f64;
+                let m = (s - self.prev[i][c]) / g;
+                self.sum[i][c] += m;
+                self.sum_sq[i][c] += m * m;
+                self.prev[i][c] = s;
+            }
+        }
+        self.prev_spp = film.spp;
+        self.passes += 1;
+    }
+
+    pub fn passes(&self) -> u32 {
+        self.passes
+    }
+
+    /// The estimate; infinite before two passes.
+    pub fn rel_mse(&self) -> f64 {
+        if self.passes < 2 {
+            return f64::INFINITY;
+        }
+        let k = self.passes as f64;
+        let mut e = 0.0f64;
+        for (s, q) in self.sum.iter().zip(&self.sum_sq) {
+            for c in 0..3 {
+                let m = s[c] / k;
+                let var = ((q[c] - s[c] * s[c] / k) / (k * (k - 1.0))).max(0.0);
+                e += var / (m * m + 0.01);
+            }
+        }
+        e / (3 * self.sum.len()).max(1) as f64
+    }
+}
+
 /// Renders samples `first_sample ..` in chunks of whole blocks through
 /// `chunk(start, count)` until `rule` says stop; returns the accumulator
 /// (samples `first_sample .. first_sample + spp`) and what was reached.
@@ -186,6 +247,24 @@ pub fn render_progressive<E>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_pass_spread_is_the_variance_of_the_mean_of_the_passes() {
+        // One pixel, passes of 2 samples with means 1, 3, 2, 2 (all channels).
+        let mut film = Film::new(1, 1);
+        let mut spread = PassSpread::default();
+        for m in [1.0f32, 3.0, 2.0, 2.0] {
+            film.spp += 2;
+            for c in 0..3 {
+                film.sum[0][c] += 2.0 * m;
+            }
+            spread.add(&film);
+        }
+        // Var of the pass means (1, 3, 2, 2) is 2/3; of their mean, 2/3/4.
+        let expected = (2.0 / 3.0 / 4.0) / (4.0 + 0.01);
+        assert!((spread.rel_mse() - expected).abs() < 1e-12, "{} vs {expected}", spread.rel_mse());
+        assert_eq!(spread.passes(), 4);
+    }
 
     /// A chunk that fills every pixel with a known value per sample.
     fn fake(start: u32, n: u32) -> Accum {

@@ -2,6 +2,7 @@
 //! bad option, unavailable backend, a scene too large for the chosen GPU),
 //! 1 failure while rendering or writing.
 
+mod converge;
 mod merge;
 mod render;
 mod subdivide;
@@ -11,6 +12,7 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand};
 
 use liar_gpu::gpu::context::adapter_filter;
+use converge::{converge, ConvergeArgs};
 use merge::{merge, MergeArgs};
 use render::{render, RenderArgs};
 use subdivide::{subdivide_cmd, SubdivideArgs};
@@ -26,6 +28,10 @@ struct Cli {
 enum Command {
     /// Render a TOML scene to EXR (linear float) and/or PNG (sRGB).
     Render(RenderArgs),
+    /// What accuracy costs in time: ladders of effort per integrator and
+    /// backend against a reference; writes converge.csv and converge.svg
+    /// and names the first to reach each error (docs/accuracy.md).
+    Converge(ConvergeArgs),
     /// Merge the part files of a sharded render (`render --shard I/N`) into
     /// the image one machine would have made, bit for bit.
     Merge(MergeArgs),
@@ -72,6 +78,7 @@ pub fn run() -> i32 {
     match cli.command {
         Command::Render(args) => render(args),
         Command::Merge(args) => merge(args),
+        Command::Converge(args) => converge(args),
         Command::Subdivide(args) => subdivide_cmd(args),
         Command::Compare { a, b, tile, diff } => compare(&a, &b, tile, diff.as_deref()),
         Command::Info { adapter } => {
@@ -84,9 +91,21 @@ pub fn run() -> i32 {
 
 fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32, diff: Option<&std::path::Path>) -> i32 {
     let load = |p: &std::path::Path| -> Result<liar_gpu::stats::Estimate, String> {
+        // EXR's magic number: anything else (a PNG, say) is not an image
+        // compare can test.
+        let mut magic = [0u8; 4];
+        let is_exr = std::fs::File::open(p).and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic)).map(|_| magic == [0x76, 0x2f, 0x31, 0x01]);
+        match is_exr {
+            Err(e) => return Err(format!("cannot read `{}`: {e}", p.display())),
+            Ok(false) => return Err(format!("compare reads EXR files written by liar-gpu; `{}` is not an EXR", p.display())),
+            Ok(true) => {}
+        }
         let (w, h, mean, var) = liar_gpu::image_io::read_exr(p)?;
-        let var = var.ok_or_else(|| format!("`{}` has no variance channels (not written by liar-gpu?)", p.display()))?;
-        let spp = liar_gpu::image_io::read_exr_spp(p).unwrap_or(0);
+        // Without its variance or sample count an image's noise is unknown:
+        // counting it as zero would report a false disagreement.
+        let var = var.ok_or_else(|| format!("`{}` has no variance channels (variance.R/G/B), so its noise is unknown (not written by liar-gpu?)", p.display()))?;
+        let spp = liar_gpu::image_io::read_exr_spp(p)
+            .ok_or_else(|| format!("`{}` has no `spp` header attribute, so its noise cannot be weighed (not written by liar-gpu?)", p.display()))?;
         Ok(liar_gpu::stats::Estimate { width: w, height: h, spp, mean, var_of_mean: var })
     };
     let (ea, eb) = match (load(a), load(b)) {

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use liar_gpu::cpu::photon::{render_photon_cpu, PhotonStats};
+use liar_gpu::cpu::photon::{render_photon_cpu, render_photon_cpu_with, PhotonStats};
+use liar_gpu::integrator::photon::PhotonSettings;
 use liar_gpu::cpu::render_cpu_exact;
 use liar_gpu::farm::{
     self,
@@ -16,10 +17,10 @@ use liar_gpu::farm::{
 };
 use liar_gpu::film::{Accum, Film, SAMPLE_BLOCK};
 use liar_gpu::gpu::context::{adapter_filter, best_adapter};
-use liar_gpu::gpu::photon_pass::render_photon_gpu;
+use liar_gpu::gpu::photon_pass::{render_photon_gpu, render_photon_gpu_with};
 use liar_gpu::gpu::compose::Features;
 use liar_gpu::gpu::path_pass::{render_gpu_exact, PathRenderer};
-use liar_gpu::progressive::{render_progressive, Reached, StopReason, StopRule};
+use liar_gpu::progressive::{render_progressive, PassSpread, Reached, StopReason, StopRule};
 use liar_gpu::gpu::{GpuContext, GpuError};
 use liar_gpu::image_io::write_output;
 use liar_gpu::scene::{load_scene, Backend, Integrator, SceneDesc, MAX_PHOTONS, MAX_SPP};
@@ -151,8 +152,8 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
     if p.passes as u64 * p.gather_rays as u64 > MAX_SPP as u64 {
         return Err(format!("error: --passes × --gather-rays = {} samples per pixel; at most {MAX_SPP}", p.passes as u64 * p.gather_rays as u64));
     }
-    if (args.time.is_some() || args.until_error.is_some()) && (desc.render.integrator == Integrator::Photon || args.shard.is_some()) {
-        return Err("error: --time and --until-error apply to the path tracer without --shard (the photon integrator's passes cannot be stopped early yet)".into());
+    if (args.time.is_some() || args.until_error.is_some()) && args.shard.is_some() {
+        return Err("error: --time and --until-error do not apply to a shard: a shard renders its exact range of samples".into());
     }
     if args.shard.is_some() {
         return Ok(());
@@ -244,6 +245,55 @@ struct Rendered {
     reached: Option<Reached>,
 }
 
+/// The photon mapper's stop rule, checked after every pass: `max_spp` is
+/// the number of passes; the error is the spread between passes
+/// ([`PassSpread`]); no pass is started that the last one's time says
+/// would overrun the budget.
+struct PhotonStopper {
+    rule: StopRule,
+    start: std::time::Instant,
+    last: f64,
+    spread: PassSpread,
+    reason: StopReason,
+}
+
+impl PhotonStopper {
+    fn new(rule: StopRule) -> Self {
+        Self { rule, start: std::time::Instant::now(), last: 0.0, spread: PassSpread::default(), reason: StopReason::Samples }
+    }
+
+    fn check(&mut self, passes: u32, film: &Film) -> bool {
+        self.spread.add(film);
+        let now = self.start.elapsed().as_secs_f64();
+        let pass_time = now - self.last;
+        self.last = now;
+        let reason = if liar_gpu::progressive::cancel_requested() {
+            Some(StopReason::Cancelled)
+        } else if self.rule.rel_mse.is_some_and(|e| self.spread.rel_mse() <= e) {
+            Some(StopReason::Error)
+        } else if self.rule.seconds.is_some_and(|t| now + pass_time > t) {
+            Some(StopReason::Time)
+        } else {
+            None
+        };
+        if passes >= self.rule.max_spp && reason.is_none() {
+            return true;
+        }
+        match reason {
+            Some(r) => {
+                self.reason = r;
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn reached(&self, film: &Film, seconds: f64) -> Reached {
+        let rel_mse = if self.spread.passes() >= 2 { self.spread.rel_mse() } else { f64::INFINITY };
+        Reached { spp: film.spp, seconds, rel_mse, reason: self.reason, chunks: self.spread.passes() }
+    }
+}
+
 fn progressive_result(acc: Accum, reached: Reached, backend: String, device: String) -> Rendered {
     let (w, h) = (acc.width as u64, acc.height as u64);
     let rays = acc.total_rays();
@@ -268,9 +318,16 @@ fn run_cpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<
             let (acc, s) = render_cpu_exact(scene, range.0, range.1 - range.0, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
             Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None, reached: None })
         }
-        (Integrator::Photon, _) => {
+        (Integrator::Photon, None) => {
             let (film, s) = render_photon_cpu(scene, &desc.photons, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
             Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: None })
+        }
+        (Integrator::Photon, Some(rule)) => {
+            let settings = PhotonSettings { passes: rule.max_spp, ..desc.photons.clone() };
+            let mut stopper = PhotonStopper::new(rule);
+            let (film, s) = render_photon_cpu_with(scene, &settings, threads, &|n| bar.inc(n), Some(&mut |k, f: &Film| stopper.check(k, f))).map_err(|e| (1, e))?;
+            let reached = stopper.reached(&film, s.seconds);
+            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: Some(reached) })
         }
     }
 }
@@ -290,10 +347,18 @@ fn run_gpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<
             let device = format!("gpu ({}{gpu_time}, {} dispatches)", ctx.device_label(), s.dispatches);
             Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None, reached: None })
         }
-        (Integrator::Photon, _) => {
+        (Integrator::Photon, None) => {
             let (film, s) = render_photon_gpu(ctx, scene, &desc.photons, &|n| bar.inc(n))?;
             let device = format!("gpu ({})", ctx.device_label());
             Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: None })
+        }
+        (Integrator::Photon, Some(rule)) => {
+            let settings = PhotonSettings { passes: rule.max_spp, ..desc.photons.clone() };
+            let mut stopper = PhotonStopper::new(rule);
+            let (film, s) = render_photon_gpu_with(ctx, scene, &settings, &|n| bar.inc(n), Some(&mut |k, f: &Film| stopper.check(k, f)))?;
+            let reached = stopper.reached(&film, s.seconds);
+            let device = format!("gpu ({})", ctx.device_label());
+            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: Some(reached) })
         }
     }
 }
@@ -408,11 +473,15 @@ pub fn render(args: RenderArgs) -> i32 {
     // same bits as one pass), so that --time, --until-error and Ctrl-C can
     // stop it; shards render their exact range.
     let open_ended = args.time.is_some() || args.until_error.is_some();
-    let stop = (plan.is_none() && desc.render.integrator == Integrator::Path).then(|| StopRule {
-        max_spp: if open_ended && args.spp.is_none() { MAX_SPP } else { desc.render.spp },
-        seconds: args.time,
-        rel_mse: args.until_error,
-    });
+    // The photon integrator stops after whole passes; its `max_spp` is
+    // the number of passes.
+    let most = match desc.render.integrator {
+        Integrator::Path if open_ended && args.spp.is_none() => MAX_SPP,
+        Integrator::Path => desc.render.spp,
+        Integrator::Photon if open_ended && args.passes.is_none() => (MAX_SPP / desc.photons.gather_rays.max(1)).clamp(1, 65536),
+        Integrator::Photon => desc.photons.passes,
+    };
+    let stop = plan.is_none().then_some(StopRule { max_spp: most, seconds: args.time, rel_mse: args.until_error });
     liar_gpu::progressive::set_cancellable(stop.is_some());
     // Ctrl-C or SIGTERM: a progressive render stops after the chunk in
     // progress and writes what it has (exit 130); anything else, or a
@@ -492,13 +561,11 @@ pub fn render(args: RenderArgs) -> i32 {
     let outs: Vec<String> = outputs.iter().map(|p| p.display().to_string()).collect();
     let spp = r.reached.map_or(spp, |x| x.spp);
     if let Some(x) = r.reached.filter(|x| open_ended || x.reason == StopReason::Cancelled) {
-        eprintln!(
-            "stopped by {}: {} spp, estimated relMSE {:.3e} (the image's variance, not its bias), {:.2} s",
-            x.reason.describe(),
-            x.spp,
-            x.rel_mse,
-            x.seconds
-        );
+        let (what, noise) = match desc.render.integrator {
+            Integrator::Path => (format!("{} spp", x.spp), "the image's variance, not its bias"),
+            Integrator::Photon => (format!("{} passes ({} spp)", x.chunks, x.spp), "the spread between passes, not the bias of the radius"),
+        };
+        eprintln!("stopped by {}: {what}, estimated relMSE {:.3e} ({noise}), {:.2} s", x.reason.describe(), x.rel_mse, x.seconds);
     }
     eprintln!(
         "{w}x{h}, {spp} spp, {:.2} s wall on {}: {:.3} M samples/s, {:.3} M rays/s -> {}",

@@ -136,10 +136,24 @@ pub fn render_photon_cpu(
     threads: Option<usize>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Film, PhotonStats), String> {
+    render_photon_cpu_with(scene, settings, threads, progress, None)
+}
+
+/// [`render_photon_cpu`], with `after_pass(passes done, image so far)`
+/// called after every pass: returning true stops there (`--time`,
+/// `--until-error`, Ctrl-C). The passes' radii depend on the pass index
+/// alone, so stopping after K passes gives the image of `passes = K`.
+pub fn render_photon_cpu_with(
+    scene: &SceneData,
+    settings: &PhotonSettings,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64) + Sync),
+    mut after_pass: Option<&mut dyn FnMut(u32, &Film) -> bool>,
+) -> Result<(Film, PhotonStats), String> {
     let pool = thread_pool(threads)?;
     let start = Instant::now();
     let g = settings.gather_rays;
-    let mut acc = Accum::new(scene.frame.width, scene.frame.height, 0, settings.passes * g);
+    let mut acc = Accum::new(scene.frame.width, scene.frame.height, 0, 0);
     let mut stats = PhotonStats::default();
     for pass in 0..settings.passes {
         let mut st = PassStats::default();
@@ -150,6 +164,12 @@ pub fn render_photon_cpu(
         st.gather_seconds = t.elapsed().as_secs_f64();
         stats.rays += rays + photon_rays;
         stats.passes.push(st);
+        acc.sample_end = (pass + 1) * g;
+        if let Some(f) = after_pass.as_mut() {
+            if f(pass + 1, &acc.to_film()) {
+                break;
+            }
+        }
     }
     let film = acc.to_film();
     let (w, h) = (scene.frame.width as u64, scene.frame.height as u64);

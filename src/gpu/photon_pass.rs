@@ -248,10 +248,24 @@ impl<'a> GpuPhotonMapper<'a> {
 /// Renders all passes. `PhotonStats::seconds` counts the passes, not the
 /// shader compilation and scene upload before them (as for the path pass).
 pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonSettings, progress: &dyn Fn(u64)) -> Result<(Film, PhotonStats), GpuError> {
+    render_photon_gpu_with(ctx, scene, settings, progress, None)
+}
+
+/// [`render_photon_gpu`] with a stop after any pass, as
+/// `cpu::photon::render_photon_cpu_with` (the film is read back after
+/// every pass only when `after_pass` is given).
+pub fn render_photon_gpu_with(
+    ctx: &GpuContext,
+    scene: &SceneData,
+    settings: &PhotonSettings,
+    progress: &dyn Fn(u64),
+    mut after_pass: Option<&mut dyn FnMut(u32, &Film) -> bool>,
+) -> Result<(Film, PhotonStats), GpuError> {
     let mut mapper = GpuPhotonMapper::new(ctx, scene, settings)?;
     let start = Instant::now();
     let mut stats = PhotonStats::default();
     let g = settings.gather_rays;
+    let mut done = 0;
     for pass in 0..settings.passes {
         let mut st = PassStats::default();
         let mut params = pass_params(scene, settings, pass);
@@ -260,8 +274,14 @@ pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonS
         mapper.gather(pass * g, g, progress)?;
         st.gather_seconds = t.elapsed().as_secs_f64();
         stats.passes.push(st);
+        done = pass + 1;
+        if let Some(f) = after_pass.as_mut() {
+            if f(done, &mapper.read_film(done * g)?.0) {
+                break;
+            }
+        }
     }
-    let spp = settings.passes * g;
+    let spp = done * g;
     let (film, rays) = mapper.read_film(spp)?;
     stats.rays += rays;
     stats.samples = scene.frame.width as u64 * scene.frame.height as u64 * spp as u64;

@@ -145,3 +145,55 @@ fn write_plain_exr(path: &std::path::Path, film: &liar_gpu::film::Film) {
     let (w, h) = (film.width as usize, film.height as usize);
     write_rgb_file(path, w, h, |_, _| (0.5f32, 0.5f32, 0.5f32)).unwrap();
 }
+
+/// The photon integrator stops after whole passes, at the image of
+/// `--passes N` for the N reached, on both backends.
+#[test]
+fn the_photon_mapper_stops_on_error_or_time_at_the_image_of_its_passes() {
+    let scene = small_box("photon_stop");
+    let common = ["--integrator", "photon", "--photons", "20000", "--gather-rays", "4"];
+    let passes_of = |err: &str| -> u32 {
+        let at = err.find(" passes (").unwrap_or_else(|| panic!("{err}"));
+        err[..at].rsplit(' ').next().unwrap().parse().unwrap()
+    };
+    let mut backends = vec![("cpu", "--until-error", "0.01")];
+    if crate::gpu::gpu().is_some() {
+        backends.push(("gpu", "--time", "2"));
+    }
+    for (backend, flag, value) in backends {
+        let (a, b) = (output_dir().join(format!("photon_stop_{backend}.exr")), output_dir().join(format!("photon_stop_{backend}_n.exr")));
+        let mut args = vec!["render", s(&scene), "--backend", backend, flag, value, "-o", s(&a)];
+        args.extend(common);
+        let (code, err) = cli(&args, &[]);
+        assert_eq!(code, Some(0), "{err}");
+        assert!(err.contains("stopped by the") && err.contains("spread between passes"), "{err}");
+        let n = passes_of(&err);
+        let ns = n.to_string();
+        let mut args = vec!["render", s(&scene), "--backend", backend, "--passes", &ns, "-o", s(&b)];
+        args.extend(common);
+        let (code, err) = cli(&args, &[]);
+        assert_eq!(code, Some(0), "{err}");
+        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "{backend}: stopped after {n} passes is not --passes {n}");
+    }
+}
+
+#[test]
+fn converge_writes_the_csv_and_the_plot_with_path_and_photon_rows() {
+    let scene = small_box("converge");
+    let dir = output_dir().join("converge_cli");
+    let _ = std::fs::remove_dir_all(&dir);
+    let (code, out) = cli(&["converge", s(&scene), "--backend", "cpu", "--budget", "8", "--crop", "8:24,8:24", "-o", s(&dir)], &[]);
+    assert_eq!(code, Some(0), "{out}");
+    let csv = std::fs::read_to_string(dir.join("converge.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert!(rows.iter().any(|r| r.starts_with("path,cpu,")) && rows.iter().any(|r| r.starts_with("photon,cpu,")), "{csv}");
+    assert!(rows.iter().any(|r| r.contains("4x photons")), "{csv}");
+    assert_eq!(csv.lines().next().unwrap(), liar_gpu::converge::CSV_HEADER);
+    let svg = std::fs::read_to_string(dir.join("converge.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("relMSE") && svg.contains("seconds"), "not the plot");
+    assert!(dir.join("reference.exr").exists());
+    assert!(out.contains("slope of path tracer, cpu") && out.contains("relMSE 0.1:"), "{out}");
+    // The path tracer's error falls with its samples.
+    let rel: Vec<f64> = rows.iter().filter(|r| r.starts_with("path,")).map(|r| r.split(',').nth(16).unwrap().parse().unwrap()).collect();
+    assert!(rel.len() >= 2 && rel.windows(2).all(|w| w[1] < w[0]), "{rel:?}");
+}

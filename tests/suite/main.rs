@@ -1,6 +1,7 @@
 //! One integration-test binary (one link of wgpu for all of them).
 
 mod cli_render;
+mod cli_stops;
 mod common;
 
 mod bvh;
@@ -12,8 +13,10 @@ mod chi2;
 mod cpu_render;
 mod envmap;
 mod exr_roundtrip;
+mod explain;
 mod farm;
 mod gpu;
+mod hard_cases;
 mod layout;
 mod lights;
 mod materials;
