@@ -53,7 +53,34 @@ pub fn write_exr(path: &Path, film: &Film) -> std::result::Result<(), String> {
 /// Reads an EXR written by [`write_exr`] (or any RGB EXR): mean RGB, and the
 /// variance of the mean where present.
 pub fn read_exr(path: &Path) -> std::result::Result<(u32, u32, Vec<[f32; 3]>, Option<Vec<[f32; 3]>>), String> {
-    let img = read_all_flat_layers_from_file(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let bytes = crate::scene::mesh_file::read_input(path, "image")?;
+    exr_from_bytes(&bytes).map_err(|e| format!("cannot read `{}`: {e}", path.display()))
+}
+
+/// The most texels an image liar-gpu reads may have (an 8192 × 8192 map):
+/// larger headers are refused before anything is allocated for them.
+pub const MAX_IMAGE_TEXELS: u64 = 1 << 26;
+
+/// [`read_exr`] of bytes. The header's size is checked against
+/// [`MAX_IMAGE_TEXELS`] before the pixels are decoded.
+pub fn exr_from_bytes(bytes: &[u8]) -> std::result::Result<(u32, u32, Vec<[f32; 3]>, Option<Vec<[f32; 3]>>), String> {
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(|e| e.to_string())?;
+    let header = meta.headers.first().ok_or("EXR has no layer")?;
+    let size = header.layer_size;
+    let texels = size.width() as u64 * size.height() as u64;
+    let channels = header.channels.list.len() as u64;
+    if texels > MAX_IMAGE_TEXELS || texels.saturating_mul(channels) > 8 * MAX_IMAGE_TEXELS || meta.headers.len() > 64 {
+        return Err(format!("the EXR is {}x{} with {channels} channels in {} layers, more than liar-gpu reads ({MAX_IMAGE_TEXELS} texels)", size.width(), size.height(), meta.headers.len()));
+    }
+    let img = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .non_parallel()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| e.to_string())?;
     let layer = img.layer_data.first().ok_or("EXR has no layer")?;
     let (w, h) = (layer.size.width(), layer.size.height());
     let get = |name: &str| -> Option<Vec<f32>> {

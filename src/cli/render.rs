@@ -188,6 +188,25 @@ fn locate_output(scene: &Path, path: &Path, message: &str) -> Option<String> {
     Some(e.to_string())
 }
 
+/// Refuses a scene whose buffers and film the host cannot hold, before
+/// building them (its meshes are read by now: each was checked as it was).
+fn check_memory(desc: &SceneDesc) -> Result<(), String> {
+    use liar_gpu::limits::{check, human, BYTES_PER_PIXEL, BYTES_PER_TRIANGLE};
+    use liar_gpu::scene::Geometry;
+    let tris = |shapes: &[liar_gpu::scene::ShapeDesc]| -> u64 {
+        shapes.iter().map(|s| if let Geometry::Triangles { indices, .. } = &s.geometry { indices.len() as u64 } else { 1 }).sum()
+    };
+    let triangles = tris(&desc.shapes) + desc.objects.iter().map(|(_, s)| tris(s)).sum::<u64>();
+    let pixels = desc.camera.width as u64 * desc.camera.height as u64;
+    let photons = if desc.render.integrator == Integrator::Photon {
+        desc.photons.count as u64 * liar_gpu::plan::PHOTON_STORES_PER_PATH * liar_gpu::gpu::photon_buffers::PHOTON_BYTES * 3
+    } else {
+        0
+    };
+    let need = triangles * BYTES_PER_TRIANGLE + pixels * BYTES_PER_PIXEL + photons;
+    check(&format!("rendering it ({triangles} triangles: {}; {}x{} pixels: {}; photons: {})", human(triangles * BYTES_PER_TRIANGLE), desc.camera.width, desc.camera.height, human(pixels * BYTES_PER_PIXEL), human(photons)), need)
+}
+
 /// Refuses an output that cannot be written, before any rendering.
 fn check_writable(path: &Path) -> Result<(), String> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
@@ -430,6 +449,10 @@ pub fn render(args: RenderArgs) -> i32 {
         eprintln!("note: --spp does not apply to the photon integrator: it takes passes × gather rays samples per pixel (--passes, --gather-rays)");
     }
     let filter = adapter_filter(args.adapter.as_deref());
+    if let Err(e) = check_memory(&desc) {
+        eprintln!("error: `{}`: {e}", args.scene.display());
+        return 2;
+    }
     if let Some(format) = args.explain {
         let scene = build_scene(&desc);
         let source = std::fs::read_to_string(&args.scene).unwrap_or_default();

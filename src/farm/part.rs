@@ -161,7 +161,7 @@ impl<'a> Reader<'a> {
 
 /// Reads and checks a part file. Errors say what is wrong with it.
 pub fn read_part(path: &Path) -> Result<Part, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let bytes = crate::scene::mesh_file::read_input(path, "part file")?;
     decode(&bytes).map_err(|e| format!("`{}`: {e}", path.display()))
 }
 

@@ -34,18 +34,31 @@ pub const MAPPING_PROBE: u32 = 1;
 /// Reads a Radiance `.hdr` or an OpenEXR `.exr` as linear RGB, row 0 at the top.
 pub fn load_env_image(path: &std::path::Path) -> Result<(u32, u32, Vec<[f32; 3]>), String> {
     let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
-    match ext.as_deref() {
-        Some("hdr") => {
-            let img = image::open(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?.into_rgb32f();
-            let (w, h) = img.dimensions();
-            Ok((w, h, img.pixels().map(|p| p.0).collect()))
-        }
-        Some("exr") => {
-            let (w, h, rgb, _) = crate::image_io::read_exr(path)?;
-            Ok((w, h, rgb))
-        }
-        _ => Err(format!("`{}`: an environment map must be a .hdr (Radiance) or .exr file", path.display())),
+    let hdr = match ext.as_deref() {
+        Some("hdr") => true,
+        Some("exr") => false,
+        _ => return Err(format!("`{}`: an environment map must be a .hdr (Radiance) or .exr file", path.display())),
+    };
+    let bytes = crate::scene::mesh_file::read_input(path, "environment map")?;
+    env_image_from_bytes(&bytes, hdr).map_err(|e| format!("cannot read `{}`: {e}", path.display()))
+}
+
+/// [`load_env_image`] of bytes (`hdr`: Radiance, else OpenEXR); the size
+/// in the header is checked against `image_io::MAX_IMAGE_TEXELS` before
+/// the pixels are decoded.
+pub fn env_image_from_bytes(bytes: &[u8], hdr: bool) -> Result<(u32, u32, Vec<[f32; 3]>), String> {
+    if !hdr {
+        let (w, h, rgb, _) = crate::image_io::exr_from_bytes(bytes)?;
+        return Ok((w, h, rgb));
     }
+    use image::ImageDecoder;
+    let decoder = image::codecs::hdr::HdrDecoder::new(std::io::Cursor::new(bytes)).map_err(|e| e.to_string())?;
+    let (w, h) = decoder.dimensions();
+    if w as u64 * h as u64 > crate::image_io::MAX_IMAGE_TEXELS {
+        return Err(format!("the map is {w}x{h}, more than the {} texels liar-gpu reads", crate::image_io::MAX_IMAGE_TEXELS));
+    }
+    let img = image::DynamicImage::from_decoder(decoder).map_err(|e| e.to_string())?.into_rgb32f();
+    Ok((w, h, img.pixels().map(|p| p.0).collect()))
 }
 
 /// Solid angle per unit image area at image position (x, y) ∈ [0, 1]²

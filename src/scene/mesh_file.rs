@@ -17,18 +17,46 @@ pub struct MeshData {
     pub uvs: Option<Vec<[f32; 2]>>,
 }
 
+/// The largest input file liar-gpu reads (a mesh, a map, a part), bytes.
+pub const MAX_INPUT_BYTES: u64 = 16 << 30;
+
+/// Reads a regular file of at most [`MAX_INPUT_BYTES`]: not a device, a
+/// pipe or a directory (`/dev/zero` would never end), so that a scene
+/// naming one gets an error instead of a hang.
+pub fn read_input(path: &Path, what: &str) -> Result<Vec<u8>, String> {
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {what} `{}`: {e}", path.display()))?;
+    if !meta.is_file() {
+        return Err(format!("cannot read {what} `{}`: not a regular file", path.display()));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(format!("{what} `{}` is {} bytes, more than the {} bytes liar-gpu reads", path.display(), meta.len(), MAX_INPUT_BYTES));
+    }
+    // Never more than the size the file reports (+1 to notice growth):
+    // files in /proc report 0 and could otherwise be read without end.
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(meta.len() + 1).read_to_end(&mut bytes))
+        .map_err(|e| format!("cannot read {what} `{}`: {e}", path.display()))?;
+    Ok(bytes)
+}
+
 /// Loads a mesh; the error is one line naming the file (and line for PLY).
 pub fn load_mesh(path: &Path) -> Result<MeshData, String> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let mesh = match ext.as_str() {
-        "ply" => {
-            let bytes = std::fs::read(path).map_err(|e| format!("cannot read mesh file `{}`: {e}", path.display()))?;
-            parse_ply(&bytes).map_err(|e| format!("{}: {e}", path.display()))?
-        }
-        "obj" => load_obj(path)?,
-        _ => return Err(format!("unsupported mesh format `{}` (expected .ply or .obj)", path.display())),
-    };
+    if ext != "ply" && ext != "obj" {
+        return Err(format!("unsupported mesh format `{}` (expected .ply or .obj)", path.display()));
+    }
+    let bytes = read_input(path, "mesh file")?;
+    let mesh = if ext == "ply" { parse_ply(&bytes) } else { parse_obj(&bytes) }.map_err(|e| format!("{}: {e}", path.display()))?;
     validate(&mesh).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(mesh)
+}
+
+/// [`load_mesh`] of bytes (the fuzz targets' entry): parse and validate.
+pub fn mesh_from_bytes(bytes: &[u8], ply: bool) -> Result<MeshData, String> {
+    let mesh = if ply { parse_ply(bytes) } else { parse_obj(bytes) }?;
+    validate(&mesh)?;
     Ok(mesh)
 }
 
@@ -59,10 +87,12 @@ fn validate(mesh: &MeshData) -> Result<(), String> {
     Ok(())
 }
 
-fn load_obj(path: &Path) -> Result<MeshData, String> {
+/// An OBJ's triangles (its `mtllib` is not read: materials come from the scene).
+pub fn parse_obj(bytes: &[u8]) -> Result<MeshData, String> {
     // One index per vertex (tobj splits vertices whose normals differ).
     let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-    let (models, _) = tobj::load_obj(path, &opts).map_err(|e| format!("cannot read mesh file `{}`: {e}", path.display()))?;
+    let mut reader = std::io::BufReader::new(bytes);
+    let (models, _) = tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed)).map_err(|e| format!("cannot read the OBJ: {e}"))?;
     let mut mesh = MeshData { positions: Vec::new(), indices: Vec::new(), normals: None, uvs: None };
     let all_normals = !models.is_empty() && models.iter().all(|m| m.mesh.normals.len() == m.mesh.positions.len());
     let all_uvs = !models.is_empty() && models.iter().all(|m| 3 * m.mesh.texcoords.len() == 2 * m.mesh.positions.len() && !m.mesh.texcoords.is_empty());

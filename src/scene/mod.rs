@@ -173,7 +173,7 @@ pub struct SceneDesc {
 
 /// Reads and parses a scene file.
 pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
-    let source = std::fs::read(path).map_err(|e| SceneError::file(path, format!("cannot read scene file: {e}")))?;
+    let source = mesh_file::read_input(path, "scene file").map_err(|e| SceneError::file(path, e))?;
     let source = String::from_utf8(source).map_err(|e| {
         let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
         let at = e.utf8_error().valid_up_to();

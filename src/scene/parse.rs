@@ -687,6 +687,10 @@ fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<(
     if out > MAX_SUBDIVIDED_TRIANGLES {
         return err(st.get("levels").unwrap().span(), format!("{levels} levels make {out} triangles of {}", data.indices.len()), format!("fewer levels: at most {MAX_SUBDIVIDED_TRIANGLES} triangles per mesh"));
     }
+    // Refused before subdividing when the machine cannot hold the result.
+    if let Err(e) = crate::limits::check(&format!("{levels} levels of subdivision ({out} triangles)"), out * crate::limits::BYTES_PER_TRIANGLE) {
+        return err(st.get("levels").unwrap().span(), e, "fewer levels");
+    }
     let file_normals = data.normals;
     let file_uvs = data.uvs;
     let mut m = SubdivMesh { positions: data.positions, triangles: data.indices, creases: Default::default(), corners: Default::default(), boundary: Boundary::EdgeOnly };
@@ -694,7 +698,9 @@ fn subdivide_mesh(t: &Table, sv: &Value, dir: &Path, data: MeshData) -> Result<(
     if let Some(f) = t.get("file") {
         let name = super::reader::string(f, "file")?;
         if name.get_ref().to_ascii_lowercase().ends_with(".obj") {
-            let text = std::fs::read_to_string(dir.join(name.get_ref())).map_err(|e| SpanError { span: f.span(), message: format!("cannot read `{}`: {e}", name.get_ref()), expected: None })?;
+            let text = super::mesh_file::read_input(&dir.join(name.get_ref()), "mesh file")
+                .and_then(|b| String::from_utf8(b).map_err(|_| format!("`{}` is not UTF-8 text", name.get_ref())))
+                .map_err(|e| SpanError { span: f.span(), message: e, expected: None })?;
             m = read_obj_with_tags(&text).map_err(|e| SpanError { span: f.span(), message: format!("{}: {e}", name.get_ref()), expected: Some("a triangle mesh for Loop subdivision".into()) })?;
         }
     }

@@ -113,3 +113,106 @@ fn the_photon_mapper_renders_the_same_at_any_scale() {
         assert!(((a - b) / b).abs() < 0.03, "photon mapper at scale {s:e}: mean {a:.5} vs {b:.5} at scale 1");
     }
 }
+
+/// A floor under a quad light, with `extra` shapes, at 16 × 16.
+fn lit_floor(extra: &str, render: &str) -> String {
+    format!(
+        "[camera]\nposition = [0, 1, 4]\nlook_at = [0, 0, 0]\nresolution = [16, 16]\n[render]\nspp = 16\n{render}\n\
+         [materials.w]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n\
+         [materials.glass]\ntype = \"dielectric\"\nior = 1.5\n\
+         [[shapes]]\ntype = \"quad\"\nmaterial = \"w\"\nvertices = [[-3, 0, 3], [3, 0, 3], [3, 0, -3], [-3, 0, -3]]\n\
+         [[shapes]]\ntype = \"quad\"\nmaterial = \"w\"\nvertices = [[-0.5, 3, -0.5], [0.5, 3, -0.5], [0.5, 3, 0.5], [-0.5, 3, 0.5]]\nemission = [10, 10, 10]\n{extra}"
+    )
+}
+
+/// Renders `toml` with the path tracer on the CPU and (when there is one)
+/// the GPU, and with the photon mapper on the CPU; every pixel must be
+/// finite and ≥ 0. Returns the CPU path-traced film.
+fn all_finite(name: &str, toml: &str) -> Film {
+    let desc = scene_from_str(&format!("{name}.toml"), toml);
+    let scene = liar_gpu::scene_data::build_scene(&desc);
+    let spp = desc.render.spp;
+    let cpu = render_cpu(&scene, spp, 2);
+    assert!(cpu.all_finite_non_negative(), "{name}: the CPU path tracer made a non-finite or negative pixel");
+    if let Some(ctx) = gpu() {
+        let g = render_gpu(ctx, &scene, 0, spp, &|_| {}).unwrap().0;
+        assert!(g.all_finite_non_negative(), "{name}: the GPU path tracer made a non-finite or negative pixel");
+    }
+    let settings = PhotonSettings { count: 5_000, passes: 1, gather_rays: 4, ..desc.photons.clone() };
+    let pm = render_photon_cpu(&scene, &settings, Some(2), &|_| {}).unwrap().0;
+    assert!(pm.all_finite_non_negative(), "{name}: the photon mapper made a non-finite or negative pixel");
+    cpu
+}
+
+#[test]
+fn degenerate_triangles_render_finite() {
+    // A zero-area triangle, one with coincident vertices, and a sliver.
+    let mesh = "[[shapes]]\ntype = \"mesh\"\nmaterial = \"w\"\nvertices = [[0, 0.5, 0], [1, 0.5, 0], [2, 0.5, 0], [0, 1, 0], [0, 1, 0], [1e-7, 1, 1e-7], [0.5, 1, 0.5]]\nindices = [[0, 1, 2], [3, 4, 5], [3, 5, 6]]\n";
+    all_finite("degenerate", &lit_floor(mesh, ""));
+}
+
+#[test]
+fn max_depth_one_shows_only_emitters_and_1024_stays_finite() {
+    let one = all_finite("depth_1", &lit_floor("", "max_depth = 1"));
+    // Only the light's own pixels (if any are seen) are lit: the floor is black.
+    let floor_pixel = one.mean()[(15 * 16 + 8) as usize];
+    assert_eq!(floor_pixel, [0.0; 3], "max_depth 1 lit the floor");
+    all_finite("depth_1024", &lit_floor("", "max_depth = 1024"));
+}
+
+#[test]
+fn a_camera_inside_a_closed_mesh_sees_nothing_of_a_light_outside() {
+    let cube = "[[shapes]]\ntype = \"cube\"\nmaterial = \"w\"\ntransform = { scale = 0.5, translate = [0, 1, 4] }\n";
+    let film = all_finite("inside", &lit_floor(cube, ""));
+    assert!(film.mean().iter().all(|p| *p == [0.0; 3]), "light leaked into a closed cube");
+}
+
+#[test]
+fn a_light_inside_glass_renders_finite() {
+    let lamp = "[[shapes]]\ntype = \"sphere\"\nmaterial = \"w\"\ncenter = [0, 1, 0]\nradius = 0.1\nemission = [50, 50, 50]\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"glass\"\ncenter = [0, 1, 0]\nradius = 0.5\n";
+    all_finite("lamp_in_glass", &lit_floor(lamp, ""));
+}
+
+#[test]
+fn csg_operands_that_share_a_face_render_finite() {
+    let csg = "[[shapes]]\ntype = \"csg\"\nop = \"union\"\nmaterial = \"glass\"\na = { type = \"cube\", transform = { scale = 0.3, translate = [-0.3, 0.3, 0] } }\nb = { type = \"cube\", transform = { scale = 0.3, translate = [0.3, 0.3, 0] } }\n\
+               [[shapes]]\ntype = \"csg\"\nop = \"difference\"\nmaterial = \"w\"\na = { type = \"cube\", transform = { scale = 0.3, translate = [0, 0.3, 1] } }\nb = { type = \"cube\", transform = { scale = [0.3, 0.3, 0.15], translate = [0, 0.3, 1.15] } }\n";
+    all_finite("csg_shared_face", &lit_floor(csg, ""));
+}
+
+#[test]
+fn photon_radii_from_tiny_to_huge_render_finite() {
+    let (_, scene) = cornell_at(1.0, 16, 1, 4);
+    for radius in [1e-6, 1e3] {
+        let s = PhotonSettings { count: 5_000, passes: 2, gather_rays: 4, radius: Some(radius), ..Default::default() };
+        let film = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+        assert!(film.all_finite_non_negative(), "radius {radius}");
+    }
+}
+
+/// A sun of one texel, 1e6 times the sky, above a white floor: next-event
+/// estimation finds it through the map's importance sampling, so no pixel
+/// of the floor is a firefly: each stays within 4× the floor's mean.
+#[test]
+fn a_tiny_bright_sun_in_an_environment_map_makes_no_fireflies() {
+    let (w, h) = (64u32, 32u32);
+    let mut film = Film::new(w, h);
+    film.spp = 1;
+    for (i, p) in film.sum.iter_mut().enumerate() {
+        let (x, y) = (i as u32 % w, i as u32 / w);
+        let v = if (x, y) == (16, 5) { 1e6 } else { 1.0 };
+        *p = [v, v, v, 0.0];
+    }
+    let map = output_dir().join("tiny_sun.exr");
+    liar_gpu::image_io::write_exr(&map, &film).unwrap();
+    let toml = format!(
+        "[camera]\nposition = [0, 3, 0.01]\nlook_at = [0, 0, 0]\nfov = 30\nresolution = [16, 16]\n[render]\nspp = 64\n[sky]\nmap = \"{}\"\n\
+         [materials.w]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"w\"\nvertices = [[-3, 0, 3], [3, 0, 3], [3, 0, -3], [-3, 0, -3]]\n",
+        map.display()
+    );
+    let floor = all_finite("tiny_sun", &toml);
+    let lum: Vec<f64> = floor.mean().iter().map(|p| liar_gpu::scene_data::luminance(*p) as f64).collect();
+    let mean = lum.iter().sum::<f64>() / lum.len() as f64;
+    let max = lum.iter().cloned().fold(0.0, f64::max);
+    assert!(mean > 0.0 && max <= 4.0 * mean, "firefly: max {max} against a mean of {mean}");
+}

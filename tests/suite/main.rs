@@ -15,6 +15,7 @@ mod envmap;
 mod exr_roundtrip;
 mod explain;
 mod farm;
+mod fuzz_corpus;
 mod gpu;
 mod hard_cases;
 mod layout;

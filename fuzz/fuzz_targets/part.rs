@@ -1,0 +1,8 @@
+//! Fuzz target `part`: bytes into liar_gpu::fuzzing::part, which must return
+//! (Ok or an error) without a panic, a hang or an allocation beyond the
+//! readers' caps.
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let _ = liar_gpu::fuzzing::part(data);
+});
