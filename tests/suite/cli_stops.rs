@@ -197,3 +197,38 @@ fn converge_writes_the_csv_and_the_plot_with_path_and_photon_rows() {
     let rel: Vec<f64> = rows.iter().filter(|r| r.starts_with("path,")).map(|r| r.split(',').nth(16).unwrap().parse().unwrap()).collect();
     assert!(rel.len() >= 2 && rel.windows(2).all(|w| w[1] < w[0]), "{rel:?}");
 }
+
+#[test]
+fn a_scene_the_host_cannot_hold_is_refused_with_the_numbers() {
+    let scene = small_box("too_big");
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu"], &[("LIAR_MEMORY_LIMIT", "100000")]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("needs about") && err.contains("available") && err.contains("97.7 KiB"), "{err}");
+    // Subdivision is refused before it subdivides.
+    let sub = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[sky]\nradiance = [1, 1, 1]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"cube\"\nmaterial = \"m\"\n[[shapes]]\ntype = \"mesh\"\nmaterial = \"m\"\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]\nindices = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]\nsubdivision = { levels = 10 }\n";
+    let path = output_dir().join("too_many_levels.toml");
+    std::fs::write(&path, sub).unwrap();
+    let (code, err) = cli(&["render", s(&path), "--backend", "cpu"], &[("LIAR_MEMORY_LIMIT", "100000000")]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("10 levels of subdivision (4194304 triangles) needs about") && err.contains("too_many_levels.toml:"), "{err}");
+}
+
+/// `--until-error E` stops where the image's error against an independent
+/// reference (Mitsuba 3, 16 384 spp) is close to E: the estimate is the
+/// variance, and the path tracer's bias is nil.
+#[test]
+fn until_error_reaches_about_that_error_against_an_independent_reference() {
+    let text = std::fs::read_to_string(repo().join("scenes/cornell_box.toml")).unwrap().replace("resolution = [256, 256]", "resolution = [64, 64]");
+    let scene = output_dir().join("until_error_64.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = output_dir().join("until_error_64.exr");
+    let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--until-error", "0.002", "-o", s(&out)], &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let (_, _, mean, _) = read_exr(&out).unwrap();
+    let refp = repo().join("tests/references/cornell_box_64.exr");
+    let (_, _, rmean, rvar) = read_exr(&refp).unwrap();
+    let reference = liar_gpu::stats::Estimate { width: 64, height: 64, spp: read_exr_spp(&refp).unwrap(), mean: rmean, var_of_mean: rvar.unwrap() };
+    let m = liar_gpu::converge::metrics(&mean, &reference, None);
+    eprintln!("--until-error 0.002: relMSE {:.4} against the reference ({err})", m.rel_mse);
+    assert!((0.001..0.003).contains(&m.rel_mse), "relMSE {} against the reference, asked for 0.002", m.rel_mse);
+}
