@@ -48,6 +48,10 @@ pub struct ConvergeArgs {
     /// Output directory (converge.csv, converge.svg, reference.exr).
     #[arg(short, long, default_value = "converge")]
     output: PathBuf,
+    /// Render at N × N instead of the scene's resolution (e.g. 64, to use
+    /// the Mitsuba references in tests/references/).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    size: Option<u32>,
     /// CPU worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -142,7 +146,11 @@ pub fn converge(args: ConvergeArgs) -> i32 {
 
 fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
     let user = |e: String| (2, format!("error: {e}"));
-    let desc = load_scene(&args.scene).map_err(|e| (2, e.to_string()))?;
+    let mut desc = load_scene(&args.scene).map_err(|e| (2, e.to_string()))?;
+    if let Some(n) = args.size {
+        desc.camera.width = n;
+        desc.camera.height = n;
+    }
     let scene = build_scene(&desc);
     let (w, h) = (scene.frame.width, scene.frame.height);
     if let Some(c) = args.crop {
@@ -285,7 +293,11 @@ fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
     std::fs::write(&csv, to_csv(&runs, &label)).map_err(|e| (1, format!("cannot write `{}`: {e}", csv.display())))?;
     let svg = args.output.join("converge.svg");
     let devices: Vec<String> = backends.iter().map(|b| format!("{}: {}", b.name, b.device)).collect();
-    let title = format!("{}: relMSE against time", args.scene.display());
+    let against = match &args.reference {
+        Some(p) => format!("against {}", p.display()),
+        None => "against a path-traced reference made here".into(),
+    };
+    let title = format!("{} at {w}x{h}: relMSE {against}", args.scene.display());
     plot::write_svg(&svg, &runs, floor, &title, &devices.join("; ")).map_err(|e| (1, e))?;
 
     println!("{label}");

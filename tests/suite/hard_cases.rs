@@ -141,6 +141,10 @@ fn all_finite(name: &str, toml: &str) -> Film {
     let settings = PhotonSettings { count: 5_000, passes: 1, gather_rays: 4, ..desc.photons.clone() };
     let pm = render_photon_cpu(&scene, &settings, Some(2), &|_| {}).unwrap().0;
     assert!(pm.all_finite_non_negative(), "{name}: the photon mapper made a non-finite or negative pixel");
+    if let Some(ctx) = gpu() {
+        let g = liar_gpu::gpu::photon_pass::render_photon_gpu(ctx, &scene, &settings, &|_| {}).unwrap().0;
+        assert!(g.all_finite_non_negative(), "{name}: the GPU photon mapper made a non-finite or negative pixel");
+    }
     cpu
 }
 
@@ -149,6 +153,34 @@ fn degenerate_triangles_render_finite() {
     // A zero-area triangle, one with coincident vertices, and a sliver.
     let mesh = "[[shapes]]\ntype = \"mesh\"\nmaterial = \"w\"\nvertices = [[0, 0.5, 0], [1, 0.5, 0], [2, 0.5, 0], [0, 1, 0], [0, 1, 0], [1e-7, 1, 1e-7], [0.5, 1, 0.5]]\nindices = [[0, 1, 2], [3, 4, 5], [3, 5, 6]]\n";
     all_finite("degenerate", &lit_floor(mesh, ""));
+    // Computed vertex normals of degenerate triangles: zero-length sums.
+    all_finite("degenerate_smooth", &lit_floor(&format!("{mesh}smooth = true\n"), ""));
+}
+
+/// A thin dielectric at grazing incidence, from both sides, for camera
+/// paths and photons: finite, unit directions, positive pdfs; a smooth
+/// dielectric from inside beyond the critical angle is in specular.rs.
+#[test]
+fn a_thin_dielectric_at_grazing_incidence_stays_finite() {
+    let desc = scene_from_str("thin.toml", &lit_floor("[materials.pane]\ntype = \"thin_dielectric\"\nior = 1.5\n[[shapes]]\ntype = \"quad\"\nmaterial = \"pane\"\nvertices = [[-1, 0.5, -1], [1, 0.5, -1], [1, 0.5, 1], [-1, 0.5, 1]]\n", ""));
+    let scene = liar_gpu::scene_data::build_scene(&desc);
+    let m = scene.materials.iter().find(|m| m.kind == liar_gpu::layout::tags::MATERIAL_THIN_DIELECTRIC).expect("the pane's material");
+    let n = glam::Vec3::Z;
+    for cos_o in [0.0f32, 1e-30, 1e-12, 1e-7, 1e-3, 0.5, 1.0] {
+        let wo = glam::Vec3::new((1.0 - cos_o * cos_o).max(0.0).sqrt(), 0.0, cos_o).normalize();
+        for front in [true, false] {
+            for u in [0.0, 0.5, 0.999_999] {
+                for radiance in [true, false] {
+                    let bs = liar_gpu::bsdf::bsdf_sample(m, n, glam::Vec3::X, wo, front, radiance, u, 0.5);
+                    assert!(bs.wi.is_finite() && bs.weight.is_finite() && bs.pdf.is_finite() && bs.pdf > 0.0, "cos {cos_o}: {bs:?}");
+                    // Up to rounding (a weight of 1 + 7e-6 was seen at cos 1e-3).
+                    assert!(bs.weight.max_element() <= 1.0 + 1e-4, "a thin pane created energy: {bs:?}");
+                    assert!((bs.wi.length() - 1.0).abs() < 1e-4);
+                }
+            }
+        }
+    }
+    all_finite("thin_pane", &lit_floor("[materials.pane]\ntype = \"thin_dielectric\"\nior = 1.5\n[[shapes]]\ntype = \"quad\"\nmaterial = \"pane\"\nvertices = [[-1, 0.5, -1], [1, 0.5, -1], [1, 0.5, 1], [-1, 0.5, 1]]\n", ""));
 }
 
 #[test]
