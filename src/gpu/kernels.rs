@@ -45,6 +45,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("tests/bsdf_test.wgsl", include_str!("../../shaders/tests/bsdf_test.wgsl")),
     ("tests/light_test.wgsl", include_str!("../../shaders/tests/light_test.wgsl")),
     ("tests/photon_lookup.wgsl", include_str!("../../shaders/tests/photon_lookup.wgsl")),
+    ("tests/ray_hits.wgsl", include_str!("../../shaders/tests/ray_hits.wgsl")),
 ];
 
 /// Kernels (composition roots) and their entry points.
@@ -72,9 +73,10 @@ pub const GRID_COPY: (&str, &str) = (GRID_BUILD, "grid_copy");
 pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_records");
 pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gather");
 pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
+pub const RAY_HITS: (&str, &str) = ("tests/ray_hits.wgsl", "ray_hits");
 pub const ALL: &[(&str, &str)] = &[
     PATH, RNG_TEST, PRIMARY_HITS, SURFACE_TEST, FUNCTIONS, BSDF_TEST, LIGHT_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
-    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP,
+    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP, RAY_HITS,
 ];
 
 /// The source of `path`: the embedded copy, or with `LIAR_SHADER_DIR` set

@@ -37,6 +37,16 @@ fn until_error_stops_at_the_image_of_the_spp_it_reached() {
     let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--spp", &spp.to_string(), "-o", s(&b)], &[]);
     assert_eq!(code, Some(0), "{err}");
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "--until-error's image is not --spp {spp}'s");
+    // The same on the GPU, through its reusable PathRenderer.
+    if crate::gpu::gpu().is_some() {
+        let (a, b) = (output_dir().join("until_error_gpu.exr"), output_dir().join("until_error_gpu_spp.exr"));
+        let (code, err) = cli(&["render", s(&scene), "--backend", "gpu", "--until-error", "0.01", "-o", s(&a)], &[]);
+        assert_eq!(code, Some(0), "{err}");
+        let spp = read_exr_spp(&a).unwrap();
+        let (code, err) = cli(&["render", s(&scene), "--backend", "gpu", "--spp", &spp.to_string(), "-o", s(&b)], &[]);
+        assert_eq!(code, Some(0), "{err}");
+        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "GPU: --until-error's image is not --spp {spp}'s");
+    }
 }
 
 #[test]

@@ -248,3 +248,82 @@ fn a_tiny_bright_sun_in_an_environment_map_makes_no_fireflies() {
     let max = lum.iter().cloned().fold(0.0, f64::max);
     assert!(mean > 0.0 && max <= 4.0 * mean, "firefly: max {max} against a mean of {mean}");
 }
+
+/// Traces `rays` (origin, direction, tmax) through the GPU's traversal
+/// (`shaders/tests/ray_hits.wgsl`); returns each hit's primitive.
+fn gpu_hits(ctx: &liar_gpu::gpu::GpuContext, scene: &liar_gpu::scene_data::SceneData, rays: &[(glam::Vec3, glam::Vec3, f32)]) -> Vec<u32> {
+    use liar_gpu::gpu::compose::Features;
+    use liar_gpu::gpu::path_pass::BoundKernel;
+    let bytes = rays.len() as u64 * 32;
+    let k = BoundKernel::new(ctx, scene, liar_gpu::gpu::kernels::RAY_HITS, &Features::of_scene(scene), bytes).unwrap();
+    let words: Vec<[f32; 4]> = rays.iter().flat_map(|(o, d, t)| [[o.x, o.y, o.z, *t], [d.x, d.y, d.z, 0.0]]).collect();
+    ctx.queue.write_buffer(&k.output, 0, bytemuck::cast_slice(&words));
+    let mut frame = scene.frame;
+    frame.width = rays.len() as u32;
+    frame.height = 1;
+    k.buffers.write_frame(ctx, &frame);
+    k.dispatch(ctx, ((rays.len() as u32).div_ceil(64), 1), None).unwrap();
+    let out = liar_gpu::gpu::readback::read_buffer(ctx, &k.output, bytes).unwrap();
+    let w: &[[u32; 4]] = bytemuck::cast_slice(&out);
+    (0..rays.len()).map(|i| w[2 * i][0]).collect()
+}
+
+/// A rotated box (12 triangles) at `scale`.
+fn closed_box(scale: f32) -> liar_gpu::scene_data::SceneData {
+    let toml = format!(
+        "[camera]\nposition = [0, 0, 10]\nlook_at = [0, 0, 0]\nresolution = [4, 4]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"cube\"\nmaterial = \"m\"\n\
+         transform = {{ scale = [{}, {}, {}], rotate = {{ axis = [1, 2, 3], angle = 37 }} }}\n",
+        scale,
+        scale * 0.7,
+        scale * 1.3
+    );
+    liar_gpu::scene_data::build_scene(&scene_from_str("box.toml", &toml))
+}
+
+/// The GPU twin of robustness.rs: from inside a closed box at 1e-3, 1 and
+/// 1e4, rays aimed exactly at its vertices and along its edges all hit it
+/// (zero escapes); rays spawned (spawn_ray, the twin of the kernels') from
+/// points on its faces out into the open never hit it again.
+#[test]
+fn on_the_gpu_no_ray_escapes_a_closed_mesh_and_none_hits_its_own_surface() {
+    use liar_gpu::rng::{rng_f32, rng_key};
+    let Some(ctx) = gpu() else { return };
+    for scale in [1e-3f32, 1.0, 1e4] {
+        let scene = closed_box(scale);
+        let mut inward = Vec::new();
+        let mut outward = Vec::new();
+        for (ti, t) in scene.triangles.iter().enumerate() {
+            let p = [glam::Vec3::from(t.p0), glam::Vec3::from(t.p1), glam::Vec3::from(t.p2)];
+            let mut targets = p.to_vec();
+            for (a, b) in [(0, 1), (1, 2), (2, 0)] {
+                for k in 1..8 {
+                    targets.push(p[a].lerp(p[b], k as f32 / 8.0));
+                }
+            }
+            for (i, target) in targets.iter().enumerate() {
+                for j in 0..4u32 {
+                    let key = rng_key(11, (ti * 64 + i) as u32, j);
+                    let o = (glam::Vec3::new(rng_f32(key, 0), rng_f32(key, 1), rng_f32(key, 2)) - 0.5) * 0.5 * scale;
+                    inward.push((o, (*target - o).normalize(), f32::MAX));
+                }
+            }
+            let n = liar_gpu::geometry::triangle::triangle_normal(t);
+            for j in 0..64u32 {
+                let key = rng_key(12, ti as u32, j);
+                let (b1, b2) = liar_gpu::sampling::uniform_triangle(rng_f32(key, 0), rng_f32(key, 1));
+                let x = liar_gpu::geometry::triangle::triangle_point(t, b1, b2);
+                let mut d = liar_gpu::sampling::uniform_sphere(rng_f32(key, 2), rng_f32(key, 3));
+                if d.dot(n) < 0.0 {
+                    d = -d;
+                }
+                let ray = liar_gpu::geometry::ray::spawn_ray(x, n, d, scene.frame.cam_pos[3]);
+                outward.push((ray.origin, ray.dir, f32::MAX));
+            }
+        }
+        let none = liar_gpu::layout::tags::NONE;
+        let escapes = gpu_hits(ctx, &scene, &inward).iter().filter(|&&p| p == none).count();
+        assert_eq!(escapes, 0, "scale {scale}: {escapes} of {} rays aimed at vertices and edges escaped on the GPU", inward.len());
+        let self_hits = gpu_hits(ctx, &scene, &outward).iter().filter(|&&p| p != none).count();
+        assert_eq!(self_hits, 0, "scale {scale}: {self_hits} of {} spawned rays hit the box again on the GPU", outward.len());
+    }
+}
