@@ -99,7 +99,26 @@ def report(code_dir, ips_path):
     outer = max((s for s, n in sizes.items() if n >= 3), default=None)
     print(f"{total} samples, {sum(samples.values())} in the dumped JIT code")
     if outer is None:
-        print("no kernel copies found")
+        # Mesa 25's llvmpipe maps fewer copies: no loop repeats three
+        # times. Report the sampled code as it is, by loop and by kind.
+        print("no repeated kernel copies (as on Mesa 25): the samples unfolded")
+        n_all = sum(samples.values())
+        for t, a in sorted(set(loops)):
+            n = sum(v for ip, v in samples.items() if t <= ip < a)
+            if n >= 0.02 * n_all:
+                count = sum(1 for x in addrs if t <= x < a)
+                print(f"  loop {t:x}..{a:x} ({a - t:6d} bytes, {count:5d} instructions): {100 * n / n_all:5.1f} %")
+        kinds = collections.Counter()
+        ops = collections.Counter()
+        for ip, n in samples.items():
+            if ip in code:
+                kinds[kind(code[ip])] += n
+                ops[code[ip].split()[0]] += n
+        for k, n in kinds.most_common():
+            print(f"  {k:<30} {100 * n / n_all:5.1f} %")
+        print("  most sampled instructions: " + ", ".join(f"{o} {100 * n / n_all:.1f} %" for o, n in ops.most_common(12)))
+        gathers = sum(n for o, n in ops.items() if o.startswith("vpgather") or o.startswith("vgather"))
+        print(f"  hardware gathers (vpgather*/vgather*): {100 * gathers / max(n_all, 1):.1f} % of the samples")
         return
     starts = sorted(t for t, a in loops if a - t == outer)
     folded = collections.Counter()
