@@ -51,5 +51,8 @@ pub fn part(bytes: &[u8]) -> Result<(), String> {
     crate::farm::part::decode(bytes).map(|_| ())
 }
 
+/// A target's entry: bytes in, `Ok` or an error out.
+pub type Entry = fn(&[u8]) -> Result<(), String>;
+
 /// Every target by name, as the corpus directories are named.
-pub const TARGETS: &[(&str, fn(&[u8]) -> Result<(), String>)] = &[("scene", scene), ("obj", obj), ("ply", ply), ("exr", exr), ("hdr", hdr), ("part", part)];
+pub const TARGETS: &[(&str, Entry)] = &[("scene", scene), ("obj", obj), ("ply", ply), ("exr", exr), ("hdr", hdr), ("part", part)];

@@ -139,6 +139,10 @@ pub fn render_photon_cpu(
     render_photon_cpu_with(scene, settings, threads, progress, None)
 }
 
+/// Called after every photon pass with (passes done, image so far);
+/// returning true stops the render there.
+pub type AfterPass<'a> = Option<&'a mut dyn FnMut(u32, &Film) -> bool>;
+
 /// [`render_photon_cpu`], with `after_pass(passes done, image so far)`
 /// called after every pass: returning true stops there (`--time`,
 /// `--until-error`, Ctrl-C). The passes' radii depend on the pass index
@@ -148,7 +152,7 @@ pub fn render_photon_cpu_with(
     settings: &PhotonSettings,
     threads: Option<usize>,
     progress: &(dyn Fn(u64) + Sync),
-    mut after_pass: Option<&mut dyn FnMut(u32, &Film) -> bool>,
+    mut after_pass: AfterPass,
 ) -> Result<(Film, PhotonStats), String> {
     let pool = thread_pool(threads)?;
     let start = Instant::now();

@@ -23,7 +23,7 @@ const INT_SCALE: f32 = 256.0;
 /// size 1e-4 needs them scaled with it, or the fixed offset is 15 % of the
 /// scene. A power of two keeps the scaled constants exact.
 pub fn ray_offset_scale(max_abs: f32) -> f32 {
-    if !(max_abs > 0.0) || !max_abs.is_finite() || max_abs >= 0.5 {
+    if max_abs.is_nan() || max_abs <= 0.0 || !max_abs.is_finite() || max_abs >= 0.5 {
         return 1.0;
     }
     // The smallest power of two >= max_abs, not below 2^-100.

@@ -259,7 +259,7 @@ pub fn render_photon_gpu_with(
     scene: &SceneData,
     settings: &PhotonSettings,
     progress: &dyn Fn(u64),
-    mut after_pass: Option<&mut dyn FnMut(u32, &Film) -> bool>,
+    mut after_pass: crate::cpu::photon::AfterPass,
 ) -> Result<(Film, PhotonStats), GpuError> {
     let mut mapper = GpuPhotonMapper::new(ctx, scene, settings)?;
     let start = Instant::now();

@@ -28,7 +28,7 @@ fn until_error_stops_at_the_image_of_the_spp_it_reached() {
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("stopped by the error target"), "{err}");
     let spp = read_exr_spp(&a).unwrap();
-    assert!(spp >= 16 && spp < 1 << 20, "{spp}");
+    assert!((16..1 << 20).contains(&spp), "{spp}");
     // Its own estimate, recomputed from the file, is below the target.
     let (_, _, mean, var) = read_exr(&a).unwrap();
     let var = var.unwrap();
@@ -58,7 +58,7 @@ fn a_time_budget_stops_the_render_near_it() {
     let wall = t.elapsed().as_secs_f64();
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("stopped by the time budget"), "{err}");
-    assert!(read_exr_spp(&out).unwrap() % 16 == 0);
+    assert!(read_exr_spp(&out).unwrap().is_multiple_of(16));
     // Generous: the process also builds the scene and writes the files.
     assert!(wall < 1.5 + 5.0, "took {wall} s");
 }
@@ -82,7 +82,7 @@ fn ctrl_c_writes_the_image_reached_and_exits_130() {
     assert_eq!(status.status.code(), Some(130), "{err}");
     assert!(err.contains("stopped by an interrupt"), "{err}");
     let spp = read_exr_spp(&out).expect("the partial image was written");
-    assert!(spp > 0 && spp < 1048576 && spp % 16 == 0, "spp {spp}");
+    assert!(spp > 0 && spp < 1048576 && spp.is_multiple_of(16), "spp {spp}");
     assert!(err.contains(&format!("{spp} spp")), "{err}");
 }
 
