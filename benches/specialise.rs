@@ -27,14 +27,6 @@ fn load(name: &str, size: u32) -> SceneData {
     build_scene(&d)
 }
 
-fn everything(own: &Features) -> Features {
-    let mut all = own.clone();
-    for f in ["HAS_SPHERES", "MAT_DIFFUSE", "MAT_MIRROR", "MAT_DIELECTRIC", "MAT_CONDUCTOR", "MAT_THIN_DIELECTRIC", "MAT_PLASTIC", "MAT_ASHIKHMIN_SHIRLEY", "HAS_PUNCTUAL_LIGHTS", "HAS_CAUSTICS"] {
-        all.0.insert(f);
-    }
-    all
-}
-
 /// CPU samples/s with the packet driver's SIMD diffuse stages on or off.
 fn cpu_rate(scene: &SceneData, spp: u32, simd: bool) -> f64 {
     let pool = thread_pool(None).unwrap();
@@ -63,7 +55,7 @@ fn main() {
         println!("{name:<16} {label:<56} {:>10.3} M {:>10.3} M {:>7.2}×", own / 1e6, all / 1e6, own / all);
         if let Some(ctx) = &ctx {
             let own_f = Features::of_scene(&scene);
-            let all_f = everything(&own_f);
+            let all_f = own_f.with_all_tag_features();
             let rate = |f: &Features| {
                 // The first render compiles the kernel; time the next ones.
                 render_gpu_with(ctx, &scene, f, 0, 1, &|_| {}).unwrap();

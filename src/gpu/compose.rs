@@ -46,6 +46,24 @@ pub const FEATURES: &[&str] = &[
     "LEAF_WORDS",
 ];
 
+/// The features that only add code reached through a scene's tags
+/// (material kinds, spheres, punctual lights, caustic photons), not
+/// bindings or BVH layouts: compiled in for a scene that lacks them they
+/// must never change its image (tests/suite/explain.rs), only its speed
+/// (benches/specialise.rs).
+pub const TAG_FEATURES: &[&str] = &[
+    "HAS_SPHERES",
+    "MAT_DIFFUSE",
+    "MAT_MIRROR",
+    "MAT_DIELECTRIC",
+    "MAT_CONDUCTOR",
+    "MAT_THIN_DIELECTRIC",
+    "MAT_PLASTIC",
+    "MAT_ASHIKHMIN_SHIRLEY",
+    "HAS_PUNCTUAL_LIGHTS",
+    "HAS_CAUSTICS",
+];
+
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Features(pub BTreeSet<&'static str>);
 
@@ -108,6 +126,13 @@ impl Features {
             v.push(set(&|i| i != k));
         }
         v
+    }
+
+    /// These features and every one of [`TAG_FEATURES`].
+    pub fn with_all_tag_features(&self) -> Self {
+        let mut f = self.clone();
+        f.0.extend(TAG_FEATURES.iter().copied());
+        f
     }
 
     pub fn all() -> Self {

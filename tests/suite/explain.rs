@@ -80,21 +80,7 @@ fn compiling_unused_features_never_changes_the_image() {
     for path in ["scenes/cornell_box.toml", "scenes/cornell_glass.toml"] {
         let (_, scene) = small(load(path), 16, 16, 3);
         let own = Features::of_scene(&scene);
-        let mut all = own.clone();
-        for f in [
-            "HAS_SPHERES",
-            "MAT_DIFFUSE",
-            "MAT_MIRROR",
-            "MAT_DIELECTRIC",
-            "MAT_CONDUCTOR",
-            "MAT_THIN_DIELECTRIC",
-            "MAT_PLASTIC",
-            "MAT_ASHIKHMIN_SHIRLEY",
-            "HAS_PUNCTUAL_LIGHTS",
-            "HAS_CAUSTICS",
-        ] {
-            all.0.insert(f);
-        }
+        let all = own.with_all_tag_features();
         assert_ne!(own, all);
         let a = render_gpu_with(ctx, &scene, &own, 0, 16, &|_| {}).unwrap().0;
         let b = render_gpu_with(ctx, &scene, &all, 0, 16, &|_| {}).unwrap().0;
