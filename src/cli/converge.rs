@@ -216,6 +216,19 @@ fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
 
     let mut runs: Vec<Run> = Vec::new();
     let base = desc.photons.clone();
+    // llvmpipe compiles a kernel at its first dispatch: a small render of
+    // each integrator first, so that no rung's seconds include it.
+    for b in backends.iter().filter(|b| b.gpu.is_some()) {
+        let ctx = b.gpu.expect("a GPU backend");
+        if integrators.contains(&IntegratorChoice::Path) {
+            let mut r = PathRenderer::new(ctx, &scene, &Features::of_scene(&scene)).map_err(|e| (1, e.to_string()))?;
+            r.render(0, 1, &|_| {}).map_err(|e| (1, e.to_string()))?;
+        }
+        if integrators.contains(&IntegratorChoice::Photon) {
+            let s = PhotonSettings { passes: 1, count: 1000, gather_rays: 1, ..base.clone() };
+            render_photon_gpu(ctx, &scene, &s, &|_| {}).map_err(|e| (1, e.to_string()))?;
+        }
+    }
     for b in &backends {
         for &integ in &integrators {
             match integ {
