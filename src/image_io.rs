@@ -106,6 +106,25 @@ pub fn write_output(path: &Path, film: &Film) -> std::result::Result<(), String>
     }
 }
 
+/// An EXR written by liar-gpu as an estimate: its mean, its variance of the
+/// mean and its sample count (`compare`, `converge --reference`). Without
+/// the variance or the `spp` header the image's noise is unknown, and
+/// counting it as zero would report false disagreements, so those are
+/// refused, as is a file that is not an EXR at all (a PNG, say).
+pub fn read_estimate(path: &Path) -> std::result::Result<crate::stats::Estimate, String> {
+    let mut magic = [0u8; 4];
+    let is_exr = std::fs::File::open(path).and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic)).map(|_| magic == [0x76, 0x2f, 0x31, 0x01]);
+    match is_exr {
+        Err(e) => return Err(format!("cannot read `{}`: {e}", path.display())),
+        Ok(false) => return Err(format!("`{}` is not an EXR", path.display())),
+        Ok(true) => {}
+    }
+    let (width, height, mean, var) = read_exr(path)?;
+    let var_of_mean = var.ok_or_else(|| format!("`{}` has no variance channels (variance.R/G/B), so its noise is unknown (not written by liar-gpu?)", path.display()))?;
+    let spp = read_exr_spp(path).ok_or_else(|| format!("`{}` has no `spp` header attribute, so its noise cannot be weighed (not written by liar-gpu?)", path.display()))?;
+    Ok(crate::stats::Estimate { width, height, spp, mean, var_of_mean })
+}
+
 /// The `spp` header attribute of an EXR written by [`write_exr`].
 pub fn read_exr_spp(path: &Path) -> Option<u32> {
     let meta = exr::meta::MetaData::read_from_file(path, false).ok()?;

@@ -154,6 +154,61 @@ impl PassSpread {
     }
 }
 
+/// The photon mapper under a [`StopRule`], checked after every pass:
+/// `max_spp` is the number of passes; the error is the spread between
+/// passes ([`PassSpread`], the image read only under a target or a
+/// budget, where the estimate is reported); no pass is started that the last one's time says would
+/// overrun the budget; a cancel request stops it.
+pub struct PhotonStopper {
+    rule: StopRule,
+    start: Instant,
+    last: f64,
+    passes: u32,
+    spread: PassSpread,
+    reason: StopReason,
+}
+
+impl PhotonStopper {
+    pub fn new(rule: StopRule) -> Self {
+        Self { rule, start: Instant::now(), last: 0.0, passes: 0, spread: PassSpread::default(), reason: StopReason::Samples }
+    }
+
+    /// What was reached, for the image `film` made in `seconds`.
+    pub fn reached(&self, film: &Film, seconds: f64) -> Reached {
+        let rel_mse = self.spread.rel_mse();
+        Reached { spp: film.spp, seconds, rel_mse, reason: self.reason, chunks: self.passes }
+    }
+}
+
+impl crate::cpu::photon::PassHook for PhotonStopper {
+    fn needs_film(&self) -> bool {
+        self.rule.rel_mse.is_some() || self.rule.seconds.is_some()
+    }
+
+    fn after_pass(&mut self, passes: u32, film: Option<&Film>) -> bool {
+        if let Some(f) = film {
+            self.spread.add(f);
+        }
+        self.passes = passes;
+        let now = self.start.elapsed().as_secs_f64();
+        let pass_time = now - std::mem::replace(&mut self.last, now);
+        let reason = if cancel_requested() {
+            Some(StopReason::Cancelled)
+        } else if self.rule.rel_mse.is_some_and(|e| self.spread.rel_mse() <= e) {
+            Some(StopReason::Error)
+        } else if self.rule.seconds.is_some_and(|t| now + pass_time > t) {
+            Some(StopReason::Time)
+        } else {
+            None
+        };
+        if let Some(r) = reason {
+            self.reason = r;
+            return true;
+        }
+        passes >= self.rule.max_spp
+    }
+}
+
 /// Renders samples `first_sample ..` in chunks of whole blocks through
 /// `chunk(start, count)` until `rule` says stop; returns the accumulator
 /// (samples `first_sample .. first_sample + spp`) and what was reached.
@@ -182,10 +237,9 @@ pub fn render_progressive<E>(
         if cancel_requested() {
             break StopReason::Cancelled;
         }
-        if let (Some(target), true) = (rule.rel_mse, done > 0) {
-            if rel_mse <= target {
-                break StopReason::Error;
-            }
+        // (Infinite before the first chunk.)
+        if rule.rel_mse.is_some_and(|target| rel_mse <= target) {
+            break StopReason::Error;
         }
         let elapsed = start.elapsed().as_secs_f64();
         // Samples up to the next block boundary, then whole blocks.

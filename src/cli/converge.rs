@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use clap::ValueEnum;
 
-use liar_gpu::converge::{first_to_reach, fit_slope, metrics, plot, reach_times, reference_floor, to_csv, Crop, Run, Times};
+use liar_gpu::converge::{curves, fit_slope, metrics, plot, reach_times, reference_floor, to_csv, Crop, Run, Times};
 use liar_gpu::cpu::photon::{render_photon_cpu, PhotonStats};
 use liar_gpu::cpu::render_cpu_exact;
 use liar_gpu::film::{Accum, Film};
@@ -94,16 +94,22 @@ fn cpu_device(threads: Option<usize>) -> String {
     format!("CPU {} ({t} threads)", liar_gpu::bench_util::cpu_name())
 }
 
+/// Path tracer samples `start .. start + n`: on the GPU's renderer when
+/// there is one, else on the CPU.
+fn path_range(gpu: &mut Option<PathRenderer>, scene: &SceneData, start: u32, n: u32, threads: Option<usize>) -> Result<Accum, String> {
+    match gpu.as_mut() {
+        Some(r) => r.render(start, n, &|_| {}).map(|x| x.0).map_err(|e| e.to_string()),
+        None => render_cpu_exact(scene, start, n, threads, &|_| {}).map(|x| x.0),
+    }
+}
+
 /// Path tracer samples `0 .. spp` into `acc`, continuing from what it holds.
-fn path_more(b: &Backend, scene: &SceneData, gpu: &mut Option<PathRenderer>, acc: &mut Accum, spp: u32, threads: Option<usize>) -> Result<(), String> {
+fn path_more(scene: &SceneData, gpu: &mut Option<PathRenderer>, acc: &mut Accum, spp: u32, threads: Option<usize>) -> Result<(), String> {
     let (start, n) = (acc.sample_end, spp - acc.sample_end);
     if n == 0 {
         return Ok(());
     }
-    let part = match (b.gpu, gpu.as_mut()) {
-        (Some(_), Some(r)) => r.render(start, n, &|_| {}).map_err(|e| e.to_string())?.0,
-        _ => render_cpu_exact(scene, start, n, threads, &|_| {})?.0,
-    };
+    let part = path_range(gpu, scene, start, n, threads)?;
     if acc.sample_end == acc.sample_start {
         *acc = part;
     } else {
@@ -125,13 +131,11 @@ fn photon_times(st: &PhotonStats) -> Times {
 }
 
 fn load_reference(path: &Path, w: u32, h: u32) -> Result<Estimate, String> {
-    let (rw, rh, mean, var) = liar_gpu::image_io::read_exr(path)?;
-    let var = var.ok_or_else(|| format!("`{}` has no variance channels: its noise cannot be told from error", path.display()))?;
-    let spp = liar_gpu::image_io::read_exr_spp(path).ok_or_else(|| format!("`{}` has no `spp` header", path.display()))?;
-    if (rw, rh) != (w, h) {
-        return Err(format!("the reference is {rw}x{rh}, the scene renders {w}x{h}"));
+    let r = liar_gpu::image_io::read_estimate(path).map_err(|e| format!("--reference: {e}"))?;
+    if (r.width, r.height) != (w, h) {
+        return Err(format!("the reference is {}x{}, the scene renders {w}x{h} (--size N sets the render's)", r.width, r.height));
     }
-    Ok(Estimate { width: w, height: h, spp, mean, var_of_mean: var })
+    Ok(r)
 }
 
 pub fn converge(args: ConvergeArgs) -> i32 {
@@ -176,7 +180,7 @@ fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
     }
     let start = Instant::now();
     let integrators: Vec<IntegratorChoice> = args.integrators.clone();
-    let curves = backends.len() * integrators.iter().map(|i| if *i == IntegratorChoice::Photon { 2 } else { 1 }).sum::<usize>();
+    let n_curves = backends.len() * integrators.iter().map(|i| if *i == IntegratorChoice::Photon { 2 } else { 1 }).sum::<usize>();
 
     // The reference: given, or a long path-traced render on the fastest
     // backend here (a hardware GPU if there is one, else the CPU).
@@ -197,11 +201,7 @@ fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
                 None => None,
             };
             let rule = StopRule { max_spp: 1 << 20, seconds: Some(share), rel_mse: None };
-            let (acc, reached) = render_progressive(w, h, 0, rule, &mut |s0, n| match renderer.as_mut() {
-                Some(r) => r.render(s0, n, &|_| {}).map(|x| x.0).map_err(|e| e.to_string()),
-                None => render_cpu_exact(&s, s0, n, args.threads, &|_| {}).map(|x| x.0),
-            })
-            .map_err(|e| (1, e))?;
+            let (acc, reached) = render_progressive(w, h, 0, rule, &mut |s0, n| path_range(&mut renderer, &s, s0, n, args.threads)).map_err(|e| (1, e))?;
             let film = acc.to_film();
             let path = args.output.join("reference.exr");
             liar_gpu::image_io::write_exr(&path, &film).map_err(|e| (1, e))?;
@@ -211,8 +211,8 @@ fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
     };
     let floor = reference_floor(&reference, |_, _| true);
     let spent = start.elapsed().as_secs_f64();
-    let share = ((args.budget - spent) / curves as f64).max(0.0);
-    eprintln!("{label}; its noise floor relMSE {floor:.3e}; {curves} curves, {share:.1} s each");
+    let share = ((args.budget - spent) / n_curves as f64).max(0.0);
+    eprintln!("{label}; its noise floor relMSE {floor:.3e}; {n_curves} curves, {share:.1} s each");
 
     let mut runs: Vec<Run> = Vec::new();
     let base = desc.photons.clone();
@@ -241,7 +241,7 @@ fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
                     let t = Instant::now();
                     let mut spp = 16u32;
                     loop {
-                        path_more(b, &scene, &mut gpu, &mut acc, spp, args.threads).map_err(|e| (1, e))?;
+                        path_more(&scene, &mut gpu, &mut acc, spp, args.threads).map_err(|e| (1, e))?;
                         let total = t.elapsed().as_secs_f64();
                         let film = acc.to_film();
                         let m = metrics(&film.mean(), &reference, args.crop);
@@ -317,21 +317,13 @@ fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
     println!("noise floor of the reference: relMSE {floor:.3e}");
     for t in TARGETS {
         let all = reach_times(&runs, t);
-        match first_to_reach(&runs, t) {
-            Some(_) => println!(
-                "relMSE {t}: {}",
-                all.iter().map(|(c, s)| format!("{c} in {s:.2} s")).collect::<Vec<_>>().join(", ")
-            ),
-            None => println!("relMSE {t}: not reached within the budget"),
+        if all.is_empty() {
+            println!("relMSE {t}: not reached within the budget");
+        } else {
+            println!("relMSE {t}: {}", all.iter().map(|(c, s)| format!("{c} in {s:.2} s")).collect::<Vec<_>>().join(", "));
         }
     }
-    let mut curves_seen: Vec<String> = Vec::new();
-    for r in &runs {
-        if !curves_seen.contains(&r.curve()) {
-            curves_seen.push(r.curve());
-        }
-    }
-    for c in &curves_seen {
+    for c in &curves(&runs) {
         let pts: Vec<(f64, f64)> = runs.iter().filter(|r| &r.curve() == c).map(|r| (r.times.total, r.metrics.rel_mse)).collect();
         match fit_slope(&pts) {
             Some(k) => println!("slope of {c}: error ∝ time^{k:.2} (−1 unbiased; shallower where bias dominates)"),

@@ -90,24 +90,7 @@ pub fn run() -> i32 {
 }
 
 fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32, diff: Option<&std::path::Path>) -> i32 {
-    let load = |p: &std::path::Path| -> Result<liar_gpu::stats::Estimate, String> {
-        // EXR's magic number: anything else (a PNG, say) is not an image
-        // compare can test.
-        let mut magic = [0u8; 4];
-        let is_exr = std::fs::File::open(p).and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic)).map(|_| magic == [0x76, 0x2f, 0x31, 0x01]);
-        match is_exr {
-            Err(e) => return Err(format!("cannot read `{}`: {e}", p.display())),
-            Ok(false) => return Err(format!("compare reads EXR files written by liar-gpu; `{}` is not an EXR", p.display())),
-            Ok(true) => {}
-        }
-        let (w, h, mean, var) = liar_gpu::image_io::read_exr(p)?;
-        // Without its variance or sample count an image's noise is unknown:
-        // counting it as zero would report a false disagreement.
-        let var = var.ok_or_else(|| format!("`{}` has no variance channels (variance.R/G/B), so its noise is unknown (not written by liar-gpu?)", p.display()))?;
-        let spp = liar_gpu::image_io::read_exr_spp(p)
-            .ok_or_else(|| format!("`{}` has no `spp` header attribute, so its noise cannot be weighed (not written by liar-gpu?)", p.display()))?;
-        Ok(liar_gpu::stats::Estimate { width: w, height: h, spp, mean, var_of_mean: var })
-    };
+    let load = |p: &std::path::Path| liar_gpu::image_io::read_estimate(p).map_err(|e| format!("compare reads EXR files written by liar-gpu; {e}"));
     let (ea, eb) = match (load(a), load(b)) {
         (Ok(x), Ok(y)) => (x, y),
         (Err(e), _) | (_, Err(e)) => {

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use liar_gpu::cpu::photon::{render_photon_cpu, render_photon_cpu_with, PhotonStats};
+use liar_gpu::cpu::photon::{render_photon_cpu_with, PhotonStats};
 use liar_gpu::integrator::photon::PhotonSettings;
 use liar_gpu::cpu::render_cpu_exact;
 use liar_gpu::farm::{
@@ -17,10 +17,10 @@ use liar_gpu::farm::{
 };
 use liar_gpu::film::{Accum, Film, SAMPLE_BLOCK};
 use liar_gpu::gpu::context::{adapter_filter, best_adapter};
-use liar_gpu::gpu::photon_pass::{render_photon_gpu, render_photon_gpu_with};
+use liar_gpu::gpu::photon_pass::render_photon_gpu_with;
 use liar_gpu::gpu::compose::Features;
 use liar_gpu::gpu::path_pass::{render_gpu_exact, PathRenderer};
-use liar_gpu::progressive::{render_progressive, PassSpread, Reached, StopReason, StopRule};
+use liar_gpu::progressive::{render_progressive, PhotonStopper, Reached, StopReason, StopRule};
 use liar_gpu::gpu::{GpuContext, GpuError};
 use liar_gpu::image_io::write_output;
 use liar_gpu::scene::{load_scene, Backend, Integrator, SceneDesc, MAX_PHOTONS, MAX_SPP};
@@ -264,55 +264,6 @@ struct Rendered {
     reached: Option<Reached>,
 }
 
-/// The photon mapper's stop rule, checked after every pass: `max_spp` is
-/// the number of passes; the error is the spread between passes
-/// ([`PassSpread`]); no pass is started that the last one's time says
-/// would overrun the budget.
-struct PhotonStopper {
-    rule: StopRule,
-    start: std::time::Instant,
-    last: f64,
-    spread: PassSpread,
-    reason: StopReason,
-}
-
-impl PhotonStopper {
-    fn new(rule: StopRule) -> Self {
-        Self { rule, start: std::time::Instant::now(), last: 0.0, spread: PassSpread::default(), reason: StopReason::Samples }
-    }
-
-    fn check(&mut self, passes: u32, film: &Film) -> bool {
-        self.spread.add(film);
-        let now = self.start.elapsed().as_secs_f64();
-        let pass_time = now - self.last;
-        self.last = now;
-        let reason = if liar_gpu::progressive::cancel_requested() {
-            Some(StopReason::Cancelled)
-        } else if self.rule.rel_mse.is_some_and(|e| self.spread.rel_mse() <= e) {
-            Some(StopReason::Error)
-        } else if self.rule.seconds.is_some_and(|t| now + pass_time > t) {
-            Some(StopReason::Time)
-        } else {
-            None
-        };
-        if passes >= self.rule.max_spp && reason.is_none() {
-            return true;
-        }
-        match reason {
-            Some(r) => {
-                self.reason = r;
-                true
-            }
-            None => false,
-        }
-    }
-
-    fn reached(&self, film: &Film, seconds: f64) -> Reached {
-        let rel_mse = if self.spread.passes() >= 2 { self.spread.rel_mse() } else { f64::INFINITY };
-        Reached { spp: film.spp, seconds, rel_mse, reason: self.reason, chunks: self.spread.passes() }
-    }
-}
-
 fn progressive_result(acc: Accum, reached: Reached, backend: String, device: String) -> Rendered {
     let (w, h) = (acc.width as u64, acc.height as u64);
     let rays = acc.total_rays();
@@ -337,14 +288,12 @@ fn run_cpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<
             let (acc, s) = render_cpu_exact(scene, range.0, range.1 - range.0, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
             Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None, reached: None })
         }
-        (Integrator::Photon, None) => {
-            let (film, s) = render_photon_cpu(scene, &desc.photons, threads, &|n| bar.inc(n)).map_err(|e| (1, e))?;
-            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: None })
-        }
-        (Integrator::Photon, Some(rule)) => {
+        // Never a shard (plan_shard refuses it), so always under a rule.
+        (Integrator::Photon, rule) => {
+            let rule = rule.unwrap_or(StopRule { max_spp: desc.photons.passes, seconds: None, rel_mse: None });
             let settings = PhotonSettings { passes: rule.max_spp, ..desc.photons.clone() };
             let mut stopper = PhotonStopper::new(rule);
-            let (film, s) = render_photon_cpu_with(scene, &settings, threads, &|n| bar.inc(n), Some(&mut |k, f: &Film| stopper.check(k, f))).map_err(|e| (1, e))?;
+            let (film, s) = render_photon_cpu_with(scene, &settings, threads, &|n| bar.inc(n), Some(&mut stopper)).map_err(|e| (1, e))?;
             let reached = stopper.reached(&film, s.seconds);
             Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: Some(reached) })
         }
@@ -366,15 +315,11 @@ fn run_gpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<
             let device = format!("gpu ({}{gpu_time}, {} dispatches)", ctx.device_label(), s.dispatches);
             Ok(Rendered { film: acc.to_film(), accum: Some(acc), backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: None, reached: None })
         }
-        (Integrator::Photon, None) => {
-            let (film, s) = render_photon_gpu(ctx, scene, &desc.photons, &|n| bar.inc(n))?;
-            let device = format!("gpu ({})", ctx.device_label());
-            Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: None })
-        }
-        (Integrator::Photon, Some(rule)) => {
+        (Integrator::Photon, rule) => {
+            let rule = rule.unwrap_or(StopRule { max_spp: desc.photons.passes, seconds: None, rel_mse: None });
             let settings = PhotonSettings { passes: rule.max_spp, ..desc.photons.clone() };
             let mut stopper = PhotonStopper::new(rule);
-            let (film, s) = render_photon_gpu_with(ctx, scene, &settings, &|n| bar.inc(n), Some(&mut |k, f: &Film| stopper.check(k, f)))?;
+            let (film, s) = render_photon_gpu_with(ctx, scene, &settings, &|n| bar.inc(n), Some(&mut stopper))?;
             let reached = stopper.reached(&film, s.seconds);
             let device = format!("gpu ({})", ctx.device_label());
             Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: Some(reached) })
@@ -588,7 +533,9 @@ pub fn render(args: RenderArgs) -> i32 {
             Integrator::Path => (format!("{} spp", x.spp), "the image's variance, not its bias"),
             Integrator::Photon => (format!("{} passes ({} spp)", x.chunks, x.spp), "the spread between passes, not the bias of the radius"),
         };
-        eprintln!("stopped by {}: {what}, estimated relMSE {:.3e} ({noise}), {:.2} s", x.reason.describe(), x.rel_mse, x.seconds);
+        // A photon render stopped by Ctrl-C alone kept no per-pass images.
+        let estimate = if x.rel_mse.is_finite() { format!(", estimated relMSE {:.3e} ({noise})", x.rel_mse) } else { String::new() };
+        eprintln!("stopped by {}: {what}{estimate}, {:.2} s", x.reason.describe(), x.seconds);
     }
     eprintln!(
         "{w}x{h}, {spp} spp, {:.2} s wall on {}: {:.3} M samples/s, {:.3} M rays/s -> {}",

@@ -6,7 +6,7 @@
 //!   own noise (its per-pixel variance of the mean) is subtracted, over the
 //!   whole image, a crop, and the worst 16 × 16 tile.
 //! - [`Run`]: one rung of a ladder, as a CSV row.
-//! - [`fit_slope`], [`first_to_reach`]: what the curves say.
+//! - [`fit_slope`], [`reach_times`]: what the curves say.
 //! - [`plot`]: the log–log SVG (plotters).
 
 pub mod plot;
@@ -209,10 +209,15 @@ pub fn fit_slope(points: &[(f64, f64)]) -> Option<f64> {
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
-/// For `target` relMSE: the curve whose first run at or below it came
-/// soonest, and that run's seconds.
-pub fn first_to_reach(runs: &[Run], target: f64) -> Option<(String, f64)> {
-    runs.iter().filter(|r| r.metrics.rel_mse <= target).map(|r| (r.curve(), r.times.total)).min_by(|a, b| a.1.total_cmp(&b.1))
+/// The curves of `runs`, in the order they first appear.
+pub fn curves(runs: &[Run]) -> Vec<String> {
+    let mut c: Vec<String> = Vec::new();
+    for r in runs {
+        if !c.contains(&r.curve()) {
+            c.push(r.curve());
+        }
+    }
+    c
 }
 
 /// Every curve's first run at or below `target`, soonest first.

@@ -51,12 +51,7 @@ pub fn write_svg(path: &std::path::Path, runs: &[Run], floor: f64, title: &str, 
         .y_label_formatter(&|v| format!("{v:.1e}"))
         .draw()
         .map_err(err)?;
-    let mut curves: Vec<String> = Vec::new();
-    for r in runs {
-        if !curves.contains(&r.curve()) {
-            curves.push(r.curve());
-        }
-    }
+    let curves = super::curves(runs);
     for (k, curve) in curves.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
         let line: Vec<(f64, f64)> = runs.iter().filter(|r| &r.curve() == curve).map(pts).filter(|p| p.1 > 0.0).collect();

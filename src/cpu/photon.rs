@@ -139,14 +139,23 @@ pub fn render_photon_cpu(
     render_photon_cpu_with(scene, settings, threads, progress, None)
 }
 
-/// Called after every photon pass with (passes done, image so far);
-/// returning true stops the render there.
-pub type AfterPass<'a> = Option<&'a mut dyn FnMut(u32, &Film) -> bool>;
+/// What decides, after every photon pass, whether to go on
+/// ([`crate::progressive::PhotonStopper`]).
+pub trait PassHook {
+    /// Whether [`PassHook::after_pass`] needs the image so far (reading
+    /// it back costs a film copy per pass, so only when asked).
+    fn needs_film(&self) -> bool;
+    /// Called with the passes done and, when asked for, the image so far;
+    /// true stops the render there.
+    fn after_pass(&mut self, passes: u32, film: Option<&Film>) -> bool;
+}
 
-/// [`render_photon_cpu`], with `after_pass(passes done, image so far)`
-/// called after every pass: returning true stops there (`--time`,
-/// `--until-error`, Ctrl-C). The passes' radii depend on the pass index
-/// alone, so stopping after K passes gives the image of `passes = K`.
+pub type AfterPass<'a> = Option<&'a mut dyn PassHook>;
+
+/// [`render_photon_cpu`], with `after_pass` consulted after every pass
+/// (`--time`, `--until-error`, Ctrl-C). The passes' radii depend on the
+/// pass index alone, so stopping after K passes gives the image of
+/// `passes = K`.
 pub fn render_photon_cpu_with(
     scene: &SceneData,
     settings: &PhotonSettings,
@@ -169,8 +178,9 @@ pub fn render_photon_cpu_with(
         stats.rays += rays + photon_rays;
         stats.passes.push(st);
         acc.sample_end = (pass + 1) * g;
-        if let Some(f) = after_pass.as_mut() {
-            if f(pass + 1, &acc.to_film()) {
+        if let Some(h) = after_pass.as_mut() {
+            let film = h.needs_film().then(|| acc.to_film());
+            if h.after_pass(pass + 1, film.as_ref()) {
                 break;
             }
         }

@@ -252,8 +252,8 @@ pub fn render_photon_gpu(ctx: &GpuContext, scene: &SceneData, settings: &PhotonS
 }
 
 /// [`render_photon_gpu`] with a stop after any pass, as
-/// `cpu::photon::render_photon_cpu_with` (the film is read back after
-/// every pass only when `after_pass` is given).
+/// `cpu::photon::render_photon_cpu_with` (the film is read back after a
+/// pass only when the hook needs it).
 pub fn render_photon_gpu_with(
     ctx: &GpuContext,
     scene: &SceneData,
@@ -275,8 +275,9 @@ pub fn render_photon_gpu_with(
         st.gather_seconds = t.elapsed().as_secs_f64();
         stats.passes.push(st);
         done = pass + 1;
-        if let Some(f) = after_pass.as_mut() {
-            if f(done, &mapper.read_film(done * g)?.0) {
+        if let Some(h) = after_pass.as_mut() {
+            let film = if h.needs_film() { Some(mapper.read_film(done * g)?.0) } else { None };
+            if h.after_pass(done, film.as_ref()) {
                 break;
             }
         }

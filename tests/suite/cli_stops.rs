@@ -235,9 +235,7 @@ fn until_error_reaches_about_that_error_against_an_independent_reference() {
     let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--until-error", "0.002", "-o", s(&out)], &[]);
     assert_eq!(code, Some(0), "{err}");
     let (_, _, mean, _) = read_exr(&out).unwrap();
-    let refp = repo().join("tests/references/cornell_box_64.exr");
-    let (_, _, rmean, rvar) = read_exr(&refp).unwrap();
-    let reference = liar_gpu::stats::Estimate { width: 64, height: 64, spp: read_exr_spp(&refp).unwrap(), mean: rmean, var_of_mean: rvar.unwrap() };
+    let reference = liar_gpu::image_io::read_estimate(&repo().join("tests/references/cornell_box_64.exr")).unwrap();
     let m = liar_gpu::converge::metrics(&mean, &reference, None);
     eprintln!("--until-error 0.002: relMSE {:.4} against the reference ({err})", m.rel_mse);
     assert!((0.001..0.003).contains(&m.rel_mse), "relMSE {} against the reference, asked for 0.002", m.rel_mse);
