@@ -50,9 +50,12 @@ pub fn write_exr(path: &Path, film: &Film) -> std::result::Result<(), String> {
     Image::from_layer(layer).write().to_file(path).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }
 
+/// Width, height, mean RGB and (where present) the variance of the mean.
+pub type ExrImage = (u32, u32, Vec<[f32; 3]>, Option<Vec<[f32; 3]>>);
+
 /// Reads an EXR written by [`write_exr`] (or any RGB EXR): mean RGB, and the
 /// variance of the mean where present.
-pub fn read_exr(path: &Path) -> std::result::Result<(u32, u32, Vec<[f32; 3]>, Option<Vec<[f32; 3]>>), String> {
+pub fn read_exr(path: &Path) -> std::result::Result<ExrImage, String> {
     let bytes = crate::scene::mesh_file::read_input(path, "image")?;
     exr_from_bytes(&bytes).map_err(|e| format!("cannot read `{}`: {e}", path.display()))
 }
@@ -63,7 +66,7 @@ pub const MAX_IMAGE_TEXELS: u64 = 1 << 26;
 
 /// [`read_exr`] of bytes. The header's size is checked against
 /// [`MAX_IMAGE_TEXELS`] before the pixels are decoded.
-pub fn exr_from_bytes(bytes: &[u8]) -> std::result::Result<(u32, u32, Vec<[f32; 3]>, Option<Vec<[f32; 3]>>), String> {
+pub fn exr_from_bytes(bytes: &[u8]) -> std::result::Result<ExrImage, String> {
     let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(|e| e.to_string())?;
     let header = meta.headers.first().ok_or("EXR has no layer")?;
     let size = header.layer_size;
