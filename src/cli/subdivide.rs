@@ -4,15 +4,15 @@
 
 use std::path::PathBuf;
 
-use liar_gpu::geometry::subdivision::{read_obj_with_tags, subdivide, write_obj, Boundary, SubdivMesh};
+use liar_gpu::geometry::subdivision::{check_size, read_obj_with_tags, subdivide, write_obj, Boundary, SubdivMesh, MAX_LEVELS};
 
 #[derive(clap::Args)]
 pub struct SubdivideArgs {
     /// A triangle mesh: .obj (with `t crease`, `t corner`,
     /// `t interpolateboundary` tags) or .ply.
     mesh: PathBuf,
-    /// Subdivision steps.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=8))]
+    /// Subdivision steps (at most 12, as a scene's `levels`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=MAX_LEVELS as i64))]
     levels: u32,
     /// Output .obj or .ply (default: OBJ on standard output).
     #[arg(short, long)]
@@ -54,6 +54,11 @@ pub fn subdivide_cmd(args: SubdivideArgs) -> i32 {
             return 2;
         }
     };
+    // The scene reader's limits: refused before subdividing.
+    if let Err((message, hint)) = check_size(mesh.triangles.len(), args.levels) {
+        eprintln!("error: `{}`: {message} ({hint})", args.mesh.display());
+        return 2;
+    }
     let out = match subdivide(&mesh, args.levels) {
         Ok(m) => m,
         Err(e) => {

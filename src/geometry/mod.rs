@@ -1,6 +1,7 @@
 //! Rays and ray–primitive intersection. Twins in `shaders/geometry/`.
 
 pub mod csg;
+pub mod mesh;
 pub mod ray;
 pub mod sphere;
 pub mod subdivision;

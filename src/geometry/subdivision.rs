@@ -190,6 +190,26 @@ pub fn subdivide_once(m: &SubdivMesh) -> Result<SubdivMesh, String> {
     Ok(SubdivMesh { positions: out, triangles, creases, corners, boundary: m.boundary })
 }
 
+/// Most subdivision steps a scene's `levels` or `liar-gpu subdivide
+/// --levels` accepts.
+pub const MAX_LEVELS: u32 = 12;
+/// Most triangles one mesh may subdivide into (12 levels of a cube are 201 M).
+pub const MAX_TRIANGLES: u64 = 1 << 25;
+
+/// The triangle count `levels` steps make of `triangles`, or why they are
+/// refused before subdividing: more than [`MAX_TRIANGLES`], or more memory
+/// than the machine can give ([`crate::limits`]). The message and the hint
+/// of what to do instead.
+pub fn check_size(triangles: usize, levels: u32) -> Result<u64, (String, String)> {
+    // Each step makes four triangles of one.
+    let out = triangles as u64 * 4u64.pow(levels.min(MAX_LEVELS));
+    if out > MAX_TRIANGLES {
+        return Err((format!("{levels} levels make {out} triangles of {triangles}"), format!("fewer levels: at most {MAX_TRIANGLES} triangles per mesh")));
+    }
+    crate::limits::check(&format!("{levels} levels of subdivision ({out} triangles)"), out * crate::limits::BYTES_PER_TRIANGLE).map_err(|e| (e, "fewer levels".to_string()))?;
+    Ok(out)
+}
+
 pub fn subdivide(m: &SubdivMesh, levels: u32) -> Result<SubdivMesh, String> {
     let mut cur = m.clone();
     for _ in 0..levels {

@@ -1,9 +1,8 @@
 //! Scene description: what a TOML scene file says, validated and resolved
 //! (mesh files loaded, transforms composed), before it is flattened into the
 //! GPU-shaped buffers of [`crate::scene_data`]. The format is documented in
-//! `docs/scene-format.md`; every key there is parsed in `parse.rs`.
+//! `docs/scene-format.md`; every key there is parsed in `parse/`, one module per table.
 
-pub(crate) mod csg;
 mod error;
 pub mod mesh_file;
 pub mod parse;
@@ -123,7 +122,9 @@ pub struct ShapeDesc {
     /// Radiance emitted on the side of the geometric normal (one-sided
     /// Lambertian area light), or `None`.
     pub emission: Option<[f32; 3]>,
-    /// Flip the geometric normal (emission side and shading side).
+    /// Flip the geometric normal (emission side and shading side): the
+    /// scene's `flip_normals`, turned again for triangles placed by a
+    /// mirroring transform (so that they keep their sides).
     pub flip_normals: bool,
     /// Emit on both sides (an area light seen from behind glows too).
     pub two_sided: bool,

@@ -32,7 +32,7 @@ fn smooth_normals_are_angle_weighted() {
     // A vertex of a cube corner: three faces at right angles, equal weights.
     let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
     let idx = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2]];
-    let n = liar_gpu::scene::parse::smooth_normals(&p, &idx);
+    let n = liar_gpu::geometry::mesh::smooth_normals(&p, &idx);
     assert!((n[0] - -Vec3::ONE.normalize()).length() < 1e-5, "{}", n[0]);
 }
 

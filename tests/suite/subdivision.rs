@@ -96,6 +96,16 @@ fn the_subdivide_command_writes_what_hbr_makes() {
     assert!(point_set_distance(&got, &want) < 1e-5, "the written mesh is not Hbr's");
     let (code, err) = cli(&["subdivide", "no_such.obj", "--levels", "1"], &[]);
     assert_eq!(code, Some(2), "{err}");
+    // The command takes the levels a scene takes (12), and refuses before
+    // subdividing what a scene would refuse (12 levels of a cube's 12
+    // triangles are 201 M), with the numbers.
+    let cube = dir.join("obj/loop_cube_creases1.obj");
+    let (code, err) = cli(&["subdivide", &cube.to_string_lossy(), "--levels", "12"], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("12 levels make 201326592 triangles of 12") && err.contains("at most 33554432 triangles"), "{err}");
+    let (code, err) = cli(&["subdivide", &cube.to_string_lossy(), "--levels", "13"], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("0..=12"), "{err}");
 }
 
 #[test]

@@ -10,10 +10,11 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::parse::{material_index, parse_shape, NamedMaterial, Outer};
-use super::reader::{err, Result, Table};
-use super::transform::parse_transform;
-use super::{CsgOp, CsgTree, Geometry, ShapeDesc};
+use super::materials::NamedMaterial;
+use super::shapes::{material_index, parse_shape, Outer};
+use super::super::reader::{err, Result, Table};
+use super::super::transform::parse_transform;
+use super::super::{CsgOp, CsgTree, Geometry, ShapeDesc};
 use crate::layout::{tags, CSG_MAX_LEAVES};
 
 pub(super) fn parse_csg(t: &Table, materials: &[NamedMaterial], dir: &Path, outer: &Outer) -> Result<ShapeDesc> {
@@ -40,7 +41,7 @@ pub(super) fn parse_csg(t: &Table, materials: &[NamedMaterial], dir: &Path, oute
             return err(t.span.clone(), format!("{} has no operand `{key}`", t.name), "operands `a` and `b`: sub-tables such as [shapes.a] or a = { type = \"sphere\", ... }");
         };
         let name = format!("{}.{key}", t.name);
-        let ot = Table::from_value(name.clone(), v, super::parse::keys::SHAPE)?;
+        let ot = Table::from_value(name.clone(), v, super::keys::SHAPE)?;
         let kind = ot.choice("type", None, &["sphere", "quad", "cube", "disk", "mesh", "instance", "csg"])?;
         if !["sphere", "cube", "mesh", "csg"].contains(&kind.get_ref().as_str()) {
             return err(kind.span(), format!("a {} is not a closed solid and cannot be a CSG operand", kind.get_ref()), "sphere, cube, a closed mesh, or csg");

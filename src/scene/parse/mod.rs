@@ -1,0 +1,132 @@
+//! TOML scene → [`SceneDesc`]. Each table's accepted keys are listed where it
+//! is read; `docs/scene-format.md` documents the same keys (a test checks that
+//! every key named here appears there).
+//!
+//! One module per table: `render` ([camera], [render], [photons]),
+//! `materials`, `shapes` ([[shapes]] and their geometry keys), `mesh`
+//! (mesh shapes: files, inline triangles, subdivision, shading normals),
+//! `csg`, `objects` ([objects.NAME] and instances), `lights` ([[lights]]
+//! and [sky]). Geometry that is not TOML reading (smooth normals, the disk
+//! polygon, the unit cube) lives in `crate::geometry::mesh`.
+
+mod csg;
+mod lights;
+mod materials;
+mod mesh;
+mod objects;
+mod render;
+mod shapes;
+
+use std::path::Path;
+
+use glam::Vec3;
+use toml::de::DeTable;
+
+use super::reader::{array, err, Result, SpanError, Table};
+use super::*;
+
+pub use materials::CONDUCTOR_PRESETS;
+pub use render::check_output_ext;
+use shapes::Outer;
+
+/// Largest accepted image side, pixels.
+pub const MAX_RESOLUTION: u32 = 8192;
+/// Largest accepted samples per pixel.
+pub const MAX_SPP: u32 = 1 << 20;
+/// Largest accepted `max_depth`.
+pub const MAX_DEPTH: u32 = 1024;
+
+const COORD: f64 = 1e18;
+const RADIANCE: f64 = 1e12;
+
+/// The keys each table accepts (also checked against docs/scene-format.md).
+pub mod keys {
+    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "objects", "lights", "sky", "photons"];
+    pub const LIGHT: &[&str] = &["type", "position", "look_at", "direction", "intensity", "irradiance", "angle", "blend"];
+    pub const PHOTONS: &[&str] =
+        &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather"];
+    pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
+    pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output"];
+    pub const MATERIAL: &[&str] = &[
+        "type",
+        "albedo",
+        "reflectance",
+        "ior",
+        "ior_outside",
+        "eta",
+        "k",
+        "preset",
+        "roughness",
+        "tangent",
+        "transmittance",
+        "diffuse",
+        "specular",
+        "nu",
+        "nv",
+    ];
+    pub const SHAPE: &[&str] =
+        &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision", "object", "uvs", "op", "a", "b"];
+    pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
+    pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
+    pub const ROTATE: &[&str] = &["axis", "angle"];
+}
+use keys::*;
+/// Most photon paths per pass.
+pub const MAX_PHOTONS: u32 = 1 << 26;
+
+/// Parses scene text; `path` names the file in messages and anchors mesh paths.
+pub fn parse_scene(path: &Path, source: &str) -> std::result::Result<SceneDesc, SceneError> {
+    let locate = |e: SpanError| {
+        let mut s = SceneError::at(path, source, e.span, e.message);
+        s.expected = e.expected;
+        s
+    };
+    let doc = DeTable::parse(source).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let msg = e.message().lines().next().unwrap_or("invalid TOML").trim().to_string();
+        SceneError::at(path, source, span, format!("TOML syntax error: {msg}"))
+    })?;
+    parse_doc(path, &doc).map_err(locate)
+}
+
+fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
+    let top = Table::new("the top level", doc.span(), doc.get_ref(), TOP)?;
+    let camera = match top.get("camera") {
+        Some(v) => render::parse_camera(v)?,
+        None => return err(0..0, "missing table [camera]", "a [camera] table"),
+    };
+    let render = render::parse_render(top.get("render"), path)?;
+    let materials = materials::parse_materials(top.get("materials"))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let objects = objects::parse_objects(top.get("objects"), &materials, dir)?;
+    let shapes = match top.get("shapes") {
+        None => Vec::new(),
+        Some(v) => {
+            let a = array(v, "shapes", "an array of tables: [[shapes]]")?;
+            a.iter().enumerate().map(|(i, s)| shapes::parse_shape(&format!("shapes[{i}]"), s, &materials, dir, Some(&objects), &Outer::WORLD)).collect::<Result<_>>()?
+        }
+    };
+    let sky = match top.get("sky") {
+        None => None,
+        Some(v) => Some(lights::parse_sky(v, path.parent().unwrap_or(Path::new(".")))?),
+    };
+    let photons = render::parse_photons(top.get("photons"))?;
+    let lights = match top.get("lights") {
+        None => Vec::new(),
+        Some(v) => {
+            let a = array(v, "lights", "an array of tables: [[lights]]")?;
+            a.iter().enumerate().map(|(i, l)| lights::parse_light(i, l)).collect::<Result<_>>()?
+        }
+    };
+    let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
+    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, objects, sky, lights, photons })
+}
+
+/// Shared by the table readers: TOML numbers are f64, the scene is f32.
+fn f32x3(v: [f64; 3]) -> [f32; 3] {
+    [v[0] as f32, v[1] as f32, v[2] as f32]
+}
+
+fn v3(v: [f64; 3]) -> Vec3 {
+    Vec3::from(f32x3(v))
+}
