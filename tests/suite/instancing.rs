@@ -98,15 +98,15 @@ fn two_level_bvh_equals_brute_force_and_the_flattened_scene() {
             hits_instances += 1;
             assert_eq!(sa.inst, a.inst);
             assert!((sa.p - sf.p).length() < 1e-4, "ray {ray:?}: point {} vs {}", sa.p, sf.p);
-            // At an edge, or where the tetrahedron touches the cube, the two
-            // may pick neighbouring faces; elsewhere the same face.
-            if sa.n.dot(sf.n).abs() > 0.999 {
-                assert!(sa.n.dot(sf.n).abs() > 0.9999, "ray {ray:?}: normal {} vs {}", sa.n, sf.n);
+            // At an edge, where the tetrahedron touches the cube, or where
+            // a cube's face lies in the floor, the two may pick neighbouring
+            // faces; elsewhere the same face, on the same side: a mirrored
+            // instance and its mirrored flattened twin keep the object's
+            // outward normals.
+            if sa.material != sf.material || sa.n.dot(sf.n).abs() <= 0.999 {
+                neighbours += 1;
             } else {
-                neighbours += 1;
-            }
-            if sa.material != sf.material {
-                neighbours += 1;
+                assert!(sa.n.dot(sf.n) > 0.9999, "ray {ray:?}: normal {} vs {}", sa.n, sf.n);
             }
         }
     }

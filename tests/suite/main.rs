@@ -29,4 +29,5 @@ mod shading_normals;
 mod photon;
 mod references;
 mod specular;
+mod scene_rules;
 mod subdivision;

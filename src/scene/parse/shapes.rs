@@ -112,6 +112,13 @@ pub(crate) fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir
         }
         _ => super::mesh::mesh(&t, dir, &xf)?,
     };
+    // Under a mirroring transform a triangle's winding, and so its
+    // geometric normal, would turn to the other side: the flag turns it
+    // back, so that a mirrored shape keeps its sides (a closed mesh stays
+    // outward-facing, an emitter emits on the image of its emitting side),
+    // as an instance's triangles do (their normals go through the inverse
+    // transpose). Analytic shapes keep theirs by construction.
+    let flip_normals = flip_normals ^ (matches!(geometry, Geometry::Triangles { .. }) && mirrors(&xf));
     Ok(ShapeDesc { geometry, material, emission, flip_normals, two_sided })
 }
 
@@ -144,4 +151,9 @@ pub(super) fn similarity_scale(t: &Table, xf: &Mat4, message: &str, expected: &s
 pub(super) fn triangles(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, xf: &Mat4) -> Geometry {
     let positions = positions.into_iter().map(|p| xf.transform_point3(p)).collect();
     Geometry::Triangles { positions, indices, normals: None, uvs: None }
+}
+
+/// Whether `xf` mirrors (its linear part has a negative determinant).
+fn mirrors(xf: &Mat4) -> bool {
+    glam::Mat3::from_mat4(*xf).determinant() < 0.0
 }
