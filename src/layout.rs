@@ -98,7 +98,12 @@ pub struct Sphere {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Material {
     pub kind: u32,
-    pub _pad: [u32; 3],
+    /// A dielectric's interior medium: an index into the media records
+    /// (`frame.media_base`), or `tags::NONE` for a clear interior.
+    pub medium: u32,
+    /// A dielectric's priority where shapes overlap (its medium's).
+    pub priority: i32,
+    pub _pad: u32,
     /// Linear RGB colour: diffuse albedo, mirror reflectance, conductor η,
     /// thin-dielectric transmittance τ, plastic albedo, Ashikhmin–Shirley Rd;
     /// `w` unused.
@@ -201,7 +206,28 @@ pub struct Frame {
     /// The first image row the film buffer holds (films above the binding
     /// limit are rendered in bands of rows).
     pub film_row: u32,
+    /// Media: how many, where their records start in the auxiliary words
+    /// ([`MEDIUM_WORDS`] each), and the one the camera and the lights sit
+    /// in (`tags::NONE`: vacuum).
+    pub num_media: u32,
+    pub media_base: u32,
+    pub camera_medium: u32,
+    pub _pad_media: u32,
 }
+
+/// A homogeneous medium as the auxiliary words hold it: σa (xyz) and the
+/// Henyey–Greenstein g (w), then σs (xyz) and 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Medium {
+    pub absorption: [f32; 3],
+    pub phase_g: f32,
+    pub scattering: [f32; 3],
+    pub _pad: f32,
+}
+
+/// Words per [`Medium`] in the auxiliary block.
+pub const MEDIUM_WORDS: u32 = 8;
 
 /// One placed copy of an object (`[objects.NAME]`): its triangles live once,
 /// in object space, under their own BVH (the bottom level); the top-level
@@ -334,7 +360,8 @@ const _: () = {
     assert!(std::mem::size_of::<Material>() == 80);
     assert!(std::mem::size_of::<Light>() == 64);
     assert!(std::mem::size_of::<BvhNode>() == 32);
-    assert!(std::mem::size_of::<Frame>() == 160);
+    assert!(std::mem::size_of::<Frame>() == 176);
+    assert!(std::mem::size_of::<Medium>() == 4 * MEDIUM_WORDS as usize);
     assert!(std::mem::size_of::<Csg>() == 4 * CSG_WORDS as usize);
     assert!(std::mem::size_of::<Instance>() == 4 * INSTANCE_WORDS as usize);
     assert!(std::mem::size_of::<Photon>() == 48);

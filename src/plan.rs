@@ -212,6 +212,22 @@ pub fn plan(desc: &SceneDesc, scene: &SceneData, source: &str, device: Option<&c
         let first = desc.shapes.iter().position(|s| matches!(s.geometry, Geometry::Csg(_)));
         effect("csg", format!("{} CSG solids", scene.csgs.len()), first.and_then(|i| loc.shape(i)));
     }
+    // Media: each dielectric in use that holds one, the camera's, and the
+    // index-matched dielectrics (no surface at all).
+    if scene.has_media {
+        if let Some(m) = desc.render.medium {
+            effect("medium", format!("[render] medium = \"{}\" fills the space around the camera (Beer's law)", desc.media[m as usize].0), loc.header("[render]", 0));
+        }
+        for &(m, shape) in &used {
+            if let Some((name, MaterialDesc::Dielectric { ior, ior_outside, medium })) = desc.materials.get(m) {
+                if let Some(k) = medium {
+                    effect("medium", format!("material `{name}` holds medium `{}` (Beer's law, nested by priority), used by shape {shape}", desc.media[*k as usize].0), loc.material(name));
+                } else if ior == ior_outside {
+                    effect("medium", format!("material `{name}` is index-matched (ior = ior_outside): no surface, skipped by every ray"), loc.material(name));
+                }
+            }
+        }
+    }
     // Subdivision is applied while reading; its trace is the `levels` key.
     if let Some(at) = subdivided_shape(source) {
         effect("subdivision", format!("shape {at} has `levels` (Loop subdivision, applied on the host)"), loc.shape(at));

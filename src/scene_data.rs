@@ -52,6 +52,12 @@ pub struct SceneData {
     /// Per CSG solid, per leaf: a mesh's (first, count) triangles (for
     /// brute-force tests; spheres (0, 0)).
     pub csg_leaf_triangles: Vec<[(u32, u32); crate::layout::CSG_MAX_LEAVES as usize]>,
+    /// Homogeneous media (`[media.NAME]`), uploaded after the CSG records in
+    /// the auxiliary words, at `frame.media_base`.
+    pub media: Vec<crate::layout::Medium>,
+    /// The integrators run their medium code (Beer's law, the medium
+    /// stack, skipped interfaces): `integrator::medium::scene_has_media`.
+    pub has_media: bool,
 }
 
 impl SceneData {
@@ -73,9 +79,9 @@ impl SceneData {
     /// The auxiliary block (`aux_words`, binding 5): the light CDF, the
     /// environment map, the instances (at `frame.instance_base`), the
     /// texture coordinates (at `frame.uv_base`) and the CSG solids (at
-    /// `frame.csg_base`).
+    /// `frame.csg_base`) and the media (at `frame.media_base`).
     pub fn aux_words(&self) -> Vec<f32> {
-        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs)].concat()
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media)].concat()
     }
 
     /// The scene walks a two-level BVH2 (instances or CSG solids): the BVH4
@@ -157,10 +163,12 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
             MaterialDesc::Mirror { reflectance: r } => {
                 Material { kind: tags::MATERIAL_MIRROR, albedo: [r[0], r[1], r[2], 0.0], ..Default::default() }
             }
-            MaterialDesc::Dielectric { ior, ior_outside } => Material {
+            MaterialDesc::Dielectric { ior, ior_outside, medium } => Material {
                 kind: tags::MATERIAL_DIELECTRIC,
                 albedo: [1.0, 1.0, 1.0, 0.0],
                 params: [*ior, *ior_outside, 0.0, 0.0],
+                medium: medium.unwrap_or(tags::NONE),
+                priority: medium.map_or(0, |m| desc.media[m as usize].1.priority),
                 ..Default::default()
             },
             MaterialDesc::Conductor { eta, k, alpha, tangent } => Material {
@@ -187,6 +195,12 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 ..Default::default()
             },
         })
+        .map(|m| Material { medium: if m.kind == tags::MATERIAL_DIELECTRIC { m.medium } else { tags::NONE }, ..m })
+        .collect();
+    let media: Vec<crate::layout::Medium> = desc
+        .media
+        .iter()
+        .map(|(_, m)| crate::layout::Medium { absorption: m.absorption, phase_g: m.phase_g, scattering: m.scattering, _pad: 0.0 })
         .collect();
     let mut triangles = Vec::new();
     let mut spheres = Vec::new();
@@ -366,6 +380,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let bvh8 = if one_level && crate::bvh::bvh8::available() { crate::bvh::bvh8::Bvh8::from_bvh2(&bvh, &triangles) } else { None };
     frame.num_instances = instances.len() as u32;
     frame.num_csgs = csgs.len() as u32;
+    frame.num_media = media.len() as u32;
+    frame.camera_medium = desc.render.medium.unwrap_or(tags::NONE);
     let mut scene = SceneData {
         triangles,
         spheres,
@@ -385,7 +401,10 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         world_spheres,
         csgs,
         csg_leaf_triangles,
+        media,
+        has_media: false,
     };
+    scene.has_media = crate::integrator::medium::scene_has_media(&scene);
     if sky_light != tags::NONE {
         // The sky's power over the scene: ∫L dω times the scene's mean
         // projected area (measured by parallel rays), not the bounding
@@ -399,6 +418,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     scene.frame.instance_base = (scene.light_cdf.len() + scene.env_data.len()) as u32;
     scene.frame.uv_base = scene.frame.instance_base + scene.instances.len() as u32 * crate::layout::INSTANCE_WORDS;
     scene.frame.csg_base = scene.frame.uv_base + 6 * scene.uvs.len() as u32;
+    scene.frame.media_base = scene.frame.csg_base + scene.csgs.len() as u32 * crate::layout::CSG_WORDS;
     scene
 }
 

@@ -24,6 +24,12 @@ fn dielectric_sample(m: Material, n: vec3<f32>, wo: vec3<f32>, front: bool, radi
     let ior_out = m.params.y;
     let eta_i = select(ior_in, ior_out, front);
     let eta_t = select(ior_out, ior_in, front);
+    return dielectric_sample_eta(n, wo, eta_i, eta_t, radiance, u);
+}
+
+// The same interface between indices eta_i (wo's side) and eta_t, as the
+// medium stack gives them (integrator/medium.wgsl: crossing).
+fn dielectric_sample_eta(n: vec3<f32>, wo: vec3<f32>, eta_i: f32, eta_t: f32, radiance: bool, u: f32) -> BsdfSample {
     let cos_o = clamp(dot(n, wo), 0.0, 1.0);
     let fc = fresnel_dielectric(cos_o, eta_i, eta_t);
     let f = fc.x;

@@ -14,6 +14,9 @@
 #import bsdf/bsdf.wgsl
 #import camera.wgsl
 #import integrator/surface.wgsl
+#ifdef HAS_MEDIA
+#import integrator/medium.wgsl
+#endif
 
 struct PathState {
     key: u32,
@@ -25,6 +28,10 @@ struct PathState {
     rays: u32,
     depth: u32,
     done: bool,
+#ifdef HAS_MEDIA
+    // The dielectrics the ray is inside (integrator/medium.wgsl).
+    media: vec4<u32>,
+#endif
 }
 
 fn path_start(px: u32, py: u32, sample: u32) -> PathState {
@@ -32,15 +39,28 @@ fn path_start(px: u32, py: u32, sample: u32) -> PathState {
     let jx = rng_f32(key, DIM_PIXEL);
     let jy = rng_f32(key, DIM_PIXEL + 1u);
     let ray = camera_ray(f32(px) + jx, f32(py) + jy);
+#ifdef HAS_MEDIA
+    return PathState(key, ray, vec3<f32>(0.0), vec3<f32>(1.0), 0.0, false, 0u, 0u, false, EMPTY_STACK);
+#else
     return PathState(key, ray, vec3<f32>(0.0), vec3<f32>(1.0), 0.0, false, 0u, 0u, false);
+#endif
 }
 
 fn path_step(st: ptr<function, PathState>) {
     let key = (*st).key;
     let ray = (*st).ray;
     let depth = (*st).depth;
+#ifdef HAS_MEDIA
+    // Through skipped interfaces, attenuated by the media on the way.
+    let mh = trace_media(ray, (*st).media);
+    let hit = mh.hit;
+    (*st).media = mh.stack;
+    (*st).beta *= mh.tr;
+    (*st).rays += mh.rays;
+#else
     let hit = intersect_scene(ray, F32_MAX);
     (*st).rays++;
+#endif
     if (hit.prim == NONE) {
 #ifdef HAS_SKY
         if (frame.sky_light != NONE) {
@@ -90,13 +110,24 @@ fn path_step(st: ptr<function, PathState>) {
             if (max(fv.x, max(fv.y, fv.z)) > 0.0) {
                 let shadow = spawn_ray(s.p, s.n, ls.wi, frame.cam_pos.w);
                 (*st).rays++;
-                if (!occluded(shadow, shadow_tmax(s.p, shadow.origin, ls.dist, SHADOW_EPS))) {
+                let tmax = shadow_tmax(s.p, shadow.origin, ls.dist, SHADOW_EPS);
+#ifdef HAS_MEDIA
+                let sv = shadow_transmittance(shadow, tmax, (*st).media);
+                (*st).rays += sv.rays - 1u;
+                var w = 1.0;
+                if (!ls.delta) {
+                    w = power_heuristic(ls.pdf, bsdf_pdf(material, ns, s.dpdu, wo, ls.wi));
+                }
+                (*st).radiance += (*st).beta * fv * ls.radiance * (w / ls.pdf) * sv.tr;
+#else
+                if (!occluded(shadow, tmax)) {
                     var w = 1.0;
                     if (!ls.delta) {
                         w = power_heuristic(ls.pdf, bsdf_pdf(material, ns, s.dpdu, wo, ls.wi));
                     }
                     (*st).radiance += (*st).beta * fv * ls.radiance * (w / ls.pdf);
                 }
+#endif
             }
         }
     }
@@ -104,7 +135,13 @@ fn path_step(st: ptr<function, PathState>) {
     // BSDF sampling.
     let bu = rng_f32(key, base + DIM_BSDF_UV);
     let bv = rng_f32(key, base + DIM_BSDF_UV + 1u);
+#ifdef HAS_MEDIA
+    let ms = sample_in_media((*st).media, s.material, ns, n, s.dpdu, wo, cos_o >= 0.0, true, bu, bv);
+    let bs = ms.bs;
+    (*st).media = ms.stack;
+#else
     let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, true, bu, bv);
+#endif
     if (bs.pdf <= 0.0 || (dot(bs.wi, n) <= 0.0 && !bsdf_transmits(material))) {
         (*st).done = true;
         return;

@@ -8,13 +8,16 @@
 
 @group(0) @binding(8) var<storage, read_write> film: array<vec4<f32>>;
 
-// 64 bytes per path.
+// 64 bytes per path (80 with a medium stack: src/gpu/wavefront.rs).
 struct PathSlot {
     origin_pdf: vec4<f32>,
     dir_rx: vec4<f32>,
     beta_ry: vec4<f32>,
     // key, rays, depth | prev_delta << 30 | done << 31, bits of radiance.z
     misc: vec4<u32>,
+#ifdef HAS_MEDIA
+    media: vec4<u32>,
+#endif
 }
 
 struct Wave {
@@ -34,6 +37,9 @@ fn pack(st: PathState) -> PathSlot {
         vec4<f32>(st.ray.dir, st.radiance.x),
         vec4<f32>(st.beta, st.radiance.y),
         vec4<u32>(st.key, st.rays, flags, bitcast<u32>(st.radiance.z)),
+#ifdef HAS_MEDIA
+        st.media,
+#endif
     );
 }
 
@@ -49,6 +55,9 @@ fn unpack(s: PathSlot) -> PathState {
         s.misc.y,
         s.misc.z & 0x3fffffffu,
         (s.misc.z & 0x80000000u) != 0u,
+#ifdef HAS_MEDIA
+        s.media,
+#endif
     );
 }
 

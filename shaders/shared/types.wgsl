@@ -56,7 +56,9 @@ fn sphere(w: SphereWords) -> Sphere {
 
 struct Material {
     kind: u32,
-    _pad: array<u32, 3>,
+    medium: u32,
+    priority: i32,
+    _pad: u32,
     albedo: vec4<f32>,
     params: vec4<f32>,
     extra: vec4<f32>,
@@ -75,7 +77,7 @@ struct MaterialWords {
 }
 
 fn material(w: MaterialWords) -> Material {
-    return Material(w.head.x, array<u32, 3>(w.head.y, w.head.z, w.head.w), w.albedo, w.params, w.extra, w.tangent);
+    return Material(w.head.x, w.head.y, bitcast<i32>(w.head.z), w.head.w, w.albedo, w.params, w.extra, w.tangent);
 }
 
 struct Light {
@@ -152,6 +154,10 @@ struct Frame {
     tri_shift: u32,
     node_shift: u32,
     film_row: u32,
+    num_media: u32,
+    media_base: u32,
+    camera_medium: u32,
+    _pad_media: u32,
 }
 
 // Photon mapping (src/layout.rs: Photon, GridRange, PhotonParams).

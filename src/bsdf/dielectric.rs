@@ -35,6 +35,12 @@ pub fn fresnel_dielectric(cos_i: f32, eta_i: f32, eta_t: f32) -> (f32, f32) {
 pub fn dielectric_sample(m: &Material, n: Vec3, wo: Vec3, front: bool, radiance: bool, u: f32) -> BsdfSample {
     let (ior_in, ior_out) = (m.params[0], m.params[1]);
     let (eta_i, eta_t) = if front { (ior_out, ior_in) } else { (ior_in, ior_out) };
+    dielectric_sample_eta(n, wo, eta_i, eta_t, radiance, u)
+}
+
+/// The same interface between indices `eta_i` (wo's side) and `eta_t`,
+/// as the medium stack gives them (`integrator::medium::crossing`).
+pub fn dielectric_sample_eta(n: Vec3, wo: Vec3, eta_i: f32, eta_t: f32, radiance: bool, u: f32) -> BsdfSample {
     let cos_o = n.dot(wo).clamp(0.0, 1.0);
     let (f, cos_t) = fresnel_dielectric(cos_o, eta_i, eta_t);
     if u < f {

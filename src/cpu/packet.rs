@@ -11,8 +11,8 @@
 use glam::Vec3;
 
 use super::render::{add_sample, Tile};
-use crate::bvh::{intersect_scene, occluded, Hit};
-use crate::integrator::path::{path_continue, path_shade, path_start, PathState, Shadow, Vertex};
+use crate::bvh::Hit;
+use crate::integrator::path::{path_continue, path_shade, path_start, path_trace, shadow_light, PathState, Shadow, Vertex};
 use crate::scene_data::SceneData;
 
 /// Paths in flight per thread.
@@ -55,8 +55,7 @@ pub fn path_tile(scene: &SceneData, simd: bool, t: Tile, s0: u32, n: u32) -> (Ve
         }
         for (lane, hit) in lanes.iter_mut().zip(hits.iter_mut()) {
             if let Some((_, st)) = lane {
-                *hit = intersect_scene(scene, &st.ray, f32::MAX);
-                st.rays += 1;
+                *hit = path_trace(scene, st);
             }
         }
         if simd {
@@ -70,9 +69,7 @@ pub fn path_tile(scene: &SceneData, simd: bool, t: Tile, s0: u32, n: u32) -> (Ve
         }
         for (lane, sh) in lanes.iter_mut().zip(&shadows) {
             if let (Some((_, st)), Some(sh)) = (lane, sh) {
-                if !occluded(scene, &sh.ray, sh.tmax) {
-                    st.radiance += sh.radiance;
-                }
+                shadow_light(scene, st, sh);
             }
         }
         if simd {

@@ -164,6 +164,7 @@ pub fn applies(scene: &SceneData) -> bool {
         && scene.csgs.is_empty()
         && f.sky_light == tags::NONE
         && f.num_lights > 0
+        && !scene.has_media
         && scene.materials.iter().all(|m| m.kind == tags::MATERIAL_DIFFUSE)
         && scene.lights.iter().all(|l| l.kind == tags::LIGHT_TRIANGLE)
         && scene.triangles.iter().all(|t| t.flags & tags::FLAG_SHADING_NORMALS == 0)

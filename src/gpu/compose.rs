@@ -40,6 +40,7 @@ pub const FEATURES: &[&str] = &[
     "BVH_CWBVH",
     "HAS_INSTANCES",
     "HAS_CSG",
+    "HAS_MEDIA",
     "SPLIT_GEOMETRY",
     "HOT_GEOMETRY",
     "HOT_SHADING",
@@ -109,6 +110,9 @@ impl Features {
         }
         if !scene.csgs.is_empty() {
             f.insert("HAS_CSG");
+        }
+        if scene.has_media {
+            f.insert("HAS_MEDIA");
         }
         Self(f)
     }
@@ -226,6 +230,8 @@ pub fn prelude() -> String {
     s += &u("INSTANCE_WORDS", crate::layout::INSTANCE_WORDS);
     s += &u("INSTANCE_ROOT_WORD", crate::layout::INSTANCE_ROOT_WORD);
     s += &u("CSG_WORDS", crate::layout::CSG_WORDS);
+    s += &u("MEDIUM_WORDS", crate::layout::MEDIUM_WORDS);
+    s += &u("MAX_SKIPPED", crate::integrator::medium::MAX_SKIPPED);
     s += &u("CSG_MAX_LEAVES", crate::layout::CSG_MAX_LEAVES);
     s += &u("CSG_MAX_EVENTS", crate::layout::CSG_MAX_EVENTS);
     s += &u("CSG_UNION", tags::CSG_UNION);

@@ -28,6 +28,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("bsdf/ashikhmin_shirley.wgsl", include_str!("../../shaders/bsdf/ashikhmin_shirley.wgsl")),
     ("camera.wgsl", include_str!("../../shaders/camera.wgsl")),
     ("integrator/surface.wgsl", include_str!("../../shaders/integrator/surface.wgsl")),
+    ("integrator/medium.wgsl", include_str!("../../shaders/integrator/medium.wgsl")),
     ("integrator/photon/bindings.wgsl", include_str!("../../shaders/integrator/photon/bindings.wgsl")),
     ("integrator/photon/emit.wgsl", include_str!("../../shaders/integrator/photon/emit.wgsl")),
     ("integrator/photon/grid.wgsl", include_str!("../../shaders/integrator/photon/grid.wgsl")),

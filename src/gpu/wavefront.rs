@@ -35,7 +35,9 @@ pub fn render_gpu_wavefront(
     let entries = [kernels::WF_START.1, kernels::WF_BOUNCE.1, kernels::WF_FINISH.1];
     let p = ctx.pipelines("wavefront", &wgsl, &entries, &buffers.pipeline_layout)?;
     let film_buf = output_buffer(ctx, "film", pixels * 32)?;
-    let wave = output_buffer(ctx, "wave", 16 + pixels * 64)?;
+    // 64 bytes per path, 80 with a medium stack (wavefront.wgsl: PathSlot).
+    let slot = if features.0.contains("HAS_MEDIA") { 80 } else { 64 };
+    let wave = output_buffer(ctx, "wave", 16 + pixels * slot)?;
     let bind = buffers.bind_group(ctx, &[&film_buf, &wave]);
     let mut stats = GpuStats { compile_seconds: t.elapsed().as_secs_f64(), features: features.names(), ..Default::default() };
     let groups_2d = (w.div_ceil(8), h.div_ceil(8));

@@ -1,5 +1,6 @@
 //! Integrators. `path.rs` is the CPU twin of `shaders/integrator/path.wgsl`.
 
+pub mod medium;
 pub mod path;
 pub mod photon;
 pub mod surface;

@@ -15,6 +15,7 @@ use glam::Vec3;
 
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_pdf, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
+use crate::integrator::medium::{sample_in_media, shadow_transmittance, trace_media, MediumStack};
 use crate::camera::camera_ray;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::layout::tags;
@@ -44,6 +45,8 @@ pub struct PathState {
     pub rays: u32,
     pub depth: u32,
     pub done: bool,
+    /// The dielectrics the ray is inside (scenes with media only).
+    pub media: MediumStack,
 }
 
 /// A path's state at the camera.
@@ -62,6 +65,7 @@ pub fn path_start(scene: &SceneData, px: u32, py: u32, sample: u32) -> PathState
         rays: 0,
         depth: 0,
         done: false,
+        media: MediumStack::EMPTY,
     }
 }
 
@@ -72,15 +76,39 @@ pub fn path_start(scene: &SceneData, px: u32, py: u32, sample: u32) -> PathState
 /// at a time, stage by stage.
 #[inline(always)]
 pub fn path_step(scene: &SceneData, st: &mut PathState) {
-    let hit = intersect_scene(scene, &st.ray, f32::MAX);
-    st.rays += 1;
+    let hit = path_trace(scene, st);
     let Some((v, shadow)) = path_shade(scene, st, &hit) else { return };
     if let Some(sh) = shadow {
-        if !occluded(scene, &sh.ray, sh.tmax) {
-            st.radiance += sh.radiance;
-        }
+        shadow_light(scene, st, &sh);
     }
     path_continue(scene, st, &v);
+}
+
+/// The path's next hit. In a scene with media, through skipped interfaces
+/// and attenuated by the media on the way (`integrator::medium`).
+#[inline(always)]
+pub fn path_trace(scene: &SceneData, st: &mut PathState) -> crate::bvh::Hit {
+    if scene.has_media {
+        let (hit, tr, rays) = trace_media(scene, &st.ray, &mut st.media);
+        st.beta *= tr;
+        st.rays += rays;
+        return hit;
+    }
+    st.rays += 1;
+    intersect_scene(scene, &st.ray, f32::MAX)
+}
+
+/// Adds a shadow ray's light unless something blocks it (in a scene with
+/// media: times the media's transmittance along it).
+#[inline(always)]
+pub fn shadow_light(scene: &SceneData, st: &mut PathState, sh: &Shadow) {
+    if scene.has_media {
+        let (tr, rays) = shadow_transmittance(scene, &sh.ray, sh.tmax, &st.media);
+        st.rays += rays - 1;
+        st.radiance += sh.radiance * tr;
+    } else if !occluded(scene, &sh.ray, sh.tmax) {
+        st.radiance += sh.radiance;
+    }
 }
 
 /// A path's scattering vertex between its shadow ray and its BSDF sample.
@@ -172,7 +200,11 @@ pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
     let material = &scene.materials[v.material as usize];
     let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;
     let (u, w) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
-    let bs = bsdf_sample(material, v.ns, v.dpdu, v.wo, v.front, true, u, w);
+    let bs = if scene.has_media {
+        sample_in_media(scene, &mut st.media, v.material, v.ns, v.n, v.dpdu, v.wo, v.front, true, u, w)
+    } else {
+        bsdf_sample(material, v.ns, v.dpdu, v.wo, v.front, true, u, w)
+    };
     if bs.pdf <= 0.0 || (bs.wi.dot(v.n) <= 0.0 && !bsdf_transmits(material)) {
         st.done = true;
         return;

@@ -53,14 +53,31 @@ pub struct RenderSettings {
     pub backend: Backend,
     /// Output files; the format follows the extension (`.exr` or `.png`).
     pub outputs: Vec<PathBuf>,
+    /// The medium the camera (and every light) sits in: an index into
+    /// [`SceneDesc::media`], or `None` for vacuum.
+    pub medium: Option<u32>,
+}
+
+/// A homogeneous participating medium (`[media.NAME]`): coefficients per
+/// unit length, per channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MediumDesc {
+    pub absorption: [f32; 3],
+    /// Refused above 0 until scattering media land (fog).
+    pub scattering: [f32; 3],
+    /// Henyey–Greenstein asymmetry, in (−1, 1).
+    pub phase_g: f32,
+    /// Where media overlap, the higher priority fills the overlap.
+    pub priority: i32,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum MaterialDesc {
     Diffuse { albedo: [f32; 3] },
     Mirror { reflectance: [f32; 3] },
-    /// A smooth interface; `ior` inside (opposite the geometric normal).
-    Dielectric { ior: f32, ior_outside: f32 },
+    /// A smooth interface; `ior` inside (opposite the geometric normal),
+    /// which holds medium `medium` (an index into [`SceneDesc::media`]).
+    Dielectric { ior: f32, ior_outside: f32, medium: Option<u32> },
     /// Complex index η + ik per channel; GGX α per tangent axis (0: smooth).
     Conductor { eta: [f32; 3], k: [f32; 3], alpha: [f32; 2], tangent: Option<[f32; 3]> },
     /// A pane: index `ior`, internal transmittance τ at normal incidence.
@@ -159,6 +176,8 @@ pub struct SceneDesc {
     pub path: PathBuf,
     pub camera: CameraDesc,
     pub render: RenderSettings,
+    /// `[media.NAME]`, in file order.
+    pub media: Vec<(String, MediumDesc)>,
     pub materials: Vec<(String, MaterialDesc)>,
     pub shapes: Vec<ShapeDesc>,
     /// `[objects.NAME]`: shapes defined once, in object space, and placed

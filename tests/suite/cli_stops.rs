@@ -172,6 +172,14 @@ fn the_photon_mapper_stops_on_error_or_time_at_the_image_of_its_passes() {
     }
     for (backend, flag, value) in backends {
         let (a, b) = (output_dir().join(format!("photon_stop_{backend}.exr")), output_dir().join(format!("photon_stop_{backend}_n.exr")));
+        if backend == "gpu" {
+            // A cold shader cache would spend the 2 s compiling the kernels
+            // (llvmpipe compiles them at first use): warm it first.
+            let mut args = vec!["render", s(&scene), "--backend", backend, "--passes", "1", "-o", s(&b)];
+            args.extend(common);
+            let (code, err) = cli(&args, &[]);
+            assert_eq!(code, Some(0), "{err}");
+        }
         let mut args = vec!["render", s(&scene), "--backend", backend, flag, value, "-o", s(&a)];
         args.extend(common);
         let (code, err) = cli(&args, &[]);

@@ -21,6 +21,7 @@ mod hard_cases;
 mod layout;
 mod lights;
 mod materials;
+mod media;
 mod robustness;
 mod sampling;
 mod scene_errors;

@@ -80,6 +80,13 @@ const CASES: &[(&str, &str, &str)] = &[
     ("empty_inline_mesh", "type = \"sphere\"\nradius = 1", "type = \"mesh\"\nvertices = []\nindices = []"),
     ("sphere_shear", "radius = 1", "radius = 1\ntransform = { scale = [1, 2, 1] }"),
     ("unknown_transform_key", "radius = 1", "radius = 1\ntransform = { translat = [1, 2, 1] }"),
+    ("medium_not_defined", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"dielectric\"\nmedium = \"ink\""),
+    ("medium_on_diffuse", "albedo = [0.8, 0.8, 0.8]", "albedo = [0.8, 0.8, 0.8]\nmedium = \"ink\""),
+    ("medium_negative_absorption", "[render]", "[media.ink]\nabsorption = [1, -1, 1]\n[render]"),
+    ("medium_scattering_not_yet", "[render]", "[media.fog]\nscattering = [0.1, 0.1, 0.1]\n[render]"),
+    ("medium_phase_g_range", "[render]", "[media.fog]\nphase_g = 1\n[render]"),
+    ("medium_unknown_key", "[render]", "[media.fog]\ndensity = 2\n[render]"),
+    ("render_medium_not_defined", "spp = 4", "spp = 4\nmedium = \"air\""),
 ];
 
 fn message(name: &str, source: &str) -> String {
@@ -190,7 +197,7 @@ fn every_scene_key_is_documented() {
     for k in keys::ROTATE {
         assert!(doc.contains(&format!("{k} =")), "docs/scene-format.md does not document rotate's `{k}`");
     }
-    for list in [keys::CAMERA, keys::RENDER, keys::MATERIAL, keys::SHAPE, keys::LIGHT, keys::SKY, keys::TRANSFORM, keys::PHOTONS] {
+    for list in [keys::CAMERA, keys::RENDER, keys::MEDIUM, keys::MATERIAL, keys::SHAPE, keys::LIGHT, keys::SKY, keys::TRANSFORM, keys::PHOTONS] {
         for k in list {
             assert!(doc.contains(&format!("`{k}`")), "docs/scene-format.md does not document `{k}`");
         }

@@ -10,6 +10,9 @@
 #import lights/lights.wgsl
 #import bsdf/bsdf.wgsl
 #import integrator/surface.wgsl
+#ifdef HAS_MEDIA
+#import integrator/medium.wgsl
+#endif
 
 struct Emitted {
     ray: Ray,
@@ -137,15 +140,30 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
     var beta = e.power;
     var all_specular = true;
     var rays = 0u;
+#ifdef HAS_MEDIA
+    // Lights sit in the camera's medium.
+    var media = EMPTY_STACK;
+#endif
     for (var bounce = 0u; bounce < MAX_PHOTON_BOUNCES; bounce++) {
         if (max(beta.x, max(beta.y, beta.z)) <= 0.0) {
             break;
         }
+#ifdef HAS_MEDIA
+        let mh = trace_media(ray, media);
+        let hit = mh.hit;
+        media = mh.stack;
+        beta *= mh.tr;
+        rays += mh.rays;
+        if (hit.prim == NONE || max(beta.x, max(beta.y, beta.z)) <= 0.0) {
+            break;
+        }
+#else
         let hit = intersect_scene(ray, F32_MAX);
         rays++;
         if (hit.prim == NONE) {
             break;
         }
+#endif
         let s = surface_hit(hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
@@ -170,7 +188,13 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
             }
         }
         let ns = turned_shading_normal(s, n);
+#ifdef HAS_MEDIA
+        let ms = sample_in_media(media, s.material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
+        let bs = ms.bs;
+        media = ms.stack;
+#else
         let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
+#endif
         if (bs.pdf <= 0.0 || (dot(bs.wi, n) <= 0.0 && !bsdf_transmits(material))) {
             break;
         }

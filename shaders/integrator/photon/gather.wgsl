@@ -11,6 +11,12 @@
 #import bsdf/bsdf.wgsl
 #import camera.wgsl
 #import integrator/surface.wgsl
+#ifdef HAS_MEDIA
+#import integrator/medium.wgsl
+// The dielectrics the camera sample's path is inside (photon_sample resets
+// it; follow_chain and direct read and update it).
+var<private> gather_media: vec4<u32>;
+#endif
 
 struct Vertex {
     s: SurfaceHit,
@@ -42,10 +48,17 @@ fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: 
     }
     *rays += 1u;
     let shadow = spawn_ray(s.p, s.n, ls.wi, frame.cam_pos.w);
-    if (occluded(shadow, shadow_tmax(s.p, shadow.origin, ls.dist, SHADOW_EPS))) {
+    let tmax = shadow_tmax(s.p, shadow.origin, ls.dist, SHADOW_EPS);
+#ifdef HAS_MEDIA
+    let sv = shadow_transmittance(shadow, tmax, gather_media);
+    *rays += sv.rays - 1u;
+    return f * ls.radiance * sv.tr / ls.pdf;
+#else
+    if (occluded(shadow, tmax)) {
         return vec3<f32>(0.0);
     }
     return f * ls.radiance / ls.pdf;
+#endif
 }
 
 fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max_chain: u32) -> Chain {
@@ -57,8 +70,16 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
     var ray = ray0;
     var k = 0u;
     loop {
+#ifdef HAS_MEDIA
+        let mh = trace_media(ray, gather_media);
+        let hit = mh.hit;
+        gather_media = mh.stack;
+        out.beta *= mh.tr;
+        out.rays += mh.rays;
+#else
         let hit = intersect_scene(ray, F32_MAX);
         out.rays++;
+#endif
         if (hit.prim == NONE) {
 #ifdef HAS_SKY
             if (camera && frame.sky_light != NONE) {
@@ -85,7 +106,13 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         if (k >= max_chain) {
             return out;
         }
+#ifdef HAS_MEDIA
+        let ms = sample_in_media(gather_media, s.material, turned_shading_normal(s, n), n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        let bs = ms.bs;
+        gather_media = ms.stack;
+#else
         let bs = bsdf_sample(m, turned_shading_normal(s, n), s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+#endif
         if (bs.pdf <= 0.0 || (dot(bs.wi, n) <= 0.0 && !bsdf_transmits(m))) {
             return out;
         }
@@ -159,6 +186,9 @@ fn caustics(v: Vertex, m: Material) -> vec3<f32> {
 fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     let key = rng_key(frame.seed, py * frame.width + px, sample);
     let ray = camera_ray(f32(px) + rng_f32(key, GDIM_PIXEL), f32(py) + rng_f32(key, GDIM_PIXEL + 1u));
+#ifdef HAS_MEDIA
+    gather_media = EMPTY_STACK;
+#endif
     let c = follow_chain(ray, vec3<f32>(1.0), true, key, GDIM_CAMERA_CHAIN, MAX_CAMERA_CHAIN);
     var beta = c.beta;
     var l = c.l;

@@ -20,6 +20,7 @@ use std::f32::consts::PI;
 use super::MAX_PHOTON_BOUNCES;
 use crate::bsdf::bsdf_sample;
 use crate::bvh::intersect_scene;
+use crate::integrator::medium::{sample_in_media, trace_media, MediumStack};
 use crate::geometry::ray::spawn_ray;
 use crate::geometry::sphere::sphere_normal_and_point;
 use crate::geometry::triangle::{triangle_normal, triangle_point};
@@ -133,13 +134,22 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
     let (mut ray, mut beta) = emit_photon(scene, params, key);
     let mut all_specular = true;
     let mut rays = 0;
+    // Lights sit in the camera's medium (scenes with media).
+    let mut media = MediumStack::EMPTY;
     for bounce in 0..MAX_PHOTON_BOUNCES {
         if beta.max_element() <= 0.0 {
             break;
         }
-        let hit = intersect_scene(scene, &ray, f32::MAX);
-        rays += 1;
-        if hit.prim == tags::NONE {
+        let hit = if scene.has_media {
+            let (hit, tr, n) = trace_media(scene, &ray, &mut media);
+            beta *= tr;
+            rays += n;
+            hit
+        } else {
+            rays += 1;
+            intersect_scene(scene, &ray, f32::MAX)
+        };
+        if hit.prim == tags::NONE || beta.max_element() <= 0.0 {
             break;
         }
         let s = surface_hit(scene, &hit, ray.origin, ray.dir);
@@ -159,7 +169,12 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
             }
         }
         let ns = crate::integrator::surface::turned_shading_normal(&s, n);
-        let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        let (u, v) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        let bs = if scene.has_media {
+            sample_in_media(scene, &mut media, s.material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, u, v)
+        } else {
+            bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, u, v)
+        };
         if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !crate::bsdf::bsdf_transmits(material)) {
             break;
         }

@@ -32,6 +32,7 @@ use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
+use crate::integrator::medium::{sample_in_media, shadow_transmittance, trace_media, MediumStack};
 use crate::camera::camera_ray;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::geometry::Ray;
@@ -54,7 +55,8 @@ pub struct PhotonMaps {
 }
 
 /// Direct light at a non-delta vertex by light sampling alone.
-fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, key: u32, d: u32, rays: &mut u32) -> Vec3 {
+#[allow(clippy::too_many_arguments)]
+fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, media: &MediumStack, key: u32, d: u32, rays: &mut u32) -> Vec3 {
     if scene.frame.num_lights == 0 {
         return Vec3::ZERO;
     }
@@ -68,7 +70,13 @@ fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, ke
     }
     *rays += 1;
     let ray = spawn_ray(s.p, s.n, ls.wi, scene.frame.cam_pos[3]);
-    if occluded(scene, &ray, shadow_tmax(s.p, ray.origin, ls.dist, SHADOW_EPS)) {
+    let tmax = shadow_tmax(s.p, ray.origin, ls.dist, SHADOW_EPS);
+    if scene.has_media {
+        let (tr, n) = shadow_transmittance(scene, &ray, tmax, media);
+        *rays += n - 1;
+        return f * ls.radiance * tr / ls.pdf;
+    }
+    if occluded(scene, &ray, tmax) {
         return Vec3::ZERO;
     }
     f * ls.radiance / ls.pdf
@@ -89,12 +97,21 @@ struct Vertex {
 
 /// Follows `ray` through at most `max_chain` delta vertices, drawing the lobe
 /// choices from dimensions `d ..`; `camera` adds emission seen on the way.
-fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, key: u32, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
+/// `media`: the dielectrics the ray is inside (scenes with media).
+#[allow(clippy::too_many_arguments)]
+fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, media: &mut MediumStack, key: u32, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
     let f = &scene.frame;
     let mut k = 0;
     loop {
-        let hit = intersect_scene(scene, &ray, f32::MAX);
-        *rays += 1;
+        let hit = if scene.has_media {
+            let (hit, tr, n) = trace_media(scene, &ray, media);
+            *beta *= tr;
+            *rays += n;
+            hit
+        } else {
+            *rays += 1;
+            intersect_scene(scene, &ray, f32::MAX)
+        };
         if hit.prim == tags::NONE {
             if camera && f.sky_light != tags::NONE {
                 *l += *beta * crate::lights::sky_radiance(scene, &scene.lights[f.sky_light as usize], ray.dir);
@@ -115,7 +132,12 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
         if k >= max_chain {
             return None;
         }
-        let bs = bsdf_sample(m, turned_shading_normal(&s, n), s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        let ns = turned_shading_normal(&s, n);
+        let bs = if scene.has_media {
+            sample_in_media(scene, media, s.material, ns, n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0)
+        } else {
+            bsdf_sample(m, ns, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0)
+        };
         if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !bsdf_transmits(m)) {
             return None;
         }
@@ -168,7 +190,8 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     let key = rng_key(f.seed, py * f.width + px, sample);
     let ray = camera_ray(f, px as f32 + rng_f32(key, dims::PIXEL), py as f32 + rng_f32(key, dims::PIXEL + 1));
     let (mut beta, mut l, mut rays) = (Vec3::ONE, Vec3::ZERO, 0u32);
-    let Some(mut v) = follow_chain(scene, ray, &mut beta, &mut l, true, key, dims::CAMERA_CHAIN, MAX_CAMERA_CHAIN, &mut rays) else {
+    let mut media = MediumStack::EMPTY;
+    let Some(mut v) = follow_chain(scene, ray, &mut beta, &mut l, true, &mut media, key, dims::CAMERA_CHAIN, MAX_CAMERA_CHAIN, &mut rays) else {
         return (l, rays);
     };
     let r = maps.radius;
@@ -181,7 +204,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
         let e = irradiance_box(&maps.global, v.s.p, v.n, r) + irradiance_box(&maps.caustic, v.s.p, v.n, r);
         return (l + beta * albedo(m) * FRAC_1_PI * e, rays);
     }
-    l += beta * direct(scene, &v.s, v.n, v.wo, m, key, dims::NEE, &mut rays);
+    l += beta * direct(scene, &v.s, v.n, v.wo, m, &media, key, dims::NEE, &mut rays);
     l += beta * caustics(maps, &v, m);
     for level in 0..=MAX_CORNER_LEVELS {
         let base = dims::LEVEL + level * dims::PER_LEVEL;
@@ -192,13 +215,13 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
         }
         beta *= bs.weight;
         let ray = spawn_ray(v.s.p, v.s.n, bs.wi, scene.frame.cam_pos[3]);
-        let Some(y) = follow_chain(scene, ray, &mut beta, &mut l, bs.delta, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
+        let Some(y) = follow_chain(scene, ray, &mut beta, &mut l, bs.delta, &mut media, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
             break;
         };
         let my = &scene.materials[y.s.material as usize];
         if y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS {
             // A corner: trace this segment instead of reading the cache.
-            l += beta * direct(scene, &y.s, y.n, y.wo, my, key, base + dims::CORNER_NEE, &mut rays);
+            l += beta * direct(scene, &y.s, y.n, y.wo, my, &media, key, base + dims::CORNER_NEE, &mut rays);
             l += beta * caustics(maps, &y, my);
             v = y;
             continue;

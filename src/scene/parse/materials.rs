@@ -5,6 +5,7 @@ use toml::de::DeValue;
 use super::super::reader::{array, err, Result, Table, Value};
 use super::super::MaterialDesc;
 use super::keys::*;
+use super::media::{medium_ref, NamedMedium};
 use super::{f32x3, COORD};
 
 /// Material types, and the keys besides `type` that each accepts.
@@ -12,7 +13,7 @@ const MATERIAL_TYPES: &[&str] = &["diffuse", "mirror", "dielectric", "conductor"
 const MATERIAL_KEYS: &[(&str, &[&str])] = &[
     ("diffuse", &["albedo"]),
     ("mirror", &["reflectance"]),
-    ("dielectric", &["ior", "ior_outside"]),
+    ("dielectric", &["ior", "ior_outside", "medium"]),
     ("conductor", &["eta", "k", "preset", "roughness", "tangent"]),
     ("thin_dielectric", &["ior", "transmittance"]),
     ("plastic", &["albedo", "ior", "roughness"]),
@@ -34,7 +35,7 @@ const IOR: (f64, f64) = (1e-3, 100.0);
 pub(crate) type NamedMaterial = (String, Span, MaterialDesc);
 type Span = std::ops::Range<usize>;
 
-pub(super) fn parse_materials(v: Option<&Value>) -> Result<Vec<NamedMaterial>> {
+pub(super) fn parse_materials(v: Option<&Value>, media: &[NamedMedium]) -> Result<Vec<NamedMaterial>> {
     let Some(v) = v else { return Ok(Vec::new()) };
     let DeValue::Table(map) = v.get_ref() else {
         return err(v.span(), "`materials` must be a table of named materials", "[materials.NAME] tables");
@@ -59,6 +60,7 @@ pub(super) fn parse_materials(v: Option<&Value>) -> Result<Vec<NamedMaterial>> {
             "dielectric" => MaterialDesc::Dielectric {
                 ior: t.number("ior", Some(1.5), IOR.0, IOR.1)? as f32,
                 ior_outside: t.number("ior_outside", Some(1.0), IOR.0, IOR.1)? as f32,
+                medium: medium_ref(&t, "medium", media)?,
             },
             "conductor" => parse_conductor(&t)?,
             "thin_dielectric" => MaterialDesc::ThinDielectric {

@@ -12,6 +12,7 @@
 mod csg;
 mod lights;
 mod materials;
+mod media;
 mod mesh;
 mod objects;
 mod render;
@@ -41,12 +42,13 @@ const RADIANCE: f64 = 1e12;
 
 /// The keys each table accepts (also checked against docs/scene-format.md).
 pub mod keys {
-    pub const TOP: &[&str] = &["camera", "render", "materials", "shapes", "objects", "lights", "sky", "photons"];
+    pub const TOP: &[&str] = &["camera", "render", "media", "materials", "shapes", "objects", "lights", "sky", "photons"];
     pub const LIGHT: &[&str] = &["type", "position", "look_at", "direction", "intensity", "irradiance", "angle", "blend"];
     pub const PHOTONS: &[&str] =
         &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather"];
     pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
-    pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output"];
+    pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output", "medium"];
+    pub const MEDIUM: &[&str] = &["absorption", "scattering", "phase_g", "priority"];
     pub const MATERIAL: &[&str] = &[
         "type",
         "albedo",
@@ -63,6 +65,7 @@ pub mod keys {
         "specular",
         "nu",
         "nv",
+        "medium",
     ];
     pub const SHAPE: &[&str] =
         &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision", "object", "uvs", "op", "a", "b"];
@@ -95,8 +98,9 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         Some(v) => render::parse_camera(v)?,
         None => return err(0..0, "missing table [camera]", "a [camera] table"),
     };
-    let render = render::parse_render(top.get("render"), path)?;
-    let materials = materials::parse_materials(top.get("materials"))?;
+    let media = media::parse_media(top.get("media"))?;
+    let render = render::parse_render(top.get("render"), path, &media)?;
+    let materials = materials::parse_materials(top.get("materials"), &media)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let objects = objects::parse_objects(top.get("objects"), &materials, dir)?;
     let shapes = match top.get("shapes") {
@@ -119,7 +123,7 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         }
     };
     let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
-    Ok(SceneDesc { path: path.to_path_buf(), camera, render, materials, shapes, objects, sky, lights, photons })
+    Ok(SceneDesc { path: path.to_path_buf(), camera, render, media, materials, shapes, objects, sky, lights, photons })
 }
 
 /// Shared by the table readers: TOML numbers are f64, the scene is f32.

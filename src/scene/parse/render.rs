@@ -8,6 +8,7 @@ use super::super::reader::{err, integer, Result, Table, Value};
 use super::super::{Backend, CameraDesc, Integrator, RenderSettings};
 use super::{MAX_PHOTONS, MAX_RESOLUTION, MAX_SPP, MAX_DEPTH};
 use super::keys::*;
+use super::media::{medium_ref, NamedMedium};
 use super::{v3, COORD};
 
 const INTEGRATORS: &[&str] = &["path", "photon"];
@@ -37,7 +38,7 @@ pub(super) fn parse_camera(v: &Value) -> Result<CameraDesc> {
     Ok(CameraDesc { position, look_at, up, fov_deg, width, height })
 }
 
-pub(super) fn parse_render(v: Option<&Value>, scene: &Path) -> Result<RenderSettings> {
+pub(super) fn parse_render(v: Option<&Value>, scene: &Path, media: &[NamedMedium]) -> Result<RenderSettings> {
     let empty = DeTable::new();
     let t = match v {
         Some(v) => Table::from_value("[render]", v, RENDER)?,
@@ -80,7 +81,8 @@ pub(super) fn parse_render(v: Option<&Value>, scene: &Path) -> Result<RenderSett
             out
         }
     };
-    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs })
+    let medium = medium_ref(&t, "medium", media)?;
+    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs, medium })
 }
 
 pub(super) fn parse_photons(v: Option<&Value>) -> Result<crate::integrator::photon::PhotonSettings> {

@@ -1,0 +1,240 @@
+//! Media (`integrator::medium` and its WGSL twin): Beer's law against
+//! exp(−σ·d) through an index-matched sphere and along camera and shadow
+//! rays in a medium around the camera; nested dielectrics with priorities
+//! against the same scene with explicit interfaces; the photon mapper
+//! against the path tracer through tinted glass; CPU against GPU.
+
+use glam::Vec3;
+use liar_gpu::film::Film;
+use liar_gpu::gpu::compose::Features;
+use liar_gpu::integrator::photon::PhotonSettings;
+use liar_gpu::scene::{MaterialDesc, MediumDesc};
+use liar_gpu::scene_data::{build_scene, SceneData};
+use liar_gpu::stats::{compare, Estimate};
+
+use crate::common::*;
+
+/// Each pixel's mean and standard error.
+fn mean_se(f: &Film) -> Vec<([f64; 3], [f64; 3])> {
+    let n = f.spp as f64;
+    f.sum
+        .iter()
+        .zip(&f.sum_sq)
+        .map(|(s, q)| {
+            let m = [0, 1, 2].map(|k| s[k] as f64 / n);
+            let se = [0, 1, 2].map(|k| ((q[k] as f64 / n - m[k] * m[k]).max(0.0) / n).sqrt());
+            (m, se)
+        })
+        .collect()
+}
+
+/// The pixel integral of `f(ray)` over a 16 × 16 grid of positions inside
+/// each pixel (the camera jitters uniformly within it).
+fn pixel_integral(scene: &SceneData, f: impl Fn(&liar_gpu::geometry::Ray) -> [f64; 3]) -> Vec<[f64; 3]> {
+    let (w, h) = (scene.frame.width, scene.frame.height);
+    let mut out = Vec::new();
+    for py in 0..h {
+        for px in 0..w {
+            let mut acc = [0.0; 3];
+            for j in 0..16 {
+                for i in 0..16 {
+                    let ray = liar_gpu::camera::camera_ray(&scene.frame, px as f32 + (i as f32 + 0.5) / 16.0, py as f32 + (j as f32 + 0.5) / 16.0);
+                    let v = f(&ray);
+                    for k in 0..3 {
+                        acc[k] += v[k] / 256.0;
+                    }
+                }
+            }
+            out.push(acc);
+        }
+    }
+    out
+}
+
+/// Every pixel within 5 standard errors (plus 0.2 % for the pixel
+/// integral's own grid) of the analytic value.
+fn check_against(name: &str, f: &Film, want: &[[f64; 3]]) {
+    assert!(f.all_finite_non_negative());
+    let mut worst = 0.0f64;
+    for (i, ((m, se), w)) in mean_se(f).iter().zip(want).enumerate() {
+        for k in 0..3 {
+            let z = (m[k] - w[k]).abs() / (5.0 * se[k] + 2e-3 * w[k] + 1e-6);
+            worst = worst.max(z);
+            assert!(z <= 1.0, "{name}: pixel {i} channel {k}: {} against exp(-σd) {} (se {})", m[k], w[k], se[k]);
+        }
+    }
+    eprintln!("{name}: worst pixel at {worst:.2} of its bound");
+}
+
+const SIGMA: [f32; 3] = [0.5, 1.0, 2.0];
+
+/// A unit sphere of index 1 in vacuum (no surface at all) holding an
+/// absorbing medium, in front of a white sky: each pixel sees
+/// exp(−σ · chord). `max_depth = 1` (emitters seen directly): skipped
+/// interfaces take no bounce.
+fn matched_sphere() -> SceneData {
+    let toml = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 10\nresolution = [8, 8]\n[render]\nmax_depth = 1\nseed = 3\n[sky]\nradiance = [1, 1, 1]\n[media.ink]\nabsorption = [0.5, 1.0, 2.0]\n[materials.clear]\ntype = \"dielectric\"\nior = 1.0\nmedium = \"ink\"\n[[shapes]]\ntype = \"sphere\"\nradius = 1\nmaterial = \"clear\"\n";
+    build_scene(&scene_from_str("matched_sphere.toml", toml))
+}
+
+fn chord_transmittance(ray: &liar_gpu::geometry::Ray) -> [f64; 3] {
+    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3().normalize());
+    let b = o.dot(d);
+    let disc = b * b - (o.length_squared() - 1.0);
+    let chord = if disc > 0.0 { 2.0 * disc.sqrt() } else { 0.0 };
+    SIGMA.map(|s| (-(s as f64) * chord).exp())
+}
+
+#[test]
+fn beer_law_through_an_index_matched_sphere() {
+    let scene = matched_sphere();
+    assert!(scene.has_media);
+    let want = pixel_integral(&scene, chord_transmittance);
+    // The whole image lies inside the sphere's disk: every pixel is tinted.
+    assert!(want.iter().all(|w| w[2] < 0.05));
+    check_against("CPU", &render_cpu(&scene, 256, 2), &want);
+    if let Some(ctx) = crate::gpu::gpu() {
+        let (g, _) = liar_gpu::gpu::render_gpu(ctx, &scene, 0, 256, &|_| {}).unwrap();
+        check_against("GPU", &g, &want);
+    }
+}
+
+/// A medium around the camera (`[render] medium`) attenuates the camera ray
+/// and the shadow ray alike: a diffuse quad lit by a point light at the
+/// camera returns ρ/π · I cos θ / r² · exp(−2σr).
+#[test]
+fn beer_law_on_camera_and_shadow_rays_in_the_camera_medium() {
+    let toml = "[camera]\nposition = [0, 0, 4]\nlook_at = [0, 0, 0]\nfov = 20\nresolution = [8, 8]\n[render]\nmax_depth = 2\nseed = 4\nmedium = \"ink\"\n[media.ink]\nabsorption = [0.05, 0.1, 0.2]\n[materials.white]\ntype = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]\n[[lights]]\ntype = \"point\"\nposition = [0, 0, 4]\nintensity = [10, 10, 10]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"white\"\nvertices = [[-2, -2, 0], [2, -2, 0], [2, 2, 0], [-2, 2, 0]]\n";
+    let scene = build_scene(&scene_from_str("ink_room.toml", toml));
+    let cam = Vec3::new(0.0, 0.0, 4.0).as_dvec3();
+    let want = pixel_integral(&scene, |ray| {
+        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3().normalize());
+        let p = o + d * (-o.z / d.z);
+        let r = (cam - p).length();
+        let cos = (cam - p).z / r;
+        [0.05, 0.1, 0.2].map(|s: f64| 0.8 / std::f64::consts::PI * 10.0 * cos / (r * r) * (-2.0 * s * r).exp())
+    });
+    check_against("CPU", &render_cpu(&scene, 64, 2), &want);
+    if let Some(ctx) = crate::gpu::gpu() {
+        let (g, _) = liar_gpu::gpu::render_gpu(ctx, &scene, 0, 64, &|_| {}).unwrap();
+        check_against("GPU", &g, &want);
+    }
+}
+
+/// A glass shell (outer sphere, inner cavity flipped) holding water, under
+/// a sky, on a floor: the water sphere is larger than the cavity and reaches
+/// into the glass, where the glass's higher priority wins.
+fn water_glass(explicit: bool, seed: u32) -> SceneData {
+    // Explicit interfaces need no priorities (the shapes do not overlap).
+    let (pg, pw) = if explicit { (0, 0) } else { (2, 1) };
+    let head = format!("[camera]\nposition = [0, 0.6, 3.2]\nlook_at = [0, 0, 0]\nfov = 45\nresolution = [32, 32]\n[render]\nseed = {seed}\n[sky]\nradiance = [1, 1, 1]\n[media.glass]\nabsorption = [0.05, 0.05, 0.05]\npriority = {pg}\n[media.water]\nabsorption = [1.2, 0.4, 0.1]\npriority = {pw}\n[materials.floor]\ntype = \"diffuse\"\nalbedo = [0.6, 0.6, 0.6]\n[materials.glass]\ntype = \"dielectric\"\nior = 1.5\nmedium = \"glass\"\n[[shapes]]\ntype = \"quad\"\nmaterial = \"floor\"\nvertices = [[-4, -1, 4], [4, -1, 4], [4, -1, -4], [-4, -1, -4]]\n[[shapes]]\ntype = \"sphere\"\nradius = 0.95\nmaterial = \"glass\"\n");
+    let rest = if explicit {
+        // The water's surface is the cavity itself: an interface from glass
+        // (outside, 1.5) to water (inside, 1.33).
+        "[materials.glass_water]\ntype = \"dielectric\"\nior = 1.33\nior_outside = 1.5\nmedium = \"water\"\n[[shapes]]\ntype = \"sphere\"\nradius = 0.8\nmaterial = \"glass_water\"\n"
+    } else {
+        "[materials.water]\ntype = \"dielectric\"\nior = 1.33\nmedium = \"water\"\n[[shapes]]\ntype = \"sphere\"\nradius = 0.8\nmaterial = \"glass\"\nflip_normals = true\n[[shapes]]\ntype = \"sphere\"\nradius = 0.88\nmaterial = \"water\"\n"
+    };
+    build_scene(&scene_from_str("water_glass.toml", &format!("{head}{rest}")))
+}
+
+#[test]
+fn water_in_glass_with_priorities_matches_explicit_interfaces() {
+    let (a, b) = (water_glass(false, 21), water_glass(true, 22));
+    let fa = render_cpu(&a, 64, 2);
+    let fb = render_cpu(&b, 64, 2);
+    let c = compare(&Estimate::from_film(&fa), &Estimate::from_film(&fb), 8);
+    if !c.pass() {
+        dump("water_priorities", &fa);
+        dump("water_explicit", &fb);
+    }
+    assert!(c.pass(), "priorities vs explicit interfaces: {c}");
+    // The water shows: it absorbs red most, so what is seen through it is
+    // blue.
+    let m = fa.mean();
+    let centre = m[(16 * 32 + 16) as usize];
+    assert!(centre[2] > 1.5 * centre[0], "the water does not tint the centre: {centre:?}");
+    if let Some(ctx) = crate::gpu::gpu() {
+        let (g, _) = liar_gpu::gpu::render_gpu(ctx, &water_glass(false, 23), 0, 64, &|_| {}).unwrap();
+        let c = compare(&Estimate::from_film(&fa), &Estimate::from_film(&g), 8);
+        assert!(c.pass(), "priorities, CPU vs GPU: {c}");
+    }
+}
+
+/// The Cornell glass scene with a coloured Beer interior: the photon
+/// mapper (caustic and global photons attenuated inside the glass) agrees
+/// with the path tracer within the bias bound of the plain Cornell box
+/// test (2 % of the mean), and the GPU photon mapper with the CPU's.
+#[test]
+fn photon_mapping_agrees_with_path_tracing_through_tinted_glass() {
+    let mut desc = load("scenes/cornell_glass.toml");
+    desc.media.push(("tint".into(), MediumDesc { absorption: [0.2, 1.0, 3.0], scattering: [0.0; 3], phase_g: 0.0, priority: 0 }));
+    for (name, m) in &mut desc.materials {
+        if name == "glass" {
+            *m = MaterialDesc::Dielectric { ior: 1.5, ior_outside: 1.0, medium: Some(0) };
+        }
+    }
+    let (_, scene) = small(desc, 32, 1, 6);
+    assert!(scene.has_media);
+    let s = PhotonSettings { gather_rays: 32, passes: 2, ..Default::default() };
+    let pm = liar_gpu::cpu::photon::render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+    let pt = path_reference(&scene, 1024);
+    let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
+    let rel = (a - b) / b;
+    eprintln!("tinted glass: photon {a:.5} vs path {b:.5}: {:.3} %", 100.0 * rel);
+    assert!(rel.abs() < 0.02, "photon mapping differs from path tracing by {:.2} % of the mean", 100.0 * rel);
+    let c = compare(&Estimate::from_film(&pm), &Estimate::from_film(&pt), 8);
+    if !c.pass() {
+        dump("tinted_pm", &pm);
+        dump("tinted_pt", &pt);
+    }
+    assert!(c.pass(), "photon vs path through tinted glass: {c}");
+    // The tint is there: the untinted scene is brighter in blue.
+    let (_, plain) = small(load("scenes/cornell_glass.toml"), 32, 1, 6);
+    let blue = |f: &Film| f.mean().iter().map(|p| p[2] as f64).sum::<f64>();
+    assert!(blue(&pt) < 0.97 * blue(&path_reference(&plain, 256)));
+    if let Some(ctx) = crate::gpu::gpu() {
+        let g = liar_gpu::gpu::photon_pass::render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
+        let c = compare(&Estimate::from_film(&pm), &Estimate::from_film(&g), 8);
+        assert!(c.pass(), "tinted glass, CPU vs GPU photon mapping: {c}");
+    }
+}
+
+/// Only scenes with media compile the medium code.
+#[test]
+fn only_scenes_with_media_compile_the_medium_code() {
+    let box_ = build_scene(&load("scenes/cornell_box.toml"));
+    let glass = build_scene(&load("scenes/cornell_glass.toml"));
+    for s in [&box_, &glass] {
+        assert!(!s.has_media && !Features::of_scene(s).0.contains("HAS_MEDIA"));
+        let wgsl = liar_gpu::gpu::compose::compose(liar_gpu::gpu::kernels::PATH.0, &Features::of_scene(s)).unwrap();
+        assert!(!wgsl.contains("fn trace_media"));
+    }
+    let m = matched_sphere();
+    let wgsl = liar_gpu::gpu::compose::compose(liar_gpu::gpu::kernels::PATH.0, &Features::of_scene(&m)).unwrap();
+    assert!(wgsl.contains("fn trace_media"));
+}
+
+/// The stack's rules on their own: the highest priority fills the space,
+/// the latest among equals; leaving takes the latest entry of that
+/// material; a full stack drops what enters next.
+#[test]
+fn the_medium_stack_follows_priorities() {
+    use liar_gpu::integrator::medium::*;
+    let a = water_glass(false, 1);
+    // Materials: floor 0, glass 1 (priority 2), water 2 (priority 1).
+    let mut s = MediumStack::EMPTY;
+    stack_push(&mut s, 1);
+    stack_push(&mut s, 2);
+    assert_eq!(stack_top(&a, &s), 1, "glass outranks water");
+    assert!(crossing(&a, &MediumStack([1, u32::MAX, u32::MAX, u32::MAX]), 2, true).skip, "entering water inside glass is a false interface");
+    let c = crossing(&a, &s, 1, false);
+    assert_eq!((c.skip, c.eta_i, c.eta_t), (false, 1.5, 1.33), "leaving glass into water");
+    stack_remove(&mut s, 1);
+    assert_eq!(s, MediumStack([2, u32::MAX, u32::MAX, u32::MAX]));
+    assert_eq!(current_medium(&a, &s), 1, "the water's medium");
+    for _ in 0..5 {
+        stack_push(&mut s, 2);
+    }
+    assert_eq!(s, MediumStack([2; 4]));
+}
