@@ -47,6 +47,10 @@ pub mod tags {
     /// `Hit::inst` of a CSG surface seen from its solid's other side (a
     /// difference's inner wall): world space, normals negated.
     pub const INST_TURNED: u32 = u32::MAX - 1;
+    /// `Hit::inst` of a scattering event sampled in a medium (the CPU path
+    /// tracer's `integrator::medium::trace_media`): no surface, `t` its
+    /// distance along the ray.
+    pub const INST_VOLUME: u32 = u32::MAX - 2;
     /// `Csg::program` codes above the leaf indices 0..CSG_MAX_LEAVES.
     pub const CSG_UNION: u32 = 8;
     pub const CSG_INTERSECTION: u32 = 9;

@@ -46,6 +46,11 @@ pub mod dims {
     pub const LIGHT_UV: u32 = 1;
     pub const BSDF_UV: u32 = 3;
     pub const ROULETTE: u32 = 5;
+    /// Free-flight sampling in scattering media of the segment after
+    /// bounce k: channel and distance at `MEDIUM + 2k` (a range of its
+    /// own, so scenes without fog keep their numbers).
+    pub const MEDIUM: u32 = 1 << 30;
+    pub const PER_MEDIUM: u32 = 2;
 }
 
 /// Key of photon path `index` of progressive pass `pass`: the same hash

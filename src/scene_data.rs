@@ -58,6 +58,9 @@ pub struct SceneData {
     /// The integrators run their medium code (Beer's law, the medium
     /// stack, skipped interfaces): `integrator::medium::scene_has_media`.
     pub has_media: bool,
+    /// A medium scatters: the path tracer samples free flights
+    /// (`integrator::medium::scene_has_fog`).
+    pub has_fog: bool,
 }
 
 impl SceneData {
@@ -403,8 +406,10 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         csg_leaf_triangles,
         media,
         has_media: false,
+        has_fog: false,
     };
     scene.has_media = crate::integrator::medium::scene_has_media(&scene);
+    scene.has_fog = crate::integrator::medium::scene_has_fog(&scene);
     if sky_light != tags::NONE {
         // The sky's power over the scene: ∫L dω times the scene's mean
         // projected area (measured by parallel rays), not the bounding

@@ -65,13 +65,32 @@ fn current_medium(s: vec4<u32>) -> u32 {
     return material_at(top).medium;
 }
 
+// sigma_t = sigma_a + sigma_s (zero for vacuum).
+fn extinction(medium: u32) -> vec3<f32> {
+    if (medium == NONE) {
+        return vec3<f32>(0.0);
+    }
+    let b = frame.media_base + MEDIUM_WORDS * medium;
+    return vec3<f32>(aux_at(b), aux_at(b + 1u), aux_at(b + 2u)) + vec3<f32>(aux_at(b + 4u), aux_at(b + 5u), aux_at(b + 6u));
+}
+
+fn medium_scattering(medium: u32) -> vec3<f32> {
+    if (medium == NONE) {
+        return vec3<f32>(0.0);
+    }
+    let b = frame.media_base + MEDIUM_WORDS * medium;
+    return vec3<f32>(aux_at(b + 4u), aux_at(b + 5u), aux_at(b + 6u));
+}
+
+fn medium_phase_g(medium: u32) -> f32 {
+    return aux_at(frame.media_base + MEDIUM_WORDS * medium + 3u);
+}
+
 fn medium_transmittance(medium: u32, t: f32) -> vec3<f32> {
     if (medium == NONE) {
         return vec3<f32>(1.0);
     }
-    let b = frame.media_base + MEDIUM_WORDS * medium;
-    let a = vec3<f32>(aux_at(b), aux_at(b + 1u), aux_at(b + 2u));
-    return exp(-(a * t));
+    return exp(-(extinction(medium) * t));
 }
 
 struct MediumCrossing {
@@ -139,32 +158,73 @@ struct MediaHit {
     tr: vec3<f32>,
     rays: u32,
     stack: vec4<u32>,
+    // A scattering event at hit.t along the ray (HAS_FOG, sampled only).
+    scattered: bool,
 }
 
-// The next real surface along ray and the transmittance up to it (hit.t
+// T / mean(T) of the sampled segments' optical depth tau.
+fn free_flight_weight(tau: vec3<f32>) -> vec3<f32> {
+    let t = exp(-tau);
+    let pdf = (t.x + t.y + t.z) / 3.0;
+    return select(vec3<f32>(0.0), t / pdf, pdf > 0.0);
+}
+
+// The next real surface along ray and the weight of the way there (hit.t
 // from ray's origin), through skipped interfaces; the stack after them.
-fn trace_media(ray: Ray, stack: vec4<u32>) -> MediaHit {
+// With `sampled` (HAS_FOG), free flights through scattering media from
+// (uc, ud) as src/integrator/medium.rs documents.
+fn trace_media(ray: Ray, stack: vec4<u32>, sampled: bool, uc: f32, ud: f32) -> MediaHit {
     var r = ray;
     var s = stack;
     var tr = vec3<f32>(1.0);
     var dist = 0.0;
+#ifdef HAS_FOG
+    let c = min(u32(uc * 3.0), 2u);
+    var budget = -log(1.0 - ud);
+    var tau = vec3<f32>(0.0);
+#endif
     for (var k = 0u; k <= MAX_SKIPPED; k++) {
         let hit = intersect_scene(r, F32_MAX);
         let medium = current_medium(s);
-        if (hit.prim == NONE) {
-            return MediaHit(hit, tr * medium_transmittance(medium, F32_MAX), k + 1u, s);
+        let len = select(hit.t, F32_MAX, hit.prim == NONE);
+        var sampled_here = false;
+#ifdef HAS_FOG
+        if (sampled && max(medium_scattering(medium).x, max(medium_scattering(medium).y, medium_scattering(medium).z)) > 0.0) {
+            sampled_here = true;
+            let st = extinction(medium);
+            if (st[c] * len > budget) {
+                let t = budget / st[c];
+                let at = exp(-(tau + st * t));
+                let pdf = dot(st * at, vec3<f32>(1.0)) / 3.0;
+                let w = select(vec3<f32>(0.0), medium_scattering(medium) * at / pdf, pdf > 0.0);
+                return MediaHit(Hit(dist + t, NONE, 0.0, 0.0, NONE), tr * w, k + 1u, s, true);
+            }
+            budget -= st[c] * len;
+            tau += st * len;
         }
-        tr *= medium_transmittance(medium, hit.t);
+#endif
+        if (!sampled_here) {
+            tr *= medium_transmittance(medium, len);
+        }
+        var w = vec3<f32>(1.0);
+#ifdef HAS_FOG
+        if (sampled) {
+            w = free_flight_weight(tau);
+        }
+#endif
+        if (hit.prim == NONE) {
+            return MediaHit(hit, tr * w, k + 1u, s, false);
+        }
         let sh = surface_hit(hit, r.origin, r.dir);
         let front = dot(sh.n, r.dir) < 0.0;
         if (material_at(sh.material).kind != MATERIAL_DIELECTRIC || !crossing(s, sh.material, front).skip) {
-            return MediaHit(Hit(dist + hit.t, hit.prim, hit.u, hit.v, hit.inst), tr, k + 1u, s);
+            return MediaHit(Hit(dist + hit.t, hit.prim, hit.u, hit.v, hit.inst), tr * w, k + 1u, s, false);
         }
         s = stack_cross(s, sh.material, front);
         dist += hit.t;
         r = spawn_ray(sh.p, sh.n, r.dir, frame.cam_pos.w);
     }
-    return MediaHit(Hit(F32_MAX, NONE, 0.0, 0.0, NONE), vec3<f32>(0.0), MAX_SKIPPED + 1u, s);
+    return MediaHit(Hit(F32_MAX, NONE, 0.0, 0.0, NONE), vec3<f32>(0.0), MAX_SKIPPED + 1u, s, false);
 }
 
 struct ShadowTr {

@@ -16,6 +16,9 @@
 #import integrator/surface.wgsl
 #ifdef HAS_MEDIA
 #import integrator/medium.wgsl
+#ifdef HAS_FOG
+#import bsdf/phase.wgsl
+#endif
 #endif
 
 struct PathState {
@@ -46,17 +49,78 @@ fn path_start(px: u32, py: u32, sample: u32) -> PathState {
 #endif
 }
 
+#ifdef HAS_MEDIA
+#ifdef HAS_FOG
+// A scattering event at distance t along the path's ray (path_step's twin
+// of volume_shade and the volume branch of path_continue in
+// src/integrator/path.rs): NEE with the phase function, MIS against phase
+// sampling, then an exact HG sample.
+fn volume_step(st: ptr<function, PathState>, t: f32) {
+    let key = (*st).key;
+    let ray = (*st).ray;
+    let depth = (*st).depth;
+    let p = ray.origin + ray.dir * t;
+    if (depth + 1u >= frame.max_depth) {
+        (*st).done = true;
+        return;
+    }
+    let g = medium_phase_g(current_medium((*st).media));
+    let base = DIM_BOUNCE + depth * DIM_PER_BOUNCE;
+    if (frame.num_lights > 0u) {
+        let ls = sample_light(p, rng_f32(key, base + DIM_LIGHT_SELECT), rng_f32(key, base + DIM_LIGHT_UV), rng_f32(key, base + DIM_LIGHT_UV + 1u));
+        let fp = hg_phase(g, dot(ray.dir, ls.wi));
+        if (ls.pdf > 0.0 && fp > 0.0) {
+            (*st).rays++;
+            var w = 1.0;
+            if (!ls.delta) {
+                w = power_heuristic(ls.pdf, fp);
+            }
+            let sv = shadow_transmittance(Ray(p, ls.wi), shadow_tmax(p, p, ls.dist, SHADOW_EPS), (*st).media);
+            (*st).rays += sv.rays - 1u;
+            (*st).radiance += (*st).beta * fp * ls.radiance * (w / ls.pdf) * sv.tr;
+        }
+    }
+    let hs = hg_sample(g, ray.dir, rng_f32(key, base + DIM_BSDF_UV), rng_f32(key, base + DIM_BSDF_UV + 1u));
+    (*st).prev_pdf = hs.w;
+    (*st).prev_delta = false;
+    (*st).ray = Ray(p, hs.xyz);
+    (*st).depth++;
+    if ((*st).depth >= RR_DEPTH) {
+        let b = (*st).beta;
+        let q = min(max(b.x, max(b.y, b.z)), 0.95);
+        if (rng_f32(key, base + DIM_ROULETTE) >= q) {
+            (*st).done = true;
+            return;
+        }
+        (*st).beta /= q;
+    }
+}
+#endif
+#endif
+
 fn path_step(st: ptr<function, PathState>) {
     let key = (*st).key;
     let ray = (*st).ray;
     let depth = (*st).depth;
 #ifdef HAS_MEDIA
     // Through skipped interfaces, attenuated by the media on the way.
-    let mh = trace_media(ray, (*st).media);
+#ifdef HAS_FOG
+    // Free flights through scattering media.
+    let dm = DIM_MEDIUM + depth * DIM_PER_MEDIUM;
+    let mh = trace_media(ray, (*st).media, true, rng_f32(key, dm), rng_f32(key, dm + 1u));
+#else
+    let mh = trace_media(ray, (*st).media, false, 0.0, 0.0);
+#endif
     let hit = mh.hit;
     (*st).media = mh.stack;
     (*st).beta *= mh.tr;
     (*st).rays += mh.rays;
+#ifdef HAS_FOG
+    if (mh.scattered) {
+        volume_step(st, hit.t);
+        return;
+    }
+#endif
 #else
     let hit = intersect_scene(ray, F32_MAX);
     (*st).rays++;

@@ -20,6 +20,7 @@ pub mod frame;
 pub mod fresnel;
 pub mod microfacet;
 pub mod mirror;
+pub mod phase;
 pub mod plastic;
 pub mod thin_dielectric;
 

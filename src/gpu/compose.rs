@@ -41,6 +41,7 @@ pub const FEATURES: &[&str] = &[
     "HAS_INSTANCES",
     "HAS_CSG",
     "HAS_MEDIA",
+    "HAS_FOG",
     "SPLIT_GEOMETRY",
     "HOT_GEOMETRY",
     "HOT_SHADING",
@@ -114,6 +115,9 @@ impl Features {
         if scene.has_media {
             f.insert("HAS_MEDIA");
         }
+        if scene.has_fog {
+            f.insert("HAS_FOG");
+        }
         Self(f)
     }
 
@@ -178,6 +182,8 @@ pub fn prelude() -> String {
     s += &u("DIM_LIGHT_UV", dims::LIGHT_UV);
     s += &u("DIM_BSDF_UV", dims::BSDF_UV);
     s += &u("DIM_ROULETTE", dims::ROULETTE);
+    s += &u("DIM_MEDIUM", dims::MEDIUM);
+    s += &u("DIM_PER_MEDIUM", dims::PER_MEDIUM);
     s += &u("RR_DEPTH", crate::integrator::path::RR_DEPTH);
     {
         use crate::integrator::photon as ph;

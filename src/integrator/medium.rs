@@ -62,6 +62,16 @@ impl Default for MediumStack {
 /// Whether the scene runs the medium code: a dielectric with a medium, an
 /// index-matched dielectric, or a medium around the camera.
 pub fn scene_has_media(scene: &SceneData) -> bool {
+    scene_has_fog(scene) || scene_has_clear_media(scene)
+}
+
+/// Whether a medium of the scene scatters (the path tracer then samples
+/// free flights; `HAS_FOG`).
+pub fn scene_has_fog(scene: &SceneData) -> bool {
+    scene.media.iter().any(|m| Vec3::from(m.scattering).max_element() > 0.0)
+}
+
+fn scene_has_clear_media(scene: &SceneData) -> bool {
     scene.frame.camera_medium != tags::NONE || scene.materials.iter().any(|m| m.kind == tags::MATERIAL_DIELECTRIC && (m.medium != tags::NONE || m.params[0] == m.params[1]))
 }
 
@@ -119,13 +129,30 @@ pub fn current_medium(scene: &SceneData, s: &MediumStack) -> u32 {
     }
 }
 
-/// Beer's law: the transmittance exp(−σa·t) of `t` through `medium`.
+/// The extinction σt = σa + σs of `medium` (zero for vacuum).
+pub fn extinction(scene: &SceneData, medium: u32) -> Vec3 {
+    if medium == tags::NONE {
+        return Vec3::ZERO;
+    }
+    let m = &scene.media[medium as usize];
+    Vec3::from(m.absorption) + Vec3::from(m.scattering)
+}
+
+/// Whether `medium` scatters (σs above 0 in some channel).
+pub fn scatters(scene: &SceneData, medium: u32) -> bool {
+    medium != tags::NONE && Vec3::from(scene.media[medium as usize].scattering).max_element() > 0.0
+}
+
+fn exp3(x: Vec3) -> Vec3 {
+    Vec3::new(x.x.exp(), x.y.exp(), x.z.exp())
+}
+
+/// Beer's law: the transmittance exp(−σt·t) of `t` through `medium`.
 pub fn medium_transmittance(scene: &SceneData, medium: u32, t: f32) -> Vec3 {
     if medium == tags::NONE {
         return Vec3::ONE;
     }
-    let a = Vec3::from(scene.media[medium as usize].absorption);
-    Vec3::new((-(a.x * t)).exp(), (-(a.y * t)).exp(), (-(a.z * t)).exp())
+    exp3(-(extinction(scene, medium) * t))
 }
 
 /// What a ray meets at a dielectric surface of material `m`, arriving on
@@ -188,34 +215,85 @@ pub fn sample_in_media(scene: &SceneData, stack: &mut MediumStack, mi: u32, ns: 
     bs
 }
 
-/// The next real surface along `ray` and the transmittance up to it: skips
-/// false and index-matched interfaces (updating `stack`), attenuating by
-/// each medium on the way. The hit's `t` is the distance from `ray`'s
-/// origin; a miss has transmittance over an unbounded distance (0 in an
-/// absorbing medium). After [`MAX_SKIPPED`] skipped surfaces the ray ends
-/// (a miss with transmittance 0). Also returns the rays cast.
-pub fn trace_media(scene: &SceneData, ray: &Ray, stack: &mut MediumStack) -> (Hit, Vec3, u32) {
+/// What [`trace_media`] found: the next real surface (or a miss), the
+/// weight of the way there, the rays cast, and a scattering event before
+/// the surface when one was sampled.
+#[derive(Clone, Copy, Debug)]
+pub struct MediaHit {
+    /// The surface; `t` is its distance from the ray's origin.
+    pub hit: Hit,
+    /// Transmittance (or, with free-flight sampling, transmittance over
+    /// the sampling pdf; at a scattering event σs·T/pdf).
+    pub tr: Vec3,
+    pub rays: u32,
+    /// A scattering event: its point and medium, before `hit`.
+    pub scatter: Option<(Vec3, u32)>,
+}
+
+/// The next real surface along `ray` and the weight of the way there:
+/// skips false and index-matched interfaces (updating `stack`),
+/// attenuating by each medium on the way. A miss has the transmittance of
+/// an unbounded distance (0 in an absorbing medium). After [`MAX_SKIPPED`]
+/// skipped surfaces the ray ends (a miss of weight 0).
+///
+/// With `sample` = (u_channel, u_distance) the distance to a scattering
+/// event is sampled through scattering media (free flight; absorbing-only
+/// media stay analytic): a channel c is picked uniformly, the event lies
+/// where the optical depth in c reaches −ln(1 − u); the pdf is the mean
+/// over the three channels of each one's (spectral MIS, one-sample,
+/// balance heuristic), so the weight is σs·T/mean(σt·T) at an event and
+/// T/mean(T) at the surface, unbiased for any chromatic σt.
+pub fn trace_media(scene: &SceneData, ray: &Ray, stack: &mut MediumStack, sample: Option<(f32, f32)>) -> MediaHit {
     let mut r = *ray;
     let mut tr = Vec3::ONE;
     let mut dist = 0.0;
+    // Free flight: the channel, the optical depth left in it, and the
+    // optical depth of the sampled segments so far (per channel).
+    let (c, mut budget) = match sample {
+        Some((uc, ud)) => (((uc * 3.0) as usize).min(2), -(1.0 - ud).ln()),
+        None => (0, f32::INFINITY),
+    };
+    let mut tau = Vec3::ZERO;
+    let free_flight = |tau: Vec3| {
+        let t = exp3(-tau);
+        let pdf = (t.x + t.y + t.z) / 3.0;
+        if pdf > 0.0 { t / pdf } else { Vec3::ZERO }
+    };
     for k in 0..=MAX_SKIPPED {
         let hit = intersect_scene(scene, &r, f32::MAX);
         let medium = current_medium(scene, stack);
-        if hit.prim == tags::NONE {
-            return (hit, tr * medium_transmittance(scene, medium, f32::MAX), k + 1);
+        let len = if hit.prim == tags::NONE { f32::MAX } else { hit.t };
+        if sample.is_some() && scatters(scene, medium) {
+            let st = extinction(scene, medium);
+            if st[c] * len > budget {
+                let t = budget / st[c];
+                let at = exp3(-(tau + st * t));
+                let pdf = (st * at).dot(Vec3::ONE) / 3.0;
+                let sigma_s = Vec3::from(scene.media[medium as usize].scattering);
+                let w = if pdf > 0.0 { sigma_s * at / pdf } else { Vec3::ZERO };
+                return MediaHit { hit: Hit::miss(dist + t), tr: tr * w, rays: k + 1, scatter: Some((r.origin + r.dir * t, medium)) };
+            }
+            budget -= st[c] * len;
+            tau += st * len;
+        } else {
+            tr *= medium_transmittance(scene, medium, len);
         }
-        tr *= medium_transmittance(scene, medium, hit.t);
+        if hit.prim == tags::NONE {
+            let w = if sample.is_some() { free_flight(tau) } else { Vec3::ONE };
+            return MediaHit { hit, tr: tr * w, rays: k + 1, scatter: None };
+        }
         let s = surface_hit(scene, &hit, r.origin, r.dir);
         let m = &scene.materials[s.material as usize];
         let front = s.n.dot(r.dir) < 0.0;
         if m.kind != tags::MATERIAL_DIELECTRIC || !crossing(scene, stack, s.material, front).skip {
-            return (Hit { t: dist + hit.t, ..hit }, tr, k + 1);
+            let w = if sample.is_some() { free_flight(tau) } else { Vec3::ONE };
+            return MediaHit { hit: Hit { t: dist + hit.t, ..hit }, tr: tr * w, rays: k + 1, scatter: None };
         }
         stack_cross(stack, s.material, front);
         dist += hit.t;
         r = spawn_ray(s.p, s.n, r.dir, scene.frame.cam_pos[3]);
     }
-    (Hit::miss(f32::MAX), Vec3::ZERO, MAX_SKIPPED + 1)
+    MediaHit { hit: Hit::miss(f32::MAX), tr: Vec3::ZERO, rays: MAX_SKIPPED + 1, scatter: None }
 }
 
 /// The transmittance of a shadow ray from inside `stack` up to `tmax`:

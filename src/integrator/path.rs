@@ -15,7 +15,8 @@ use glam::Vec3;
 
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_pdf, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
-use crate::integrator::medium::{sample_in_media, shadow_transmittance, trace_media, MediumStack};
+use crate::bsdf::phase::{hg_phase, hg_sample};
+use crate::integrator::medium::{current_medium, sample_in_media, shadow_transmittance, trace_media, MediumStack};
 use crate::camera::camera_ray;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::layout::tags;
@@ -89,10 +90,16 @@ pub fn path_step(scene: &SceneData, st: &mut PathState) {
 #[inline(always)]
 pub fn path_trace(scene: &SceneData, st: &mut PathState) -> crate::bvh::Hit {
     if scene.has_media {
-        let (hit, tr, rays) = trace_media(scene, &st.ray, &mut st.media);
-        st.beta *= tr;
-        st.rays += rays;
-        return hit;
+        // Free flights through scattering media (scenes with fog only).
+        let d = dims::MEDIUM + st.depth * dims::PER_MEDIUM;
+        let sample = scene.has_fog.then(|| (rng_f32(st.key, d), rng_f32(st.key, d + 1)));
+        let m = trace_media(scene, &st.ray, &mut st.media, sample);
+        st.beta *= m.tr;
+        st.rays += m.rays;
+        if m.scatter.is_some() {
+            return crate::bvh::Hit { inst: tags::INST_VOLUME, ..m.hit };
+        }
+        return m.hit;
     }
     st.rays += 1;
     intersect_scene(scene, &st.ray, f32::MAX)
@@ -124,6 +131,9 @@ pub struct Vertex {
     pub wo: Vec3,
     pub front: bool,
     pub material: u32,
+    /// A scattering event in this medium (then no surface: `material` is
+    /// `tags::NONE`), or `tags::NONE`.
+    pub medium: u32,
 }
 
 /// Next-event estimation's shadow ray and what it adds when nothing blocks it.
@@ -143,6 +153,9 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
     let key = st.key;
     let ray = st.ray;
     let depth = st.depth;
+    if hit.inst == tags::INST_VOLUME {
+        return volume_shade(scene, st, hit.t);
+    }
     if hit.prim == tags::NONE {
         if f.sky_light != tags::NONE {
             let sky = &scene.lights[f.sky_light as usize];
@@ -166,7 +179,7 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
     let ns = turned_shading_normal(&s, n);
     let material = &scene.materials[s.material as usize];
     let base = dims::BOUNCE + depth * dims::PER_BOUNCE;
-    let v = Vertex { p: s.p, ng: s.n, n, ns, dpdu: s.dpdu, wo, front: cos_o >= 0.0, material: s.material };
+    let v = Vertex { p: s.p, ng: s.n, n, ns, dpdu: s.dpdu, wo, front: cos_o >= 0.0, material: s.material, medium: tags::NONE };
 
     // Next-event estimation (never at a delta vertex: it would see nothing).
     let mut shadow = None;
@@ -192,10 +205,51 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
     Some((v, shadow))
 }
 
+/// A scattering event at distance `t` along the path's ray, in the medium
+/// that fills the space there: next-event estimation with the phase
+/// function (MIS against phase sampling), as at a surface.
+fn volume_shade(scene: &SceneData, st: &mut PathState, t: f32) -> Option<(Vertex, Option<Shadow>)> {
+    let f = &scene.frame;
+    let p = st.ray.origin + st.ray.dir * t;
+    if st.depth + 1 >= f.max_depth {
+        st.done = true;
+        return None;
+    }
+    let medium = current_medium(scene, &st.media);
+    let g = scene.media[medium as usize].phase_g;
+    let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;
+    let v = Vertex { p, ng: Vec3::ZERO, n: Vec3::ZERO, ns: Vec3::ZERO, dpdu: Vec3::ZERO, wo: -st.ray.dir, front: true, material: tags::NONE, medium };
+    let mut shadow = None;
+    if f.num_lights > 0 {
+        let key = st.key;
+        let ls = sample_light(scene, p, rng_f32(key, base + dims::LIGHT_SELECT), rng_f32(key, base + dims::LIGHT_UV), rng_f32(key, base + dims::LIGHT_UV + 1));
+        let fp = hg_phase(g, st.ray.dir.dot(ls.wi));
+        if ls.pdf > 0.0 && fp > 0.0 {
+            st.rays += 1;
+            let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, fp) };
+            let ray = crate::geometry::Ray { origin: p, dir: ls.wi };
+            shadow = Some(Shadow { ray, tmax: shadow_tmax(p, p, ls.dist, SHADOW_EPS), radiance: st.beta * fp * ls.radiance * (w / ls.pdf) });
+        }
+    }
+    Some((v, shadow))
+}
+
 /// The rest of the bounce after its shadow ray: BSDF sampling of the next
 /// ray, Russian roulette.
 #[inline(always)]
 pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
+    if v.medium != tags::NONE {
+        // Phase sampling: the HG sampler is exact (weight 1).
+        let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;
+        let g = scene.media[v.medium as usize].phase_g;
+        let (wi, pdf) = hg_sample(g, -v.wo, rng_f32(st.key, base + dims::BSDF_UV), rng_f32(st.key, base + dims::BSDF_UV + 1));
+        st.prev_pdf = pdf;
+        st.prev_delta = false;
+        st.ray = crate::geometry::Ray { origin: v.p, dir: wi };
+        st.depth += 1;
+        russian_roulette(st, base);
+        return;
+    }
     let key = st.key;
     let material = &scene.materials[v.material as usize];
     let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;

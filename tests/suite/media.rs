@@ -238,3 +238,127 @@ fn the_medium_stack_follows_priorities() {
     }
     assert_eq!(s, MediumStack([2; 4]));
 }
+
+const PHASE_G: [f32; 4] = [-0.7, 0.0, 0.3, 0.9];
+const PHASE_D: Vec3 = Vec3::new(0.48, -0.6, 0.64);
+
+/// Henyey–Greenstein sampling against its own pdf (chi-square on the
+/// equal-area grid about the direction of travel), on the CPU and, from
+/// the test kernel, on the GPU; the GPU's values equal the CPU's.
+#[test]
+fn henyey_greenstein_sampling_fits_its_pdf_on_both_backends() {
+    use crate::chi2::{alpha, bin, chi2_pvalue, expected_counts};
+    use liar_gpu::bsdf::phase::{hg_phase, hg_sample};
+    use liar_gpu::rng::{rng_f32, rng_key};
+    let per = 100_000u32;
+    let runs = 2 * PHASE_G.len();
+    let check = |label: &str, g: f32, dirs: &mut dyn Iterator<Item = Vec3>| {
+        let mut observed = vec![0.0; crate::chi2::THETA_BINS * crate::chi2::PHI_BINS];
+        for d in dirs {
+            observed[bin(PHASE_D, d)] += 1.0;
+        }
+        // Fine sub-sampling: at g = 0.9 the lobe varies a hundredfold across
+        // the first ring of bins.
+        let expected = expected_counts(PHASE_D, |w| hg_phase(g, PHASE_D.dot(w)) as f64, per, 16);
+        let p = chi2_pvalue(&observed, &expected);
+        eprintln!("{label} g = {g}: p = {p:.4}");
+        assert!(p > alpha(runs), "{label} HG g = {g}: chi-square p = {p:.2e}");
+    };
+    for (c, &g) in PHASE_G.iter().enumerate() {
+        // HG's mean cosine is g (forward for g > 0).
+        let mean_cos = (0..per).map(|s| {
+            let key = rng_key(5, c as u32 * per + s, 0);
+            PHASE_D.dot(hg_sample(g, PHASE_D, rng_f32(key, 0), rng_f32(key, 1)).0) as f64
+        }).sum::<f64>() / per as f64;
+        assert!((mean_cos - g as f64).abs() < 0.01, "g {g}: mean cosine {mean_cos}");
+        let mut cpu = (0..per).map(|s| {
+            let key = rng_key(5, c as u32 * per + s, 0);
+            let (wi, pdf) = hg_sample(g, PHASE_D, rng_f32(key, 0), rng_f32(key, 1));
+            assert!((pdf - hg_phase(g, PHASE_D.dot(wi))).abs() <= 1e-4 * pdf.max(1.0), "pdf of the sample");
+            wi
+        });
+        check("CPU", g, &mut cpu);
+    }
+    let Some(ctx) = crate::gpu::gpu() else { return };
+    let data = matched_sphere();
+    let total = per * PHASE_G.len() as u32;
+    let mut frame = data.frame;
+    frame.width = total;
+    frame.height = per;
+    frame.seed = 5;
+    let out = crate::gpu::run(ctx, &data, liar_gpu::gpu::kernels::PHASE_TEST, frame, total as u64 * 32, (total.div_ceil(64), 1));
+    let r: &[[f32; 4]] = bytemuck::cast_slice(&out);
+    for (c, &g) in PHASE_G.iter().enumerate() {
+        let base = c * per as usize;
+        for s in 0..per as usize {
+            let key = rng_key(5, (base + s) as u32, 0);
+            let (wi, pdf) = hg_sample(g, PHASE_D, rng_f32(key, 0), rng_f32(key, 1));
+            let gw = r[2 * (base + s)];
+            assert!((Vec3::new(gw[0], gw[1], gw[2]) - wi).length() < 1e-3, "g {g} sample {s}: GPU {gw:?} vs CPU {wi}");
+            assert!((gw[3] - pdf).abs() <= 1e-3 * pdf.max(1.0), "g {g} sample {s}: pdf GPU {} vs CPU {pdf}", gw[3]);
+            let d = liar_gpu::sampling::uniform_sphere(rng_f32(key, 2), rng_f32(key, 3));
+            let want = hg_phase(g, PHASE_D.dot(d));
+            assert!((r[2 * (base + s) + 1][0] - want).abs() <= 1e-3 * want.max(1.0), "g {g}: phase value");
+        }
+        check("GPU", g, &mut (0..per as usize).map(|s| Vec3::new(r[2 * (base + s)][0], r[2 * (base + s)][1], r[2 * (base + s)][2])));
+    }
+}
+
+/// A purely scattering ball (albedo 1, chromatic σs, forward-scattering
+/// g) inside a white furnace vanishes: free-flight and phase sampling
+/// conserve energy, so every pixel is 1 in expectation.
+fn furnace_fog(seed: u32) -> SceneData {
+    let toml = format!("[camera]\nposition = [0, 0, 4]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [16, 16]\n[render]\nmax_depth = 1024\nseed = {seed}\n[sky]\nradiance = [1, 1, 1]\n[media.fog]\nscattering = [0.5, 1.0, 2.0]\nphase_g = 0.6\n[materials.clear]\ntype = \"dielectric\"\nior = 1.0\nmedium = \"fog\"\n[[shapes]]\ntype = \"sphere\"\nradius = 1\nmaterial = \"clear\"\n");
+    build_scene(&scene_from_str("furnace_fog.toml", &toml))
+}
+
+fn check_white(name: &str, f: &Film) {
+    assert!(f.all_finite_non_negative());
+    let ms = mean_se(f);
+    let (mut sum, mut var) = ([0.0f64; 3], [0.0f64; 3]);
+    for (m, se) in &ms {
+        for k in 0..3 {
+            assert!((m[k] - 1.0).abs() <= 5.0 * se[k] + 1e-4, "{name}: a pixel is {} (se {}), not 1", m[k], se[k]);
+            sum[k] += m[k];
+            var[k] += se[k] * se[k];
+        }
+    }
+    let n = ms.len() as f64;
+    for k in 0..3 {
+        let (mean, se) = (sum[k] / n, var[k].sqrt() / n);
+        eprintln!("{name}: channel {k} mean {mean:.5} ± {se:.5}");
+        assert!((mean - 1.0).abs() <= 4.0 * se + 1e-4, "{name}: channel {k}: the fog ball does not vanish: {mean} ± {se}");
+    }
+}
+
+#[test]
+fn a_scattering_ball_vanishes_in_a_white_furnace() {
+    let scene = furnace_fog(7);
+    assert!(scene.has_fog && Features::of_scene(&scene).0.contains("HAS_FOG"));
+    check_white("CPU", &render_cpu(&scene, 128, 2));
+    if let Some(ctx) = crate::gpu::gpu() {
+        let (g, _) = liar_gpu::gpu::render_gpu(ctx, &furnace_fog(8), 0, 128, &|_| {}).unwrap();
+        check_white("GPU", &g);
+    }
+}
+
+/// Fog seen against a dark background: single and multiple scattering of
+/// a point light, CPU against GPU (independent seeds); and the photon
+/// mapper refuses fog with a located error.
+#[test]
+fn fog_renders_the_same_on_both_backends_and_the_photon_mapper_refuses_it() {
+    let toml = |seed: u32| format!("[camera]\nposition = [0, 0, 4]\nlook_at = [0, 0, 0]\nfov = 50\nresolution = [24, 24]\n[render]\nseed = {seed}\nmedium = \"fog\"\n[media.fog]\nabsorption = [0.05, 0.1, 0.2]\nscattering = [0.3, 0.3, 0.3]\nphase_g = 0.3\n[materials.white]\ntype = \"diffuse\"\nalbedo = [0.7, 0.7, 0.7]\n[[lights]]\ntype = \"point\"\nposition = [0.5, 0.8, 0]\nintensity = [4, 4, 4]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"white\"\nvertices = [[-2, -1, 2], [2, -1, 2], [2, -1, -2], [-2, -1, -2]]\n");
+    let a = build_scene(&scene_from_str("fog_room.toml", &toml(11)));
+    let fa = render_cpu(&a, 64, 2);
+    assert!(fa.all_finite_non_negative() && mean_luminance(&fa) > 0.0);
+    if let Some(ctx) = crate::gpu::gpu() {
+        let (g, _) = liar_gpu::gpu::render_gpu(ctx, &build_scene(&scene_from_str("fog_room.toml", &toml(12))), 0, 64, &|_| {}).unwrap();
+        let c = compare(&Estimate::from_film(&fa), &Estimate::from_film(&g), 8);
+        assert!(c.pass(), "fog, CPU vs GPU: {c}");
+    }
+    let path = output_dir().join("fog_room.toml");
+    std::fs::write(&path, toml(1)).unwrap();
+    let (code, err) = cli(&["render", &path.to_string_lossy(), "--integrator", "photon", "--backend", "cpu", "-o", &output_dir().join("fog_room.exr").to_string_lossy()], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("medium `fog` scatters") && err.contains("fog_room.toml:"), "{err}");
+}

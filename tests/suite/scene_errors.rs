@@ -83,7 +83,6 @@ const CASES: &[(&str, &str, &str)] = &[
     ("medium_not_defined", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"dielectric\"\nmedium = \"ink\""),
     ("medium_on_diffuse", "albedo = [0.8, 0.8, 0.8]", "albedo = [0.8, 0.8, 0.8]\nmedium = \"ink\""),
     ("medium_negative_absorption", "[render]", "[media.ink]\nabsorption = [1, -1, 1]\n[render]"),
-    ("medium_scattering_not_yet", "[render]", "[media.fog]\nscattering = [0.1, 0.1, 0.1]\n[render]"),
     ("medium_phase_g_range", "[render]", "[media.fog]\nphase_g = 1\n[render]"),
     ("medium_unknown_key", "[render]", "[media.fog]\ndensity = 2\n[render]"),
     ("render_medium_not_defined", "spp = 4", "spp = 4\nmedium = \"air\""),

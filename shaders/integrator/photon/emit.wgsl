@@ -149,7 +149,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
             break;
         }
 #ifdef HAS_MEDIA
-        let mh = trace_media(ray, media);
+        let mh = trace_media(ray, media, false, 0.0, 0.0);
         let hit = mh.hit;
         media = mh.stack;
         beta *= mh.tr;

@@ -71,7 +71,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
     var k = 0u;
     loop {
 #ifdef HAS_MEDIA
-        let mh = trace_media(ray, gather_media);
+        let mh = trace_media(ray, gather_media, false, 0.0, 0.0);
         let hit = mh.hit;
         gather_media = mh.stack;
         out.beta *= mh.tr;

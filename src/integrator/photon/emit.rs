@@ -141,10 +141,10 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
             break;
         }
         let hit = if scene.has_media {
-            let (hit, tr, n) = trace_media(scene, &ray, &mut media);
-            beta *= tr;
-            rays += n;
-            hit
+            let m = trace_media(scene, &ray, &mut media, None);
+            beta *= m.tr;
+            rays += m.rays;
+            m.hit
         } else {
             rays += 1;
             intersect_scene(scene, &ray, f32::MAX)

@@ -104,10 +104,10 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
     let mut k = 0;
     loop {
         let hit = if scene.has_media {
-            let (hit, tr, n) = trace_media(scene, &ray, media);
-            *beta *= tr;
-            *rays += n;
-            hit
+            let m = trace_media(scene, &ray, media, None);
+            *beta *= m.tr;
+            *rays += m.rays;
+            m.hit
         } else {
             *rays += 1;
             intersect_scene(scene, &ray, f32::MAX)

@@ -28,9 +28,6 @@ pub(super) fn parse_media(v: Option<&Value>) -> Result<Vec<NamedMedium>> {
         let t = Table::from_value(format!("[media.{}]", name.get_ref()), m, MEDIUM)?;
         let absorption = f32x3(t.vec3("absorption", Some([0.0; 3]), 0.0, SIGMA_MAX)?);
         let scattering = f32x3(t.vec3("scattering", Some([0.0; 3]), 0.0, SIGMA_MAX)?);
-        if let (Some(s), true) = (t.get("scattering"), scattering.iter().any(|&c| c > 0.0)) {
-            return err(s.span(), "scattering media (fog) are not implemented yet", "scattering = [0, 0, 0]: absorption only (Beer's law)");
-        }
         let phase_g = t.number("phase_g", Some(0.0), -1.0, 1.0)?;
         if phase_g.abs() >= 1.0 {
             return err(t.get("phase_g").unwrap().span(), format!("`phase_g` = {phase_g} is not in (-1, 1)"), "a Henyey-Greenstein asymmetry strictly between -1 and 1");
