@@ -107,7 +107,9 @@ pub struct Material {
     pub medium: u32,
     /// A dielectric's priority where shapes overlap (its medium's).
     pub priority: i32,
-    pub _pad: u32,
+    /// The textures of the two colour slots (`albedo` in the low 16 bits,
+    /// `extra` in the high; `texture::NO_TEXTURE`: none).
+    pub textures: u32,
     /// Linear RGB colour: diffuse albedo, mirror reflectance, conductor η,
     /// thin-dielectric transmittance τ, plastic albedo, Ashikhmin–Shirley Rd;
     /// `w` unused.
@@ -216,7 +218,13 @@ pub struct Frame {
     pub num_media: u32,
     pub media_base: u32,
     pub camera_medium: u32,
-    pub _pad_media: u32,
+    /// Where the texture block (`texture::texture_words`) and the shader
+    /// spaces (`texture::SPACE_WORDS` each) start in the auxiliary words.
+    pub texture_base: u32,
+    pub space_base: u32,
+    pub _pad_textures0: u32,
+    pub _pad_textures1: u32,
+    pub _pad_textures2: u32,
 }
 
 /// A homogeneous medium as the auxiliary words hold it: σa (xyz) and the
@@ -364,7 +372,7 @@ const _: () = {
     assert!(std::mem::size_of::<Material>() == 80);
     assert!(std::mem::size_of::<Light>() == 64);
     assert!(std::mem::size_of::<BvhNode>() == 32);
-    assert!(std::mem::size_of::<Frame>() == 176);
+    assert!(std::mem::size_of::<Frame>() == 192);
     assert!(std::mem::size_of::<Medium>() == 4 * MEDIUM_WORDS as usize);
     assert!(std::mem::size_of::<Csg>() == 4 * CSG_WORDS as usize);
     assert!(std::mem::size_of::<Instance>() == 4 * INSTANCE_WORDS as usize);

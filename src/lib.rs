@@ -33,4 +33,5 @@ pub mod sampling;
 pub mod scene;
 pub mod scene_data;
 pub mod stats;
+pub mod texture;
 pub mod trig;

@@ -228,6 +228,18 @@ pub fn plan(desc: &SceneDesc, scene: &SceneData, source: &str, device: Option<&c
             }
         }
     }
+    // Textures: one entry per material in use that has one.
+    for &(m, shape) in &used {
+        let (Some((name, _)), Some(slots)) = (desc.materials.get(m), desc.material_textures.get(m)) else { continue };
+        for t in slots.iter().flatten() {
+            let kind = match desc.textures[*t as usize] {
+                crate::texture::TextureDesc::Image { width, height, .. } => format!("a {width}×{height} image"),
+                crate::texture::TextureDesc::Checker { .. } => "a uv checker".into(),
+                crate::texture::TextureDesc::CheckerVolume { .. } => "a 3D checker in shader space".into(),
+            };
+            effect("texture", format!("material `{name}` has {kind}, used by shape {shape}"), loc.material(name));
+        }
+    }
     // Subdivision is applied while reading; its trace is the `levels` key.
     if let Some(at) = subdivided_shape(source) {
         effect("subdivision", format!("shape {at} has `levels` (Loop subdivision, applied on the host)"), loc.shape(at));

@@ -61,6 +61,13 @@ pub struct SceneData {
     /// A medium scatters: the path tracer samples free flights
     /// (`integrator::medium::scene_has_fog`).
     pub has_fog: bool,
+    /// The texture block (`texture::texture_words`), uploaded after the
+    /// media at `frame.texture_base`; empty without textures.
+    pub texture_words: Vec<f32>,
+    /// The shader spaces (`texture::SPACE_WORDS` each), at `frame.space_base`.
+    pub space_words: Vec<f32>,
+    /// A material has a texture (`HAS_TEXTURES`).
+    pub has_textures: bool,
 }
 
 impl SceneData {
@@ -82,9 +89,10 @@ impl SceneData {
     /// The auxiliary block (`aux_words`, binding 5): the light CDF, the
     /// environment map, the instances (at `frame.instance_base`), the
     /// texture coordinates (at `frame.uv_base`) and the CSG solids (at
-    /// `frame.csg_base`) and the media (at `frame.media_base`).
+    /// `frame.csg_base`), the media (at `frame.media_base`), the textures
+    /// (at `frame.texture_base`) and the shader spaces (at `frame.space_base`).
     pub fn aux_words(&self) -> Vec<f32> {
-        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media)].concat()
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words].concat()
     }
 
     /// The scene walks a two-level BVH2 (instances or CSG solids): the BVH4
@@ -121,13 +129,33 @@ fn triangle_record(p: [Vec3; 3], normals: Option<[Vec3; 3]>, corner_uvs: Option<
 
 /// Appends the triangles of a triangle shape (records and corner uvs);
 /// `light(prim, corners)` gives each one's light (or `NONE`).
-fn push_triangles(triangles: &mut Vec<Triangle>, uvs: &mut Vec<[f32; 6]>, shape: &crate::scene::ShapeDesc, light: &mut dyn FnMut(u32, [Vec3; 3]) -> u32) {
+fn push_triangles(triangles: &mut Vec<Triangle>, uvs: &mut Vec<[f32; 6]>, shape: &crate::scene::ShapeDesc, space: u32, light: &mut dyn FnMut(u32, [Vec3; 3]) -> u32) {
     let Geometry::Triangles { positions, indices, normals, uvs: corner_uvs } = &shape.geometry else { return };
-    let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
+    let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 } | space;
     for (k, t) in indices.iter().enumerate() {
         let p = t.map(|i| positions[i as usize]);
         let l = light(triangles.len() as u32, p);
         triangles.push(triangle_record(p, normals.as_ref().map(|n| n[k]), corner_uvs.as_ref().map(|c| c[k]), shape.material, l, flags, uvs));
+    }
+}
+
+/// The shader spaces of the shapes whose materials have a 3D texture
+/// (`texture::to_shader_space`), gathered as the primitives are built.
+struct Spaces {
+    /// Per material: it has a `checker_volume`.
+    needed: Vec<bool>,
+    rows: Vec<[f32; 12]>,
+}
+
+impl Spaces {
+    /// The flags bits naming `shape`'s shader space (0: the identity).
+    fn bits(&mut self, shape: &crate::scene::ShapeDesc) -> u32 {
+        let needed = self.needed.get(shape.material as usize).copied().unwrap_or(false);
+        if !needed || shape.space == glam::Mat4::IDENTITY || self.rows.len() >= crate::texture::MAX_SPACES {
+            return 0;
+        }
+        self.rows.push(crate::texture::space_rows(&shape.space));
+        (self.rows.len() as u32) << crate::texture::SPACE_SHIFT
     }
 }
 
@@ -198,7 +226,11 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 ..Default::default()
             },
         })
-        .map(|m| Material { medium: if m.kind == tags::MATERIAL_DIELECTRIC { m.medium } else { tags::NONE }, ..m })
+        .zip(&desc.material_textures)
+        .map(|(m, t)| {
+            let slot = |s: Option<u32>| s.unwrap_or(crate::texture::NO_TEXTURE);
+            Material { medium: if m.kind == tags::MATERIAL_DIELECTRIC { m.medium } else { tags::NONE }, textures: slot(t[0]) | slot(t[1]) << 16, ..m }
+        })
         .collect();
     let media: Vec<crate::layout::Medium> = desc
         .media
@@ -214,8 +246,11 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let mut csg_trees = Vec::new();
     // Texture coordinates of the triangles that have them (`Triangle::uv`).
     let mut uvs: Vec<[f32; 6]> = Vec::new();
+    let volume = |t: &Option<u32>| t.is_some_and(|t| matches!(desc.textures[t as usize], crate::texture::TextureDesc::CheckerVolume { .. }));
+    let mut spaces = Spaces { needed: desc.material_textures.iter().map(|s| s.iter().any(volume)).collect(), rows: Vec::new() };
     for shape in &desc.shapes {
-        let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 };
+        let space = spaces.bits(shape);
+        let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 } | space;
         let emission = shape.emission.filter(|e| e.iter().any(|&c| c > 0.0));
         // A two-sided emitter sends out twice the power.
         let (light_flags, sides) = if shape.two_sided { (tags::LIGHT_TWO_SIDED, 2.0) } else { (0, 1.0) };
@@ -229,7 +264,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
             None => tags::NONE,
         };
         match &shape.geometry {
-            Geometry::Triangles { .. } => push_triangles(&mut triangles, &mut uvs, shape, &mut |prim, p| area_light(tags::LIGHT_TRIANGLE, prim, 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length())),
+            Geometry::Triangles { .. } => push_triangles(&mut triangles, &mut uvs, shape, space, &mut |prim, p| area_light(tags::LIGHT_TRIANGLE, prim, 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length())),
             Geometry::Sphere { center, radius } => {
                 let light = area_light(tags::LIGHT_SPHERE, spheres.len() as u32, 4.0 * std::f32::consts::PI * radius * radius);
                 spheres.push(Sphere { center: (*center).into(), radius: *radius, material: shape.material, light, flags, axis: 0 });
@@ -250,7 +285,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     for (_, shapes) in desc.objects.iter().filter(|_| !placed.is_empty()) {
         let start = triangles.len() as u32;
         for shape in shapes {
-            push_triangles(&mut triangles, &mut uvs, shape, &mut |_, _| tags::NONE);
+            let space = spaces.bits(shape);
+            push_triangles(&mut triangles, &mut uvs, shape, space, &mut |_, _| tags::NONE);
         }
         object_triangles.push((start, triangles.len() as u32 - start));
     }
@@ -261,12 +297,13 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     for tree in &csg_trees {
         let mut ranges = [(0, 0); crate::layout::CSG_MAX_LEAVES as usize];
         let (rec, b) = crate::geometry::csg::compile(tree, &mut |k, shape| {
+            let space = spaces.bits(shape);
             if let Geometry::Sphere { center, radius } = shape.geometry {
-                spheres.push(Sphere { center: center.into(), radius, material: shape.material, light: tags::NONE, flags: 0, axis: 0 });
+                spheres.push(Sphere { center: center.into(), radius, material: shape.material, light: tags::NONE, flags: space, axis: 0 });
                 return (tags::CSG_LEAF_SPHERE | (spheres.len() - 1) as u32, crate::bvh::sphere_aabb(spheres.last().unwrap()));
             }
             let start = triangles.len();
-            push_triangles(&mut triangles, &mut uvs, shape, &mut |_, _| tags::NONE);
+            push_triangles(&mut triangles, &mut uvs, shape, space, &mut |_, _| tags::NONE);
             let b = triangles[start..].iter().fold(obvhs::aabb::Aabb::empty(), |b, t| b.union(&crate::bvh::triangle_aabb(t)));
             ranges[k as usize] = (start as u32, (triangles.len() - start) as u32);
             csg_meshes.push(ranges[k as usize]);
@@ -407,6 +444,9 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         media,
         has_media: false,
         has_fog: false,
+        texture_words: crate::texture::texture_words(&desc.textures),
+        space_words: spaces.rows.iter().flatten().copied().collect(),
+        has_textures: !desc.textures.is_empty(),
     };
     scene.has_media = crate::integrator::medium::scene_has_media(&scene);
     scene.has_fog = crate::integrator::medium::scene_has_fog(&scene);
@@ -424,6 +464,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     scene.frame.uv_base = scene.frame.instance_base + scene.instances.len() as u32 * crate::layout::INSTANCE_WORDS;
     scene.frame.csg_base = scene.frame.uv_base + 6 * scene.uvs.len() as u32;
     scene.frame.media_base = scene.frame.csg_base + scene.csgs.len() as u32 * crate::layout::CSG_WORDS;
+    scene.frame.texture_base = scene.frame.media_base + scene.media.len() as u32 * crate::layout::MEDIUM_WORDS;
+    scene.frame.space_base = scene.frame.texture_base + scene.texture_words.len() as u32;
     scene
 }
 

@@ -135,10 +135,10 @@ struct MediaSample {
     stack: vec4<u32>,
 }
 
-// BSDF sampling at a real surface (material mi) in a scene with media: a
+// BSDF sampling at a real surface (material mi, m as evaluated there) in
+// a scene with media: a
 // dielectric's indices come from the stack, a refraction updates it.
-fn sample_in_media(stack: vec4<u32>, mi: u32, ns: vec3<f32>, n: vec3<f32>, dpdu: vec3<f32>, wo: vec3<f32>, front: bool, radiance: bool, u: f32, v: f32) -> MediaSample {
-    let m = material_at(mi);
+fn sample_in_media(stack: vec4<u32>, mi: u32, m: Material, ns: vec3<f32>, n: vec3<f32>, dpdu: vec3<f32>, wo: vec3<f32>, front: bool, radiance: bool, u: f32, v: f32) -> MediaSample {
 #ifdef MAT_DIELECTRIC
     if (m.kind == MATERIAL_DIELECTRIC) {
         let c = crossing(stack, mi, front);

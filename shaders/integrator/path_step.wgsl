@@ -158,7 +158,7 @@ fn path_step(st: ptr<function, PathState>) {
     }
     let n = select(-s.n, s.n, cos_o >= 0.0);
     let ns = turned_shading_normal(s, n);
-    let material = material_at(s.material);
+    let material = material_at_hit(s);
     let base = DIM_BOUNCE + depth * DIM_PER_BOUNCE;
 
     // Next-event estimation (never at a delta vertex).
@@ -200,7 +200,7 @@ fn path_step(st: ptr<function, PathState>) {
     let bu = rng_f32(key, base + DIM_BSDF_UV);
     let bv = rng_f32(key, base + DIM_BSDF_UV + 1u);
 #ifdef HAS_MEDIA
-    let ms = sample_in_media((*st).media, s.material, ns, n, s.dpdu, wo, cos_o >= 0.0, true, bu, bv);
+    let ms = sample_in_media((*st).media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, true, bu, bv);
     let bs = ms.bs;
     (*st).media = ms.stack;
 #else

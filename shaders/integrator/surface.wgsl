@@ -7,6 +7,9 @@
 #ifdef HAS_SPHERES
 #import geometry/sphere.wgsl
 #endif
+#ifdef HAS_TEXTURES
+#import texture.wgsl
+#endif
 
 struct SurfaceHit {
     p: vec3<f32>,
@@ -21,6 +24,31 @@ struct SurfaceHit {
     inst: u32,
     // Texture coordinates (see src/integrator/surface.rs).
     uv: vec2<f32>,
+    // The point in the primitive's own space and its shader-space bits.
+    local: vec3<f32>,
+    space: u32,
+}
+
+const SPACE_BITS: u32 = 0xffff0000u;
+
+// Material s.material with its textured colour slots evaluated at the hit
+// (twin of material_at_hit in src/integrator/surface.rs).
+fn material_at_hit(s: SurfaceHit) -> Material {
+    var m = material_at(s.material);
+#ifdef HAS_TEXTURES
+    if (m.textures != 0xffffffffu) {
+        let p = to_shader_space(s.space, s.local);
+        let a = m.textures & 0xffffu;
+        let b = m.textures >> 16u;
+        if (a != NO_TEXTURE) {
+            m.albedo = vec4<f32>(texture_eval(a, s.uv, p), m.albedo.w);
+        }
+        if (b != NO_TEXTURE) {
+            m.extra = vec4<f32>(texture_eval(b, s.uv, p), m.extra.w);
+        }
+    }
+#endif
+    return m;
 }
 
 fn turn(a: f32) -> f32 {
@@ -49,6 +77,7 @@ fn surface_hit(hit: Hit, origin: vec3<f32>, dir: vec3<f32>) -> SurfaceHit {
         let o0 = instance_row(hit.inst, 0u, 0u).xyz;
         let o1 = instance_row(hit.inst, 0u, 1u).xyz;
         let o2 = instance_row(hit.inst, 0u, 2u).xyz;
+        s.local = s.p;
         s.p = vec3<f32>(dot(w0.xyz, s.p) + w0.w, dot(w1.xyz, s.p) + w1.w, dot(w2.xyz, s.p) + w2.w);
         s.n = normalize(o0 * s.n.x + o1 * s.n.y + o2 * s.n.z);
         s.ns = normalize(o0 * s.ns.x + o1 * s.ns.y + o2 * s.ns.z);
@@ -82,7 +111,8 @@ fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v
             let b = frame.uv_base + 6u * tri.uv;
             uv = vec2<f32>(aux_at(b), aux_at(b + 1u)) * (1.0 - u - v) + vec2<f32>(aux_at(b + 2u), aux_at(b + 3u)) * u + vec2<f32>(aux_at(b + 4u), aux_at(b + 5u)) * v;
         }
-        return SurfaceHit(triangle_point(tri, u, v), n, ns, dpdu, tri.material, tri.light, NONE, uv);
+        let p = triangle_point(tri, u, v);
+        return SurfaceHit(p, n, ns, dpdu, tri.material, tri.light, NONE, uv, p, tri.flags & SPACE_BITS);
     }
 #ifdef HAS_SPHERES
     let s = sphere_at(prim - frame.num_triangles);
@@ -101,9 +131,9 @@ fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v
         let e = d / s.radius;
         uv = vec2<f32>(turn(atan2(e.x, -e.z)), acos(clamp(e.y, -1.0, 1.0)) / PI);
     }
-    return SurfaceHit(surf.p, surf.n, surf.n, dpdu, s.material, s.light, NONE, uv);
+    return SurfaceHit(surf.p, surf.n, surf.n, dpdu, s.material, s.light, NONE, uv, surf.p, s.flags & SPACE_BITS);
 #else
-    return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(1.0, 0.0, 0.0), 0u, NONE, NONE, vec2<f32>(0.0));
+    return SurfaceHit(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(1.0, 0.0, 0.0), 0u, NONE, NONE, vec2<f32>(0.0), vec3<f32>(0.0), 0u);
 #endif
 }
 

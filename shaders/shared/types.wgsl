@@ -58,7 +58,7 @@ struct Material {
     kind: u32,
     medium: u32,
     priority: i32,
-    _pad: u32,
+    textures: u32,
     albedo: vec4<f32>,
     params: vec4<f32>,
     extra: vec4<f32>,
@@ -157,7 +157,11 @@ struct Frame {
     num_media: u32,
     media_base: u32,
     camera_medium: u32,
-    _pad_media: u32,
+    texture_base: u32,
+    space_base: u32,
+    _pad_textures0: u32,
+    _pad_textures1: u32,
+    _pad_textures2: u32,
 }
 
 // Photon mapping (src/layout.rs: Photon, GridRange, PhotonParams).

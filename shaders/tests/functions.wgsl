@@ -24,12 +24,12 @@ fn functions(@builtin(global_invocation_id) gid: vec3<u32>) {
     let wo = uniform_sphere(rng_f32(key, 6u), rng_f32(key, 7u));
     let scale = exp2(f32(i32(rng_u32(key, 8u) % 40u)) - 20.0);
     let p = (vec3<f32>(u, v, rng_f32(key, 9u)) - 0.5) * scale;
-    let m = Material(MATERIAL_DIFFUSE, NONE, 0, 0u, vec4<f32>(0.3, 0.5, 0.7, 0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
+    let m = Material(MATERIAL_DIFFUSE, NONE, 0, 0xffffffffu, vec4<f32>(0.3, 0.5, 0.7, 0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
     let c = cosine_hemisphere(u, v);
     let basis = onb(n);
     let tri = uniform_triangle(u, v);
     let ds = diffuse_sample(m, n, wo, u, v);
-    let glass = Material(MATERIAL_DIELECTRIC, NONE, 0, 0u, vec4<f32>(1.0), vec4<f32>(1.5, 1.0, 0.0, 0.0), vec4<f32>(0.0), vec4<f32>(0.0));
+    let glass = Material(MATERIAL_DIELECTRIC, NONE, 0, 0xffffffffu, vec4<f32>(1.0), vec4<f32>(1.5, 1.0, 0.0, 0.0), vec4<f32>(0.0), vec4<f32>(0.0));
     let nw = select(-n, n, dot(n, wo) >= 0.0);
     let gs = dielectric_sample(glass, nw, wo, (i & 1u) == 0u, (i & 2u) == 0u, u);
     let base = 11u * i;

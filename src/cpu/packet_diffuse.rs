@@ -165,6 +165,7 @@ pub fn applies(scene: &SceneData) -> bool {
         && f.sky_light == tags::NONE
         && f.num_lights > 0
         && !scene.has_media
+        && !scene.has_textures
         && scene.materials.iter().all(|m| m.kind == tags::MATERIAL_DIFFUSE)
         && scene.lights.iter().all(|l| l.kind == tags::LIGHT_TRIANGLE)
         && scene.triangles.iter().all(|t| t.flags & tags::FLAG_SHADING_NORMALS == 0)

@@ -42,6 +42,7 @@ pub const FEATURES: &[&str] = &[
     "HAS_CSG",
     "HAS_MEDIA",
     "HAS_FOG",
+    "HAS_TEXTURES",
     "SPLIT_GEOMETRY",
     "HOT_GEOMETRY",
     "HOT_SHADING",
@@ -117,6 +118,9 @@ impl Features {
         }
         if scene.has_fog {
             f.insert("HAS_FOG");
+        }
+        if scene.has_textures {
+            f.insert("HAS_TEXTURES");
         }
         Self(f)
     }
@@ -237,6 +241,21 @@ pub fn prelude() -> String {
     s += &u("INSTANCE_ROOT_WORD", crate::layout::INSTANCE_ROOT_WORD);
     s += &u("CSG_WORDS", crate::layout::CSG_WORDS);
     s += &u("MEDIUM_WORDS", crate::layout::MEDIUM_WORDS);
+    {
+        use crate::texture as tx;
+        for (name, v) in [
+            ("TEXTURE_IMAGE", tx::TEXTURE_IMAGE),
+            ("TEXTURE_CHECKER", tx::TEXTURE_CHECKER),
+            ("TEXTURE_CHECKER_VOLUME", tx::TEXTURE_CHECKER_VOLUME),
+            ("WRAP_CLAMP", tx::WRAP_CLAMP),
+            ("TEXTURE_WORDS", tx::TEXTURE_WORDS),
+            ("SPACE_WORDS", tx::SPACE_WORDS),
+            ("NO_TEXTURE", tx::NO_TEXTURE),
+            ("SPACE_SHIFT", tx::SPACE_SHIFT),
+        ] {
+            s += &u(name, v);
+        }
+    }
     s += &u("MAX_SKIPPED", crate::integrator::medium::MAX_SKIPPED);
     s += &u("CSG_MAX_LEAVES", crate::layout::CSG_MAX_LEAVES);
     s += &u("CSG_MAX_EVENTS", crate::layout::CSG_MAX_EVENTS);

@@ -28,6 +28,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("bsdf/ashikhmin_shirley.wgsl", include_str!("../../shaders/bsdf/ashikhmin_shirley.wgsl")),
     ("bsdf/phase.wgsl", include_str!("../../shaders/bsdf/phase.wgsl")),
     ("camera.wgsl", include_str!("../../shaders/camera.wgsl")),
+    ("texture.wgsl", include_str!("../../shaders/texture.wgsl")),
     ("integrator/surface.wgsl", include_str!("../../shaders/integrator/surface.wgsl")),
     ("integrator/medium.wgsl", include_str!("../../shaders/integrator/medium.wgsl")),
     ("integrator/photon/bindings.wgsl", include_str!("../../shaders/integrator/photon/bindings.wgsl")),
@@ -46,6 +47,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("tests/functions.wgsl", include_str!("../../shaders/tests/functions.wgsl")),
     ("tests/bsdf_test.wgsl", include_str!("../../shaders/tests/bsdf_test.wgsl")),
     ("tests/phase_test.wgsl", include_str!("../../shaders/tests/phase_test.wgsl")),
+    ("tests/texture_test.wgsl", include_str!("../../shaders/tests/texture_test.wgsl")),
     ("tests/light_test.wgsl", include_str!("../../shaders/tests/light_test.wgsl")),
     ("tests/photon_lookup.wgsl", include_str!("../../shaders/tests/photon_lookup.wgsl")),
     ("tests/ray_hits.wgsl", include_str!("../../shaders/tests/ray_hits.wgsl")),
@@ -59,6 +61,7 @@ pub const SURFACE_TEST: (&str, &str) = ("tests/surface_test.wgsl", "surface_test
 pub const FUNCTIONS: (&str, &str) = ("tests/functions.wgsl", "functions");
 pub const BSDF_TEST: (&str, &str) = ("tests/bsdf_test.wgsl", "bsdf_test");
 pub const PHASE_TEST: (&str, &str) = ("tests/phase_test.wgsl", "phase_test");
+pub const TEXTURE_TEST: (&str, &str) = ("tests/texture_test.wgsl", "texture_test");
 pub const LIGHT_TEST: (&str, &str) = ("tests/light_test.wgsl", "light_test");
 pub const WF_START: (&str, &str) = ("integrator/wavefront.wgsl", "wf_start");
 pub const WF_BOUNCE: (&str, &str) = ("integrator/wavefront.wgsl", "wf_bounce");
@@ -79,7 +82,7 @@ pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gathe
 pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
 pub const RAY_HITS: (&str, &str) = ("tests/ray_hits.wgsl", "ray_hits");
 pub const ALL: &[(&str, &str)] = &[
-    PATH, RNG_TEST, PRIMARY_HITS, SURFACE_TEST, FUNCTIONS, BSDF_TEST, PHASE_TEST, LIGHT_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
+    PATH, RNG_TEST, PRIMARY_HITS, SURFACE_TEST, FUNCTIONS, BSDF_TEST, PHASE_TEST, TEXTURE_TEST, LIGHT_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
     GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP, RAY_HITS,
 ];
 

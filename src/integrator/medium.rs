@@ -196,14 +196,14 @@ pub fn stack_cross(s: &mut MediumStack, m: u32, front: bool) {
     }
 }
 
-/// BSDF sampling at a real surface (material `mi`) in a scene with media:
+/// BSDF sampling at a real surface (material `mi`, `m` as evaluated
+/// there) in a scene with media:
 /// a dielectric's two indices come from the stack ([`crossing`]), and a
 /// refraction through it updates the stack ([`stack_cross`]). `n` is the
 /// geometric normal turned towards `wo`, `ns` the shading normal on its
 /// side.
 #[allow(clippy::too_many_arguments)]
-pub fn sample_in_media(scene: &SceneData, stack: &mut MediumStack, mi: u32, ns: Vec3, n: Vec3, dpdu: Vec3, wo: Vec3, front: bool, radiance: bool, u: f32, v: f32) -> BsdfSample {
-    let m = &scene.materials[mi as usize];
+pub fn sample_in_media(scene: &SceneData, stack: &mut MediumStack, mi: u32, m: &crate::layout::Material, ns: Vec3, n: Vec3, dpdu: Vec3, wo: Vec3, front: bool, radiance: bool, u: f32, v: f32) -> BsdfSample {
     if m.kind != tags::MATERIAL_DIELECTRIC {
         return bsdf_sample(m, ns, dpdu, wo, front, radiance, u, v);
     }

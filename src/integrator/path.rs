@@ -30,7 +30,7 @@ pub const RR_DEPTH: u32 = 5;
 /// Shadow rays stop this fraction short of the sampled light point.
 pub const SHADOW_EPS: f32 = 1e-4;
 
-pub use super::surface::{surface_hit, turned_shading_normal, SurfaceHit};
+pub use super::surface::{material_at_hit, surface_hit, turned_shading_normal, SurfaceHit};
 
 /// The state of one path between bounces: what the megakernel keeps in
 /// registers and the wavefront variant in a buffer (`PathState` in WGSL).
@@ -131,6 +131,8 @@ pub struct Vertex {
     pub wo: Vec3,
     pub front: bool,
     pub material: u32,
+    /// Material `material` with its textures evaluated at `p`.
+    pub mat: crate::layout::Material,
     /// A scattering event in this medium (then no surface: `material` is
     /// `tags::NONE`), or `tags::NONE`.
     pub medium: u32,
@@ -177,9 +179,9 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
     // BSDFs see the shading normal; the geometric one decides which side a
     // direction is on (no light through the surface from a shading normal).
     let ns = turned_shading_normal(&s, n);
-    let material = &scene.materials[s.material as usize];
+    let material = &material_at_hit(scene, &s);
     let base = dims::BOUNCE + depth * dims::PER_BOUNCE;
-    let v = Vertex { p: s.p, ng: s.n, n, ns, dpdu: s.dpdu, wo, front: cos_o >= 0.0, material: s.material, medium: tags::NONE };
+    let v = Vertex { p: s.p, ng: s.n, n, ns, dpdu: s.dpdu, wo, front: cos_o >= 0.0, material: s.material, mat: *material, medium: tags::NONE };
 
     // Next-event estimation (never at a delta vertex: it would see nothing).
     let mut shadow = None;
@@ -218,7 +220,7 @@ fn volume_shade(scene: &SceneData, st: &mut PathState, t: f32) -> Option<(Vertex
     let medium = current_medium(scene, &st.media);
     let g = scene.media[medium as usize].phase_g;
     let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;
-    let v = Vertex { p, ng: Vec3::ZERO, n: Vec3::ZERO, ns: Vec3::ZERO, dpdu: Vec3::ZERO, wo: -st.ray.dir, front: true, material: tags::NONE, medium };
+    let v = Vertex { p, ng: Vec3::ZERO, n: Vec3::ZERO, ns: Vec3::ZERO, dpdu: Vec3::ZERO, wo: -st.ray.dir, front: true, material: tags::NONE, mat: Default::default(), medium };
     let mut shadow = None;
     if f.num_lights > 0 {
         let key = st.key;
@@ -251,11 +253,11 @@ pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
         return;
     }
     let key = st.key;
-    let material = &scene.materials[v.material as usize];
+    let material = &v.mat;
     let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;
     let (u, w) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
     let bs = if scene.has_media {
-        sample_in_media(scene, &mut st.media, v.material, v.ns, v.n, v.dpdu, v.wo, v.front, true, u, w)
+        sample_in_media(scene, &mut st.media, v.material, material, v.ns, v.n, v.dpdu, v.wo, v.front, true, u, w)
     } else {
         bsdf_sample(material, v.ns, v.dpdu, v.wo, v.front, true, u, w)
     };

@@ -30,6 +30,11 @@ pub struct SurfaceHit {
     /// lat-long map's: atan2(x, −z), θ from +Y, in object space), and
     /// (r/R, φ/2π) on disks about the first axis of their frame.
     pub uv: glam::Vec2,
+    /// The point in the primitive's own space (an instance's object space,
+    /// else the world), and the primitive's shader-space bits (`flags`
+    /// from `texture::SPACE_SHIFT` up): where 3D textures are evaluated.
+    pub local: Vec3,
+    pub space: u32,
 }
 
 /// A sphere's or disk's texture coordinates at `p` (on its surface).
@@ -59,6 +64,7 @@ pub fn surface_hit(scene: &SceneData, hit: &Hit, origin: Vec3, dir: Vec3) -> Sur
         let (w, o) = (&ins.to_world, &ins.to_object);
         let lin = |m: &[[f32; 4]; 3], v: Vec3| Vec3::new(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z, m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z, m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z);
         let normal = |v: Vec3| Vec3::new(o[0][0] * v.x + o[1][0] * v.y + o[2][0] * v.z, o[0][1] * v.x + o[1][1] * v.y + o[2][1] * v.z, o[0][2] * v.x + o[1][2] * v.y + o[2][2] * v.z).normalize();
+        s.local = s.p;
         s.p = lin(w, s.p) + Vec3::new(w[0][3], w[1][3], w[2][3]);
         s.n = normal(s.n);
         s.ns = normal(s.ns);
@@ -92,15 +98,43 @@ fn surface_local(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32, 
         } else {
             glam::Vec2::new(u, v)
         };
-        SurfaceHit { p: triangle_point(tri, u, v), n, ns, dpdu, material: tri.material, light: tri.light, inst: tags::NONE, uv }
+        let p = triangle_point(tri, u, v);
+        SurfaceHit { p, n, ns, dpdu, material: tri.material, light: tri.light, inst: tags::NONE, uv, local: p, space: tri.flags & SPACE_BITS }
     } else {
         let s = &scene.spheres[(prim - ntri) as usize];
         let (n, p) = sphere_normal_and_point(s, origin + dir * t);
         // Spheres: longitude around +Y, ∂p/∂φ ∝ Y × n (zero at the poles);
         // disks: the first axis of their frame.
         let dpdu = if s.flags & tags::FLAG_DISK != 0 { crate::sampling::onb(n).0 } else { Vec3::Y.cross(n) };
-        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light, inst: tags::NONE, uv: analytic_uv(s, p) }
+        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light, inst: tags::NONE, uv: analytic_uv(s, p), local: p, space: s.flags & SPACE_BITS }
     }
+}
+
+/// The flags bits of a primitive's shader space.
+const SPACE_BITS: u32 = !0 << crate::texture::SPACE_SHIFT;
+
+/// The material at a hit: material `s.material` with its textured colour
+/// slots evaluated there (uv for 2D textures, the shader-space point for
+/// 3D ones); the material itself in a scene without textures.
+#[inline]
+pub fn material_at_hit(scene: &SceneData, s: &SurfaceHit) -> crate::layout::Material {
+    let m = scene.materials[s.material as usize];
+    if !scene.has_textures || m.textures == u32::MAX {
+        return m;
+    }
+    use crate::texture::{texture_eval, to_shader_space, NO_TEXTURE};
+    let p = to_shader_space(&scene.space_words, s.space, s.local);
+    let mut out = m;
+    let (a, b) = (m.textures & 0xffff, m.textures >> 16);
+    if a != NO_TEXTURE {
+        let c = texture_eval(&scene.texture_words, a, s.uv, p);
+        out.albedo = [c.x, c.y, c.z, m.albedo[3]];
+    }
+    if b != NO_TEXTURE {
+        let c = texture_eval(&scene.texture_words, b, s.uv, p);
+        out.extra = [c.x, c.y, c.z, m.extra[3]];
+    }
+    out
 }
 
 /// The shading normal turned to the side of `n`, the geometric normal

@@ -145,6 +145,10 @@ pub struct ShapeDesc {
     pub flip_normals: bool,
     /// Emit on both sides (an area light seen from behind glows too).
     pub two_sided: bool,
+    /// Object (or world) to shader space's inverse: the transform of the
+    /// node the material is attached to (the shape's own, or the CSG
+    /// node's that gave it its material), for 3D textures.
+    pub space: glam::Mat4,
 }
 
 /// The `[sky]`.
@@ -179,6 +183,12 @@ pub struct SceneDesc {
     /// `[media.NAME]`, in file order.
     pub media: Vec<(String, MediumDesc)>,
     pub materials: Vec<(String, MaterialDesc)>,
+    /// Per material, the textures of its two colour slots (an index into
+    /// `textures`): the albedo slot (diffuse albedo, mirror reflectance,
+    /// plastic albedo, Ashikhmin–Shirley diffuse) and the second
+    /// (Ashikhmin–Shirley specular).
+    pub material_textures: Vec<[Option<u32>; 2]>,
+    pub textures: Vec<crate::texture::TextureDesc>,
     pub shapes: Vec<ShapeDesc>,
     /// `[objects.NAME]`: shapes defined once, in object space, and placed
     /// by `type = "instance"` shapes (triangles only, no emission).

@@ -18,11 +18,11 @@ fn rust_structs_match_wgsl_structs() {
     check_layouts("integrator/path.wgsl", vec![
         rust_layout!(Triangle; p0, material, p1, light, p2, flags, n0, n1, n2, uv),
         rust_layout!(Sphere; center, radius, material, light, flags, axis),
-        rust_layout!(Material; kind, medium, priority, _pad, albedo, params, extra, tangent),
+        rust_layout!(Material; kind, medium, priority, textures, albedo, params, extra, tangent),
         rust_layout!(Light; emission, kind, prim, area, select_pdf, flags, position, cos_outer, direction, cos_inner),
         rust_layout!(BvhNode; min, count, max, first),
         rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
-            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, uv_base, num_csgs, csg_base, tri_shift, node_shift, film_row, num_media, media_base, camera_medium, _pad_media),
+            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, uv_base, num_csgs, csg_base, tri_shift, node_shift, film_row, num_media, media_base, camera_medium, texture_base, space_base, _pad_textures0, _pad_textures1, _pad_textures2),
     ], &[
         // The stored forms, decoded in member order by triangle(), light(), ...
         ("TriangleWords", size_of::<Triangle>()),

@@ -32,3 +32,4 @@ mod references;
 mod specular;
 mod scene_rules;
 mod subdivision;
+mod textures;

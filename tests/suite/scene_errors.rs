@@ -86,6 +86,13 @@ const CASES: &[(&str, &str, &str)] = &[
     ("medium_phase_g_range", "[render]", "[media.fog]\nphase_g = 1\n[render]"),
     ("medium_unknown_key", "[render]", "[media.fog]\ndensity = 2\n[render]"),
     ("render_medium_not_defined", "spp = 4", "spp = 4\nmedium = \"air\""),
+    ("texture_unknown_type", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"noise\" }"),
+    ("texture_key_for_other_kind", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"checker\", file = \"x.png\" }"),
+    ("texture_missing_file", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"image\", file = \"nowhere.png\" }"),
+    ("texture_bad_wrap", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"image\", file = \"x.png\", wrap = \"mirror\" }"),
+    ("texture_zero_scale", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"checker_volume\", scale = 0 }"),
+    ("textured_emission", "radius = 1", "radius = 1\nemission = { type = \"checker\" }"),
+    ("texture_on_transmittance", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"thin_dielectric\"\ntransmittance = { type = \"checker\" }"),
 ];
 
 fn message(name: &str, source: &str) -> String {
@@ -196,7 +203,7 @@ fn every_scene_key_is_documented() {
     for k in keys::ROTATE {
         assert!(doc.contains(&format!("{k} =")), "docs/scene-format.md does not document rotate's `{k}`");
     }
-    for list in [keys::CAMERA, keys::RENDER, keys::MEDIUM, keys::MATERIAL, keys::SHAPE, keys::LIGHT, keys::SKY, keys::TRANSFORM, keys::PHOTONS] {
+    for list in [keys::CAMERA, keys::RENDER, keys::MEDIUM, keys::TEXTURE, keys::MATERIAL, keys::SHAPE, keys::LIGHT, keys::SKY, keys::TRANSFORM, keys::PHOTONS] {
         for k in list {
             assert!(doc.contains(&format!("`{k}`")), "docs/scene-format.md does not document `{k}`");
         }

@@ -168,7 +168,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
         let n = select(-s.n, s.n, cos_o >= 0.0);
-        let material = material_at(s.material);
+        let material = material_at_hit(s);
         let base = PDIM_BOUNCE + bounce * PDIM_PER_BOUNCE;
         if (!bsdf_is_delta(material)) {
             var stored_caustic = false;
@@ -189,7 +189,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         }
         let ns = turned_shading_normal(s, n);
 #ifdef HAS_MEDIA
-        let ms = sample_in_media(media, s.material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
+        let ms = sample_in_media(media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
         let bs = ms.bs;
         media = ms.stack;
 #else

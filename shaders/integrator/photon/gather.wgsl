@@ -98,7 +98,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
             }
         }
         let n = select(-s.n, s.n, cos_o >= 0.0);
-        let m = material_at(s.material);
+        let m = material_at_hit(s);
         if (!bsdf_is_delta(m)) {
             out.v = Vertex(s, n, wo, cos_o >= 0.0, hit.t, true);
             return out;
@@ -107,7 +107,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
             return out;
         }
 #ifdef HAS_MEDIA
-        let ms = sample_in_media(gather_media, s.material, turned_shading_normal(s, n), n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        let ms = sample_in_media(gather_media, s.material, m, turned_shading_normal(s, n), n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
         let bs = ms.bs;
         gather_media = ms.stack;
 #else
@@ -198,7 +198,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     }
     var v = c.v;
     let r = params.radius;
-    let m = material_at(v.s.material);
+    let m = material_at_hit(v.s);
     if (params.final_gather == 0u) {
         if (!lambert_estimate(v.s, m)) {
             return Sample(l + beta * radiance_both(v.s, v.n, v.wo, m, r), rays);
@@ -212,7 +212,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
 #endif
     for (var level = 0u; level <= MAX_CORNER_LEVELS; level++) {
         let base = GDIM_LEVEL + level * GDIM_PER_LEVEL;
-        let mv = material_at(v.s.material);
+        let mv = material_at_hit(v.s);
         let bs = bsdf_sample(mv, turned_shading_normal(v.s, v.n), v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + GDIM_BSDF_UV), rng_f32(key, base + GDIM_BSDF_UV + 1u));
         if (bs.pdf <= 0.0 || (dot(bs.wi, v.n) <= 0.0 && !bsdf_transmits(mv))) {
             break;
@@ -226,7 +226,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
             break;
         }
         let y = g.v;
-        let my = material_at(y.s.material);
+        let my = material_at_hit(y.s);
         if (y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS) {
             l += beta * direct(y.s, y.n, y.wo, my, key, base + GDIM_CORNER_NEE, &rays);
 #ifdef HAS_CAUSTICS

@@ -156,7 +156,7 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
         let wo = -ray.dir;
         let cos_o = s.n.dot(wo);
         let n = if cos_o >= 0.0 { s.n } else { -s.n };
-        let material = &scene.materials[s.material as usize];
+        let material = &crate::integrator::surface::material_at_hit(scene, &s);
         let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
         if !crate::bsdf::bsdf_is_delta(material) {
             let id = index * MAX_PHOTON_BOUNCES + bounce;
@@ -171,7 +171,7 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
         let ns = crate::integrator::surface::turned_shading_normal(&s, n);
         let (u, v) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
         let bs = if scene.has_media {
-            sample_in_media(scene, &mut media, s.material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, u, v)
+            sample_in_media(scene, &mut media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, u, v)
         } else {
             bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, u, v)
         };

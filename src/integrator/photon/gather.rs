@@ -37,7 +37,7 @@ use crate::camera::camera_ray;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::geometry::Ray;
 use crate::integrator::path::SHADOW_EPS;
-use crate::integrator::surface::{surface_hit, turned_shading_normal, SurfaceHit};
+use crate::integrator::surface::{material_at_hit, surface_hit, turned_shading_normal, SurfaceHit};
 use crate::layout::{tags, Material};
 use crate::lights::sample_light;
 use crate::rng::{gather_dims as dims, rng_f32, rng_key};
@@ -125,7 +125,7 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
             *l += *beta * Vec3::from(scene.lights[s.light as usize].emission);
         }
         let n = if cos_o >= 0.0 { s.n } else { -s.n };
-        let m = &scene.materials[s.material as usize];
+        let m = &material_at_hit(scene, &s);
         if !bsdf_is_delta(m) {
             return Some(Vertex { s, n, wo, front: cos_o >= 0.0, t: hit.t });
         }
@@ -134,7 +134,7 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
         }
         let ns = turned_shading_normal(&s, n);
         let bs = if scene.has_media {
-            sample_in_media(scene, media, s.material, ns, n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0)
+            sample_in_media(scene, media, s.material, m, ns, n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0)
         } else {
             bsdf_sample(m, ns, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0)
         };
@@ -195,7 +195,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
         return (l, rays);
     };
     let r = maps.radius;
-    let m = &scene.materials[v.s.material as usize];
+    let m = &material_at_hit(scene, &v.s);
     if !maps.final_gather {
         if !lambert_estimate(&v.s, m) {
             let lr = radiance_kernel(&maps.global, &v.s, v.n, v.wo, m, r, false) + radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, r, false);
@@ -208,7 +208,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     l += beta * caustics(maps, &v, m);
     for level in 0..=MAX_CORNER_LEVELS {
         let base = dims::LEVEL + level * dims::PER_LEVEL;
-        let m = &scene.materials[v.s.material as usize];
+        let m = &material_at_hit(scene, &v.s);
         let bs = bsdf_sample(m, turned_shading_normal(&v.s, v.n), v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
         if bs.pdf <= 0.0 || (bs.wi.dot(v.n) <= 0.0 && !bsdf_transmits(m)) {
             break;
@@ -218,7 +218,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
         let Some(y) = follow_chain(scene, ray, &mut beta, &mut l, bs.delta, &mut media, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
             break;
         };
-        let my = &scene.materials[y.s.material as usize];
+        let my = &material_at_hit(scene, &y.s);
         if y.t < CORNER_FACTOR * r && level < MAX_CORNER_LEVELS {
             // A corner: trace this segment instead of reading the cache.
             l += beta * direct(scene, &y.s, y.n, y.wo, my, &media, key, base + dims::CORNER_NEE, &mut rays);

@@ -35,7 +35,8 @@ pub(super) fn parse_csg(t: &Table, materials: &[NamedMaterial], dir: &Path, oute
     };
     // Operands without a material of their own get the node's, or NONE
     // (an error for a solid, checked below).
-    let inner = Outer { material: Some(material.unwrap_or(tags::NONE)), xf };
+    let space = if t.has("material") { xf } else { outer.space };
+    let inner = Outer { material: Some(material.unwrap_or(tags::NONE)), xf, space };
     let operand = |key: &str| -> Result<CsgTree> {
         let Some(v) = t.get(key) else {
             return err(t.span.clone(), format!("{} has no operand `{key}`", t.name), "operands `a` and `b`: sub-tables such as [shapes.a] or a = { type = \"sphere\", ... }");
@@ -72,7 +73,7 @@ pub(super) fn parse_csg(t: &Table, materials: &[NamedMaterial], dir: &Path, oute
     if n > CSG_MAX_LEAVES as usize {
         return err(t.span.clone(), format!("this CSG solid has {n} operand solids"), format!("at most {CSG_MAX_LEAVES} spheres and meshes in one CSG tree"));
     }
-    Ok(ShapeDesc { geometry: Geometry::Csg(tree), material: material.unwrap_or(0), emission: None, flip_normals: false, two_sided: false })
+    Ok(ShapeDesc { geometry: Geometry::Csg(tree), material: material.unwrap_or(0), emission: None, flip_normals: false, two_sided: false, space })
 }
 
 /// Checks that the triangles bound a solid: vertices welded by position,

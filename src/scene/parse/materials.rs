@@ -6,6 +6,7 @@ use super::super::reader::{array, err, Result, Table, Value};
 use super::super::MaterialDesc;
 use super::keys::*;
 use super::media::{medium_ref, NamedMedium};
+use super::textures::{colour, Textures};
 use super::{f32x3, COORD};
 
 /// Material types, and the keys besides `type` that each accepts.
@@ -35,7 +36,10 @@ const IOR: (f64, f64) = (1e-3, 100.0);
 pub(crate) type NamedMaterial = (String, Span, MaterialDesc);
 type Span = std::ops::Range<usize>;
 
-pub(super) fn parse_materials(v: Option<&Value>, media: &[NamedMedium]) -> Result<Vec<NamedMaterial>> {
+/// Each material with the textures of its two colour slots (the albedo
+/// slot: diffuse albedo, mirror reflectance, plastic albedo,
+/// Ashikhmin–Shirley diffuse; the second: Ashikhmin–Shirley specular).
+pub(super) fn parse_materials(v: Option<&Value>, media: &[NamedMedium], textures: &mut Textures) -> Result<Vec<(NamedMaterial, [Option<u32>; 2])>> {
     let Some(v) = v else { return Ok(Vec::new()) };
     let DeValue::Table(map) = v.get_ref() else {
         return err(v.span(), "`materials` must be a table of named materials", "[materials.NAME] tables");
@@ -54,9 +58,18 @@ pub(super) fn parse_materials(v: Option<&Value>, media: &[NamedMedium]) -> Resul
                 return err(val.span(), format!("`{key}` does not apply to a {kind} material"), format!("the keys of {kind}: {}", allowed.join(", ")));
             }
         }
+        let mut slots = [None, None];
         let desc = match kind.get_ref().as_str() {
-            "diffuse" => MaterialDesc::Diffuse { albedo: f32x3(t.vec3("albedo", Some([0.5; 3]), 0.0, 1.0)?) },
-            "mirror" => MaterialDesc::Mirror { reflectance: f32x3(t.vec3("reflectance", Some([1.0; 3]), 0.0, 1.0)?) },
+            "diffuse" => {
+                let (albedo, tex) = colour(&t, "albedo", [0.5; 3], textures)?;
+                slots[0] = tex;
+                MaterialDesc::Diffuse { albedo }
+            }
+            "mirror" => {
+                let (reflectance, tex) = colour(&t, "reflectance", [1.0; 3], textures)?;
+                slots[0] = tex;
+                MaterialDesc::Mirror { reflectance }
+            }
             "dielectric" => MaterialDesc::Dielectric {
                 ior: t.number("ior", Some(1.5), IOR.0, IOR.1)? as f32,
                 ior_outside: t.number("ior_outside", Some(1.0), IOR.0, IOR.1)? as f32,
@@ -67,20 +80,25 @@ pub(super) fn parse_materials(v: Option<&Value>, media: &[NamedMedium]) -> Resul
                 ior: t.number("ior", Some(1.5), IOR.0, IOR.1)? as f32,
                 transmittance: f32x3(t.vec3("transmittance", Some([1.0; 3]), 0.0, 1.0)?),
             },
-            "plastic" => MaterialDesc::Plastic {
-                albedo: f32x3(t.vec3("albedo", Some([0.5; 3]), 0.0, 1.0)?),
-                ior: t.number("ior", Some(1.5), 1.0, IOR.1)? as f32,
-                alpha: t.number("roughness", Some(0.0), 0.0, ALPHA_MAX)? as f32,
-            },
-            _ => MaterialDesc::AshikhminShirley {
-                diffuse: f32x3(t.vec3("diffuse", Some([0.5; 3]), 0.0, 1.0)?),
-                specular: f32x3(t.vec3("specular", Some([0.05; 3]), 0.0, 1.0)?),
+            "plastic" => {
+                let (albedo, tex) = colour(&t, "albedo", [0.5; 3], textures)?;
+                slots[0] = tex;
+                MaterialDesc::Plastic { albedo, ior: t.number("ior", Some(1.5), 1.0, IOR.1)? as f32, alpha: t.number("roughness", Some(0.0), 0.0, ALPHA_MAX)? as f32 }
+            }
+            _ => {
+                let (diffuse, td) = colour(&t, "diffuse", [0.5; 3], textures)?;
+                let (specular, ts) = colour(&t, "specular", [0.05; 3], textures)?;
+                slots = [td, ts];
+                MaterialDesc::AshikhminShirley {
+                diffuse,
+                specular,
                 nu: t.number("nu", Some(100.0), 0.0, EXPONENT_MAX)? as f32,
                 nv: t.number("nv", Some(100.0), 0.0, EXPONENT_MAX)? as f32,
                 tangent: parse_tangent(&t)?,
-            },
+                }
+            }
         };
-        out.push((name.get_ref().to_string(), name.span(), desc));
+        out.push(((name.get_ref().to_string(), name.span(), desc), slots));
     }
     Ok(out)
 }

@@ -17,6 +17,7 @@ mod mesh;
 mod objects;
 mod render;
 mod shapes;
+mod textures;
 
 use std::path::Path;
 
@@ -49,6 +50,7 @@ pub mod keys {
     pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
     pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output", "medium"];
     pub const MEDIUM: &[&str] = &["absorption", "scattering", "phase_g", "priority"];
+    pub const TEXTURE: &[&str] = super::textures::TEXTURE;
     pub const MATERIAL: &[&str] = &[
         "type",
         "albedo",
@@ -100,8 +102,11 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
     };
     let media = media::parse_media(top.get("media"))?;
     let render = render::parse_render(top.get("render"), path, &media)?;
-    let materials = materials::parse_materials(top.get("materials"), &media)?;
     let dir = path.parent().unwrap_or(Path::new("."));
+    let mut textures = textures::Textures { list: Vec::new(), dir };
+    let with_textures = materials::parse_materials(top.get("materials"), &media, &mut textures)?;
+    let material_textures: Vec<[Option<u32>; 2]> = with_textures.iter().map(|(_, s)| *s).collect();
+    let materials: Vec<_> = with_textures.into_iter().map(|(m, _)| m).collect();
     let objects = objects::parse_objects(top.get("objects"), &materials, dir)?;
     let shapes = match top.get("shapes") {
         None => Vec::new(),
@@ -123,7 +128,7 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         }
     };
     let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
-    Ok(SceneDesc { path: path.to_path_buf(), camera, render, media, materials, shapes, objects, sky, lights, photons })
+    Ok(SceneDesc { path: path.to_path_buf(), camera, render, media, materials, material_textures, textures: textures.list, shapes, objects, sky, lights, photons })
 }
 
 /// Shared by the table readers: TOML numbers are f64, the scene is f32.

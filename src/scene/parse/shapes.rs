@@ -21,10 +21,12 @@ use super::{f32x3, v3, COORD, RADIANCE};
 pub(crate) struct Outer {
     pub material: Option<u32>,
     pub xf: Mat4,
+    /// The transform of the node that gave `material` (its shader space).
+    pub space: Mat4,
 }
 
 impl Outer {
-    pub const WORLD: Outer = Outer { material: None, xf: Mat4::IDENTITY };
+    pub const WORLD: Outer = Outer { material: None, xf: Mat4::IDENTITY, space: Mat4::IDENTITY };
 }
 
 /// Index of the material named by `t`'s `material` key (required).
@@ -64,10 +66,13 @@ pub(crate) fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir
     if kind.get_ref() == "csg" {
         return super::csg::parse_csg(&t, materials, dir, outer);
     }
-    let material = match outer.material {
-        Some(m) if !t.has("material") => m,
-        _ => material_index(&t, materials)?,
+    let (material, inherited) = match outer.material {
+        Some(m) if !t.has("material") => (m, true),
+        _ => (material_index(&t, materials)?, false),
     };
+    if let Some(e) = t.get("emission").filter(|e| matches!(e.get_ref(), toml::de::DeValue::Table(_))) {
+        return err(e.span(), "textured emission is not implemented yet", "emission = [r, g, b]");
+    }
     let emission = if t.has("emission") { Some(f32x3(t.vec3("emission", None, 0.0, RADIANCE)?)) } else { None };
     let flip_normals = t.boolean("flip_normals", false)?;
     let two_sided = t.boolean("two_sided", false)?;
@@ -119,7 +124,9 @@ pub(crate) fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir
     // as an instance's triangles do (their normals go through the inverse
     // transpose). Analytic shapes keep theirs by construction.
     let flip_normals = flip_normals ^ (matches!(geometry, Geometry::Triangles { .. }) && mirrors(&xf));
-    Ok(ShapeDesc { geometry, material, emission, flip_normals, two_sided })
+    // Shader space: the transform where the material was attached.
+    let space = if inherited { outer.space } else { xf };
+    Ok(ShapeDesc { geometry, material, emission, flip_normals, two_sided, space })
 }
 
 pub(super) fn sphere(t: &Table, xf: &Mat4) -> Result<Geometry> {
