@@ -141,7 +141,8 @@ pub struct Light {
     pub area: f32,
     /// Probability that light sampling picks this light.
     pub select_pdf: f32,
-    /// `tags::LIGHT_TWO_SIDED`.
+    /// `tags::LIGHT_TWO_SIDED`; from bit 16 up, 1 + the index of the
+    /// emission's texture (area lights; 0: none).
     pub flags: u32,
     /// Point and spot: the position.
     pub position: [f32; 3],

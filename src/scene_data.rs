@@ -150,7 +150,8 @@ struct Spaces {
 impl Spaces {
     /// The flags bits naming `shape`'s shader space (0: the identity).
     fn bits(&mut self, shape: &crate::scene::ShapeDesc) -> u32 {
-        let needed = self.needed.get(shape.material as usize).copied().unwrap_or(false);
+        let volume_emission = matches!(shape.emission_texture, Some(crate::texture::TextureDesc::CheckerVolume { .. }));
+        let needed = volume_emission || self.needed.get(shape.material as usize).copied().unwrap_or(false);
         if !needed || shape.space == glam::Mat4::IDENTITY || self.rows.len() >= crate::texture::MAX_SPACES {
             return 0;
         }
@@ -248,12 +249,18 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     let mut uvs: Vec<[f32; 6]> = Vec::new();
     let volume = |t: &Option<u32>| t.is_some_and(|t| matches!(desc.textures[t as usize], crate::texture::TextureDesc::CheckerVolume { .. }));
     let mut spaces = Spaces { needed: desc.material_textures.iter().map(|s| s.iter().any(volume)).collect(), rows: Vec::new() };
+    // The materials' textures, then the emitters'.
+    let mut all_textures = desc.textures.clone();
     for shape in &desc.shapes {
         let space = spaces.bits(shape);
         let flags = if shape.flip_normals { tags::FLAG_FLIP_NORMAL } else { 0 } | space;
         let emission = shape.emission.filter(|e| e.iter().any(|&c| c > 0.0));
         // A two-sided emitter sends out twice the power.
-        let (light_flags, sides) = if shape.two_sided { (tags::LIGHT_TWO_SIDED, 2.0) } else { (0, 1.0) };
+        let (mut light_flags, sides) = if shape.two_sided { (tags::LIGHT_TWO_SIDED, 2.0) } else { (0, 1.0) };
+        if let (Some(t), Some(_)) = (&shape.emission_texture, emission) {
+            all_textures.push(t.clone());
+            light_flags |= (all_textures.len() as u32) << crate::texture::SPACE_SHIFT;
+        }
         // The shape's area light on primitive `prim`, when it emits.
         let mut area_light = |kind: u32, prim: u32, area: f32| match emission.filter(|_| area > 0.0 && area.is_finite()) {
             Some(e) => {
@@ -444,9 +451,9 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         media,
         has_media: false,
         has_fog: false,
-        texture_words: crate::texture::texture_words(&desc.textures),
+        has_textures: !all_textures.is_empty(),
+        texture_words: crate::texture::texture_words(&all_textures),
         space_words: spaces.rows.iter().flatten().copied().collect(),
-        has_textures: !desc.textures.is_empty(),
     };
     scene.has_media = crate::integrator::medium::scene_has_media(&scene);
     scene.has_fog = crate::integrator::medium::scene_has_fog(&scene);

@@ -52,6 +52,23 @@ pub const SPACE_SHIFT: u32 = 16;
 /// Most shader spaces (shapes beyond share the identity).
 pub const MAX_SPACES: usize = 0xffff;
 
+/// The mean colour of a texture (an image's texels; a checker's two cells
+/// equally).
+pub fn texture_mean(t: &TextureDesc) -> [f32; 3] {
+    match t {
+        TextureDesc::Image { texels, .. } => {
+            let mut s = [0.0f64; 3];
+            for p in texels.iter() {
+                for k in 0..3 {
+                    s[k] += p[k] as f64;
+                }
+            }
+            s.map(|c| (c / texels.len().max(1) as f64) as f32)
+        }
+        TextureDesc::Checker { even, odd, .. } | TextureDesc::CheckerVolume { even, odd, .. } => [0, 1, 2].map(|k| 0.5 * (even[k] + odd[k])),
+    }
+}
+
 /// Decodes an 8-bit sRGB value to linear (the IEC 61966-2-1 curve).
 pub fn srgb_to_linear(c: u8) -> f32 {
     let x = c as f32 / 255.0;

@@ -149,7 +149,11 @@ fn path_step(st: ptr<function, PathState>) {
             if (depth != 0u && !(*st).prev_delta) {
                 w = power_heuristic((*st).prev_pdf, area_light_pdf(light, ray.origin, hit.t, abs(cos_o)));
             }
+#ifdef HAS_TEXTURES
+            (*st).radiance += (*st).beta * emitted_at(light, s) * w;
+#else
             (*st).radiance += (*st).beta * light.emission * w;
+#endif
         }
     }
     if (depth + 1u >= frame.max_depth) {

@@ -137,6 +137,31 @@ fn surface_local(prim: u32, origin: vec3<f32>, dir: vec3<f32>, t: f32, u: f32, v
 #endif
 }
 
+#ifdef HAS_TEXTURES
+// The radiance area light `light` emits at its surface point s (its
+// emission texture's when it has one; twin of emitted_at in
+// src/integrator/surface.rs).
+fn emitted_at(light: Light, s: SurfaceHit) -> vec3<f32> {
+    let t = light.flags >> SPACE_SHIFT;
+    if (t == 0u) {
+        return light.emission;
+    }
+    return texture_eval(t - 1u, s.uv, to_shader_space(s.space, s.local));
+}
+
+// emitted_at for a point x sampled on the light (barycentrics on a triangle).
+fn emitted_at_point(light: Light, x: vec3<f32>, bary: vec2<f32>) -> vec3<f32> {
+    if ((light.flags >> SPACE_SHIFT) == 0u) {
+        return light.emission;
+    }
+    var prim = light.prim;
+    if (light.kind != LIGHT_TRIANGLE) {
+        prim = frame.num_triangles + light.prim;
+    }
+    return emitted_at(light, surface_local(prim, x, vec3<f32>(0.0, 0.0, 1.0), 0.0, bary.x, bary.y));
+}
+#endif
+
 fn turned_shading_normal(s: SurfaceHit, n: vec3<f32>) -> vec3<f32> {
     return select(-s.ns, s.ns, dot(s.n, n) >= 0.0);
 }

@@ -8,6 +8,9 @@
 #import shared/bindings.wgsl
 #import shared/sampling.wgsl
 #import geometry/triangle.wgsl
+#ifdef HAS_TEXTURES
+#import integrator/surface.wgsl
+#endif
 #ifdef HAS_SPHERES
 #import geometry/sphere.wgsl
 #endif
@@ -113,9 +116,11 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
     var x: vec3<f32>;
     var n: vec3<f32>;
     var cone_pdf = -1.0;
+    var bary = vec2<f32>(0.0);
     if (light.kind == LIGHT_TRIANGLE) {
         let tri = triangle_at(light.prim);
         let b = uniform_triangle(u, v);
+        bary = b;
         x = triangle_point(tri, b.x, b.y);
         n = triangle_normal(tri);
     }
@@ -164,7 +169,11 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
         return LightSample(wi, dist, vec3<f32>(0.0), 0.0, false);
     }
     let pdf = select(light.select_pdf * d2 / (cos_l * light.area), cone_pdf, cone_pdf >= 0.0);
+#ifdef HAS_TEXTURES
+    return LightSample(wi, dist, emitted_at_point(light, x, bary), pdf, false);
+#else
     return LightSample(wi, dist, e, pdf, false);
+#endif
 }
 
 fn area_light_pdf(light: Light, origin: vec3<f32>, dist: f32, cos_l: f32) -> f32 {

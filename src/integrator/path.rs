@@ -30,7 +30,7 @@ pub const RR_DEPTH: u32 = 5;
 /// Shadow rays stop this fraction short of the sampled light point.
 pub const SHADOW_EPS: f32 = 1e-4;
 
-pub use super::surface::{material_at_hit, surface_hit, turned_shading_normal, SurfaceHit};
+pub use super::surface::{emitted_at, material_at_hit, surface_hit, turned_shading_normal, SurfaceHit};
 
 /// The state of one path between bounces: what the megakernel keeps in
 /// registers and the wavefront variant in a buffer (`PathState` in WGSL).
@@ -170,7 +170,11 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
     let s = surface_hit(scene, hit, ray.origin, ray.dir);
     let wo = -ray.dir;
     let cos_o = s.n.dot(wo);
-    add_emission(scene, st, s.light, hit.t, cos_o);
+    if scene.has_textures && s.light != tags::NONE {
+        add_emitted(scene, st, s.light, hit.t, cos_o, emitted_at(scene, &scene.lights[s.light as usize], &s));
+    } else {
+        add_emission(scene, st, s.light, hit.t, cos_o);
+    }
     if depth + 1 >= f.max_depth {
         st.done = true;
         return None;
@@ -278,12 +282,21 @@ pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
 /// against light sampling unless it is the camera's or a delta bounce's.
 #[inline(always)]
 pub fn add_emission(scene: &SceneData, st: &mut PathState, light: u32, t: f32, cos_o: f32) {
-    if light == tags::NONE || !emits_towards(&scene.lights[light as usize], cos_o) {
+    if light == tags::NONE {
+        return;
+    }
+    add_emitted(scene, st, light, t, cos_o, Vec3::from(scene.lights[light as usize].emission));
+}
+
+/// [`add_emission`] of radiance `le` (a textured emitter's at the hit).
+#[inline(always)]
+pub fn add_emitted(scene: &SceneData, st: &mut PathState, light: u32, t: f32, cos_o: f32, le: Vec3) {
+    if !emits_towards(&scene.lights[light as usize], cos_o) {
         return;
     }
     let light = &scene.lights[light as usize];
     let w = if st.depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, area_light_pdf(scene, light, st.ray.origin, t, cos_o.abs())) };
-    st.radiance += st.beta * Vec3::from(light.emission) * w;
+    st.radiance += st.beta * le * w;
 }
 
 /// Russian roulette once the path has `RR_DEPTH` scattering events (after

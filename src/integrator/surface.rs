@@ -74,7 +74,7 @@ pub fn surface_hit(scene: &SceneData, hit: &Hit, origin: Vec3, dir: Vec3) -> Sur
     s
 }
 
-fn surface_local(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> SurfaceHit {
+pub(crate) fn surface_local(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> SurfaceHit {
     let ntri = scene.triangles.len() as u32;
     if prim < ntri {
         let tri = &scene.triangles[prim as usize];
@@ -135,6 +135,29 @@ pub fn material_at_hit(scene: &SceneData, s: &SurfaceHit) -> crate::layout::Mate
         out.extra = [c.x, c.y, c.z, m.extra[3]];
     }
     out
+}
+
+/// The radiance area light `light` emits at its surface point `s`: its
+/// emission texture's there when it has one, else its constant.
+#[inline]
+pub fn emitted_at(scene: &SceneData, light: &crate::layout::Light, s: &SurfaceHit) -> Vec3 {
+    let t = light.flags >> crate::texture::SPACE_SHIFT;
+    if t == 0 {
+        return Vec3::from(light.emission);
+    }
+    let p = crate::texture::to_shader_space(&scene.space_words, s.space, s.local);
+    crate::texture::texture_eval(&scene.texture_words, t - 1, s.uv, p)
+}
+
+/// [`emitted_at`] for a point `x` sampled on area light `light`
+/// (barycentrics (b1, b2) on a triangle).
+pub fn emitted_at_point(scene: &SceneData, light: &crate::layout::Light, x: Vec3, b1: f32, b2: f32) -> Vec3 {
+    if light.flags >> crate::texture::SPACE_SHIFT == 0 {
+        return Vec3::from(light.emission);
+    }
+    let prim = if light.kind == tags::LIGHT_TRIANGLE { light.prim } else { scene.triangles.len() as u32 + light.prim };
+    let s = surface_local(scene, prim, x, Vec3::Z, 0.0, b1, b2);
+    emitted_at(scene, light, &s)
 }
 
 /// The shading normal turned to the side of `n`, the geometric normal

@@ -122,9 +122,11 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_select: f32, u: f32, v: f32) -
         _ => {}
     }
     let mut cone_pdf = None;
+    let mut bary = (0.0, 0.0);
     let (x, n) = if light.kind == tags::LIGHT_TRIANGLE {
         let tri = &scene.triangles[light.prim as usize];
         let (b1, b2) = uniform_triangle(u, v);
+        bary = (b1, b2);
         (triangle_point(tri, b1, b2), triangle_normal(tri))
     } else if light.kind == tags::LIGHT_DISK {
         disk_point(&scene.spheres[light.prim as usize], u, v)
@@ -168,7 +170,8 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_select: f32, u: f32, v: f32) -
         return LightSample::none(wi, dist);
     }
     let pdf = cone_pdf.unwrap_or(light.select_pdf * d2 / (cos_l * light.area));
-    LightSample { wi, dist, radiance: e, pdf, delta: false }
+    let radiance = if scene.has_textures { crate::integrator::surface::emitted_at_point(scene, light, x, bary.0, bary.1) } else { e };
+    LightSample { wi, dist, radiance, pdf, delta: false }
 }
 
 /// True when a hit on area light `light` at cos θ = `cos_l` (of the

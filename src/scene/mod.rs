@@ -139,6 +139,8 @@ pub struct ShapeDesc {
     /// Radiance emitted on the side of the geometric normal (one-sided
     /// Lambertian area light), or `None`.
     pub emission: Option<[f32; 3]>,
+    /// A texture for the emission (`emission` then holds its mean).
+    pub emission_texture: Option<crate::texture::TextureDesc>,
     /// Flip the geometric normal (emission side and shading side): the
     /// scene's `flip_normals`, turned again for triangles placed by a
     /// mirroring transform (so that they keep their sides).

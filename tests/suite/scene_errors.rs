@@ -91,7 +91,6 @@ const CASES: &[(&str, &str, &str)] = &[
     ("texture_missing_file", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"image\", file = \"nowhere.png\" }"),
     ("texture_bad_wrap", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"image\", file = \"x.png\", wrap = \"mirror\" }"),
     ("texture_zero_scale", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"checker_volume\", scale = 0 }"),
-    ("textured_emission", "radius = 1", "radius = 1\nemission = { type = \"checker\" }"),
     ("texture_on_transmittance", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"thin_dielectric\"\ntransmittance = { type = \"checker\" }"),
 ];
 

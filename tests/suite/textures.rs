@@ -243,3 +243,46 @@ fn only_scenes_with_textures_compile_the_texture_code() {
     assert!(wgsl.contains("fn texture_eval"));
     assert_eq!(srgb_to_linear(255), 1.0);
 }
+
+/// A floor lit by a textured emitter above it (a uv checker of two
+/// radiances on a mesh quad facing down), seen by the camera too.
+fn lit_by(emission: &str, seed: u32) -> SceneData {
+    let toml = format!("[camera]\nposition = [0, 1.2, 3]\nlook_at = [0, 0.3, 0]\nfov = 45\nresolution = [24, 24]\n[render]\nseed = {seed}\n[materials.white]\ntype = \"diffuse\"\nalbedo = [0.7, 0.7, 0.7]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"white\"\nvertices = [[-2, 0, 2], [2, 0, 2], [2, 0, -2], [-2, 0, -2]]\n[[shapes]]\ntype = \"mesh\"\nmaterial = \"white\"\nvertices = [[-0.6, 1.2, -0.8], [0.6, 1.2, -0.8], [0.6, 1.2, 0.2], [-0.6, 1.2, 0.2]]\nindices = [[0, 1, 2], [0, 2, 3]]\nuvs = [[0, 0], [1, 0], [1, 1], [0, 1]]\nemission = {emission}\n");
+    build_scene(&scene_from_str("lit_by.toml", &toml))
+}
+
+/// Textured emission: a checker whose two cells are equal renders the
+/// same bits as the constant emission (light selection, NEE and MIS take
+/// the texture's values); a real checker agrees between the path tracer
+/// and the photon mapper, and between the CPU and the GPU; seen directly,
+/// each cell shows its radiance.
+#[test]
+fn textured_emission_is_sampled_and_seen_on_both_backends() {
+    let flat = lit_by("[3, 3, 3]", 3);
+    let tex_flat = lit_by("{ type = \"checker\", even = [3, 3, 3], odd = [3, 3, 3], scale = 0.5 }", 3);
+    assert!(tex_flat.has_textures);
+    assert_eq!(render_cpu(&flat, 16, 2), render_cpu(&tex_flat, 16, 2), "an even checker is not the constant emission");
+    let checker = "{ type = \"checker\", even = [6, 5, 4], odd = [0.5, 1, 2], scale = 0.5 }";
+    let scene = lit_by(checker, 4);
+    let pt = path_reference(&scene, 512);
+    assert!(pt.all_finite_non_negative());
+    // Seen directly (looking up at the emitter from below): the two cells.
+    let up = build_scene(&scene_from_str("look_up.toml", &format!("[camera]\nposition = [0, 0.2, -0.3]\nlook_at = [0, 1.2, -0.3]\nup = [0, 0, -1]\nfov = 40\nresolution = [16, 16]\n[render]\nmax_depth = 1\n[materials.white]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nmaterial = \"white\"\nvertices = [[-0.6, 1.2, -0.8], [0.6, 1.2, -0.8], [0.6, 1.2, 0.2], [-0.6, 1.2, 0.2]]\nindices = [[0, 1, 2], [0, 2, 3]]\nuvs = [[0, 0], [1, 0], [1, 1], [0, 1]]\nemission = {checker}\n")));
+    let f = render_cpu(&up, 4, 1);
+    let m = f.mean();
+    let (evens, odds) = (m.iter().filter(|p| (p[0] - 6.0).abs() < 1e-4).count(), m.iter().filter(|p| (p[0] - 0.5).abs() < 1e-4).count());
+    assert!(evens > 40 && odds > 40, "the cells do not show: {evens} even, {odds} odd pixels");
+    let s = liar_gpu::integrator::photon::PhotonSettings { gather_rays: 16, passes: 2, ..Default::default() };
+    let pm = liar_gpu::cpu::photon::render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
+    let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
+    eprintln!("textured emitter: photon {a:.5} vs path {b:.5}: {:.3} %", 100.0 * (a - b) / b);
+    assert!(((a - b) / b).abs() < 0.02);
+    if let Some(ctx) = crate::gpu::gpu() {
+        let (g, _) = liar_gpu::gpu::render_gpu(ctx, &lit_by(checker, 5), 0, 256, &|_| {}).unwrap();
+        let c = compare(&Estimate::from_film(&pt), &Estimate::from_film(&g), 8);
+        assert!(c.pass(), "textured emitter, CPU vs GPU: {c}");
+        let gp = liar_gpu::gpu::photon_pass::render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
+        let c = compare(&Estimate::from_film(&pm), &Estimate::from_film(&gp), 8);
+        assert!(c.pass(), "textured emitter, CPU vs GPU photon mapping: {c}");
+    }
+}

@@ -79,9 +79,11 @@ fn emit_photon(key: u32) -> Emitted {
     var n: vec3<f32>;
     let u0 = rng_f32(key, PDIM_LIGHT_POS);
     let u1 = rng_f32(key, PDIM_LIGHT_POS + 1u);
+    var bary = vec2<f32>(0.0);
     if (light.kind == LIGHT_TRIANGLE) {
         let tri = triangle_at(light.prim);
         let b = uniform_triangle(u0, u1);
+        bary = b;
         p = triangle_point(tri, b.x, b.y);
         n = triangle_normal(tri);
     } else {
@@ -111,7 +113,13 @@ fn emit_photon(key: u32) -> Emitted {
     let l = cosine_hemisphere(min(ud, 1.0), rng_f32(key, PDIM_LIGHT_DIR + 1u));
     let basis = onb(n);
     let d = normalize(basis.t * l.x + basis.b * l.y + n * l.z);
-    return Emitted(spawn_ray(p, n, d, frame.cam_pos.w), le * (PI * light.area * sides * scale));
+#ifdef HAS_TEXTURES
+    // A textured emitter's radiance at the point.
+    let lp = emitted_at_point(light, p, bary);
+#else
+    let lp = le;
+#endif
+    return Emitted(spawn_ray(p, n, d, frame.cam_pos.w), lp * (PI * light.area * sides * scale));
 }
 
 fn store_photon(caustic: bool, ph: Photon) {

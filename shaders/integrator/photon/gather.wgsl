@@ -94,7 +94,11 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         if (camera && s.light != NONE) {
             let light = light_at(s.light);
             if (emits_towards(light, cos_o)) {
+#ifdef HAS_TEXTURES
+                out.l += out.beta * emitted_at(light, s);
+#else
                 out.l += out.beta * light.emission;
+#endif
             }
         }
         let n = select(-s.n, s.n, cos_o >= 0.0);

@@ -98,9 +98,11 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
         }
         _ => {}
     }
+    let mut bary = (0.0, 0.0);
     let (p, n) = if light.kind == tags::LIGHT_TRIANGLE {
         let tri = &scene.triangles[light.prim as usize];
         let (b1, b2) = uniform_triangle(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1));
+        bary = (b1, b2);
         (triangle_point(tri, b1, b2), triangle_normal(tri))
     } else if light.kind == tags::LIGHT_DISK {
         crate::geometry::sphere::disk_point(&scene.spheres[light.prim as usize], u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1))
@@ -123,7 +125,9 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
     let l = cosine_hemisphere(ud.min(1.0), u(dims::LIGHT_DIR + 1));
     let (t, b) = onb(n);
     let d = (t * l.x + b * l.y + n * l.z).normalize();
-    // Φ = π A Le per emitting side of a Lambertian emitter.
+    // Φ = π A Le per emitting side of a Lambertian emitter (Le at the
+    // point for a textured emitter).
+    let le = if scene.has_textures { crate::integrator::surface::emitted_at_point(scene, light, p, bary.0, bary.1) } else { le };
     (spawn_ray(p, n, d, scene.frame.cam_pos[3]), le * (PI * light.area * sides * scale))
 }
 

@@ -122,7 +122,7 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
         let wo = -ray.dir;
         let cos_o = s.n.dot(wo);
         if camera && s.light != tags::NONE && crate::lights::emits_towards(&scene.lights[s.light as usize], cos_o) {
-            *l += *beta * Vec3::from(scene.lights[s.light as usize].emission);
+            *l += *beta * crate::integrator::surface::emitted_at(scene, &scene.lights[s.light as usize], &s);
         }
         let n = if cos_o >= 0.0 { s.n } else { -s.n };
         let m = &material_at_hit(scene, &s);

@@ -73,7 +73,7 @@ pub(super) fn parse_csg(t: &Table, materials: &[NamedMaterial], dir: &Path, oute
     if n > CSG_MAX_LEAVES as usize {
         return err(t.span.clone(), format!("this CSG solid has {n} operand solids"), format!("at most {CSG_MAX_LEAVES} spheres and meshes in one CSG tree"));
     }
-    Ok(ShapeDesc { geometry: Geometry::Csg(tree), material: material.unwrap_or(0), emission: None, flip_normals: false, two_sided: false, space })
+    Ok(ShapeDesc { geometry: Geometry::Csg(tree), material: material.unwrap_or(0), emission: None, emission_texture: None, flip_normals: false, two_sided: false, space })
 }
 
 /// Checks that the triangles bound a solid: vertices welded by position,

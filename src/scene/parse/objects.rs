@@ -76,5 +76,5 @@ pub(super) fn parse_instance(t: &Table, objects: Option<&[(String, Vec<ShapeDesc
     if !to_world.row(3).abs_diff_eq(glam::Vec4::W, 1e-6) {
         return err(t.get("transform").unwrap().span(), "the instance's transform is not affine", "a last row of [0, 0, 0, 1]");
     }
-    Ok(ShapeDesc { geometry: Geometry::Instance { object: object as u32, to_world }, material: 0, emission: None, flip_normals: false, two_sided: false, space: Mat4::IDENTITY })
+    Ok(ShapeDesc { geometry: Geometry::Instance { object: object as u32, to_world }, material: 0, emission: None, emission_texture: None, flip_normals: false, two_sided: false, space: Mat4::IDENTITY })
 }

@@ -70,10 +70,17 @@ pub(crate) fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir
         Some(m) if !t.has("material") => (m, true),
         _ => (material_index(&t, materials)?, false),
     };
-    if let Some(e) = t.get("emission").filter(|e| matches!(e.get_ref(), toml::de::DeValue::Table(_))) {
-        return err(e.span(), "textured emission is not implemented yet", "emission = [r, g, b]");
-    }
-    let emission = if t.has("emission") { Some(f32x3(t.vec3("emission", None, 0.0, RADIANCE)?)) } else { None };
+    // A texture for `emission`: its mean stands for it where a constant
+    // is needed (the light's share of the light sampling).
+    let emission_texture = match t.get("emission").filter(|e| matches!(e.get_ref(), toml::de::DeValue::Table(_))) {
+        Some(e) => Some(super::textures::parse_texture(&format!("{ctx}.emission"), e, dir, RADIANCE)?),
+        None => None,
+    };
+    let emission = match &emission_texture {
+        Some(tex) => Some(crate::texture::texture_mean(tex)),
+        None if t.has("emission") => Some(f32x3(t.vec3("emission", None, 0.0, RADIANCE)?)),
+        None => None,
+    };
     let flip_normals = t.boolean("flip_normals", false)?;
     let two_sided = t.boolean("two_sided", false)?;
     if let (Some(v), None) = (t.get("two_sided"), &emission) {
@@ -126,7 +133,7 @@ pub(crate) fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir
     let flip_normals = flip_normals ^ (matches!(geometry, Geometry::Triangles { .. }) && mirrors(&xf));
     // Shader space: the transform where the material was attached.
     let space = if inherited { outer.space } else { xf };
-    Ok(ShapeDesc { geometry, material, emission, flip_normals, two_sided, space })
+    Ok(ShapeDesc { geometry, material, emission, emission_texture, flip_normals, two_sided, space })
 }
 
 pub(super) fn sphere(t: &Table, xf: &Mat4) -> Result<Geometry> {

@@ -27,7 +27,7 @@ pub(super) fn colour(t: &Table, key: &str, default: [f64; 3], textures: &mut Tex
     if !matches!(v.get_ref(), DeValue::Table(_)) {
         return Ok((f32x3(t.vec3(key, None, 0.0, 1.0)?), None));
     }
-    let tex = parse_texture(&format!("{}.{key}", t.name), v, textures.dir)?;
+    let tex = parse_texture(&format!("{}.{key}", t.name), v, textures.dir, 1.0)?;
     if textures.list.len() >= MAX_TEXTURES {
         return err(v.span(), "too many textures", format!("at most {MAX_TEXTURES} texture tables per scene"));
     }
@@ -35,7 +35,9 @@ pub(super) fn colour(t: &Table, key: &str, default: [f64; 3], textures: &mut Tex
     Ok((f32x3(default), Some(textures.list.len() as u32 - 1)))
 }
 
-fn parse_texture(name: &str, v: &Value, dir: &Path) -> Result<TextureDesc> {
+/// A texture table; `max` bounds the checkers' colours (1 for
+/// reflectances, more for emission).
+pub(super) fn parse_texture(name: &str, v: &Value, dir: &Path, max: f64) -> Result<TextureDesc> {
     let t = Table::from_value(name.to_string(), v, TEXTURE)?;
     let names: Vec<&str> = TEXTURE_KEYS.iter().map(|k| k.0).collect();
     let kind = t.choice("type", None, &names)?;
@@ -59,8 +61,8 @@ fn parse_texture(name: &str, v: &Value, dir: &Path) -> Result<TextureDesc> {
         }
         return Ok(TextureDesc::Image { width, height, texels: std::sync::Arc::new(texels), wrap });
     }
-    let even = f32x3(t.vec3("even", Some([0.8; 3]), 0.0, 1.0)?);
-    let odd = f32x3(t.vec3("odd", Some([0.2; 3]), 0.0, 1.0)?);
+    let even = f32x3(t.vec3("even", Some([0.8; 3]), 0.0, max)?);
+    let odd = f32x3(t.vec3("odd", Some([0.2; 3]), 0.0, max)?);
     let scale = t.number("scale", Some(1.0), 1e-30, 1e18)? as f32;
     Ok(if kind.get_ref() == "checker" { TextureDesc::Checker { even, odd, scale } } else { TextureDesc::CheckerVolume { even, odd, scale } })
 }
