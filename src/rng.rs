@@ -81,6 +81,10 @@ pub mod photon_dims {
     pub const BSDF_UV: u32 = 0;
     pub const STORE: u32 = 2;
     pub const ROULETTE: u32 = 3;
+    /// Free flights through fog after bounce k: channel and distance at
+    /// `MEDIUM + 2k` (a range of its own, as for camera paths).
+    pub const MEDIUM: u32 = 1 << 30;
+    pub const PER_MEDIUM: u32 = 2;
 }
 
 /// Dimension layout of one camera sample of the photon integrator.
@@ -99,6 +103,8 @@ pub mod gather_dims {
     pub const BSDF_UV: u32 = 0;
     pub const CHAIN: u32 = 2;
     pub const CORNER_NEE: u32 = 2 + super::super::integrator::photon::MAX_GATHER_CHAIN;
+    /// The jitter of the k-th segment marched through fog (`MARCH + k`).
+    pub const MARCH: u32 = 1 << 30;
 }
 
 #[cfg(test)]

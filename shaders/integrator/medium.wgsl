@@ -158,8 +158,10 @@ struct MediaHit {
     tr: vec3<f32>,
     rays: u32,
     stack: vec4<u32>,
-    // A scattering event at hit.t along the ray (HAS_FOG, sampled only).
+    // A scattering event at hit.t along the ray (HAS_FOG, sampled only),
+    // at scatter_p.
     scattered: bool,
+    scatter_p: vec3<f32>,
 }
 
 // T / mean(T) of the sampled segments' optical depth tau.
@@ -197,7 +199,7 @@ fn trace_media(ray: Ray, stack: vec4<u32>, sampled: bool, uc: f32, ud: f32) -> M
                 let at = exp(-(tau + st * t));
                 let pdf = dot(st * at, vec3<f32>(1.0)) / 3.0;
                 let w = select(vec3<f32>(0.0), medium_scattering(medium) * at / pdf, pdf > 0.0);
-                return MediaHit(Hit(dist + t, NONE, 0.0, 0.0, NONE), tr * w, k + 1u, s, true);
+                return MediaHit(Hit(dist + t, NONE, 0.0, 0.0, NONE), tr * w, k + 1u, s, true, r.origin + r.dir * t);
             }
             budget -= st[c] * len;
             tau += st * len;
@@ -213,18 +215,18 @@ fn trace_media(ray: Ray, stack: vec4<u32>, sampled: bool, uc: f32, ud: f32) -> M
         }
 #endif
         if (hit.prim == NONE) {
-            return MediaHit(hit, tr * w, k + 1u, s, false);
+            return MediaHit(hit, tr * w, k + 1u, s, false, vec3<f32>(0.0));
         }
         let sh = surface_hit(hit, r.origin, r.dir);
         let front = dot(sh.n, r.dir) < 0.0;
         if (material_at(sh.material).kind != MATERIAL_DIELECTRIC || !crossing(s, sh.material, front).skip) {
-            return MediaHit(Hit(dist + hit.t, hit.prim, hit.u, hit.v, hit.inst), tr * w, k + 1u, s, false);
+            return MediaHit(Hit(dist + hit.t, hit.prim, hit.u, hit.v, hit.inst), tr * w, k + 1u, s, false, vec3<f32>(0.0));
         }
         s = stack_cross(s, sh.material, front);
         dist += hit.t;
         r = spawn_ray(sh.p, sh.n, r.dir, frame.cam_pos.w);
     }
-    return MediaHit(Hit(F32_MAX, NONE, 0.0, 0.0, NONE), vec3<f32>(0.0), MAX_SKIPPED + 1u, s, false);
+    return MediaHit(Hit(F32_MAX, NONE, 0.0, 0.0, NONE), vec3<f32>(0.0), MAX_SKIPPED + 1u, s, false, vec3<f32>(0.0));
 }
 
 struct ShadowTr {

@@ -151,11 +151,6 @@ pub fn converge(args: ConvergeArgs) -> i32 {
 fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
     let user = |e: String| (2, format!("error: {e}"));
     let mut desc = load_scene(&args.scene).map_err(|e| (2, e.to_string()))?;
-    if args.integrators.contains(&IntegratorChoice::Photon) {
-        if let Some(e) = desc.photon_mapper_refusal() {
-            return Err((2, e));
-        }
-    }
     if let Some(n) = args.size {
         desc.camera.width = n;
         desc.camera.height = n;

@@ -138,11 +138,6 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
         Some(IntegratorArg::Photon) => desc.render.integrator = Integrator::Photon,
         None => {}
     }
-    if desc.render.integrator == Integrator::Photon {
-        if let Some(e) = desc.photon_mapper_refusal() {
-            return Err(e);
-        }
-    }
     if let Some(b) = args.backend {
         desc.render.backend = match b {
             BackendArg::Auto => Backend::Auto,

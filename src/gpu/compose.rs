@@ -201,6 +201,10 @@ pub fn prelude() -> String {
             ("PDIM_BSDF_UV", pd::BSDF_UV),
             ("PDIM_STORE", pd::STORE),
             ("PDIM_ROULETTE", pd::ROULETTE),
+            ("PDIM_MEDIUM", pd::MEDIUM),
+            ("PDIM_PER_MEDIUM", pd::PER_MEDIUM),
+            ("GDIM_MARCH", g::MARCH),
+            ("MAX_MARCH_STEPS", ph::MAX_MARCH_STEPS),
             ("GDIM_PIXEL", g::PIXEL),
             ("GDIM_CAMERA_CHAIN", g::CAMERA_CHAIN),
             ("GDIM_NEE", g::NEE),
@@ -223,6 +227,7 @@ pub fn prelude() -> String {
         }
         s += &format!("const CORNER_FACTOR: f32 = {:?};\n", ph::CORNER_FACTOR);
         s += &format!("const NORMAL_COS: f32 = {:?};\n", ph::NORMAL_COS);
+        s += &format!("const MARCH_OPTICAL_DEPTH: f32 = {:?};\n", ph::MARCH_OPTICAL_DEPTH);
     }
     s += &u("BVH_STACK_SIZE", crate::bvh::STACK_SIZE as u32);
     s += &u("CW_STACK_SIZE", 32);

@@ -63,7 +63,7 @@ pub struct RenderSettings {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MediumDesc {
     pub absorption: [f32; 3],
-    /// Above 0: fog (path tracer only until volume photons land).
+    /// Above 0: fog.
     pub scattering: [f32; 3],
     /// Henyey–Greenstein asymmetry, in (−1, 1).
     pub phase_g: f32,
@@ -201,23 +201,6 @@ pub struct SceneDesc {
     pub lights: Vec<LightDesc>,
     /// The `[photons]` table (defaults when absent).
     pub photons: crate::integrator::photon::PhotonSettings,
-}
-
-impl SceneDesc {
-    /// Why the photon mapper cannot render this scene, located at the
-    /// medium's `scattering` key when the file can be read: a medium
-    /// scatters, and the photon mapper has no volume photons yet.
-    pub fn photon_mapper_refusal(&self) -> Option<String> {
-        let (name, _) = self.media.iter().find(|(_, m)| m.scattering.iter().any(|&c| c > 0.0))?;
-        let message = format!("medium `{name}` scatters, and the photon mapper has no volume photons yet");
-        let expected = "integrator = \"path\" (or --integrator path) for scenes with fog";
-        let located = std::fs::read_to_string(&self.path).ok().and_then(|text| {
-            let table = text.find(&format!("[media.{name}]"))?;
-            let key = table + text[table..].find("scattering")?;
-            Some(SceneError::at(&self.path, &text, key..key + "scattering".len(), message.clone()).expected(expected).to_string())
-        });
-        Some(located.unwrap_or_else(|| format!("error: {message}\n   = expected {expected}")))
-    }
 }
 
 /// Reads and parses a scene file.

@@ -343,22 +343,44 @@ fn a_scattering_ball_vanishes_in_a_white_furnace() {
 }
 
 /// Fog seen against a dark background: single and multiple scattering of
-/// a point light, CPU against GPU (independent seeds); and the photon
-/// mapper refuses fog with a located error.
+/// a small spherical light (a point light's 1/r² near it makes the path
+/// tracer's reference heavy-tailed), CPU against GPU (independent seeds);
+/// and photon-mapped (volume photons, ray marching) against path-traced
+/// (4096 spp, whose mean is good to about 1.5 %), on both backends. The
+/// volume estimate's stated bias: its sphere kernel is cut by the
+/// surfaces a ray ends on (no photons behind them), which darkens the last
+/// radius r of each march, about r/L of it (here −1.5 % of the mean, most
+/// on the long rays to the floor's far side). So the means agree within
+/// 3 %, every pixel and the whole image within noise; the 8 × 8 tiles,
+/// which resolve that bias, are not asked to.
 #[test]
-fn fog_renders_the_same_on_both_backends_and_the_photon_mapper_refuses_it() {
-    let toml = |seed: u32| format!("[camera]\nposition = [0, 0, 4]\nlook_at = [0, 0, 0]\nfov = 50\nresolution = [24, 24]\n[render]\nseed = {seed}\nmedium = \"fog\"\n[media.fog]\nabsorption = [0.05, 0.1, 0.2]\nscattering = [0.3, 0.3, 0.3]\nphase_g = 0.3\n[materials.white]\ntype = \"diffuse\"\nalbedo = [0.7, 0.7, 0.7]\n[[lights]]\ntype = \"point\"\nposition = [0.5, 0.8, 0]\nintensity = [4, 4, 4]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"white\"\nvertices = [[-2, -1, 2], [2, -1, 2], [2, -1, -2], [-2, -1, -2]]\n");
+fn fog_renders_the_same_on_both_backends_and_photon_mapped() {
+    let toml = |seed: u32| format!("[camera]\nposition = [0, 0, 4]\nlook_at = [0, 0, 0]\nfov = 50\nresolution = [24, 24]\n[render]\nseed = {seed}\nmedium = \"fog\"\n[media.fog]\nabsorption = [0.05, 0.1, 0.2]\nscattering = [0.3, 0.3, 0.3]\nphase_g = 0.3\n[materials.white]\ntype = \"diffuse\"\nalbedo = [0.7, 0.7, 0.7]\n[[shapes]]\ntype = \"sphere\"\ncenter = [0.5, 0.8, 0]\nradius = 0.15\nmaterial = \"white\"\nemission = [15, 15, 15]\n[[shapes]]\ntype = \"quad\"\nmaterial = \"white\"\nvertices = [[-2, -1, 2], [2, -1, 2], [2, -1, -2], [-2, -1, -2]]\n");
     let a = build_scene(&scene_from_str("fog_room.toml", &toml(11)));
-    let fa = render_cpu(&a, 64, 2);
+    let fa = render_cpu(&a, 4096, 2);
     assert!(fa.all_finite_non_negative() && mean_luminance(&fa) > 0.0);
+    let s = PhotonSettings { count: 200_000, gather_rays: 8, passes: 8, ..Default::default() };
+    let pm = liar_gpu::cpu::photon::render_photon_cpu(&a, &s, Some(2), &|_| {}).unwrap().0;
+    let (x, y) = (mean_luminance(&pm), mean_luminance(&fa));
+    eprintln!("fog: photon {x:.5} vs path {y:.5}: {:.3} %", 100.0 * (x - y) / y);
+    assert!(((x - y) / y).abs() < 0.03, "the photon-mapped fog differs from the path-traced by {:.2} % of the mean", 100.0 * (x - y) / y);
+    let c = compare(&Estimate::from_film(&pm), &Estimate::from_film(&fa), 8);
+    if !(c.pixels_pass() && c.whole_pass()) {
+        dump("fog_pm", &pm);
+        dump("fog_pt", &fa);
+    }
+    assert!(c.pixels_pass() && c.whole_pass(), "fog, photon vs path: {c}");
     if let Some(ctx) = crate::gpu::gpu() {
-        let (g, _) = liar_gpu::gpu::render_gpu(ctx, &build_scene(&scene_from_str("fog_room.toml", &toml(12))), 0, 64, &|_| {}).unwrap();
+        let b = build_scene(&scene_from_str("fog_room.toml", &toml(12)));
+        let (g, _) = liar_gpu::gpu::render_gpu(ctx, &b, 0, 512, &|_| {}).unwrap();
         let c = compare(&Estimate::from_film(&fa), &Estimate::from_film(&g), 8);
         assert!(c.pass(), "fog, CPU vs GPU: {c}");
+        // Fewer photons and gather rays: the GPU's gather marches slowly
+        // on llvmpipe.
+        let s2 = PhotonSettings { count: 100_000, gather_rays: 4, passes: 2, ..Default::default() };
+        let cp = liar_gpu::cpu::photon::render_photon_cpu(&a, &s2, Some(2), &|_| {}).unwrap().0;
+        let gp = liar_gpu::gpu::photon_pass::render_photon_gpu(ctx, &a, &s2, &|_| {}).unwrap().0;
+        let c = compare(&Estimate::from_film(&cp), &Estimate::from_film(&gp), 8);
+        assert!(c.pass(), "fog, CPU vs GPU photon mapping: {c}");
     }
-    let path = output_dir().join("fog_room.toml");
-    std::fs::write(&path, toml(1)).unwrap();
-    let (code, err) = cli(&["render", &path.to_string_lossy(), "--integrator", "photon", "--backend", "cpu", "-o", &output_dir().join("fog_room.exr").to_string_lossy()], &[]);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("medium `fog` scatters") && err.contains("fog_room.toml:"), "{err}");
 }

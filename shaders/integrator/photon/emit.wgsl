@@ -12,6 +12,9 @@
 #import integrator/surface.wgsl
 #ifdef HAS_MEDIA
 #import integrator/medium.wgsl
+#ifdef HAS_FOG
+#import bsdf/phase.wgsl
+#endif
 #endif
 
 struct Emitted {
@@ -157,11 +160,37 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
             break;
         }
 #ifdef HAS_MEDIA
+#ifdef HAS_FOG
+        // Free flights through fog.
+        let dm = PDIM_MEDIUM + bounce * PDIM_PER_MEDIUM;
+        let before = beta;
+        let mh = trace_media(ray, media, true, rng_f32(key, dm), rng_f32(key, dm + 1u));
+#else
         let mh = trace_media(ray, media, false, 0.0, 0.0);
+#endif
         let hit = mh.hit;
         media = mh.stack;
         beta *= mh.tr;
         rays += mh.rays;
+#ifdef HAS_FOG
+        if (mh.scattered) {
+            // A volume photon in the global map, with no normal; then HG.
+            let vb = PDIM_BOUNCE + bounce * PDIM_PER_BOUNCE;
+            let x = mh.scatter_p;
+            if (rng_f32(key, vb + PDIM_STORE) * params.q < 1.0) {
+                store_photon(false, Photon(x, index * MAX_PHOTON_BOUNCES + bounce, beta * params.q, oct_encode(-ray.dir), vec3<f32>(0.0), 0u));
+            }
+            let qv = min(max(beta.x, max(beta.y, beta.z)) / max(before.x, max(before.y, before.z)), 1.0);
+            if (!(qv > 0.0) || rng_f32(key, vb + PDIM_ROULETTE) >= qv) {
+                break;
+            }
+            beta /= qv;
+            let hs = hg_sample(medium_phase_g(current_medium(media)), ray.dir, rng_f32(key, vb + PDIM_BSDF_UV), rng_f32(key, vb + PDIM_BSDF_UV + 1u));
+            all_specular = false;
+            ray = Ray(x, hs.xyz);
+            continue;
+        }
+#endif
         if (hit.prim == NONE || max(beta.x, max(beta.y, beta.z)) <= 0.0) {
             break;
         }

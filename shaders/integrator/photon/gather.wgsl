@@ -16,6 +16,94 @@
 // The dielectrics the camera sample's path is inside (photon_sample resets
 // it; follow_chain and direct read and update it).
 var<private> gather_media: vec4<u32>;
+#ifdef HAS_FOG
+#import bsdf/phase.wgsl
+// Segments marched through fog so far by this camera sample.
+var<private> fog_marched: u32;
+
+// Radiance scattered towards r's origin along its first len0 through
+// medium, from the volume photons (twin of in_scattered in
+// src/integrator/photon/gather.rs: ray marching, jittered by u).
+fn in_scattered(r: Ray, len0: f32, medium: u32, u: f32) -> vec3<f32> {
+    let st = extinction(medium);
+    let g = medium_phase_g(medium);
+    var thinnest = F32_MAX;
+    for (var c = 0u; c < 3u; c++) {
+        if (st[c] > 0.0) {
+            thinnest = min(thinnest, st[c]);
+        }
+    }
+    let len = min(len0, MARCH_OPTICAL_DEPTH / thinnest);
+    let radius = params.radius;
+    let n = max(u32(min(ceil(len / radius), f32(MAX_MARCH_STEPS))), 1u);
+    let dt = len / f32(n);
+    let grid = params.grids[GRID_GLOBAL];
+    let r2 = radius * radius;
+    var sum = vec3<f32>(0.0);
+    for (var k = 0u; k < n; k++) {
+        let t = (f32(k) + u) * dt;
+        let x = r.origin + r.dir * t;
+        var lk = vec3<f32>(0.0);
+        let cells = grid_cells(grid, x, radius);
+        for (var c = 0u; c < 8u; c++) {
+            let b = cell_bucket_at(grid, cells, c);
+            if (b == NONE) {
+                continue;
+            }
+            let range = bucket_range(grid, b);
+            for (var i = range.x; i < range.y; i++) {
+                let p = photon(grid_items[grid.item_off + i]);
+                let d = p.pos - x;
+                if (dot(d, d) < r2 && all(p.normal == vec3<f32>(0.0))) {
+                    lk += p.power * hg_phase(g, dot(oct_decode(p.dir), r.dir));
+                }
+            }
+        }
+        sum += medium_transmittance(medium, t) * lk;
+    }
+    return sum * (dt / (4.0 / 3.0 * PI * radius * radius * radius));
+}
+
+struct FogHit {
+    hit: Hit,
+    beta: vec3<f32>,
+    l: vec3<f32>,
+    rays: u32,
+}
+
+// trace_media for the camera side in fog, adding the in-scattered radiance
+// of each segment through a scattering medium (gather_media updated).
+fn trace_fog(ray: Ray, key: u32, beta0: vec3<f32>) -> FogHit {
+    var r = ray;
+    var beta = beta0;
+    var l = vec3<f32>(0.0);
+    var dist = 0.0;
+    for (var k = 0u; k <= MAX_SKIPPED; k++) {
+        let hit = intersect_scene(r, F32_MAX);
+        let medium = current_medium(gather_media);
+        let len = select(hit.t, F32_MAX, hit.prim == NONE);
+        let ss = medium_scattering(medium);
+        if (max(ss.x, max(ss.y, ss.z)) > 0.0) {
+            let u = rng_f32(key, GDIM_MARCH + fog_marched);
+            fog_marched++;
+            l += beta * in_scattered(r, len, medium, u);
+        }
+        beta *= medium_transmittance(medium, len);
+        if (hit.prim == NONE) {
+            return FogHit(hit, beta, l, k + 1u);
+        }
+        let sh = surface_hit(hit, r.origin, r.dir);
+        let front = dot(sh.n, r.dir) < 0.0;
+        if (material_at(sh.material).kind != MATERIAL_DIELECTRIC || !crossing(gather_media, sh.material, front).skip) {
+            return FogHit(Hit(dist + hit.t, hit.prim, hit.u, hit.v, hit.inst), beta, l, k + 1u);
+        }
+        gather_media = stack_cross(gather_media, sh.material, front);
+        dist += hit.t;
+        r = spawn_ray(sh.p, sh.n, r.dir, frame.cam_pos.w);
+    }
+    return FogHit(Hit(F32_MAX, NONE, 0.0, 0.0, NONE), vec3<f32>(0.0), l, MAX_SKIPPED + 1u);
+}
+#endif
 #endif
 
 struct Vertex {
@@ -71,11 +159,19 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
     var k = 0u;
     loop {
 #ifdef HAS_MEDIA
+#ifdef HAS_FOG
+        let fh = trace_fog(ray, key, out.beta);
+        let hit = fh.hit;
+        out.beta = fh.beta;
+        out.l += fh.l;
+        out.rays += fh.rays;
+#else
         let mh = trace_media(ray, gather_media, false, 0.0, 0.0);
         let hit = mh.hit;
         gather_media = mh.stack;
         out.beta *= mh.tr;
         out.rays += mh.rays;
+#endif
 #else
         let hit = intersect_scene(ray, F32_MAX);
         out.rays++;
@@ -192,6 +288,9 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     let ray = camera_ray(f32(px) + rng_f32(key, GDIM_PIXEL), f32(py) + rng_f32(key, GDIM_PIXEL + 1u));
 #ifdef HAS_MEDIA
     gather_media = EMPTY_STACK;
+#ifdef HAS_FOG
+    fog_marched = 0u;
+#endif
 #endif
     let c = follow_chain(ray, vec3<f32>(1.0), true, key, GDIM_CAMERA_CHAIN, MAX_CAMERA_CHAIN);
     var beta = c.beta;

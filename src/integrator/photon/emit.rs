@@ -145,9 +145,34 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store:
             break;
         }
         let hit = if scene.has_media {
-            let m = trace_media(scene, &ray, &mut media, None);
+            // Free flights through fog (scenes with a scattering medium).
+            let d = dims::MEDIUM + bounce * dims::PER_MEDIUM;
+            let sample = scene.has_fog.then(|| (rng_f32(key, d), rng_f32(key, d + 1)));
+            let before = beta;
+            let m = trace_media(scene, &ray, &mut media, sample);
             beta *= m.tr;
             rays += m.rays;
+            if let Some((x, medium)) = m.scatter {
+                // A volume photon: stored in the global map with no normal
+                // (no surface estimate takes it), then HG scattering.
+                let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
+                let id = index * MAX_PHOTON_BOUNCES + bounce;
+                let dir = crate::sampling::oct_encode(-ray.dir);
+                if rng_f32(key, base + dims::STORE) * params.q < 1.0 {
+                    store(PhotonMap::Global, Photon { pos: x.into(), id, power: (beta * params.q).into(), dir, normal: [0.0; 3], ..Default::default() });
+                }
+                // Roulette on the medium's albedo, as on a BSDF's.
+                let q = (beta.max_element() / before.max_element()).min(1.0);
+                if !(q > 0.0) || rng_f32(key, base + dims::ROULETTE) >= q {
+                    break;
+                }
+                beta /= q;
+                let g = scene.media[medium as usize].phase_g;
+                let (wi, _) = crate::bsdf::phase::hg_sample(g, ray.dir, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+                all_specular = false;
+                ray = Ray { origin: x, dir: wi };
+                continue;
+            }
             m.hit
         } else {
             rays += 1;

@@ -32,7 +32,9 @@ use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
-use crate::integrator::medium::{sample_in_media, shadow_transmittance, trace_media, MediumStack};
+use super::{MARCH_OPTICAL_DEPTH, MAX_MARCH_STEPS};
+use crate::bsdf::phase::hg_phase;
+use crate::integrator::medium::{crossing, current_medium, extinction, medium_transmittance, sample_in_media, scatters, shadow_transmittance, stack_cross, trace_media, MediumStack};
 use crate::camera::camera_ray;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::geometry::Ray;
@@ -99,11 +101,15 @@ struct Vertex {
 /// choices from dimensions `d ..`; `camera` adds emission seen on the way.
 /// `media`: the dielectrics the ray is inside (scenes with media).
 #[allow(clippy::too_many_arguments)]
-fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, media: &mut MediumStack, key: u32, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
+fn follow_chain(scene: &SceneData, fog: &mut Fog, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, media: &mut MediumStack, key: u32, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
     let f = &scene.frame;
     let mut k = 0;
     loop {
-        let hit = if scene.has_media {
+        let hit = if scene.has_fog {
+            let (hit, n) = trace_fog(scene, fog, &ray, media, key, beta, l);
+            *rays += n;
+            hit
+        } else if scene.has_media {
             let m = trace_media(scene, &ray, media, None);
             *beta *= m.tr;
             *rays += m.rays;
@@ -145,6 +151,76 @@ fn follow_chain(scene: &SceneData, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, 
         ray = spawn_ray(s.p, s.n, bs.wi, scene.frame.cam_pos[3]);
         k += 1;
     }
+}
+
+/// The photon maps and the number of segments marched so far, for the
+/// in-scattered radiance along rays through fog.
+struct Fog<'a> {
+    maps: &'a PhotonMaps,
+    marched: u32,
+}
+
+/// `integrator::medium::trace_media` for the camera side of the photon
+/// mapper in a scene with fog: the same walk through skipped interfaces
+/// with each segment's transmittance, and along each segment through a
+/// scattering medium the radiance scattered towards the ray's origin from
+/// the volume photons ([`in_scattered`]), added to `l` with weight `beta`.
+fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStack, key: u32, beta: &mut Vec3, l: &mut Vec3) -> (crate::bvh::Hit, u32) {
+    let mut r = *ray;
+    let mut dist = 0.0;
+    for k in 0..=crate::integrator::medium::MAX_SKIPPED {
+        let hit = intersect_scene(scene, &r, f32::MAX);
+        let medium = current_medium(scene, stack);
+        let len = if hit.prim == tags::NONE { f32::MAX } else { hit.t };
+        if scatters(scene, medium) {
+            let u = rng_f32(key, dims::MARCH + fog.marched);
+            fog.marched += 1;
+            *l += *beta * in_scattered(scene, fog.maps, &r, len, medium, u);
+        }
+        *beta *= medium_transmittance(scene, medium, len);
+        if hit.prim == tags::NONE {
+            return (hit, k + 1);
+        }
+        let s = surface_hit(scene, &hit, r.origin, r.dir);
+        let front = s.n.dot(r.dir) < 0.0;
+        if scene.materials[s.material as usize].kind != tags::MATERIAL_DIELECTRIC || !crossing(scene, stack, s.material, front).skip {
+            return (crate::bvh::Hit { t: dist + hit.t, ..hit }, k + 1);
+        }
+        stack_cross(stack, s.material, front);
+        dist += hit.t;
+        r = spawn_ray(s.p, s.n, r.dir, scene.frame.cam_pos[3]);
+    }
+    *beta = Vec3::ZERO;
+    (crate::bvh::Hit::miss(f32::MAX), crate::integrator::medium::MAX_SKIPPED + 1)
+}
+
+/// Radiance scattered towards `r`'s origin along its first `len` through
+/// `medium`, from the volume photons (the global map's photons with no
+/// normal): ∫ T(t) Σₚ p(θₚ) Φₚ / (4/3 π r³) dt over the photons within the
+/// map's radius r of each point (Jensen and Christensen 1998), by ray
+/// marching: at most [`MAX_MARCH_STEPS`] steps about r long, jittered by
+/// `u`, to where the transmittance falls below 10⁻⁴.
+pub fn in_scattered(scene: &SceneData, maps: &PhotonMaps, r: &Ray, len: f32, medium: u32, u: f32) -> Vec3 {
+    let st = extinction(scene, medium);
+    let g = scene.media[medium as usize].phase_g;
+    let thinnest = [st.x, st.y, st.z].into_iter().filter(|&c| c > 0.0).fold(f32::INFINITY, f32::min);
+    let len = len.min(MARCH_OPTICAL_DEPTH / thinnest);
+    let radius = maps.radius;
+    let n = ((len / radius).ceil().min(MAX_MARCH_STEPS as f32) as u32).max(1);
+    let dt = len / n as f32;
+    let mut sum = Vec3::ZERO;
+    for k in 0..n {
+        let t = (k as f32 + u) * dt;
+        let x = r.origin + r.dir * t;
+        let mut lk = Vec3::ZERO;
+        maps.global.for_each_near(x, radius, |p, _| {
+            if p.normal == [0.0; 3] {
+                lk += Vec3::from(p.power) * hg_phase(g, crate::sampling::oct_decode(p.dir).dot(r.dir));
+            }
+        });
+        sum += medium_transmittance(scene, medium, t) * lk;
+    }
+    sum * (dt / (4.0 / 3.0 * std::f32::consts::PI * radius * radius * radius))
 }
 
 /// Reflected radiance towards `wo` from `grid`'s photons at `x`: Σ f(wo, ωp)
@@ -191,7 +267,8 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     let ray = camera_ray(f, px as f32 + rng_f32(key, dims::PIXEL), py as f32 + rng_f32(key, dims::PIXEL + 1));
     let (mut beta, mut l, mut rays) = (Vec3::ONE, Vec3::ZERO, 0u32);
     let mut media = MediumStack::EMPTY;
-    let Some(mut v) = follow_chain(scene, ray, &mut beta, &mut l, true, &mut media, key, dims::CAMERA_CHAIN, MAX_CAMERA_CHAIN, &mut rays) else {
+    let mut fog = Fog { maps, marched: 0 };
+    let Some(mut v) = follow_chain(scene, &mut fog, ray, &mut beta, &mut l, true, &mut media, key, dims::CAMERA_CHAIN, MAX_CAMERA_CHAIN, &mut rays) else {
         return (l, rays);
     };
     let r = maps.radius;
@@ -215,7 +292,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
         }
         beta *= bs.weight;
         let ray = spawn_ray(v.s.p, v.s.n, bs.wi, scene.frame.cam_pos[3]);
-        let Some(y) = follow_chain(scene, ray, &mut beta, &mut l, bs.delta, &mut media, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
+        let Some(y) = follow_chain(scene, &mut fog, ray, &mut beta, &mut l, bs.delta, &mut media, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
             break;
         };
         let my = &material_at_hit(scene, &y.s);

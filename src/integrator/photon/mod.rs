@@ -23,6 +23,11 @@ pub mod grid;
 
 /// Photon bounces (surface interactions) traced per path at most.
 pub const MAX_PHOTON_BOUNCES: u32 = 16;
+/// Most steps of one marched segment through fog (`gather::in_scattered`).
+pub const MAX_MARCH_STEPS: u32 = 64;
+/// A marched segment ends where its transmittance falls below e^−9.21 =
+/// 10⁻⁴ in every channel that attenuates.
+pub const MARCH_OPTICAL_DEPTH: f32 = 9.21;
 /// Specular vertices followed from the camera before giving up.
 pub const MAX_CAMERA_CHAIN: u32 = 16;
 /// Specular vertices a gather ray follows before giving up.
