@@ -1,7 +1,8 @@
 //! Output files. EXR: 32-bit float, linear RGB (channels `R`, `G`, `B`) plus
 //! `variance.R/G/B`, the variance of each pixel's mean, and the sample count in
 //! the header attribute `spp`; the same film always gives the same bytes. PNG: 8-bit sRGB (the IEC 61966-2-1 transfer
-//! curve), values clamped to [0, 1], no tone mapping.
+//! curve) of the mean through the scene's exposure and tone curve
+//! (`crate::tonemap`; by default values clamped to [0, 1]).
 
 use std::path::Path;
 
@@ -19,12 +20,26 @@ pub fn srgb_encode(x: f32) -> f32 {
 }
 
 pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]]) -> std::result::Result<(), String> {
+    write_png_toned(path, width, height, rgb, &crate::tonemap::ToneMap::default())
+}
+
+/// A PNG of `rgb` (scene-linear) through `tone`.
+pub fn write_png_toned(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]], tone: &crate::tonemap::ToneMap) -> std::result::Result<(), String> {
     let mut img = image::RgbImage::new(width, height);
     for (i, p) in img.pixels_mut().enumerate() {
-        let c = rgb[i];
+        let c = tone.apply(rgb[i]);
         *p = image::Rgb([0, 1, 2].map(|k| (srgb_encode(c[k]) * 255.0 + 0.5) as u8));
     }
     img.save(path).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+/// [`write_png_toned`] written beside `path` first and then renamed over
+/// it, so that a viewer never reads half a file (the live preview).
+pub fn write_png_atomic(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]], tone: &crate::tonemap::ToneMap) -> std::result::Result<(), String> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "preview.png".into());
+    let tmp = path.with_file_name(format!(".{name}.partial.png"));
+    write_png_toned(&tmp, width, height, rgb, tone)?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("cannot move the preview to `{}`: {e}", path.display()))
 }
 
 pub fn write_exr(path: &Path, film: &Film) -> std::result::Result<(), String> {
@@ -102,9 +117,14 @@ pub fn exr_from_bytes(bytes: &[u8]) -> std::result::Result<ExrImage, String> {
 
 /// Writes the film to `path`, choosing the format from the extension.
 pub fn write_output(path: &Path, film: &Film) -> std::result::Result<(), String> {
+    write_output_toned(path, film, &crate::tonemap::ToneMap::default())
+}
+
+/// [`write_output`], a PNG through `tone` (the EXR stays linear).
+pub fn write_output_toned(path: &Path, film: &Film, tone: &crate::tonemap::ToneMap) -> std::result::Result<(), String> {
     match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
         Some("exr") => write_exr(path, film),
-        Some("png") => write_png(path, film.width, film.height, &film.mean()),
+        Some("png") => write_png_toned(path, film.width, film.height, &film.mean(), tone),
         _ => Err(format!("`{}`: unknown output format (expected .exr or .png)", path.display())),
     }
 }

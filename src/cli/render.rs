@@ -22,7 +22,8 @@ use liar_gpu::gpu::compose::Features;
 use liar_gpu::gpu::path_pass::{render_gpu_exact, PathRenderer};
 use liar_gpu::progressive::{render_progressive, PhotonStopper, Reached, StopReason, StopRule};
 use liar_gpu::gpu::{GpuContext, GpuError};
-use liar_gpu::image_io::write_output;
+use liar_gpu::image_io::write_output_toned;
+use liar_gpu::preview::{Preview, PreviewHook};
 use liar_gpu::scene::{load_scene, Backend, Integrator, SceneDesc, MAX_PHOTONS, MAX_SPP};
 use liar_gpu::scene_data::{build_scene, SceneData};
 
@@ -90,6 +91,33 @@ pub struct RenderArgs {
     /// (schema: docs/explain.md).
     #[arg(long, value_enum, value_name = "FORMAT", num_args = 0..=1, require_equals = true, default_missing_value = "text")]
     explain: Option<ExplainFormat>,
+    /// Exposure of the PNG outputs in stops (the image times 2^EV; the EXR
+    /// stays linear). Overrides the scene's `render.exposure`.
+    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = exposure_stops)]
+    exposure: Option<f32>,
+    /// Tone curve of the PNG outputs: clamp, aces or agx (the EXR stays
+    /// linear). Overrides the scene's `render.tonemap`.
+    #[arg(long, value_enum, value_name = "CURVE")]
+    tonemap: Option<TonemapArg>,
+    /// Rewrite the PNG output every SECONDS while rendering (write, then
+    /// rename), to watch the render in any image viewer: after each chunk
+    /// of samples (path tracer) or each pass (photon mapper).
+    #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
+    preview_every: Option<f64>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TonemapArg {
+    Clamp,
+    Aces,
+    Agx,
+}
+
+fn exposure_stops(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_finite() && v.abs() <= 64.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a number of stops in [-64, 64]")),
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -132,6 +160,16 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
     }
     if let Some(s) = args.seed {
         desc.render.seed = s;
+    }
+    if let Some(e) = args.exposure {
+        desc.render.tone.exposure = e;
+    }
+    if let Some(t) = args.tonemap {
+        desc.render.tone.curve = match t {
+            TonemapArg::Clamp => liar_gpu::tonemap::Curve::Clamp,
+            TonemapArg::Aces => liar_gpu::tonemap::Curve::Aces,
+            TonemapArg::Agx => liar_gpu::tonemap::Curve::Agx,
+        };
     }
     match args.integrator {
         Some(IntegratorArg::Path) => desc.render.integrator = Integrator::Path,
@@ -272,14 +310,18 @@ fn progressive_result(acc: Accum, reached: Reached, backend: String, device: Str
 
 /// Renders path-tracer samples `range.0 .. range.1` (the whole image
 /// without `--shard`) or the photon integrator.
-fn run_cpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<StopRule>, threads: Option<usize>, bar: &ProgressBar) -> Result<Rendered, (i32, String)> {
+fn run_cpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<StopRule>, threads: Option<usize>, bar: &ProgressBar, preview: &mut Option<Preview>) -> Result<Rendered, (i32, String)> {
     let t = threads.unwrap_or_else(rayon::current_num_threads);
     let device = format!("cpu ({t} threads)");
     let backend = farm::cpu_backend_name();
     match (desc.render.integrator, stop) {
         (Integrator::Path, Some(rule)) => {
             let (acc, reached) = render_progressive(scene.frame.width, scene.frame.height, range.0, rule, &mut |s0, n| {
-                render_cpu_exact(scene, s0, n, threads, &|k| bar.inc(k)).map(|r| r.0)
+                let part = render_cpu_exact(scene, s0, n, threads, &|k| bar.inc(k)).map(|r| r.0)?;
+                if let Some(p) = preview.as_mut() {
+                    p.add_chunk(&part);
+                }
+                Ok(part)
             })
             .map_err(|e| (1, e))?;
             Ok(progressive_result(acc, reached, backend, device))
@@ -293,20 +335,29 @@ fn run_cpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<
             let rule = rule.unwrap_or(StopRule { max_spp: desc.photons.passes, seconds: None, rel_mse: None });
             let settings = PhotonSettings { passes: rule.max_spp, ..desc.photons.clone() };
             let mut stopper = PhotonStopper::new(rule);
-            let (film, s) = render_photon_cpu_with(scene, &settings, threads, &|n| bar.inc(n), Some(&mut stopper)).map_err(|e| (1, e))?;
+            let (film, s) = match preview.as_mut() {
+                Some(p) => render_photon_cpu_with(scene, &settings, threads, &|n| bar.inc(n), Some(&mut PreviewHook { inner: &mut stopper, preview: p })),
+                None => render_photon_cpu_with(scene, &settings, threads, &|n| bar.inc(n), Some(&mut stopper)),
+            }
+            .map_err(|e| (1, e))?;
             let reached = stopper.reached(&film, s.seconds);
             Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: Some(reached) })
         }
     }
 }
 
-fn run_gpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<StopRule>, ctx: &GpuContext, bar: &ProgressBar) -> Result<Rendered, GpuError> {
+fn run_gpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<StopRule>, ctx: &GpuContext, bar: &ProgressBar, preview: &mut Option<Preview>) -> Result<Rendered, GpuError> {
     let backend = farm::gpu_backend_name(&ctx.info);
     match (desc.render.integrator, stop) {
         (Integrator::Path, Some(rule)) => {
             let mut renderer = PathRenderer::new(ctx, scene, &Features::of_scene(scene))?;
-            let (acc, reached) =
-                render_progressive(scene.frame.width, scene.frame.height, range.0, rule, &mut |s0, n| renderer.render(s0, n, &|k| bar.inc(k)).map(|r| r.0))?;
+            let (acc, reached) = render_progressive(scene.frame.width, scene.frame.height, range.0, rule, &mut |s0, n| {
+                let part = renderer.render(s0, n, &|k| bar.inc(k)).map(|r| r.0)?;
+                if let Some(p) = preview.as_mut() {
+                    p.add_chunk(&part);
+                }
+                Ok(part)
+            })?;
             Ok(progressive_result(acc, reached, backend, format!("gpu ({})", ctx.device_label())))
         }
         (Integrator::Path, None) => {
@@ -319,7 +370,10 @@ fn run_gpu(desc: &SceneDesc, scene: &SceneData, range: (u32, u32), stop: Option<
             let rule = rule.unwrap_or(StopRule { max_spp: desc.photons.passes, seconds: None, rel_mse: None });
             let settings = PhotonSettings { passes: rule.max_spp, ..desc.photons.clone() };
             let mut stopper = PhotonStopper::new(rule);
-            let (film, s) = render_photon_gpu_with(ctx, scene, &settings, &|n| bar.inc(n), Some(&mut stopper))?;
+            let (film, s) = match preview.as_mut() {
+                Some(p) => render_photon_gpu_with(ctx, scene, &settings, &|n| bar.inc(n), Some(&mut PreviewHook { inner: &mut stopper, preview: p })),
+                None => render_photon_gpu_with(ctx, scene, &settings, &|n| bar.inc(n), Some(&mut stopper)),
+            }?;
             let reached = stopper.reached(&film, s.seconds);
             let device = format!("gpu ({})", ctx.device_label());
             Ok(Rendered { film, accum: None, backend, samples: s.samples, rays: s.rays, seconds: s.seconds, device, photons: Some(s), reached: Some(reached) })
@@ -450,6 +504,21 @@ pub fn render(args: RenderArgs) -> i32 {
         Integrator::Photon => desc.photons.passes,
     };
     let stop = plan.is_none().then_some(StopRule { max_spp: most, seconds: args.time, rel_mse: args.until_error });
+    // The live preview rewrites the first PNG output.
+    let mut preview = match args.preview_every {
+        None => None,
+        Some(every) => match desc.render.outputs.iter().find(|o| o.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))) {
+            Some(png) if plan.is_none() => Some(Preview::new(png.clone(), every, desc.render.tone)),
+            Some(_) => {
+                eprintln!("error: --preview-every does not apply to a shard (it writes a part file)");
+                return 2;
+            }
+            None => {
+                eprintln!("error: --preview-every rewrites the PNG output, and this render writes none: add -o NAME.png");
+                return 2;
+            }
+        },
+    };
     liar_gpu::progressive::set_cancellable(stop.is_some());
     // Ctrl-C or SIGTERM: a progressive render stops after the chunk in
     // progress and writes what it has (exit 130); anything else, or a
@@ -464,14 +533,14 @@ pub fn render(args: RenderArgs) -> i32 {
     let bar = if open_ended { spinner() } else { progress_bar(w as u64 * h as u64 * spp as u64) };
     let threads = args.threads.map(|t| t as usize);
     let result = match &gpu {
-        None => run_cpu(&desc, &scene, range, stop, threads, &bar),
-        Some(ctx) => match run_gpu(&desc, &scene, range, stop, ctx, &bar) {
+        None => run_cpu(&desc, &scene, range, stop, threads, &bar, &mut preview),
+        Some(ctx) => match run_gpu(&desc, &scene, range, stop, ctx, &bar, &mut preview) {
             Ok(r) => Ok(r),
             // With --backend auto, a scene the device cannot hold goes to the CPU.
             Err(e @ (GpuError::TooLarge { .. } | GpuError::TooLargeSplit { .. } | GpuError::PhotonsTooLarge { .. })) if desc.render.backend == Backend::Auto => {
                 bar.suspend(|| eprintln!("note: rendering on the CPU: {e}"));
                 bar.reset();
-                run_cpu(&desc, &scene, range, stop, threads, &bar)
+                run_cpu(&desc, &scene, range, stop, threads, &bar, &mut preview)
             }
             Err(e @ (GpuError::TooLarge { .. } | GpuError::TooLargeSplit { .. } | GpuError::PhotonsTooLarge { .. })) => Err((2, format!("--backend gpu: {e}; or use --backend cpu"))),
             Err(e) => Err((1, format!("GPU render failed: {e}"))),
@@ -515,7 +584,7 @@ pub fn render(args: RenderArgs) -> i32 {
         }
         None => {
             for out in &desc.render.outputs {
-                if let Err(e) = write_output(out, &r.film) {
+                if let Err(e) = write_output_toned(out, &r.film, &desc.render.tone) {
                     eprintln!("error: {e}");
                     return 1;
                 }
@@ -525,6 +594,9 @@ pub fn render(args: RenderArgs) -> i32 {
     };
     if let Some(p) = &r.photons {
         print_passes(p);
+    }
+    if let Some(p) = &preview {
+        eprintln!("preview: {} previews written", p.written);
     }
     let outs: Vec<String> = outputs.iter().map(|p| p.display().to_string()).collect();
     let spp = r.reached.map_or(spp, |x| x.spp);

@@ -56,6 +56,8 @@ pub struct RenderSettings {
     /// The medium the camera (and every light) sits in: an index into
     /// [`SceneDesc::media`], or `None` for vacuum.
     pub medium: Option<u32>,
+    /// Exposure and tone curve of the PNG outputs.
+    pub tone: crate::tonemap::ToneMap,
 }
 
 /// A homogeneous participating medium (`[media.NAME]`): coefficients per

@@ -28,6 +28,7 @@ mod scene_errors;
 mod shaders;
 mod shading_normals;
 mod photon;
+mod png_output;
 mod references;
 mod specular;
 mod scene_rules;

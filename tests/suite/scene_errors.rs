@@ -86,6 +86,7 @@ const CASES: &[(&str, &str, &str)] = &[
     ("medium_phase_g_range", "[render]", "[media.fog]\nphase_g = 1\n[render]"),
     ("medium_unknown_key", "[render]", "[media.fog]\ndensity = 2\n[render]"),
     ("render_medium_not_defined", "spp = 4", "spp = 4\nmedium = \"air\""),
+    ("unknown_tonemap", "spp = 4", "spp = 4\ntonemap = \"filmic\""),
     ("texture_unknown_type", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"noise\" }"),
     ("texture_key_for_other_kind", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"checker\", file = \"x.png\" }"),
     ("texture_missing_file", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"image\", file = \"nowhere.png\" }"),

@@ -82,7 +82,10 @@ pub(super) fn parse_render(v: Option<&Value>, scene: &Path, media: &[NamedMedium
         }
     };
     let medium = medium_ref(&t, "medium", media)?;
-    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs, medium })
+    let exposure = t.number("exposure", Some(0.0), -64.0, 64.0)? as f32;
+    let curve = t.choice("tonemap", Some("clamp"), crate::tonemap::Curve::NAMES)?;
+    let tone = crate::tonemap::ToneMap { exposure, curve: crate::tonemap::Curve::from_name(curve.get_ref()).expect("a listed curve") };
+    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs, medium, tone })
 }
 
 pub(super) fn parse_photons(v: Option<&Value>) -> Result<crate::integrator::photon::PhotonSettings> {
