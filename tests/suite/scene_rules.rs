@@ -189,3 +189,21 @@ fn conductor_presets_are_documented_to_full_precision() {
         assert!(doc.contains(&row), "docs/scene-format.md lacks the row\n{row}");
     }
 }
+
+/// Every mesh file an example of docs/scene-format.md names is shipped
+/// under `scenes/` (relative to a scene there) and reads.
+#[test]
+fn the_format_examples_meshes_are_shipped() {
+    let doc = std::fs::read_to_string(repo().join("docs/scene-format.md")).unwrap();
+    let mut named = 0;
+    for line in doc.lines().filter(|l| l.trim_start().starts_with("file = \"")) {
+        let name = line.split('"').nth(1).unwrap();
+        if !name.starts_with("meshes/") {
+            continue;
+        }
+        named += 1;
+        let m = liar_gpu::scene::mesh_file::load_mesh(&repo().join("scenes").join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(!m.indices.is_empty(), "{name}");
+    }
+    assert!(named >= 2, "the examples name {named} meshes");
+}
