@@ -205,6 +205,7 @@ pub fn prelude() -> String {
             ("PDIM_PER_MEDIUM", pd::PER_MEDIUM),
             ("GDIM_MARCH", g::MARCH),
             ("MAX_MARCH_STEPS", ph::MAX_MARCH_STEPS),
+            ("GATHER_MARCH_STEPS", ph::GATHER_MARCH_STEPS),
             ("GDIM_PIXEL", g::PIXEL),
             ("GDIM_CAMERA_CHAIN", g::CAMERA_CHAIN),
             ("GDIM_NEE", g::NEE),

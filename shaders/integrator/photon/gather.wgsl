@@ -24,7 +24,7 @@ var<private> fog_marched: u32;
 // Radiance scattered towards r's origin along its first len0 through
 // medium, from the volume photons (twin of in_scattered in
 // src/integrator/photon/gather.rs: ray marching, jittered by u).
-fn in_scattered(r: Ray, len0: f32, medium: u32, u: f32) -> vec3<f32> {
+fn in_scattered(r: Ray, len0: f32, medium: u32, u: f32, max_steps: u32) -> vec3<f32> {
     let st = extinction(medium);
     let g = medium_phase_g(medium);
     var thinnest = F32_MAX;
@@ -35,7 +35,7 @@ fn in_scattered(r: Ray, len0: f32, medium: u32, u: f32) -> vec3<f32> {
     }
     let len = min(len0, MARCH_OPTICAL_DEPTH / thinnest);
     let radius = params.radius;
-    let n = max(u32(min(ceil(len / radius), f32(MAX_MARCH_STEPS))), 1u);
+    let n = max(u32(min(ceil(len / radius), f32(max_steps))), 1u);
     let dt = len / f32(n);
     let grid = params.grids[GRID_GLOBAL];
     let r2 = radius * radius;
@@ -73,7 +73,7 @@ struct FogHit {
 
 // trace_media for the camera side in fog, adding the in-scattered radiance
 // of each segment through a scattering medium (gather_media updated).
-fn trace_fog(ray: Ray, key: u32, beta0: vec3<f32>) -> FogHit {
+fn trace_fog(ray: Ray, key: u32, beta0: vec3<f32>, steps: u32) -> FogHit {
     var r = ray;
     var beta = beta0;
     var l = vec3<f32>(0.0);
@@ -86,7 +86,7 @@ fn trace_fog(ray: Ray, key: u32, beta0: vec3<f32>) -> FogHit {
         if (max(ss.x, max(ss.y, ss.z)) > 0.0) {
             let u = rng_f32(key, GDIM_MARCH + fog_marched);
             fog_marched++;
-            l += beta * in_scattered(r, len, medium, u);
+            l += beta * in_scattered(r, len, medium, u, steps);
         }
         beta *= medium_transmittance(medium, len);
         if (hit.prim == NONE) {
@@ -160,7 +160,7 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
     loop {
 #ifdef HAS_MEDIA
 #ifdef HAS_FOG
-        let fh = trace_fog(ray, key, out.beta);
+        let fh = trace_fog(ray, key, out.beta, select(GATHER_MARCH_STEPS, MAX_MARCH_STEPS, camera));
         let hit = fh.hit;
         out.beta = fh.beta;
         out.l += fh.l;

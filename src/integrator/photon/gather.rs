@@ -32,7 +32,7 @@ use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample, bsdf_transmits};
 use crate::bvh::{intersect_scene, occluded};
-use super::{MARCH_OPTICAL_DEPTH, MAX_MARCH_STEPS};
+use super::{GATHER_MARCH_STEPS, MARCH_OPTICAL_DEPTH, MAX_MARCH_STEPS};
 use crate::bsdf::phase::hg_phase;
 use crate::integrator::medium::{crossing, current_medium, extinction, medium_transmittance, sample_in_media, scatters, shadow_transmittance, stack_cross, trace_media, MediumStack};
 use crate::camera::camera_ray;
@@ -106,7 +106,8 @@ fn follow_chain(scene: &SceneData, fog: &mut Fog, mut ray: Ray, beta: &mut Vec3,
     let mut k = 0;
     loop {
         let hit = if scene.has_fog {
-            let (hit, n) = trace_fog(scene, fog, &ray, media, key, beta, l);
+            let steps = if camera { MAX_MARCH_STEPS } else { GATHER_MARCH_STEPS };
+            let (hit, n) = trace_fog(scene, fog, &ray, media, key, steps, beta, l);
             *rays += n;
             hit
         } else if scene.has_media {
@@ -165,7 +166,8 @@ struct Fog<'a> {
 /// with each segment's transmittance, and along each segment through a
 /// scattering medium the radiance scattered towards the ray's origin from
 /// the volume photons ([`in_scattered`]), added to `l` with weight `beta`.
-fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStack, key: u32, beta: &mut Vec3, l: &mut Vec3) -> (crate::bvh::Hit, u32) {
+#[allow(clippy::too_many_arguments)]
+fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStack, key: u32, steps: u32, beta: &mut Vec3, l: &mut Vec3) -> (crate::bvh::Hit, u32) {
     let mut r = *ray;
     let mut dist = 0.0;
     for k in 0..=crate::integrator::medium::MAX_SKIPPED {
@@ -175,7 +177,7 @@ fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStac
         if scatters(scene, medium) {
             let u = rng_f32(key, dims::MARCH + fog.marched);
             fog.marched += 1;
-            *l += *beta * in_scattered(scene, fog.maps, &r, len, medium, u);
+            *l += *beta * in_scattered(scene, fog.maps, &r, len, medium, u, steps);
         }
         *beta *= medium_transmittance(scene, medium, len);
         if hit.prim == tags::NONE {
@@ -198,15 +200,16 @@ fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStac
 /// `medium`, from the volume photons (the global map's photons with no
 /// normal): ∫ T(t) Σₚ p(θₚ) Φₚ / (4/3 π r³) dt over the photons within the
 /// map's radius r of each point (Jensen and Christensen 1998), by ray
-/// marching: at most [`MAX_MARCH_STEPS`] steps about r long, jittered by
+/// marching: at most `max_steps` steps ([`MAX_MARCH_STEPS`] on the camera
+/// chain, [`GATHER_MARCH_STEPS`] on gather rays) about r long, jittered by
 /// `u`, to where the transmittance falls below 10⁻⁴.
-pub fn in_scattered(scene: &SceneData, maps: &PhotonMaps, r: &Ray, len: f32, medium: u32, u: f32) -> Vec3 {
+pub fn in_scattered(scene: &SceneData, maps: &PhotonMaps, r: &Ray, len: f32, medium: u32, u: f32, max_steps: u32) -> Vec3 {
     let st = extinction(scene, medium);
     let g = scene.media[medium as usize].phase_g;
     let thinnest = [st.x, st.y, st.z].into_iter().filter(|&c| c > 0.0).fold(f32::INFINITY, f32::min);
     let len = len.min(MARCH_OPTICAL_DEPTH / thinnest);
     let radius = maps.radius;
-    let n = ((len / radius).ceil().min(MAX_MARCH_STEPS as f32) as u32).max(1);
+    let n = ((len / radius).ceil().min(max_steps as f32) as u32).max(1);
     let dt = len / n as f32;
     let mut sum = Vec3::ZERO;
     for k in 0..n {

@@ -23,8 +23,12 @@ pub mod grid;
 
 /// Photon bounces (surface interactions) traced per path at most.
 pub const MAX_PHOTON_BOUNCES: u32 = 16;
-/// Most steps of one marched segment through fog (`gather::in_scattered`).
+/// Most steps of one marched segment through fog (`gather::in_scattered`)
+/// on the camera chain, and on gather rays (one jittered sample per
+/// stratum is unbiased for any number of strata: fewer steps on the many
+/// gather rays trade cost for noise, not bias).
 pub const MAX_MARCH_STEPS: u32 = 64;
+pub const GATHER_MARCH_STEPS: u32 = 8;
 /// A marched segment ends where its transmittance falls below e^−9.21 =
 /// 10⁻⁴ in every channel that attenuates.
 pub const MARCH_OPTICAL_DEPTH: f32 = 9.21;
