@@ -130,6 +130,37 @@ fn stack_cross(s: vec4<u32>, m: u32, front: bool) -> vec4<u32> {
     return stack_remove(s, m);
 }
 
+struct Skipped {
+    skip: bool,
+    sh: SurfaceHit,
+    front: bool,
+}
+
+// The surface hit of ray r and the side it is met from when it is a skipped
+// interface for stack s (twin of skipped_surface in
+// src/integrator/medium.rs): the primitive's material is looked at first,
+// so a real surface costs no surface evaluation here.
+fn skipped_surface(s: vec4<u32>, hit: Hit, r: Ray) -> Skipped {
+    var out: Skipped;
+    out.skip = false;
+    var material = 0u;
+    if (hit.prim < frame.num_triangles) {
+        material = triangle_at(hit.prim).material;
+    }
+#ifdef HAS_SPHERES
+    else {
+        material = sphere_at(hit.prim - frame.num_triangles).material;
+    }
+#endif
+    if (material_at(material).kind != MATERIAL_DIELECTRIC) {
+        return out;
+    }
+    out.sh = surface_hit(hit, r.origin, r.dir);
+    out.front = dot(out.sh.n, r.dir) < 0.0;
+    out.skip = crossing(s, out.sh.material, out.front).skip;
+    return out;
+}
+
 struct MediaSample {
     bs: BsdfSample,
     stack: vec4<u32>,
@@ -217,12 +248,12 @@ fn trace_media(ray: Ray, stack: vec4<u32>, sampled: bool, uc: f32, ud: f32) -> M
         if (hit.prim == NONE) {
             return MediaHit(hit, tr * w, k + 1u, s, false, vec3<f32>(0.0));
         }
-        let sh = surface_hit(hit, r.origin, r.dir);
-        let front = dot(sh.n, r.dir) < 0.0;
-        if (material_at(sh.material).kind != MATERIAL_DIELECTRIC || !crossing(s, sh.material, front).skip) {
+        let sk = skipped_surface(s, hit, r);
+        if (!sk.skip) {
             return MediaHit(Hit(dist + hit.t, hit.prim, hit.u, hit.v, hit.inst), tr * w, k + 1u, s, false, vec3<f32>(0.0));
         }
-        s = stack_cross(s, sh.material, front);
+        let sh = sk.sh;
+        s = stack_cross(s, sh.material, sk.front);
         dist += hit.t;
         r = spawn_ray(sh.p, sh.n, r.dir, frame.cam_pos.w);
     }
@@ -247,13 +278,13 @@ fn shadow_transmittance(ray: Ray, tmax: f32, stack: vec4<u32>) -> ShadowTr {
         if (hit.prim == NONE) {
             return ShadowTr(tr * medium_transmittance(medium, left), k + 1u);
         }
-        let sh = surface_hit(hit, r.origin, r.dir);
-        let front = dot(sh.n, r.dir) < 0.0;
-        if (material_at(sh.material).kind != MATERIAL_DIELECTRIC || !crossing(s, sh.material, front).skip) {
+        let sk = skipped_surface(s, hit, r);
+        if (!sk.skip) {
             return ShadowTr(vec3<f32>(0.0), k + 1u);
         }
+        let sh = sk.sh;
         tr *= medium_transmittance(medium, hit.t);
-        s = stack_cross(s, sh.material, front);
+        s = stack_cross(s, sh.material, sk.front);
         let next = spawn_ray(sh.p, sh.n, r.dir, frame.cam_pos.w);
         left -= hit.t + dot(next.origin - sh.p, r.dir);
         if (left <= 0.0) {

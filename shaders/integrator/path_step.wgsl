@@ -49,6 +49,22 @@ fn path_start(px: u32, py: u32, sample: u32) -> PathState {
 #endif
 }
 
+// Russian roulette once the path has RR_DEPTH scattering events (after
+// the bounce whose dimensions start at base): survival with probability
+// min(max beta, 0.95), and beta divided by it (twin of russian_roulette in
+// src/integrator/path.rs).
+fn russian_roulette(st: ptr<function, PathState>, base: u32) {
+    if ((*st).depth >= RR_DEPTH) {
+        let b = (*st).beta;
+        let q = min(max(b.x, max(b.y, b.z)), 0.95);
+        if (rng_f32((*st).key, base + DIM_ROULETTE) >= q) {
+            (*st).done = true;
+            return;
+        }
+        (*st).beta /= q;
+    }
+}
+
 #ifdef HAS_MEDIA
 #ifdef HAS_FOG
 // A scattering event at distance t along the path's ray (path_step's twin
@@ -85,15 +101,7 @@ fn volume_step(st: ptr<function, PathState>, t: f32) {
     (*st).prev_delta = false;
     (*st).ray = Ray(p, hs.xyz);
     (*st).depth++;
-    if ((*st).depth >= RR_DEPTH) {
-        let b = (*st).beta;
-        let q = min(max(b.x, max(b.y, b.z)), 0.95);
-        if (rng_f32(key, base + DIM_ROULETTE) >= q) {
-            (*st).done = true;
-            return;
-        }
-        (*st).beta /= q;
-    }
+    russian_roulette(st, base);
 }
 #endif
 #endif
@@ -220,13 +228,5 @@ fn path_step(st: ptr<function, PathState>) {
     (*st).ray = spawn_ray(s.p, s.n, bs.wi, frame.cam_pos.w);
     (*st).depth++;
 
-    if ((*st).depth >= RR_DEPTH) {
-        let b = (*st).beta;
-        let q = min(max(b.x, max(b.y, b.z)), 0.95);
-        if (rng_f32(key, base + DIM_ROULETTE) >= q) {
-            (*st).done = true;
-            return;
-        }
-        (*st).beta /= q;
-    }
+    russian_roulette(st, base);
 }

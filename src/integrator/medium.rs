@@ -196,6 +196,22 @@ pub fn stack_cross(s: &mut MediumStack, m: u32, front: bool) {
     }
 }
 
+/// The surface `hit` of ray `r` and the side it is met from (true: the
+/// geometric normal's) when it is a skipped interface for `stack` (a false
+/// or index-matched dielectric); `None` for a real surface. The
+/// primitive's material is looked at first, so a real surface costs no
+/// surface evaluation here (its caller makes its own).
+pub fn skipped_surface(scene: &SceneData, stack: &MediumStack, hit: &Hit, r: &Ray) -> Option<(crate::integrator::surface::SurfaceHit, bool)> {
+    let ntri = scene.triangles.len() as u32;
+    let material = if hit.prim < ntri { scene.triangles[hit.prim as usize].material } else { scene.spheres[(hit.prim - ntri) as usize].material };
+    if scene.materials[material as usize].kind != tags::MATERIAL_DIELECTRIC {
+        return None;
+    }
+    let s = surface_hit(scene, hit, r.origin, r.dir);
+    let front = s.n.dot(r.dir) < 0.0;
+    crossing(scene, stack, s.material, front).skip.then_some((s, front))
+}
+
 /// BSDF sampling at a real surface (material `mi`, `m` as evaluated
 /// there) in a scene with media:
 /// a dielectric's two indices come from the stack ([`crossing`]), and a
@@ -282,13 +298,10 @@ pub fn trace_media(scene: &SceneData, ray: &Ray, stack: &mut MediumStack, sample
             let w = if sample.is_some() { free_flight(tau) } else { Vec3::ONE };
             return MediaHit { hit, tr: tr * w, rays: k + 1, scatter: None };
         }
-        let s = surface_hit(scene, &hit, r.origin, r.dir);
-        let m = &scene.materials[s.material as usize];
-        let front = s.n.dot(r.dir) < 0.0;
-        if m.kind != tags::MATERIAL_DIELECTRIC || !crossing(scene, stack, s.material, front).skip {
+        let Some((s, front)) = skipped_surface(scene, stack, &hit, &r) else {
             let w = if sample.is_some() { free_flight(tau) } else { Vec3::ONE };
             return MediaHit { hit: Hit { t: dist + hit.t, ..hit }, tr: tr * w, rays: k + 1, scatter: None };
-        }
+        };
         stack_cross(stack, s.material, front);
         dist += hit.t;
         r = spawn_ray(s.p, s.n, r.dir, scene.frame.cam_pos[3]);
@@ -310,12 +323,9 @@ pub fn shadow_transmittance(scene: &SceneData, ray: &Ray, tmax: f32, stack: &Med
         if hit.prim == tags::NONE {
             return (tr * medium_transmittance(scene, medium, left), k + 1);
         }
-        let sh = surface_hit(scene, &hit, r.origin, r.dir);
-        let m = &scene.materials[sh.material as usize];
-        let front = sh.n.dot(r.dir) < 0.0;
-        if m.kind != tags::MATERIAL_DIELECTRIC || !crossing(scene, &s, sh.material, front).skip {
+        let Some((sh, front)) = skipped_surface(scene, &s, &hit, &r) else {
             return (Vec3::ZERO, k + 1);
-        }
+        };
         tr *= medium_transmittance(scene, medium, hit.t);
         stack_cross(&mut s, sh.material, front);
         let next = spawn_ray(sh.p, sh.n, r.dir, scene.frame.cam_pos[3]);

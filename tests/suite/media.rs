@@ -14,43 +14,6 @@ use liar_gpu::stats::{compare, Estimate};
 
 use crate::common::*;
 
-/// Each pixel's mean and standard error.
-fn mean_se(f: &Film) -> Vec<([f64; 3], [f64; 3])> {
-    let n = f.spp as f64;
-    f.sum
-        .iter()
-        .zip(&f.sum_sq)
-        .map(|(s, q)| {
-            let m = [0, 1, 2].map(|k| s[k] as f64 / n);
-            let se = [0, 1, 2].map(|k| ((q[k] as f64 / n - m[k] * m[k]).max(0.0) / n).sqrt());
-            (m, se)
-        })
-        .collect()
-}
-
-/// The pixel integral of `f(ray)` over a 16 × 16 grid of positions inside
-/// each pixel (the camera jitters uniformly within it).
-fn pixel_integral(scene: &SceneData, f: impl Fn(&liar_gpu::geometry::Ray) -> [f64; 3]) -> Vec<[f64; 3]> {
-    let (w, h) = (scene.frame.width, scene.frame.height);
-    let mut out = Vec::new();
-    for py in 0..h {
-        for px in 0..w {
-            let mut acc = [0.0; 3];
-            for j in 0..16 {
-                for i in 0..16 {
-                    let ray = liar_gpu::camera::camera_ray(&scene.frame, px as f32 + (i as f32 + 0.5) / 16.0, py as f32 + (j as f32 + 0.5) / 16.0);
-                    let v = f(&ray);
-                    for k in 0..3 {
-                        acc[k] += v[k] / 256.0;
-                    }
-                }
-            }
-            out.push(acc);
-        }
-    }
-    out
-}
-
 /// Every pixel within 5 standard errors (plus 0.2 % for the pixel
 /// integral's own grid) of the analytic value.
 fn check_against(name: &str, f: &Film, want: &[[f64; 3]]) {

@@ -81,28 +81,6 @@ fn texture_lookups_are_bit_equal_on_cpu_and_gpu() {
     assert_eq!(differ, 0, "{differ} of {total} lookups differ in their bits");
 }
 
-/// The pixel integral of f over a 16 × 16 grid inside each pixel.
-fn pixel_integral(scene: &SceneData, f: impl Fn(&liar_gpu::geometry::Ray) -> [f64; 3]) -> Vec<[f64; 3]> {
-    let (w, h) = (scene.frame.width, scene.frame.height);
-    let mut out = Vec::new();
-    for py in 0..h {
-        for px in 0..w {
-            let mut acc = [0.0; 3];
-            for j in 0..16 {
-                for i in 0..16 {
-                    let ray = liar_gpu::camera::camera_ray(&scene.frame, px as f32 + (i as f32 + 0.5) / 16.0, py as f32 + (j as f32 + 0.5) / 16.0);
-                    let v = f(&ray);
-                    for k in 0..3 {
-                        acc[k] += v[k] / 256.0;
-                    }
-                }
-            }
-            out.push(acc);
-        }
-    }
-    out
-}
-
 /// A diffuse quad textured by the PNG under a uniform white sky, nothing
 /// else: every point reflects exactly its albedo, the bilinear lookup of
 /// the image (computed here from the decoded texels, independently).
@@ -129,12 +107,9 @@ fn a_textured_quad_under_a_uniform_sky_shows_its_texture() {
         bilinear((p.x + 1.0) / 2.0, (p.y + 1.0) / 2.0)
     });
     let check = |name: &str, f: &liar_gpu::film::Film| {
-        let n = f.spp as f64;
-        for (i, ((s, q), w)) in f.sum.iter().zip(&f.sum_sq).zip(&want).enumerate() {
+        for (i, ((m, se), w)) in mean_se(f).iter().zip(&want).enumerate() {
             for k in 0..3 {
-                let m = s[k] as f64 / n;
-                let se = ((q[k] as f64 / n - m * m).max(0.0) / n).sqrt();
-                assert!((m - w[k]).abs() <= 5.0 * se + 3e-3 * w[k] + 1e-5, "{name}: pixel {i} channel {k}: {m} against the texture's {} (se {se})", w[k]);
+                assert!((m[k] - w[k]).abs() <= 5.0 * se[k] + 3e-3 * w[k] + 1e-5, "{name}: pixel {i} channel {k}: {} against the texture's {} (se {})", m[k], w[k], se[k]);
             }
         }
     };

@@ -92,12 +92,12 @@ fn trace_fog(ray: Ray, key: u32, beta0: vec3<f32>, steps: u32) -> FogHit {
         if (hit.prim == NONE) {
             return FogHit(hit, beta, l, k + 1u);
         }
-        let sh = surface_hit(hit, r.origin, r.dir);
-        let front = dot(sh.n, r.dir) < 0.0;
-        if (material_at(sh.material).kind != MATERIAL_DIELECTRIC || !crossing(gather_media, sh.material, front).skip) {
+        let sk = skipped_surface(gather_media, hit, r);
+        if (!sk.skip) {
             return FogHit(Hit(dist + hit.t, hit.prim, hit.u, hit.v, hit.inst), beta, l, k + 1u);
         }
-        gather_media = stack_cross(gather_media, sh.material, front);
+        let sh = sk.sh;
+        gather_media = stack_cross(gather_media, sh.material, sk.front);
         dist += hit.t;
         r = spawn_ray(sh.p, sh.n, r.dir, frame.cam_pos.w);
     }

@@ -34,7 +34,7 @@ use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample, bsd
 use crate::bvh::{intersect_scene, occluded};
 use super::{GATHER_MARCH_STEPS, MARCH_OPTICAL_DEPTH, MAX_MARCH_STEPS};
 use crate::bsdf::phase::hg_phase;
-use crate::integrator::medium::{crossing, current_medium, extinction, medium_transmittance, sample_in_media, scatters, shadow_transmittance, stack_cross, trace_media, MediumStack};
+use crate::integrator::medium::{current_medium, skipped_surface, extinction, medium_transmittance, sample_in_media, scatters, shadow_transmittance, stack_cross, trace_media, MediumStack};
 use crate::camera::camera_ray;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::geometry::Ray;
@@ -183,11 +183,9 @@ fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStac
         if hit.prim == tags::NONE {
             return (hit, k + 1);
         }
-        let s = surface_hit(scene, &hit, r.origin, r.dir);
-        let front = s.n.dot(r.dir) < 0.0;
-        if scene.materials[s.material as usize].kind != tags::MATERIAL_DIELECTRIC || !crossing(scene, stack, s.material, front).skip {
+        let Some((s, front)) = skipped_surface(scene, stack, &hit, &r) else {
             return (crate::bvh::Hit { t: dist + hit.t, ..hit }, k + 1);
-        }
+        };
         stack_cross(stack, s.material, front);
         dist += hit.t;
         r = spawn_ray(s.p, s.n, r.dir, scene.frame.cam_pos[3]);
