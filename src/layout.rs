@@ -223,9 +223,11 @@ pub struct Frame {
     /// spaces (`texture::SPACE_WORDS` each) start in the auxiliary words.
     pub texture_base: u32,
     pub space_base: u32,
-    pub _pad_textures0: u32,
-    pub _pad_textures1: u32,
-    pub _pad_textures2: u32,
+    /// Portals (`[[portals]]`): how many, and where their records start in
+    /// the auxiliary words ([`PORTAL_WORDS`] each, after the shader spaces).
+    pub num_portals: u32,
+    pub portal_base: u32,
+    pub _pad_portals: u32,
 }
 
 /// A homogeneous medium as the auxiliary words hold it: σa (xyz) and the
@@ -238,6 +240,26 @@ pub struct Medium {
     pub scattering: [f32; 3],
     pub _pad: f32,
 }
+
+/// A portal as the auxiliary words hold it (`lights::portal`): the
+/// rectangle `corner + a·edge1 + b·edge2` (a, b ∈ [0, 1], edges
+/// perpendicular) and its unit `normal` into the scene; `cdf`: the
+/// inclusive CDF of the portals' areas at this one, `total_area` of all.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Portal {
+    pub corner: [f32; 3],
+    pub cdf: f32,
+    pub edge1: [f32; 3],
+    pub area: f32,
+    pub edge2: [f32; 3],
+    pub total_area: f32,
+    pub normal: [f32; 3],
+    pub _pad: f32,
+}
+
+/// Words per [`Portal`] in the auxiliary block.
+pub const PORTAL_WORDS: u32 = 16;
 
 /// Words per [`Medium`] in the auxiliary block.
 pub const MEDIUM_WORDS: u32 = 8;
@@ -375,6 +397,7 @@ const _: () = {
     assert!(std::mem::size_of::<BvhNode>() == 32);
     assert!(std::mem::size_of::<Frame>() == 192);
     assert!(std::mem::size_of::<Medium>() == 4 * MEDIUM_WORDS as usize);
+    assert!(std::mem::size_of::<Portal>() == 4 * PORTAL_WORDS as usize);
     assert!(std::mem::size_of::<Csg>() == 4 * CSG_WORDS as usize);
     assert!(std::mem::size_of::<Instance>() == 4 * INSTANCE_WORDS as usize);
     assert!(std::mem::size_of::<Photon>() == 48);

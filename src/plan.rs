@@ -204,6 +204,10 @@ pub fn plan(desc: &SceneDesc, scene: &SceneData, source: &str, device: Option<&c
         Some(SkyDesc::Map { width, height, .. }) => effect("environment_map", format!("[sky] has a {width}×{height} map, importance-sampled"), loc.header("[sky]", 0)),
         None => {}
     }
+    if !scene.portals.is_empty() {
+        let n = scene.portals.len();
+        effect("portals", format!("the sky enters through {n} portal{}: its samples and photons start there", if n == 1 { "" } else { "s" }), loc.header("[[portals]]", 0));
+    }
     if !scene.instances.is_empty() {
         let first = desc.shapes.iter().position(|s| matches!(s.geometry, Geometry::Instance { .. }));
         effect("instancing", format!("{} instances of {} objects: a two-level BVH", scene.instances.len(), desc.objects.len()), first.and_then(|i| loc.shape(i)));

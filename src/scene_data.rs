@@ -68,6 +68,9 @@ pub struct SceneData {
     pub space_words: Vec<f32>,
     /// A material has a texture (`HAS_TEXTURES`).
     pub has_textures: bool,
+    /// The sky's portals (`lights::portal`), after the shader spaces at
+    /// `frame.portal_base`; empty without.
+    pub portals: Vec<crate::layout::Portal>,
 }
 
 impl SceneData {
@@ -90,9 +93,10 @@ impl SceneData {
     /// environment map, the instances (at `frame.instance_base`), the
     /// texture coordinates (at `frame.uv_base`) and the CSG solids (at
     /// `frame.csg_base`), the media (at `frame.media_base`), the textures
-    /// (at `frame.texture_base`) and the shader spaces (at `frame.space_base`).
+    /// (at `frame.texture_base`), the shader spaces (at `frame.space_base`)
+    /// and the portals (at `frame.portal_base`).
     pub fn aux_words(&self) -> Vec<f32> {
-        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words].concat()
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
     }
 
     /// The scene walks a two-level BVH2 (instances or CSG solids): the BVH4
@@ -454,6 +458,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         has_textures: !all_textures.is_empty(),
         texture_words: crate::texture::texture_words(&all_textures),
         space_words: spaces.rows.iter().flatten().copied().collect(),
+        portals: if sky_light != tags::NONE { crate::lights::portal::portal_records(&desc.portals) } else { Vec::new() },
     };
     scene.has_media = crate::integrator::medium::scene_has_media(&scene);
     scene.has_fog = crate::integrator::medium::scene_has_fog(&scene);
@@ -461,7 +466,9 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
         // The sky's power over the scene: ∫L dω times the scene's mean
         // projected area (measured by parallel rays), not the bounding
         // sphere's.
-        weights[sky_light as usize] = (sky_integral * mean_projected_area(&scene)) as f32;
+        // Through portals: the power they let in.
+        let power = if scene.portals.is_empty() { sky_integral * mean_projected_area(&scene) } else { crate::lights::portal::sky_power(sky_integral, &scene.portals) };
+        weights[sky_light as usize] = power as f32;
         scene.light_cdf = select_by_power(&mut scene.lights, &weights);
         if !scene.env_data.is_empty() {
             scene.lights[sky_light as usize].prim = scene.light_cdf.len() as u32;
@@ -473,6 +480,8 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     scene.frame.media_base = scene.frame.csg_base + scene.csgs.len() as u32 * crate::layout::CSG_WORDS;
     scene.frame.texture_base = scene.frame.media_base + scene.media.len() as u32 * crate::layout::MEDIUM_WORDS;
     scene.frame.space_base = scene.frame.texture_base + scene.texture_words.len() as u32;
+    scene.frame.portal_base = scene.frame.space_base + scene.space_words.len() as u32;
+    scene.frame.num_portals = scene.portals.len() as u32;
     scene
 }
 

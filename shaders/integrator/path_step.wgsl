@@ -139,7 +139,7 @@ fn path_step(st: ptr<function, PathState>) {
             let sky = light_at(frame.sky_light);
             var w = 1.0;
             if (depth != 0u && !(*st).prev_delta) {
-                w = power_heuristic((*st).prev_pdf, sky_light_pdf(sky, ray.dir));
+                w = power_heuristic((*st).prev_pdf, sky_light_pdf(sky, ray.origin, ray.dir));
             }
             (*st).radiance += (*st).beta * sky_radiance(sky, ray.dir) * w;
         }

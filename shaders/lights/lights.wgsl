@@ -1,7 +1,8 @@
 // Light sampling for next-event estimation and the pdfs for MIS: pick a light
 // by the power CDF; triangles: a point by area; spheres from outside: a
 // direction in the subtended cone, from inside: a point by area; the sky: a
-// uniform direction; point, spot, directional: their one direction (delta:
+// uniform direction or the map's distribution (mixed with points on the
+// portals where the scene has any: lights/portal.wgsl); point, spot, directional: their one direction (delta:
 // pdf = selection probability, no MIS). Two-sided area lights emit on both
 // sides. Pdfs are per unit solid angle and include the selection
 // probability. Twin of src/lights.rs.
@@ -16,6 +17,9 @@
 #endif
 #ifdef HAS_ENVMAP
 #import lights/envmap.wgsl
+#endif
+#ifdef HAS_PORTALS
+#import lights/portal.wgsl
 #endif
 
 struct LightSample {
@@ -82,6 +86,9 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
     let e = light.emission;
 #ifdef HAS_SKY
     if (light.kind == LIGHT_SKY) {
+#ifdef HAS_PORTALS
+        return portal_sample_sky(light, p, u, v);
+#else
 #ifdef HAS_ENVMAP
         if (light.prim != NONE) {
             let es = env_sample(light.prim, u, v);
@@ -92,6 +99,7 @@ fn sample_light(p: vec3<f32>, u_select: f32, u: f32, v: f32) -> LightSample {
         }
 #endif
         return LightSample(uniform_sphere(u, v), F32_MAX, e, light.select_pdf / (4.0 * PI), false);
+#endif
     }
 #endif
 #ifdef HAS_PUNCTUAL_LIGHTS
@@ -188,13 +196,17 @@ fn area_light_pdf(light: Light, origin: vec3<f32>, dist: f32, cos_l: f32) -> f32
     return light.select_pdf * dist * dist / (cos_l * light.area);
 }
 
-fn sky_light_pdf(light: Light, dir: vec3<f32>) -> f32 {
+fn sky_light_pdf(light: Light, origin: vec3<f32>, dir: vec3<f32>) -> f32 {
+#ifdef HAS_PORTALS
+    return portal_sky_pdf(light, origin, dir);
+#else
 #ifdef HAS_ENVMAP
     if (light.prim != NONE) {
         return light.select_pdf * env_pdf(light.prim, dir);
     }
 #endif
     return light.select_pdf / (4.0 * PI);
+#endif
 }
 
 fn sky_radiance(light: Light, dir: vec3<f32>) -> vec3<f32> {

@@ -159,9 +159,9 @@ struct Frame {
     camera_medium: u32,
     texture_base: u32,
     space_base: u32,
-    _pad_textures0: u32,
-    _pad_textures1: u32,
-    _pad_textures2: u32,
+    num_portals: u32,
+    portal_base: u32,
+    _pad_portals: u32,
 }
 
 // Photon mapping (src/layout.rs: Photon, GridRange, PhotonParams).

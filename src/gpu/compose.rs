@@ -36,6 +36,7 @@ pub const FEATURES: &[&str] = &[
     "MAT_ASHIKHMIN_SHIRLEY",
     "HAS_PUNCTUAL_LIGHTS",
     "HAS_ENVMAP",
+    "HAS_PORTALS",
     "HAS_CAUSTICS",
     "BVH_CWBVH",
     "HAS_INSTANCES",
@@ -94,6 +95,9 @@ impl Features {
         }
         if !scene.env_data.is_empty() {
             f.insert("HAS_ENVMAP");
+        }
+        if !scene.portals.is_empty() {
+            f.insert("HAS_PORTALS");
         }
         if scene.lights.iter().any(|l| matches!(l.kind, tags::LIGHT_POINT | tags::LIGHT_SPOT | tags::LIGHT_DIRECTIONAL)) {
             f.insert("HAS_PUNCTUAL_LIGHTS");
@@ -247,6 +251,7 @@ pub fn prelude() -> String {
     s += &u("INSTANCE_ROOT_WORD", crate::layout::INSTANCE_ROOT_WORD);
     s += &u("CSG_WORDS", crate::layout::CSG_WORDS);
     s += &u("MEDIUM_WORDS", crate::layout::MEDIUM_WORDS);
+    s += &u("PORTAL_WORDS", crate::layout::PORTAL_WORDS);
     {
         use crate::texture as tx;
         for (name, v) in [

@@ -14,6 +14,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("bvh/cwbvh.wgsl", include_str!("../../shaders/bvh/cwbvh.wgsl")),
     ("lights/lights.wgsl", include_str!("../../shaders/lights/lights.wgsl")),
     ("lights/envmap.wgsl", include_str!("../../shaders/lights/envmap.wgsl")),
+    ("lights/portal.wgsl", include_str!("../../shaders/lights/portal.wgsl")),
     ("bsdf/sample.wgsl", include_str!("../../shaders/bsdf/sample.wgsl")),
     ("bsdf/bsdf.wgsl", include_str!("../../shaders/bsdf/bsdf.wgsl")),
     ("bsdf/diffuse.wgsl", include_str!("../../shaders/bsdf/diffuse.wgsl")),

@@ -161,7 +161,7 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
     if hit.prim == tags::NONE {
         if f.sky_light != tags::NONE {
             let sky = &scene.lights[f.sky_light as usize];
-            let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, sky_light_pdf(scene, sky, ray.dir)) };
+            let w = if depth == 0 || st.prev_delta { 1.0 } else { power_heuristic(st.prev_pdf, sky_light_pdf(scene, sky, ray.origin, ray.dir)) };
             st.radiance += st.beta * sky_radiance(scene, sky, ray.dir) * w;
         }
         st.done = true;

@@ -3,13 +3,15 @@
 //! triangles and disks: a point uniformly by area; spheres seen from outside: a
 //! direction uniformly in the cone they subtend (every sample hits the
 //! sphere's visible side), from inside: a point by area; the sky: a uniform
-//! direction; point, spot and directional lights: their one direction (delta
+//! direction or the environment map's distribution (mixed with points on
+//! the portals where the scene has any: `portal`); point, spot and directional lights: their one direction (delta
 //! lights: `delta = true`, pdf = the selection probability, never hit by
 //! BSDF sampling, so no MIS). Area lights emit on the side of the geometric
 //! normal, or both with `LIGHT_TWO_SIDED`. Pdfs are per unit solid angle
 //! and include the selection probability. Twin of `shaders/lights/lights.wgsl`.
 
 pub mod envmap;
+pub mod portal;
 
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -36,7 +38,7 @@ pub struct LightSample {
 }
 
 impl LightSample {
-    fn none(wi: Vec3, dist: f32) -> Self {
+    pub(crate) fn none(wi: Vec3, dist: f32) -> Self {
         Self { wi, dist, radiance: Vec3::ZERO, pdf: 0.0, delta: false }
     }
 }
@@ -92,6 +94,9 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_select: f32, u: f32, v: f32) -
     let e = Vec3::from(light.emission);
     match light.kind {
         tags::LIGHT_SKY => {
+            if !scene.portals.is_empty() {
+                return portal::sample_sky(scene, light, p, u, v);
+            }
             if light.prim != tags::NONE {
                 let (wi, pdf) = envmap::env_sample(&scene.env_data, u, v);
                 if !(pdf > 0.0) {
@@ -191,9 +196,13 @@ pub fn area_light_pdf(scene: &SceneData, light: &Light, origin: Vec3, dist: f32,
     light.select_pdf * dist * dist / (cos_l * light.area)
 }
 
-/// Pdf of sampling the sky in direction `dir` (uniform for a constant sky,
-/// the map's own distribution for an environment map).
-pub fn sky_light_pdf(scene: &SceneData, light: &Light, dir: Vec3) -> f32 {
+/// Pdf of sampling the sky in direction `dir` from `origin` (uniform for
+/// a constant sky, the map's own distribution for an environment map,
+/// mixed with portal sampling where the scene has portals).
+pub fn sky_light_pdf(scene: &SceneData, light: &Light, origin: Vec3, dir: Vec3) -> f32 {
+    if !scene.portals.is_empty() {
+        return portal::sky_pdf(scene, light, origin, dir);
+    }
     if light.prim != tags::NONE {
         return light.select_pdf * envmap::env_pdf(&scene.env_data, dir);
     }

@@ -165,6 +165,15 @@ pub enum SkyDesc {
     Map { width: u32, height: u32, texels: std::sync::Arc<Vec<[f32; 3]>>, mapping: u32, map_to_world: glam::Mat3, scale: f32 },
 }
 
+/// A portal (`[[portals]]`): a rectangle `corner + a·edge1 + b·edge2`, a,
+/// b ∈ [0, 1]; the sky enters the scene through it along `edge1 × edge2`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PortalDesc {
+    pub corner: Vec3,
+    pub edge1: Vec3,
+    pub edge2: Vec3,
+}
+
 /// A light that is not a shape: `[[lights]]`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum LightDesc {
@@ -199,6 +208,8 @@ pub struct SceneDesc {
     pub objects: Vec<(String, Vec<ShapeDesc>)>,
     /// Radiance arriving from infinity: constant, or an environment map.
     pub sky: Option<SkyDesc>,
+    /// `[[portals]]`: where the sky enters (`lights::portal`).
+    pub portals: Vec<PortalDesc>,
     /// Point, spot and directional lights.
     pub lights: Vec<LightDesc>,
     /// The `[photons]` table (defaults when absent).

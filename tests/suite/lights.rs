@@ -245,7 +245,7 @@ fn the_wgsl_light_sampler_agrees_and_matches_its_pdf() {
         }
         if chi {
             let light = &s.lights[0];
-            let pdf = |d: Vec3| liar_gpu::lights::sky_light_pdf(s, light, d) as f64;
+            let pdf = |d: Vec3| liar_gpu::lights::sky_light_pdf(s, light, glam::Vec3::ZERO, d) as f64;
             // 16 × 16 sub-samples: the pdf jumps at the map's pixel edges.
             let e = expected_counts(Vec3::Y, pdf, n, 16);
             let pv = crate::chi2::chi2_pvalue(&observed, &e);

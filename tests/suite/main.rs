@@ -28,6 +28,7 @@ mod scene_errors;
 mod shaders;
 mod shading_normals;
 mod photon;
+mod portals;
 mod png_output;
 mod references;
 mod specular;

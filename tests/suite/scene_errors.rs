@@ -93,6 +93,9 @@ const CASES: &[(&str, &str, &str)] = &[
     ("texture_bad_wrap", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"image\", file = \"x.png\", wrap = \"mirror\" }"),
     ("texture_zero_scale", "albedo = [0.8, 0.8, 0.8]", "albedo = { type = \"checker_volume\", scale = 0 }"),
     ("texture_on_transmittance", "type = \"diffuse\"\nalbedo = [0.8, 0.8, 0.8]", "type = \"thin_dielectric\"\ntransmittance = { type = \"checker\" }"),
+    ("portal_without_sky", "[render]", "[[portals]]\nvertices = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]\n[render]"),
+    ("portal_not_rectangle", "[render]", "[sky]\nradiance = [1, 1, 1]\n[[portals]]\nvertices = [[0, 0, 0], [1, 0, 0], [2, 1, 0], [0, 1, 0]]\n[render]"),
+    ("portal_unknown_key", "[render]", "[sky]\nradiance = [1, 1, 1]\n[[portals]]\ncorners = [[0, 0, 0]]\n[render]"),
 ];
 
 fn message(name: &str, source: &str) -> String {

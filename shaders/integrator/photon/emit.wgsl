@@ -30,6 +30,34 @@ fn disk_origin(c: vec3<f32>, r: f32, d: vec3<f32>, u: f32, v: f32) -> vec3<f32> 
     return c - d * r + (basis.t * disk.x + basis.b * disk.y) * r;
 }
 
+#ifdef HAS_PORTALS
+// A sky photon's start on the portals and its flux (zero when rejected or
+// hidden): twin of emit.rs's emit_through_portals.
+fn emit_through_portals(light: Light, pos: vec2<f32>, dir: vec2<f32>, scale: f32) -> Emitted {
+    let pick = pick_portal(pos.x);
+    let p = portal_at(pick.index);
+    let y = portal_point(p, pick.u, pos.y);
+    let n = p.normal;
+    var d: vec3<f32>;
+    if (dir.x < 0.5) {
+        d = -sky_dir_sample(light, 2.0 * dir.x, dir.y);
+    } else {
+        let l = cosine_hemisphere(2.0 * dir.x - 1.0, dir.y);
+        let basis = onb(n);
+        d = normalize(basis.t * l.x + basis.b * l.y + n * l.z);
+    }
+    let cos = dot(d, n);
+    if (!(cos > 0.0)) {
+        return Emitted(Ray(y, d), vec3<f32>(0.0));
+    }
+    let pdf = 0.5 * (sky_dir_pdf(light, -d) + cos * FRAC_1_PI);
+    if (!(pdf > 0.0) || occluded(Ray(y, -d), F32_MAX)) {
+        return Emitted(Ray(y, d), vec3<f32>(0.0));
+    }
+    return Emitted(Ray(y, d), sky_radiance(light, -d) * (cos * p.total_area / pdf * scale));
+}
+#endif
+
 fn emit_photon(key: u32) -> Emitted {
     let light = light_at(select_light(rng_f32(key, PDIM_LIGHT_SELECT)));
     let le = light.emission;
@@ -38,6 +66,9 @@ fn emit_photon(key: u32) -> Emitted {
     if (light.kind == LIGHT_SKY) {
         let c = params.scene_sphere.xyz;
         let r = params.scene_sphere.w;
+#ifdef HAS_PORTALS
+        return emit_through_portals(light, vec2<f32>(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u)), vec2<f32>(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u)), scale);
+#else
 #ifdef HAS_ENVMAP
         if (light.prim != NONE) {
             let es = env_sample(light.prim, rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
@@ -53,6 +84,7 @@ fn emit_photon(key: u32) -> Emitted {
         let d = -uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
         let o = disk_origin(c, r, d, rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
         return Emitted(Ray(o, d), le * (PI * r * r * 4.0 * PI * scale));
+#endif
     }
 #endif
 #ifdef HAS_PUNCTUAL_LIGHTS

@@ -4,7 +4,8 @@
 //! A light is picked by the power CDF, a point uniformly on it and a
 //! direction cosine-weighted on its emitting side (a two-sided light picks
 //! a side first); the sky emits through a disk covering the scene's
-//! bounding sphere, from a uniform direction, and a directional light
+//! bounding sphere, from a uniform direction (or through the scene's
+//! portals: `lights::portal`), and a directional light
 //! through the same disk along its direction; a point light in a uniform
 //! direction, a spot light uniformly within its cone (times its falloff). The
 //! photon's flux is Φ/(pdf · paths). At each non-delta hit the photon is
@@ -26,8 +27,8 @@ use crate::geometry::sphere::sphere_normal_and_point;
 use crate::geometry::triangle::{triangle_normal, triangle_point};
 use crate::geometry::Ray;
 use crate::integrator::surface::surface_hit;
-use crate::layout::{tags, Photon, PhotonParams};
-use crate::lights::select_light;
+use crate::layout::{tags, Light, Photon, PhotonParams};
+use crate::lights::{portal, select_light};
 use crate::rng::{photon_dims as dims, photon_key, rng_f32};
 use crate::sampling::{cosine_hemisphere, onb, uniform_sphere, uniform_triangle};
 use crate::scene_data::SceneData;
@@ -48,6 +49,33 @@ fn disk_origin(c: Vec3, r: f32, d: Vec3, u: f32, v: f32) -> Vec3 {
     c - d * r + (t * disk.x + b * disk.y) * r
 }
 
+/// A sky photon's start on the portals (numbers `pos` for the point,
+/// `dir` for the direction) and its flux per unit `scale` (1 /
+/// (selection probability × photons)); zero flux when rejected or hidden.
+pub fn emit_through_portals(scene: &SceneData, light: &Light, pos: (f32, f32), dir: (f32, f32), scale: f32) -> (crate::geometry::Ray, Vec3) {
+    let portals = &scene.portals;
+    let (p, a) = portal::pick_portal(portals, pos.0);
+    let y = portal::portal_point(p, a, pos.1);
+    let n = Vec3::from(p.normal);
+    let d = if dir.0 < 0.5 {
+        -portal::sky_dir_sample(scene, light, 2.0 * dir.0, dir.1)
+    } else {
+        let l = cosine_hemisphere(2.0 * dir.0 - 1.0, dir.1);
+        let (t, b) = onb(n);
+        (t * l.x + b * l.y + n * l.z).normalize()
+    };
+    let ray = crate::geometry::Ray { origin: y, dir: d };
+    let cos = d.dot(n);
+    if !(cos > 0.0) {
+        return (ray, Vec3::ZERO);
+    }
+    let pdf = 0.5 * (portal::sky_dir_pdf(scene, light, -d) + cos * std::f32::consts::FRAC_1_PI);
+    if !(pdf > 0.0) || crate::bvh::occluded(scene, &crate::geometry::Ray { origin: y, dir: -d }, f32::MAX) {
+        return (ray, Vec3::ZERO);
+    }
+    (ray, crate::lights::sky_radiance(scene, light, -d) * (cos * p.total_area / pdf * scale))
+}
+
 /// A photon's starting ray and flux.
 pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, Vec3) {
     let u = |d: u32| rng_f32(key, d);
@@ -59,6 +87,9 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
         // Travel along d; start on a disk of radius R facing d, behind the scene.
         let c = Vec3::new(params.scene_sphere[0], params.scene_sphere[1], params.scene_sphere[2]);
         let r = params.scene_sphere[3];
+        if !scene.portals.is_empty() {
+            return emit_through_portals(scene, light, (u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1)), (u(dims::LIGHT_DIR), u(dims::LIGHT_DIR + 1)), scale);
+        }
         if light.prim != tags::NONE {
             // An environment map: the direction it arrives from by its own
             // distribution, flux L(ω)/pdf(ω) through the disk.

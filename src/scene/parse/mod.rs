@@ -6,7 +6,7 @@
 //! `materials`, `shapes` ([[shapes]] and their geometry keys), `mesh`
 //! (mesh shapes: files, inline triangles, subdivision, shading normals),
 //! `csg`, `objects` ([objects.NAME] and instances), `lights` ([[lights]]
-//! and [sky]). Geometry that is not TOML reading (smooth normals, the disk
+//! and [sky]), `portals` ([[portals]]). Geometry that is not TOML reading (smooth normals, the disk
 //! polygon, the unit cube) lives in `crate::geometry::mesh`.
 
 mod csg;
@@ -15,6 +15,7 @@ mod materials;
 mod media;
 mod mesh;
 mod objects;
+mod portals;
 mod render;
 mod shapes;
 mod textures;
@@ -43,7 +44,7 @@ const RADIANCE: f64 = 1e12;
 
 /// The keys each table accepts (also checked against docs/scene-format.md).
 pub mod keys {
-    pub const TOP: &[&str] = &["camera", "render", "media", "materials", "shapes", "objects", "lights", "sky", "photons"];
+    pub const TOP: &[&str] = &["camera", "render", "media", "materials", "shapes", "objects", "lights", "sky", "portals", "photons"];
     pub const LIGHT: &[&str] = &["type", "position", "look_at", "direction", "intensity", "irradiance", "angle", "blend"];
     pub const PHOTONS: &[&str] =
         &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather"];
@@ -71,6 +72,7 @@ pub mod keys {
     ];
     pub const SHAPE: &[&str] =
         &["type", "material", "emission", "two_sided", "transform", "flip_normals", "center", "radius", "normal", "segments", "vertices", "indices", "file", "smooth", "max_angle", "subdivision", "object", "uvs", "op", "a", "b"];
+    pub const PORTAL: &[&str] = &["vertices"];
     pub const SKY: &[&str] = &["radiance", "map", "mapping", "rotate", "scale"];
     pub const TRANSFORM: &[&str] = &["scale", "rotate", "translate", "matrix"];
     pub const ROTATE: &[&str] = &["axis", "angle"];
@@ -119,6 +121,7 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         None => None,
         Some(v) => Some(lights::parse_sky(v, path.parent().unwrap_or(Path::new(".")))?),
     };
+    let portals = portals::parse_portals(top.get("portals"), sky.is_some())?;
     let photons = render::parse_photons(top.get("photons"))?;
     let lights = match top.get("lights") {
         None => Vec::new(),
@@ -128,7 +131,7 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         }
     };
     let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
-    Ok(SceneDesc { path: path.to_path_buf(), camera, render, media, materials, material_textures, textures: textures.list, shapes, objects, sky, lights, photons })
+    Ok(SceneDesc { path: path.to_path_buf(), camera, render, media, materials, material_textures, textures: textures.list, shapes, objects, sky, portals, lights, photons })
 }
 
 /// Shared by the table readers: TOML numbers are f64, the scene is f32.
