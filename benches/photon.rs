@@ -73,7 +73,7 @@ fn main() {
     let params = pass_params(&scene, &s, 0);
     let pool = thread_pool(None).unwrap();
     let mut st = PassStats::default();
-    let (maps, rays) = build_maps(&scene, &params, &pool, &mut st);
+    let (maps, rays) = build_maps(&scene, &params, &[], &pool, &mut st);
     let queries: Vec<&Photon> = maps.global.items.iter().step_by(7).collect();
     let t = Instant::now();
     let _sum: f32 = pool.install(|| queries.par_iter().map(|p| irradiance_box(&maps.global, Vec3::from(p.pos), Vec3::from(p.normal), maps.radius).x).sum());

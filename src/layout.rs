@@ -380,10 +380,10 @@ pub struct PhotonParams {
     pub build_grid: u32,
     pub build_n: u32,
     pub emit_base: u32,
-    /// (Three words, not an array: this struct is a uniform buffer, where
-    /// an array's stride must be 16 bytes.)
-    pub _pad0: u32,
-    pub _pad1: u32,
+    /// 1: emission is guided by the importance CDF at `guide_base` in the
+    /// auxiliary words (`integrator::photon::guide`).
+    pub guided: u32,
+    pub guide_base: u32,
     pub _pad2: u32,
     /// The caustic, global and record grids (`GRID_CAUSTIC`, …).
     pub grids: [GridRange; 3],

@@ -85,6 +85,9 @@ pub mod photon_dims {
     /// `MEDIUM + 2k` (a range of its own, as for camera paths).
     pub const MEDIUM: u32 = 1 << 30;
     pub const PER_MEDIUM: u32 = 2;
+    /// Importance-driven emission: the mixture's choice and bin
+    /// (`integrator::photon::guide`), a dimension of its own.
+    pub const GUIDE: u32 = 1 << 29;
 }
 
 /// Dimension layout of one camera sample of the photon integrator.

@@ -217,8 +217,8 @@ struct PhotonParams {
     build_grid: u32,
     build_n: u32,
     emit_base: u32,
-    _pad0: u32,
-    _pad1: u32,
+    guided: u32,
+    guide_base: u32,
     _pad2: u32,
     grids: array<GridRange, 3>,
 }

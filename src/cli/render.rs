@@ -66,6 +66,10 @@ pub struct RenderArgs {
     /// `photons.gather_rays`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
     gather_rays: Option<u32>,
+    /// Importance-driven photon emission: photons steered towards what the
+    /// camera sees (overrides `photons.importance`; docs/photon-mapping.md).
+    #[arg(long, value_name = "on|off", value_parser = ["on", "off"])]
+    photon_importance: Option<String>,
     /// Render only shard I of N (sample indices I·spp/N .. (I+1)·spp/N, in
     /// whole blocks of 16) and write a part file for `liar-gpu merge`.
     /// `auto/N` takes I from $JOB_COMPLETION_INDEX (Kubernetes Indexed Job)
@@ -187,6 +191,9 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
     p.count = args.photons.unwrap_or(p.count);
     p.passes = args.passes.unwrap_or(p.passes);
     p.gather_rays = args.gather_rays.unwrap_or(p.gather_rays);
+    if let Some(on) = &args.photon_importance {
+        p.importance = on == "on";
+    }
     if p.passes as u64 * p.gather_rays as u64 > MAX_SPP as u64 {
         return Err(format!("error: --passes × --gather-rays = {} samples per pixel; at most {MAX_SPP}", p.passes as u64 * p.gather_rays as u64));
     }

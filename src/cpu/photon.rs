@@ -66,15 +66,53 @@ pub fn pass_params(scene: &SceneData, s: &PhotonSettings, pass: u32) -> PhotonPa
         caustic_radius,
         record_fraction: s.irradiance_fraction,
         final_gather: s.final_gather as u32,
+        guide_base: scene.guide_base(),
         ..Default::default()
+    }
+}
+
+/// Importance-driven emission across the passes (`guide`; host code both
+/// backends share): the camera's importance, and the counts learned so far.
+pub struct Guide {
+    importance: Option<crate::integrator::photon::guide::ImportanceMap>,
+    counts: Vec<u32>,
+}
+
+impl Guide {
+    /// The importance map when `settings.importance` (built here, on the
+    /// host, from pass 0's global radius), else nothing.
+    pub fn new(scene: &SceneData, settings: &PhotonSettings) -> Self {
+        use crate::integrator::photon::guide::{ImportanceMap, GUIDE_BINS};
+        let importance = (settings.importance && scene.frame.num_lights > 0).then(|| ImportanceMap::build(scene, pass_params(scene, settings, 0).radius, settings.final_gather));
+        Self { importance, counts: vec![0; GUIDE_BINS as usize] }
+    }
+
+    /// The CDF the next pass emits by (empty: uniform).
+    pub fn cdf(&self) -> Vec<f32> {
+        if self.importance.is_none() {
+            return Vec::new();
+        }
+        crate::integrator::photon::guide::guide_cdf(&self.counts)
+    }
+
+    /// Counts pass `pass`'s photons (emitted by `cdf`) in marked cells.
+    pub fn learn(&mut self, scene: &SceneData, pass: u32, cdf: &[f32], photons: &[&[Photon]]) {
+        if let Some(imp) = &self.importance {
+            crate::integrator::photon::guide::learn(&mut self.counts, scene.frame.seed, pass, cdf, imp, photons);
+        }
+    }
+
+    pub fn active(&self) -> bool {
+        self.importance.is_some()
     }
 }
 
 /// Photon paths per parallel job.
 const PATHS_PER_JOB: u32 = 4096;
 
-/// Traces pass `params.pass_index` and builds its grids.
-pub fn build_maps(scene: &SceneData, params: &PhotonParams, pool: &rayon::ThreadPool, st: &mut PassStats) -> (PhotonMaps, u64) {
+/// Traces pass `params.pass_index` (emission guided by `guide`, empty:
+/// uniform; `guide::guided_numbers`) and builds its grids.
+pub fn build_maps(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool: &rayon::ThreadPool, st: &mut PassStats) -> (PhotonMaps, u64) {
     let t = Instant::now();
     let jobs: Vec<u32> = (0..params.paths.div_ceil(PATHS_PER_JOB)).collect();
     let traced: Vec<(Vec<Photon>, Vec<Photon>, u64)> = pool.install(|| {
@@ -82,7 +120,7 @@ pub fn build_maps(scene: &SceneData, params: &PhotonParams, pool: &rayon::Thread
             .map(|&j| {
                 let (mut caustic, mut global, mut rays) = (Vec::new(), Vec::new(), 0u64);
                 for i in j * PATHS_PER_JOB..((j + 1) * PATHS_PER_JOB).min(params.paths) {
-                    rays += trace_photon(scene, params, i, &mut |map, p| match map {
+                    rays += trace_photon(scene, params, guide, i, &mut |map, p| match map {
                         PhotonMap::Caustic => caustic.push(p),
                         PhotonMap::Global => global.push(p),
                     }) as u64;
@@ -168,10 +206,13 @@ pub fn render_photon_cpu_with(
     let g = settings.gather_rays;
     let mut acc = Accum::new(scene.frame.width, scene.frame.height, 0, 0);
     let mut stats = PhotonStats::default();
+    let mut guide = Guide::new(scene, settings);
     for pass in 0..settings.passes {
         let mut st = PassStats::default();
         let params = pass_params(scene, settings, pass);
-        let (maps, photon_rays) = build_maps(scene, &params, &pool, &mut st);
+        let cdf = guide.cdf();
+        let (maps, photon_rays) = build_maps(scene, &params, &cdf, &pool, &mut st);
+        guide.learn(scene, pass, &cdf, &[&maps.caustic.items, &maps.global.items]);
         let t = Instant::now();
         let rays = render_tiles(scene, &mut acc, pass * g, g, &pool, progress, &|x, y, s| photon_sample(scene, &maps, x, y, s));
         st.gather_seconds = t.elapsed().as_secs_f64();

@@ -207,6 +207,7 @@ pub fn prelude() -> String {
             ("PDIM_ROULETTE", pd::ROULETTE),
             ("PDIM_MEDIUM", pd::MEDIUM),
             ("PDIM_PER_MEDIUM", pd::PER_MEDIUM),
+            ("PDIM_GUIDE", pd::GUIDE),
             ("GDIM_MARCH", g::MARCH),
             ("MAX_MARCH_STEPS", ph::MAX_MARCH_STEPS),
             ("GATHER_MARCH_STEPS", ph::GATHER_MARCH_STEPS),
@@ -252,6 +253,11 @@ pub fn prelude() -> String {
     s += &u("CSG_WORDS", crate::layout::CSG_WORDS);
     s += &u("MEDIUM_WORDS", crate::layout::MEDIUM_WORDS);
     s += &u("PORTAL_WORDS", crate::layout::PORTAL_WORDS);
+    s += &u("GUIDE_BINS", crate::integrator::photon::guide::GUIDE_BINS);
+    s += &format!("const GUIDE_BELOW_EDGE: f32 = {:e};\n", crate::integrator::photon::guide::BELOW_EDGE);
+    for (d, r) in crate::integrator::photon::guide::GUIDE_RES.iter().enumerate() {
+        s += &format!("const GUIDE_RES_{d}: u32 = {r}u;\n");
+    }
     {
         use crate::texture as tx;
         for (name, v) in [

@@ -90,6 +90,15 @@ impl<'a> GpuPhotonMapper<'a> {
         Ok(Self { ctx, scene, scene_bufs, pipes, bufs, band, host_film })
     }
 
+    /// Guides the emission of the pass of `params` by `cdf`
+    /// (`integrator::photon::guide`; empty: uniform shooting).
+    pub fn set_guide(&self, params: &mut PhotonParams, cdf: &[f32]) {
+        if !cdf.is_empty() {
+            self.ctx.queue.write_buffer(self.scene_bufs.aux(), params.guide_base as u64 * 4, bytemuck::cast_slice(cdf));
+        }
+        params.guided = !cdf.is_empty() as u32;
+    }
+
     /// Traces pass `params.pass_index` and builds its three grids; fills in
     /// the counts and grid ranges of `params` and the pass's stats.
     pub fn build_maps(&mut self, params: &mut PhotonParams, st: &mut PassStats) -> Result<u64, GpuError> {
@@ -266,10 +275,20 @@ pub fn render_photon_gpu_with(
     let mut stats = PhotonStats::default();
     let g = settings.gather_rays;
     let mut done = 0;
+    // Importance-driven emission: the host's guide, as on the CPU; its CDF
+    // goes into the auxiliary words before a guided pass, and the pass's
+    // photons come back to teach it.
+    let mut guide = crate::cpu::photon::Guide::new(scene, settings);
     for pass in 0..settings.passes {
         let mut st = PassStats::default();
         let mut params = pass_params(scene, settings, pass);
+        let cdf = guide.cdf();
+        mapper.set_guide(&mut params, &cdf);
         stats.rays += mapper.build_maps(&mut params, &mut st)?;
+        if guide.active() {
+            let maps = mapper.read_maps(&params)?;
+            guide.learn(scene, pass, &cdf, &[&maps.caustic.items, &maps.global.items]);
+        }
         let t = Instant::now();
         mapper.gather(pass * g, g, progress)?;
         st.gather_seconds = t.elapsed().as_secs_f64();

@@ -29,6 +29,7 @@ mod shaders;
 mod shading_normals;
 mod photon;
 mod portals;
+mod photon_importance;
 mod png_output;
 mod references;
 mod specular;

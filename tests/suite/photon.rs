@@ -26,7 +26,7 @@ fn settings(count: u32, passes: u32, gather_rays: u32) -> PhotonSettings {
 
 fn cpu_maps(scene: &SceneData, s: &PhotonSettings, pass: u32) -> PhotonMaps {
     let pool = thread_pool(Some(2)).unwrap();
-    build_maps(scene, &pass_params(scene, s, pass), &pool, &mut PassStats::default()).0
+    build_maps(scene, &pass_params(scene, s, pass), &[], &pool, &mut PassStats::default()).0
 }
 
 /// Query points: photon positions (dense regions) and uniform points in the box.

@@ -133,7 +133,7 @@ fn gpu_portal_photons_and_images_match_the_cpu() {
     let scene = room(16, 4, true, None);
     let s = photons(20_000, 1, 4);
     let pool = liar_gpu::cpu::thread_pool(Some(2)).unwrap();
-    let cpu = build_maps(&scene, &pass_params(&scene, &s, 0), &pool, &mut PassStats::default()).0;
+    let cpu = build_maps(&scene, &pass_params(&scene, &s, 0), &[], &pool, &mut PassStats::default()).0;
     let mut m = GpuPhotonMapper::new(ctx, &scene, &s).unwrap();
     let mut params = pass_params(&scene, &s, 0);
     m.build_maps(&mut params, &mut PassStats::default()).unwrap();

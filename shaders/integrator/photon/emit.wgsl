@@ -58,8 +58,80 @@ fn emit_through_portals(light: Light, pos: vec2<f32>, dir: vec2<f32>, scale: f32
 }
 #endif
 
+struct EmissionNumbers {
+    // Light choice, point (2), direction (2).
+    sel: f32,
+    pos: vec2<f32>,
+    dir: vec2<f32>,
+    // 1 / p(u): the flux's factor.
+    weight: f32,
+}
+
+fn guide_res(d: u32) -> u32 {
+    switch (d) {
+        case 0u: { return GUIDE_RES_0; }
+        case 1u: { return GUIDE_RES_1; }
+        case 2u: { return GUIDE_RES_2; }
+        case 3u: { return GUIDE_RES_3; }
+        default: { return GUIDE_RES_4; }
+    }
+}
+
+fn guide_cdf_at(b: u32) -> f32 {
+    return aux_at(params.guide_base + b);
+}
+
+// The emission numbers of a photon path, guided where the pass is: twin of
+// guided_numbers in src/integrator/photon/guide.rs.
+fn guided_numbers(key: u32) -> EmissionNumbers {
+    var u = array<f32, 5>(rng_f32(key, PDIM_LIGHT_SELECT), rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u), rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+    var weight = 1.0;
+    if (params.guided != 0u) {
+        let g = rng_f32(key, PDIM_GUIDE);
+        if (g >= 0.5) {
+            let x = 2.0 * g - 1.0;
+            var lo = 0u;
+            var hi = GUIDE_BINS - 1u;
+            while (lo < hi) {
+                let mid = (lo + hi) / 2u;
+                if (x < guide_cdf_at(mid)) {
+                    hi = mid;
+                } else {
+                    lo = mid + 1u;
+                }
+            }
+            var b = lo;
+            for (var k = 0u; k < 5u; k++) {
+                let d = 4u - k;
+                let r = guide_res(d);
+                u[d] = min((f32(b % r) + u[d]) / f32(r), f32(b % r + 1u) / f32(r) - GUIDE_BELOW_EDGE);
+                b /= r;
+            }
+        }
+        var bin = 0u;
+        for (var d = 0u; d < 5u; d++) {
+            let r = guide_res(d);
+            bin = bin * r + min(u32(u[d] * f32(r)), r - 1u);
+        }
+        var below = 0.0;
+        if (bin > 0u) {
+            below = guide_cdf_at(bin - 1u);
+        }
+        let density = (guide_cdf_at(bin) - below) * f32(GUIDE_BINS);
+        weight = 1.0 / (0.5 + 0.5 * density);
+    }
+    return EmissionNumbers(u[0], vec2<f32>(u[1], u[2]), vec2<f32>(u[3], u[4]), weight);
+}
+
 fn emit_photon(key: u32) -> Emitted {
-    let light = light_at(select_light(rng_f32(key, PDIM_LIGHT_SELECT)));
+    let nums = guided_numbers(key);
+    var e = emit_with(nums);
+    e.power *= nums.weight;
+    return e;
+}
+
+fn emit_with(nums: EmissionNumbers) -> Emitted {
+    let light = light_at(select_light(nums.sel));
     let le = light.emission;
     let scale = 1.0 / (light.select_pdf * f32(params.paths));
 #ifdef HAS_SKY
@@ -67,13 +139,13 @@ fn emit_photon(key: u32) -> Emitted {
         let c = params.scene_sphere.xyz;
         let r = params.scene_sphere.w;
 #ifdef HAS_PORTALS
-        return emit_through_portals(light, vec2<f32>(rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u)), vec2<f32>(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u)), scale);
+        return emit_through_portals(light, vec2<f32>(nums.pos.x, nums.pos.y), vec2<f32>(nums.dir.x, nums.dir.y), scale);
 #else
 #ifdef HAS_ENVMAP
         if (light.prim != NONE) {
-            let es = env_sample(light.prim, rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+            let es = env_sample(light.prim, nums.dir.x, nums.dir.y);
             let d = -es.dir;
-            let o = disk_origin(c, r, d, rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
+            let o = disk_origin(c, r, d, nums.pos.x, nums.pos.y);
             var flux = vec3<f32>(0.0);
             if (es.pdf > 0.0) {
                 flux = env_eval(light.prim, es.dir) * (PI * r * r / es.pdf * scale);
@@ -81,23 +153,23 @@ fn emit_photon(key: u32) -> Emitted {
             return Emitted(Ray(o, d), flux);
         }
 #endif
-        let d = -uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
-        let o = disk_origin(c, r, d, rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
+        let d = -uniform_sphere(nums.dir.x, nums.dir.y);
+        let o = disk_origin(c, r, d, nums.pos.x, nums.pos.y);
         return Emitted(Ray(o, d), le * (PI * r * r * 4.0 * PI * scale));
 #endif
     }
 #endif
 #ifdef HAS_PUNCTUAL_LIGHTS
     if (light.kind == LIGHT_POINT) {
-        let d = uniform_sphere(rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+        let d = uniform_sphere(nums.dir.x, nums.dir.y);
         return Emitted(Ray(light.position, d), le * (4.0 * PI * scale));
     }
     if (light.kind == LIGHT_SPOT) {
         let axis = light.direction;
         let one_minus = 1.0 - light.cos_outer;
-        let cos_t = 1.0 - rng_f32(key, PDIM_LIGHT_DIR) * one_minus;
+        let cos_t = 1.0 - nums.dir.x * one_minus;
         let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
-        let phi = 2.0 * PI * rng_f32(key, PDIM_LIGHT_DIR + 1u);
+        let phi = 2.0 * PI * nums.dir.y;
         let sb = onb(axis);
         let d = normalize(sb.t * (sin_t * cos(phi)) + sb.b * (sin_t * sin(phi)) + axis * cos_t);
         return Emitted(Ray(light.position, d), le * (spot_falloff(light, cos_t) * 2.0 * PI * one_minus * scale));
@@ -106,14 +178,14 @@ fn emit_photon(key: u32) -> Emitted {
         let d = light.direction;
         let c = params.scene_sphere.xyz;
         let r = params.scene_sphere.w;
-        let o = disk_origin(c, r, d, rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u));
+        let o = disk_origin(c, r, d, nums.pos.x, nums.pos.y);
         return Emitted(Ray(o, d), le * (PI * r * r * scale));
     }
 #endif
     var p: vec3<f32>;
     var n: vec3<f32>;
-    let u0 = rng_f32(key, PDIM_LIGHT_POS);
-    let u1 = rng_f32(key, PDIM_LIGHT_POS + 1u);
+    let u0 = nums.pos.x;
+    let u1 = nums.pos.y;
     var bary = vec2<f32>(0.0);
     if (light.kind == LIGHT_TRIANGLE) {
         let tri = triangle_at(light.prim);
@@ -134,7 +206,7 @@ fn emit_photon(key: u32) -> Emitted {
         n = surf.n;
 #endif
     }
-    var ud = rng_f32(key, PDIM_LIGHT_DIR);
+    var ud = nums.dir.x;
     var sides = 1.0;
     if (light_two_sided(light)) {
         sides = 2.0;
@@ -145,7 +217,7 @@ fn emit_photon(key: u32) -> Emitted {
             n = -n;
         }
     }
-    let l = cosine_hemisphere(min(ud, 1.0), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+    let l = cosine_hemisphere(min(ud, 1.0), nums.dir.y);
     let basis = onb(n);
     let d = normalize(basis.t * l.x + basis.b * l.y + n * l.z);
 #ifdef HAS_TEXTURES

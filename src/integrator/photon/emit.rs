@@ -77,8 +77,18 @@ pub fn emit_through_portals(scene: &SceneData, light: &Light, pos: (f32, f32), d
 }
 
 /// A photon's starting ray and flux.
-pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, Vec3) {
-    let u = |d: u32| rng_f32(key, d);
+/// `guide`: the pass's importance CDF (`guide::guided_numbers`; empty:
+/// uniform shooting).
+pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32, guide: &[f32]) -> (Ray, Vec3) {
+    let (nums, weight) = super::guide::guided_numbers(key, guide);
+    let (ray, flux) = emit_with(scene, params, &nums);
+    (ray, flux * weight)
+}
+
+/// A photon's starting ray and flux from its emission numbers (light,
+/// point (2), direction (2)).
+fn emit_with(scene: &SceneData, params: &PhotonParams, nums: &[f32; 5]) -> (Ray, Vec3) {
+    let u = |d: u32| nums[d as usize];
     let li = select_light(&scene.light_cdf, u(dims::LIGHT_SELECT));
     let light = &scene.lights[li as usize];
     let le = Vec3::from(light.emission);
@@ -162,11 +172,12 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32) -> (Ray, 
     (spawn_ray(p, n, d, scene.frame.cam_pos[3]), le * (PI * light.area * sides * scale))
 }
 
-/// Traces photon path `index` of the pass and hands every stored photon to
-/// `store`, in bounce order.
-pub fn trace_photon(scene: &SceneData, params: &PhotonParams, index: u32, store: &mut impl FnMut(PhotonMap, Photon)) -> u32 {
+/// Traces photon path `index` of the pass (emission guided by `guide`,
+/// empty: uniform) and hands every stored photon to `store`, in bounce
+/// order.
+pub fn trace_photon(scene: &SceneData, params: &PhotonParams, guide: &[f32], index: u32, store: &mut impl FnMut(PhotonMap, Photon)) -> u32 {
     let key = photon_key(scene.frame.seed, params.pass_index, index);
-    let (mut ray, mut beta) = emit_photon(scene, params, key);
+    let (mut ray, mut beta) = emit_photon(scene, params, key, guide);
     let mut all_specular = true;
     let mut rays = 0;
     // Lights sit in the camera's medium (scenes with media).

@@ -20,6 +20,7 @@ pub mod emit;
 pub mod estimate;
 pub mod gather;
 pub mod grid;
+pub mod guide;
 
 /// Photon bounces (surface interactions) traced per path at most.
 pub const MAX_PHOTON_BOUNCES: u32 = 16;
@@ -62,11 +63,13 @@ pub struct PhotonSettings {
     pub passes: u32,
     pub alpha: f32,
     pub final_gather: bool,
+    /// Importance-driven emission (`guide`).
+    pub importance: bool,
 }
 
 impl Default for PhotonSettings {
     fn default() -> Self {
-        Self { count: 200_000, caustic_quality: 4.0, radius: None, gather_rays: 64, irradiance_fraction: 0.25, passes: 4, alpha: 0.7, final_gather: true }
+        Self { count: 200_000, caustic_quality: 4.0, radius: None, gather_rays: 64, irradiance_fraction: 0.25, passes: 4, alpha: 0.7, final_gather: true, importance: true }
     }
 }
 

@@ -112,6 +112,7 @@ pub(super) fn parse_photons(v: Option<&Value>) -> Result<crate::integrator::phot
         passes: t.integer("passes", Some(d.passes as i64), 1, 65536)? as u32,
         alpha: t.number("alpha", Some(d.alpha as f64), 1e-3, 1.0)? as f32,
         final_gather: t.boolean("final_gather", d.final_gather)?,
+        importance: t.boolean("importance", d.importance)?,
     };
     if s.passes as u64 * s.gather_rays as u64 > MAX_SPP as u64 {
         let span = t.get("passes").or(t.get("gather_rays")).unwrap().span();

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Photon importance and portals, A/B on the CPU: each scene photon-mapped at
+# its defaults with importance off and on (and, for window_room, without
+# its portal), path-traced for about the same seconds, all against a long
+# path-traced reference (1024 spp, another seed). Prints relMSE and seconds.
+# Usage: scripts/importance_ab.sh [scene ...]   (from the repository root)
+set -euo pipefail
+bin=target/release/liar-gpu
+out=${OUT:-/tmp/importance_ab}
+mkdir -p "$out"
+for name in "${@:-window_room sunrise_glass cornell_glass}"; do
+  for scene in $name; do
+    s=scenes/$scene.toml
+    ref=$out/${scene}_ref.exr
+    [ -f "$ref" ] || $bin render "$s" --backend cpu --spp 1024 --seed 99 -o "$ref" > /dev/null
+    row() {
+      local label=$1; shift
+      local secs
+      secs=$( { /usr/bin/time -f %e $bin render "$@" --backend cpu -o "$out/x.exr" > /dev/null; } 2>&1 | tail -1)
+      local err
+      err=$($bin compare "$ref" "$out/x.exr" 2>&1 | sed -n 's/relMSE of A against B: //p' || true)
+      printf '%-14s %-34s %8s s  relMSE %s\n' "$scene" "$label" "$secs" "$err"
+    }
+    row "photon, uniform" "$s" --integrator photon --photon-importance off
+    row "photon, importance" "$s" --integrator photon --photon-importance on
+    if grep -q '^\[\[portals\]\]' "$s"; then
+      sed '/^\[\[portals\]\]/,+1d' "$s" > "$out/${scene}_noportal.toml"
+      cp -r scenes/maps "$out/" 2>/dev/null || true
+      row "photon, importance, no portal" "$out/${scene}_noportal.toml" --integrator photon --photon-importance on
+      row "path 64 spp, no portal" "$out/${scene}_noportal.toml" --integrator path --spp 64
+    fi
+    row "path 64 spp" "$s" --integrator path --spp 64
+  done
+done
