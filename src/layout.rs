@@ -380,11 +380,14 @@ pub struct PhotonParams {
     pub build_grid: u32,
     pub build_n: u32,
     pub emit_base: u32,
-    /// 1: emission is guided by the importance CDF at `guide_base` in the
-    /// auxiliary words (`integrator::photon::guide`).
+    /// 1: emission is guided by the importance CDF, which the GPU holds in
+    /// the grid-build scratch (`scratch_bucket`, free until the grids are
+    /// built; `integrator::photon::guide`).
     pub guided: u32,
-    pub guide_base: u32,
-    pub _pad2: u32,
+    pub _pad1: u32,
+    /// Adaptive caustic radius: about this many photons (0: the map's
+    /// radius; `estimate::caustic_radius`).
+    pub caustic_k: u32,
     /// The caustic, global and record grids (`GRID_CAUSTIC`, …).
     pub grids: [GridRange; 3],
 }

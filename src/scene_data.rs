@@ -94,10 +94,9 @@ impl SceneData {
     /// texture coordinates (at `frame.uv_base`) and the CSG solids (at
     /// `frame.csg_base`), the media (at `frame.media_base`), the textures
     /// (at `frame.texture_base`), the shader spaces (at `frame.space_base`)
-    /// and the portals (at `frame.portal_base`), then room for the photon
-    /// guide's CDF (at [`SceneData::guide_base`]).
+    /// and the portals (at `frame.portal_base`).
     pub fn aux_words(&self) -> Vec<f32> {
-        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals), &vec![0.0; crate::integrator::photon::guide::GUIDE_BINS as usize]].concat()
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
     }
 
     /// The scene walks a two-level BVH2 (instances or CSG solids): the BVH4
@@ -117,11 +116,6 @@ impl SceneData {
     pub fn without_bvh8(mut self) -> Self {
         self.bvh8 = None;
         self
-    }
-
-    /// Where the photon guide's CDF lives in the auxiliary words.
-    pub fn guide_base(&self) -> u32 {
-        self.frame.portal_base + self.portals.len() as u32 * crate::layout::PORTAL_WORDS
     }
 
     pub fn num_prims(&self) -> usize {

@@ -218,7 +218,7 @@ struct PhotonParams {
     build_n: u32,
     emit_base: u32,
     guided: u32,
-    guide_base: u32,
-    _pad2: u32,
+    _pad1: u32,
+    caustic_k: u32,
     grids: array<GridRange, 3>,
 }

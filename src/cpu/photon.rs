@@ -66,7 +66,7 @@ pub fn pass_params(scene: &SceneData, s: &PhotonSettings, pass: u32) -> PhotonPa
         caustic_radius,
         record_fraction: s.irradiance_fraction,
         final_gather: s.final_gather as u32,
-        guide_base: scene.guide_base(),
+        caustic_k: s.caustic_neighbours,
         ..Default::default()
     }
 }
@@ -162,7 +162,7 @@ pub fn build_maps(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool:
     st.bytes = grid_bytes(&caustic) + grid_bytes(&global) + grid_bytes(&records);
     st.radius = params.radius;
     st.caustic_radius = params.caustic_radius;
-    let maps = PhotonMaps { caustic, global, records, radius: params.radius, caustic_radius: params.caustic_radius, final_gather: params.final_gather != 0 };
+    let maps = PhotonMaps { caustic, global, records, radius: params.radius, caustic_radius: params.caustic_radius, final_gather: params.final_gather != 0, caustic_neighbours: params.caustic_k };
     (maps, rays)
 }
 

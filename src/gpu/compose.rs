@@ -233,6 +233,8 @@ pub fn prelude() -> String {
         }
         s += &format!("const CORNER_FACTOR: f32 = {:?};\n", ph::CORNER_FACTOR);
         s += &format!("const NORMAL_COS: f32 = {:?};\n", ph::NORMAL_COS);
+        s += &format!("const CAUSTIC_PLANE: f32 = {:?};\n", ph::estimate::CAUSTIC_PLANE);
+        s += &format!("const CAUSTIC_MIN_RADIUS: f32 = {:?};\n", ph::estimate::CAUSTIC_MIN_RADIUS);
         s += &format!("const MARCH_OPTICAL_DEPTH: f32 = {:?};\n", ph::MARCH_OPTICAL_DEPTH);
     }
     s += &u("BVH_STACK_SIZE", crate::bvh::STACK_SIZE as u32);

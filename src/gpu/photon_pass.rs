@@ -92,11 +92,15 @@ impl<'a> GpuPhotonMapper<'a> {
 
     /// Guides the emission of the pass of `params` by `cdf`
     /// (`integrator::photon::guide`; empty: uniform shooting).
-    pub fn set_guide(&self, params: &mut PhotonParams, cdf: &[f32]) {
+    /// It goes into the grid-build scratch (`scratch_bucket`), which the
+    /// emission kernel reads and the grid build overwrites afterwards.
+    pub fn set_guide(&mut self, params: &mut PhotonParams, cdf: &[f32]) -> Result<(), GpuError> {
         if !cdf.is_empty() {
-            self.ctx.queue.write_buffer(self.scene_bufs.aux(), params.guide_base as u64 * 4, bytemuck::cast_slice(cdf));
+            self.bufs.ensure(self.ctx, &self.scene_bufs, &[(pb::SCRATCH_BUCKET, cdf.len() as u64 * 4)])?;
+            self.ctx.queue.write_buffer(&self.bufs.buffers[pb::SCRATCH_BUCKET], 0, bytemuck::cast_slice(cdf));
         }
         params.guided = !cdf.is_empty() as u32;
+        Ok(())
     }
 
     /// Traces pass `params.pass_index` and builds its three grids; fills in
@@ -201,6 +205,7 @@ impl<'a> GpuPhotonMapper<'a> {
             radius: params.radius,
             caustic_radius: params.caustic_radius,
             final_gather: params.final_gather != 0,
+            caustic_neighbours: params.caustic_k,
         })
     }
 
@@ -283,7 +288,7 @@ pub fn render_photon_gpu_with(
         let mut st = PassStats::default();
         let mut params = pass_params(scene, settings, pass);
         let cdf = guide.cdf();
-        mapper.set_guide(&mut params, &cdf);
+        mapper.set_guide(&mut params, &cdf)?;
         stats.rays += mapper.build_maps(&mut params, &mut st)?;
         if guide.active() {
             let maps = mapper.read_maps(&params)?;

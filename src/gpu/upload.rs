@@ -35,12 +35,6 @@ pub struct SceneBuffers {
     pub features: Features,
 }
 
-impl SceneBuffers {
-    /// The auxiliary words' buffer (binding 5).
-    pub fn aux(&self) -> &wgpu::Buffer {
-        &self.storage.iter().find(|(b, _)| *b == 5).expect("binding 5").1
-    }
-}
 
 /// A scene of at most [`HOT_NODES`] CWBVH nodes, [`HOT_TRIS`] triangles
 /// and [`HOT_REFS`] primitive references is also uploaded as one uniform
@@ -160,9 +154,7 @@ fn storage_buffer<T: Pod + Default>(ctx: &GpuContext, label: &'static str, data:
     Ok(ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
         contents: bytes,
-        // (COPY_DST: the photon passes rewrite the guide's CDF in the
-        // auxiliary words.)
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        usage: wgpu::BufferUsages::STORAGE,
     }))
 }
 

@@ -105,7 +105,7 @@ fn a_guided_pass_stores_the_same_photons_on_the_gpu() {
     let cpu = guided_pass_cpu(&scene, &s, &cdf);
     let mut m = GpuPhotonMapper::new(ctx, &scene, &s).unwrap();
     let mut params = pass_params(&scene, &s, 1);
-    m.set_guide(&mut params, &cdf);
+    m.set_guide(&mut params, &cdf).unwrap();
     m.build_maps(&mut params, &mut PassStats::default()).unwrap();
     let gpu_maps = m.read_maps(&params).unwrap();
     for (name, c, g) in [("caustic", &cpu.caustic, &gpu_maps.caustic), ("global", &cpu.global, &gpu_maps.global)] {

@@ -77,8 +77,9 @@ fn guide_res(d: u32) -> u32 {
     }
 }
 
+// The guide's CDF lives in the grid-build scratch during emission.
 fn guide_cdf_at(b: u32) -> f32 {
-    return aux_at(params.guide_base + b);
+    return bitcast<f32>(scratch_bucket[b]);
 }
 
 // The emission numbers of a photon path, guided where the pass is: twin of

@@ -29,6 +29,12 @@ fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) ->
     return sum * (select(1.0, 3.0, cone) / (PI * r * r));
 }
 
+// A photon counts at x (normal n) for radius r: normals agree and, for
+// adaptive caustic lookups (plane), it lies near the tangent plane.
+fn photon_counts(p: Photon, x: vec3<f32>, n: vec3<f32>, r: f32, plane: bool) -> bool {
+    return dot(n, p.normal) >= NORMAL_COS && (!plane || abs(dot(p.pos - x, n)) <= CAUSTIC_PLANE * r);
+}
+
 fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     return irradiance_kernel(gi, x, n, r, false);
 }
@@ -45,6 +51,63 @@ fn irradiance_both(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
 #ifdef HAS_CAUSTICS
 fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     return irradiance_kernel(gi, x, n, r, true);
+}
+
+// The caustic lookup radius at x: rc, or with k > 0 rc*sqrt(k/n) for the n
+// counting photons within rc, in [rc/8, rc] (twin of estimate.rs).
+fn caustic_radius(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> f32 {
+    if (k == 0u) {
+        return rc;
+    }
+    let g = params.grids[GRID_CAUSTIC];
+    let cells = grid_cells(g, x, rc);
+    let r2 = rc * rc;
+    var count = 0u;
+    for (var c = 0u; c < 8u; c++) {
+        let b = cell_bucket_at(g, cells, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
+        for (var i = range.x; i < range.y; i++) {
+            let p = photon(grid_items[g.item_off + i]);
+            let d = p.pos - x;
+            if (dot(d, d) < r2 && photon_counts(p, x, n, rc, true)) {
+                count += 1u;
+            }
+        }
+    }
+    if (count <= k) {
+        return rc;
+    }
+    return max(rc * sqrt(f32(k) / f32(count)), rc * CAUSTIC_MIN_RADIUS);
+}
+
+fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> {
+    if (k == 0u) {
+        return irradiance_cone(GRID_CAUSTIC, x, n, rc);
+    }
+    let r = caustic_radius(x, n, rc, k);
+    let g = params.grids[GRID_CAUSTIC];
+    let cells = grid_cells(g, x, r);
+    let r2 = r * r;
+    var sum = vec3<f32>(0.0);
+    for (var c = 0u; c < 8u; c++) {
+        let b = cell_bucket_at(g, cells, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
+        for (var i = range.x; i < range.y; i++) {
+            let p = photon(grid_items[g.item_off + i]);
+            let d = p.pos - x;
+            let d2 = dot(d, d);
+            if (d2 < r2 && photon_counts(p, x, n, r, true)) {
+                sum += p.power * (1.0 - sqrt(d2) / r);
+            }
+        }
+    }
+    return sum * (3.0 / (PI * r * r));
 }
 #endif
 

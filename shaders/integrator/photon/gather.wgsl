@@ -235,7 +235,7 @@ fn lambert_estimate(s: SurfaceHit, m: Material) -> bool {
 
 // Reflected radiance towards wo from grid gi's photons at s.p: the sum of
 // f(wo, photon direction) * power * kernel / (pi r^2), box or cone filter.
-fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32, cone: bool) -> vec3<f32> {
+fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32, cone: bool, plane: bool) -> vec3<f32> {
     let g = params.grids[gi];
     let cells = grid_cells(g, s.p, r);
     let r2 = r * r;
@@ -250,7 +250,7 @@ fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Mater
             let p = photon(grid_items[g.item_off + k]);
             let d = p.pos - s.p;
             let d2 = dot(d, d);
-            if (d2 < r2 && dot(n, p.normal) >= NORMAL_COS) {
+            if (d2 < r2 && photon_counts(p, s.p, n, r, plane)) {
                 let wp = oct_decode(p.dir);
                 // Flux per geometric area: eval(ns) / |ng . wp|.
                 let cp = dot(n, wp);
@@ -267,19 +267,21 @@ fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Mater
 // Both maps, box kernel, BSDF-weighted.
 fn radiance_both(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32) -> vec3<f32> {
 #ifdef HAS_CAUSTICS
-    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false) + radiance_kernel(GRID_CAUSTIC, s, n, wo, m, r, false);
+    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false, false) + radiance_kernel(GRID_CAUSTIC, s, n, wo, m, r, false, false);
 #else
-    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false);
+    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false, false);
 #endif
 }
 
 #ifdef HAS_CAUSTICS
 // The caustic term at a gather vertex: cone filter of the caustic radius.
 fn caustics(v: Vertex, m: Material) -> vec3<f32> {
+    let k = params.caustic_k;
     if (lambert_estimate(v.s, m)) {
-        return m.albedo.xyz * FRAC_1_PI * irradiance_cone(GRID_CAUSTIC, v.s.p, v.n, params.caustic_radius);
+        return m.albedo.xyz * FRAC_1_PI * caustic_irradiance(v.s.p, v.n, params.caustic_radius, k);
     }
-    return radiance_kernel(GRID_CAUSTIC, v.s, v.n, v.wo, m, params.caustic_radius, true);
+    let r = caustic_radius(v.s.p, v.n, params.caustic_radius, k);
+    return radiance_kernel(GRID_CAUSTIC, v.s, v.n, v.wo, m, r, true, k > 0u);
 }
 #endif
 

@@ -5,6 +5,10 @@
 //! - Caustic map at the camera vertex: Jensen's cone filter (k = 1),
 //!   E = Σ Φ (1 − d/r) / ((1 − 2/3) π r²), sharper edges, no extra bias in
 //!   flat regions.
+//! - Caustics with `[photons] caustic_neighbours` = k > 0: the cone
+//!   filter's radius adapts to the density, rc·√(k/n) for the n photons
+//!   within the map's radius rc (in [rc/8, rc]), and photons farther than
+//!   r/8 from the query's tangent plane do not count.
 //! - Only photons whose stored normal agrees with the query's
 //!   (n·nₚ ≥ `NORMAL_COS`) count: no light leaks through thin walls or
 //!   round corners from the other side.
@@ -40,6 +44,55 @@ pub fn irradiance_box(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
 /// Irradiance from `grid` at `x`, cone filter of radius `r` (k = 1).
 pub fn irradiance_cone(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
     irradiance_kernel(grid, x, n, r, true)
+}
+
+/// An adaptive caustic lookup counts a photon only within this fraction of
+/// its radius of the query's tangent plane (a caustic on a floor does not
+/// bleed onto a step or a box standing on it).
+pub const CAUSTIC_PLANE: f32 = 0.125;
+/// An adaptive caustic radius is at least this fraction of the map's.
+pub const CAUSTIC_MIN_RADIUS: f32 = 0.125;
+
+/// A photon counts at `x` (normal `n`) for radius `r`: normals
+/// agree, and (adaptive lookups, `plane`) it lies near the tangent plane.
+#[inline]
+pub fn photon_counts(p: &Photon, x: Vec3, n: Vec3, r: f32, plane: bool) -> bool {
+    n.dot(Vec3::from(p.normal)) >= NORMAL_COS && (!plane || (Vec3::from(p.pos) - x).dot(n).abs() <= CAUSTIC_PLANE * r)
+}
+
+/// The caustic lookup radius at `x`: the map's `rc`, or with `k` > 0 the
+/// radius that holds about `k` photons by the density within `rc`:
+/// rc·√(k/n) for the n counting photons within rc, in [rc/8, rc].
+pub fn caustic_radius(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> f32 {
+    if k == 0 {
+        return rc;
+    }
+    let mut count = 0u32;
+    grid.for_each_near(x, rc, |p, _| {
+        if photon_counts(p, x, n, rc, true) {
+            count += 1;
+        }
+    });
+    if count <= k {
+        return rc;
+    }
+    (rc * (k as f32 / count as f32).sqrt()).max(rc * CAUSTIC_MIN_RADIUS)
+}
+
+/// Caustic irradiance at `x`: the cone filter at the map's radius (`k` =
+/// 0), or at the adaptive radius with the plane test.
+pub fn caustic_irradiance(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> Vec3 {
+    if k == 0 {
+        return irradiance_cone(grid, x, n, rc);
+    }
+    let r = caustic_radius(grid, x, n, rc, k);
+    let mut sum = Vec3::ZERO;
+    grid.for_each_near(x, r, |p, d2| {
+        if photon_counts(p, x, n, r, true) {
+            sum += Vec3::from(p.power) * (1.0 - d2.sqrt() / r);
+        }
+    });
+    sum * (3.0 / (PI * r * r))
 }
 
 /// Whether global photon `id` of pass `pass` carries a record.

@@ -27,7 +27,7 @@
 use glam::Vec3;
 use std::f32::consts::FRAC_1_PI;
 
-use super::estimate::{cached_irradiance, irradiance_box, irradiance_cone};
+use super::estimate::{cached_irradiance, irradiance_box};
 use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample, bsdf_transmits};
@@ -54,6 +54,8 @@ pub struct PhotonMaps {
     pub radius: f32,
     pub caustic_radius: f32,
     pub final_gather: bool,
+    /// Adaptive caustic radius (`estimate::caustic_radius`); 0: fixed.
+    pub caustic_neighbours: u32,
 }
 
 /// Direct light at a non-delta vertex by light sampling alone.
@@ -225,12 +227,13 @@ pub fn in_scattered(scene: &SceneData, maps: &PhotonMaps, r: &Ray, len: f32, med
 }
 
 /// Reflected radiance towards `wo` from `grid`'s photons at `x`: Σ f(wo, ωp)
-/// Φp · kernel / (π r²), box kernel or Jensen's cone filter (k = 1).
+/// Φp · kernel / (π r²), box kernel or Jensen's cone filter (k = 1);
+/// `plane`: only photons near the tangent plane (adaptive caustics).
 #[allow(clippy::too_many_arguments)]
-pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, r: f32, cone: bool) -> Vec3 {
+pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, r: f32, cone: bool, plane: bool) -> Vec3 {
     let mut sum = Vec3::ZERO;
     grid.for_each_near(s.p, r, |p, d2| {
-        if n.dot(Vec3::from(p.normal)) < super::NORMAL_COS {
+        if !super::estimate::photon_counts(p, s.p, n, r, plane) {
             return;
         }
         let wp = crate::sampling::oct_decode(p.dir);
@@ -254,10 +257,12 @@ fn lambert_estimate(s: &SurfaceHit, m: &Material) -> bool {
 
 /// The caustic term at a gather vertex (cone filter, radius `rc`).
 fn caustics(maps: &PhotonMaps, v: &Vertex, m: &Material) -> Vec3 {
+    let k = maps.caustic_neighbours;
     if lambert_estimate(&v.s, m) {
-        albedo(m) * FRAC_1_PI * irradiance_cone(&maps.caustic, v.s.p, v.n, maps.caustic_radius)
+        albedo(m) * FRAC_1_PI * super::estimate::caustic_irradiance(&maps.caustic, v.s.p, v.n, maps.caustic_radius, k)
     } else {
-        radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, true)
+        let r = super::estimate::caustic_radius(&maps.caustic, v.s.p, v.n, maps.caustic_radius, k);
+        radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, r, true, k > 0)
     }
 }
 
@@ -276,7 +281,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     let m = &material_at_hit(scene, &v.s);
     if !maps.final_gather {
         if !lambert_estimate(&v.s, m) {
-            let lr = radiance_kernel(&maps.global, &v.s, v.n, v.wo, m, r, false) + radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, r, false);
+            let lr = radiance_kernel(&maps.global, &v.s, v.n, v.wo, m, r, false, false) + radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, r, false, false);
             return (l + beta * lr, rays);
         }
         let e = irradiance_box(&maps.global, v.s.p, v.n, r) + irradiance_box(&maps.caustic, v.s.p, v.n, r);
@@ -308,7 +313,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
             let e = cached_irradiance(&maps.records, &maps.global, &maps.caustic, y.s.p, y.n, r);
             l += beta * albedo(my) * FRAC_1_PI * e;
         } else {
-            l += beta * (radiance_kernel(&maps.global, &y.s, y.n, y.wo, my, r, false) + radiance_kernel(&maps.caustic, &y.s, y.n, y.wo, my, r, false));
+            l += beta * (radiance_kernel(&maps.global, &y.s, y.n, y.wo, my, r, false, false) + radiance_kernel(&maps.caustic, &y.s, y.n, y.wo, my, r, false, false));
         }
         break;
     }

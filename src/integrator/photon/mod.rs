@@ -65,13 +65,19 @@ pub struct PhotonSettings {
     pub final_gather: bool,
     /// Importance-driven emission (`guide`).
     pub importance: bool,
+    /// Adaptive caustic radius: about this many photons per lookup
+    /// (`estimate::caustic_radius`); 0: the map's radius.
+    pub caustic_neighbours: u32,
 }
 
 impl Default for PhotonSettings {
     fn default() -> Self {
-        Self { count: 200_000, caustic_quality: 4.0, radius: None, gather_rays: 64, irradiance_fraction: 0.25, passes: 4, alpha: 0.7, final_gather: true, importance: true }
+        Self { count: 200_000, caustic_quality: 4.0, radius: None, gather_rays: 64, irradiance_fraction: 0.25, passes: 4, alpha: 0.7, final_gather: true, importance: true, caustic_neighbours: DEFAULT_CAUSTIC_NEIGHBOURS }
     }
 }
+
+/// `[photons] caustic_neighbours` by default.
+pub const DEFAULT_CAUSTIC_NEIGHBOURS: u32 = 16;
 
 /// `radius = "auto"`: a disk holding ~`AUTO_PHOTONS` photons if `count`
 /// photons spread over the scene's bounding sphere of radius `scene_radius`.

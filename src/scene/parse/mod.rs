@@ -47,7 +47,7 @@ pub mod keys {
     pub const TOP: &[&str] = &["camera", "render", "media", "materials", "shapes", "objects", "lights", "sky", "portals", "photons"];
     pub const LIGHT: &[&str] = &["type", "position", "look_at", "direction", "intensity", "irradiance", "angle", "blend"];
     pub const PHOTONS: &[&str] =
-        &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather", "importance"];
+        &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather", "importance", "caustic_neighbours"];
     pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
     pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output", "medium", "exposure", "tonemap"];
     pub const MEDIUM: &[&str] = &["absorption", "scattering", "phase_g", "priority"];

@@ -113,6 +113,7 @@ pub(super) fn parse_photons(v: Option<&Value>) -> Result<crate::integrator::phot
         alpha: t.number("alpha", Some(d.alpha as f64), 1e-3, 1.0)? as f32,
         final_gather: t.boolean("final_gather", d.final_gather)?,
         importance: t.boolean("importance", d.importance)?,
+        caustic_neighbours: t.integer("caustic_neighbours", Some(d.caustic_neighbours as i64), 0, 4096)? as u32,
     };
     if s.passes as u64 * s.gather_rays as u64 > MAX_SPP as u64 {
         let span = t.get("passes").or(t.get("gather_rays")).unwrap().span();
