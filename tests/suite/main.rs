@@ -28,6 +28,7 @@ mod scene_errors;
 mod shaders;
 mod shading_normals;
 mod photon;
+mod caustic_radius;
 mod portals;
 mod photon_importance;
 mod png_output;

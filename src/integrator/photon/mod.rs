@@ -76,7 +76,10 @@ impl Default for PhotonSettings {
     }
 }
 
-/// `[photons] caustic_neighbours` by default.
+/// `[photons] caustic_neighbours` by default: the adaptive radius. On the
+/// Cornell glass caustic it measured the same as the fixed radius (0.96–
+/// 1.01×, docs/performance.md); on a dense caustic it is sharper and it
+/// never leaks onto a plate above the floor (tests/suite/caustic_radius.rs).
 pub const DEFAULT_CAUSTIC_NEIGHBOURS: u32 = 16;
 
 /// `radius = "auto"`: a disk holding ~`AUTO_PHOTONS` photons if `count`
