@@ -29,7 +29,7 @@ use liar_gpu::scene_data::{build_scene, SceneData};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
-    /// The scene file (see docs/scene-format.md).
+    /// The scene file (see docs/scene-format.md), or a glTF 2.0 file (`.gltf`, `.glb`).
     scene: PathBuf,
     /// Output file; format from the extension (.exr or .png). Repeatable.
     /// Overrides the scene's `render.output`.

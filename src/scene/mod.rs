@@ -4,6 +4,7 @@
 //! `docs/scene-format.md`; every key there is parsed in `parse/`, one module per table.
 
 mod error;
+pub mod gltf;
 pub mod mesh_file;
 pub mod parse;
 mod reader;
@@ -218,6 +219,9 @@ pub struct SceneDesc {
 
 /// Reads and parses a scene file.
 pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
+    if matches!(path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(), Some("gltf" | "glb")) {
+        return gltf::scene_from_gltf(path);
+    }
     let source = mesh_file::read_input(path, "scene file").map_err(|e| SceneError::file(path, e))?;
     let source = String::from_utf8(source).map_err(|e| {
         let text = String::from_utf8_lossy(e.as_bytes()).into_owned();

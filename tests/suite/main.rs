@@ -16,6 +16,7 @@ mod exr_roundtrip;
 mod explain;
 mod farm;
 mod fuzz_corpus;
+mod gltf;
 mod gpu;
 mod hard_cases;
 mod layout;

@@ -110,13 +110,27 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
     let material_textures: Vec<[Option<u32>; 2]> = with_textures.iter().map(|(_, s)| *s).collect();
     let materials: Vec<_> = with_textures.into_iter().map(|(m, _)| m).collect();
     let objects = objects::parse_objects(top.get("objects"), &materials, dir)?;
-    let shapes = match top.get("shapes") {
-        None => Vec::new(),
-        Some(v) => {
-            let a = array(v, "shapes", "an array of tables: [[shapes]]")?;
-            a.iter().enumerate().map(|(i, s)| shapes::parse_shape(&format!("shapes[{i}]"), s, &materials, dir, Some(&objects), &Outer::WORLD)).collect::<Result<_>>()?
+    let mut shapes = Vec::new();
+    // glTF files placed by `type = "gltf"`: their materials, textures and
+    // objects go after the TOML ones.
+    let mut imports: Vec<super::gltf::GltfImport> = Vec::new();
+    if let Some(v) = top.get("shapes") {
+        let a = array(v, "shapes", "an array of tables: [[shapes]]")?;
+        for (i, s) in a.iter().enumerate() {
+            if shapes::is_gltf(s) {
+                let at = super::gltf::Offsets {
+                    materials: (materials.len() + imports.iter().map(|g| g.materials.len()).sum::<usize>()) as u32,
+                    textures: (textures.list.len() + imports.iter().map(|g| g.textures.len()).sum::<usize>()) as u32,
+                    objects: (objects.len() + imports.iter().map(|g| g.objects.len()).sum::<usize>()) as u32,
+                };
+                let mut g = shapes::parse_gltf(&format!("shapes[{i}]"), s, dir, at)?;
+                shapes.append(&mut g.shapes);
+                imports.push(g);
+            } else {
+                shapes.push(shapes::parse_shape(&format!("shapes[{i}]"), s, &materials, dir, Some(&objects), &Outer::WORLD)?);
+            }
         }
-    };
+    }
     let sky = match top.get("sky") {
         None => None,
         Some(v) => Some(lights::parse_sky(v, path.parent().unwrap_or(Path::new(".")))?),
@@ -131,7 +145,11 @@ fn parse_doc(path: &Path, doc: &toml::Spanned<DeTable>) -> Result<SceneDesc> {
         }
     };
     let materials = materials.into_iter().map(|(n, _, m)| (n, m)).collect();
-    Ok(SceneDesc { path: path.to_path_buf(), camera, render, media, materials, material_textures, textures: textures.list, shapes, objects, sky, portals, lights, photons })
+    let mut desc = SceneDesc { path: path.to_path_buf(), camera, render, media, materials, material_textures, textures: textures.list, shapes, objects, sky, portals, lights, photons };
+    for g in imports {
+        super::gltf::merge(&mut desc, g);
+    }
+    Ok(desc)
 }
 
 /// Shared by the table readers: TOML numbers are f64, the scene is f32.

@@ -29,6 +29,23 @@ impl Outer {
     pub const WORLD: Outer = Outer { material: None, xf: Mat4::IDENTITY, space: Mat4::IDENTITY };
 }
 
+/// A `type = "gltf"` shape table.
+pub(crate) fn is_gltf(v: &Value) -> bool {
+    matches!(v.get_ref(), toml::de::DeValue::Table(t) if t.get("type").is_some_and(|k| matches!(k.get_ref(), toml::de::DeValue::String(s) if s.as_ref() == "gltf")))
+}
+
+/// `type = "gltf"`: a glTF file (`file`, relative to the scene) placed by
+/// `transform`; its shapes, materials and lights (`scene::gltf`).
+pub(crate) fn parse_gltf(ctx: &str, v: &Value, dir: &Path, at: crate::scene::gltf::Offsets) -> Result<crate::scene::gltf::GltfImport> {
+    let t = Table::from_value(ctx.to_string(), v, &["type", "file", "transform"])?;
+    let file = t.string("file", None)?;
+    let xf = match t.get("transform") {
+        Some(x) => parse_transform(x)?,
+        None => Mat4::IDENTITY,
+    };
+    crate::scene::gltf::import(&dir.join(file.get_ref()), xf, at).map_err(|e| super::super::reader::SpanError { span: file.span(), message: e, expected: None })
+}
+
 /// Index of the material named by `t`'s `material` key (required).
 pub(crate) fn material_index(t: &Table, materials: &[NamedMaterial]) -> Result<u32> {
     let mat = t.string("material", None)?;
