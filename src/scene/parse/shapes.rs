@@ -61,7 +61,11 @@ pub(crate) fn material_index(t: &Table, materials: &[NamedMaterial]) -> Result<u
 
 pub(crate) fn parse_shape(ctx: &str, v: &Value, materials: &[NamedMaterial], dir: &Path, objects: Option<&[(String, Vec<ShapeDesc>)]>, outer: &Outer) -> Result<ShapeDesc> {
     let t = Table::from_value(ctx.to_string(), v, SHAPE)?;
-    let kind = t.choice("type", None, &["sphere", "quad", "cube", "disk", "mesh", "instance", "csg"])?;
+    let kind = t.choice("type", None, &["sphere", "quad", "cube", "disk", "mesh", "instance", "csg", "gltf"])?;
+    if kind.get_ref() == "gltf" {
+        // (Top-level glTF shapes are read by `parse_gltf` before this.)
+        return err(kind.span(), "a glTF file can only be placed at the top level of [[shapes]]", "another shape type here");
+    }
     let allowed: &[&str] = match kind.get_ref().as_str() {
         "sphere" => &["center", "radius"],
         "quad" => &["vertices"],
