@@ -261,6 +261,11 @@ pub fn plan(desc: &SceneDesc, scene: &SceneData, source: &str, device: Option<&c
         Integrator::Photon => {
             let p = &desc.photons;
             pass("photon tracing", true, "the integrator is \"photon\"");
+            pass(
+                "photon importance",
+                p.importance && scene.frame.num_lights > 0,
+                if p.importance { "[photons] importance: passes after the first steer half their photons to what the camera sees" } else { "[photons] importance = false: uniform shooting" },
+            );
             pass("global photon map", true, "photons on non-delta surfaces after at least one bounce");
             pass(
                 "caustic map",

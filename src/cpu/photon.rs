@@ -206,7 +206,7 @@ pub fn render_photon_cpu_with(
     let g = settings.gather_rays;
     let mut acc = Accum::new(scene.frame.width, scene.frame.height, 0, 0);
     let mut stats = PhotonStats::default();
-    let mut guide = Guide::new(scene, settings);
+    let mut guide = pool.install(|| Guide::new(scene, settings));
     for pass in 0..settings.passes {
         let mut st = PassStats::default();
         let params = pass_params(scene, settings, pass);

@@ -137,29 +137,39 @@ impl ImportanceMap {
     /// `final_gather`, of their gather rays' (pixel centres, keys of their
     /// own: `sample` = u32::MAX).
     pub fn build(scene: &SceneData, radius: f32, final_gather: bool) -> Self {
+        use rayon::prelude::*;
         let mut map = Self { inv_cell: 1.0 / (CELL_RADII * radius), bits: vec![0; (IMPORTANCE_BITS / 32) as usize], marked: 0 };
         let f = &scene.frame;
-        for y in 0..f.height {
-            for x in 0..f.width {
-                let key = rng_key(f.seed ^ 0x1a9e_0c75, y * f.width + x, u32::MAX);
-                let ray = crate::camera::camera_ray(f, x as f32 + 0.5, y as f32 + 0.5);
-                let Some((p, n, wo, m, front, dpdu, ng)) = first_diffuse(scene, ray, key, 0, MAX_CAMERA_CHAIN) else { continue };
-                map.mark(p);
-                if !final_gather {
-                    continue;
-                }
-                for k in 0..GATHER_PROBES {
-                    let d = 64 + k * 32;
-                    let bs = bsdf_sample(&m, n, dpdu, wo, front, true, rng_f32(key, d), rng_f32(key, d + 1));
-                    if bs.pdf <= 0.0 {
+        // Rows in parallel; a set of bits does not depend on the order.
+        let points: Vec<Vec<Vec3>> = (0..f.height)
+            .into_par_iter()
+            .map(|y| {
+                let mut pts = Vec::new();
+                for x in 0..f.width {
+                    let key = rng_key(f.seed ^ 0x1a9e_0c75, y * f.width + x, u32::MAX);
+                    let ray = crate::camera::camera_ray(f, x as f32 + 0.5, y as f32 + 0.5);
+                    let Some((p, n, wo, m, front, dpdu, ng)) = first_diffuse(scene, ray, key, 0, MAX_CAMERA_CHAIN) else { continue };
+                    pts.push(p);
+                    if !final_gather {
                         continue;
                     }
-                    let ray = spawn_ray(p, ng, bs.wi, f.cam_pos[3]);
-                    if let Some((q, ..)) = first_diffuse(scene, ray, key, d + 2, MAX_GATHER_CHAIN) {
-                        map.mark(q);
+                    for k in 0..GATHER_PROBES {
+                        let d = 64 + k * 32;
+                        let bs = bsdf_sample(&m, n, dpdu, wo, front, true, rng_f32(key, d), rng_f32(key, d + 1));
+                        if bs.pdf <= 0.0 {
+                            continue;
+                        }
+                        let ray = spawn_ray(p, ng, bs.wi, f.cam_pos[3]);
+                        if let Some((q, ..)) = first_diffuse(scene, ray, key, d + 2, MAX_GATHER_CHAIN) {
+                            pts.push(q);
+                        }
                     }
                 }
-            }
+                pts
+            })
+            .collect();
+        for p in points.into_iter().flatten() {
+            map.mark(p);
         }
         map
     }
