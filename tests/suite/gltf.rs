@@ -78,3 +78,52 @@ fn a_glb_renders_from_the_cli_and_inside_a_toml_scene() {
     let film = render_cpu(&scene, 4, 2);
     assert!(film.all_finite_non_negative() && mean_luminance(&film) > 0.0);
 }
+
+/// A file with no camera and no light: the documented default framing
+/// (down −Z at the bounds' centre from 1.2 diagonals, 40°, 512 × 512) and a
+/// white sky. (A one-triangle .gltf with its buffer as a data URI.)
+#[test]
+fn a_file_without_camera_or_lights_gets_the_default_framing_and_a_sky() {
+    use base64_free::encode;
+    let mut bytes = Vec::new();
+    for v in [0.0f32, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[2,1,0]}}],
+"bufferViews":[{{"buffer":0,"byteLength":36}}],
+"buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,{}"}}]}}"#,
+        encode(&bytes)
+    );
+    let path = output_dir().join("one_triangle.gltf");
+    std::fs::write(&path, json).unwrap();
+    let desc = liar_gpu::scene::load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((desc.camera.width, desc.camera.height), (512, 512));
+    assert!((desc.camera.look_at - Vec3::new(1.0, 0.5, 0.0)).length() < 1e-6);
+    let d = Vec3::new(2.0, 1.0, 0.0).length();
+    assert!((desc.camera.position - Vec3::new(1.0, 0.5, 1.2 * d)).length() < 1e-5, "{}", desc.camera.position);
+    assert_eq!(desc.camera.fov_deg, 40.0);
+    assert_eq!(desc.sky, Some(liar_gpu::scene::SkyDesc::Constant([1.0; 3])));
+    assert!(matches!(desc.materials.last(), Some((name, MaterialDesc::Plastic { .. })) if name == "gltf:default"));
+}
+
+/// Base64 without a crate (the test's data URI).
+mod base64_free {
+    pub fn encode(b: &[u8]) -> String {
+        const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        let mut s = String::new();
+        for c in b.chunks(3) {
+            let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+            for k in 0..4 {
+                if k <= c.len() {
+                    s.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+                } else {
+                    s.push('=');
+                }
+            }
+        }
+        s
+    }
+}
