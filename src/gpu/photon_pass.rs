@@ -183,25 +183,28 @@ impl<'a> GpuPhotonMapper<'a> {
         Ok(())
     }
 
+    /// Grid `g` (`tags::GRID_*`, of `n` source items) of the last
+    /// `build_maps`, read back as the CPU's structure.
+    pub fn read_grid(&self, params: &PhotonParams, g: u32, n: u32) -> Result<PhotonGrid, GpuError> {
+        let range = params.grids[g as usize];
+        let start = read_u32s(self.ctx, &self.bufs.buffers[pb::GRID_START], range.start_off as u64, range.mask as u64 + 2)?;
+        let n = n.min(start[start.len() - 1]);
+        let items = if n == 0 {
+            Vec::new()
+        } else {
+            let bytes = read_range(self.ctx, &self.bufs.buffers[pb::GRID_ITEMS], range.item_off as u64 * PHOTON_BYTES, n as u64 * PHOTON_BYTES)?;
+            bytemuck::cast_slice::<u8, Photon>(&bytes).to_vec()
+        };
+        let info = GridInfo { inv_cell: range.inv_cell, mask: range.mask };
+        Ok(PhotonGrid { info, start, items })
+    }
+
     /// The grids of the last `build_maps`, read back as the CPU's structures.
     pub fn read_maps(&self, params: &PhotonParams) -> Result<PhotonMaps, GpuError> {
-        let grid = |g: u32, n: u32| -> Result<PhotonGrid, GpuError> {
-            let range = params.grids[g as usize];
-            let start = read_u32s(self.ctx, &self.bufs.buffers[pb::GRID_START], range.start_off as u64, range.mask as u64 + 2)?;
-            let n = n.min(start[start.len() - 1]);
-            let items = if n == 0 {
-                Vec::new()
-            } else {
-                let bytes = read_range(self.ctx, &self.bufs.buffers[pb::GRID_ITEMS], range.item_off as u64 * PHOTON_BYTES, n as u64 * PHOTON_BYTES)?;
-                bytemuck::cast_slice::<u8, Photon>(&bytes).to_vec()
-            };
-            let info = GridInfo { inv_cell: range.inv_cell, mask: range.mask };
-            Ok(PhotonGrid { info, start, items })
-        };
         Ok(PhotonMaps {
-            caustic: grid(tags::GRID_CAUSTIC, params.num_caustic)?,
-            global: grid(tags::GRID_GLOBAL, params.num_global)?,
-            records: grid(tags::GRID_RECORDS, params.num_global)?,
+            caustic: self.read_grid(params, tags::GRID_CAUSTIC, params.num_caustic)?,
+            global: self.read_grid(params, tags::GRID_GLOBAL, params.num_global)?,
+            records: self.read_grid(params, tags::GRID_RECORDS, params.num_global)?,
             radius: params.radius,
             caustic_radius: params.caustic_radius,
             final_gather: params.final_gather != 0,
@@ -291,8 +294,10 @@ pub fn render_photon_gpu_with(
         mapper.set_guide(&mut params, &cdf)?;
         stats.rays += mapper.build_maps(&mut params, &mut st)?;
         if guide.active() {
-            let maps = mapper.read_maps(&params)?;
-            guide.learn(scene, pass, &cdf, &[&maps.caustic.items, &maps.global.items]);
+            // The photons only (not the records' grid).
+            let caustic = mapper.read_grid(&params, tags::GRID_CAUSTIC, params.num_caustic)?;
+            let global = mapper.read_grid(&params, tags::GRID_GLOBAL, params.num_global)?;
+            guide.learn(scene, pass, &cdf, &[&caustic.items, &global.items]);
         }
         let t = Instant::now();
         mapper.gather(pass * g, g, progress)?;

@@ -243,24 +243,23 @@ pub fn import(path: &Path, xf: Mat4, at: Offsets) -> Result<GltfImport, String> 
                     o
                 }
             };
-            let shapes = out.objects[(obj - at.objects) as usize].1.clone();
-            grow_bounds(&mut out, &shapes, world);
+            grow_bounds(&mut out.bounds, &out.objects[(obj - at.objects) as usize].1, world);
             out.shapes.push(ShapeDesc { geometry: Geometry::Instance { object: obj, to_world: world }, material: at.materials + default_index, emission: None, emission_texture: None, flip_normals: false, two_sided: false, space: world.inverse() });
         } else {
             let shapes = mesh_shapes(&mesh, &buffers, world, default_index, at, &emission, &mut out)?;
-            grow_bounds(&mut out, &shapes, Mat4::IDENTITY);
+            grow_bounds(&mut out.bounds, &shapes, Mat4::IDENTITY);
             out.shapes.extend(shapes);
         }
     }
     Ok(out)
 }
 
-fn grow_bounds(out: &mut GltfImport, shapes: &[ShapeDesc], to_world: Mat4) {
+fn grow_bounds(bounds: &mut Option<(Vec3, Vec3)>, shapes: &[ShapeDesc], to_world: Mat4) {
     for s in shapes {
         if let Geometry::Triangles { positions, .. } = &s.geometry {
             for p in positions {
                 let p = to_world.transform_point3(*p);
-                let (lo, hi) = out.bounds.get_or_insert((p, p));
+                let (lo, hi) = bounds.get_or_insert((p, p));
                 *lo = lo.min(p);
                 *hi = hi.max(p);
             }

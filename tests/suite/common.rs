@@ -114,3 +114,29 @@ pub fn pixel_integral(scene: &liar_gpu::scene_data::SceneData, f: impl Fn(&liar_
     }
     out
 }
+
+/// The share of `b`'s pixels that agree with `a`'s in every channel to
+/// 1e-3 (relative, of at least 1e-2): how CPU and GPU renders of the same
+/// seed compare where their floating point may differ.
+pub fn agreeing_pixels(a: &Film, b: &Film) -> f64 {
+    let (ma, mb) = (a.mean(), b.mean());
+    let close = ma.iter().zip(&mb).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
+    close as f64 / ma.len() as f64
+}
+
+/// The share of the CPU's photons `cpu` that the GPU's `gpu` holds with
+/// the same id within 1e-4 of the same position (and with `power`, the
+/// same flux to 1e-4 of its largest channel).
+pub fn same_photons(cpu: &[liar_gpu::layout::Photon], gpu: &[liar_gpu::layout::Photon], power: bool) -> f64 {
+    use glam::Vec3;
+    let by_id: std::collections::HashMap<u32, &liar_gpu::layout::Photon> = gpu.iter().map(|p| (p.id, p)).collect();
+    let same = cpu
+        .iter()
+        .filter(|p| {
+            by_id.get(&p.id).is_some_and(|q| {
+                (Vec3::from(p.pos) - Vec3::from(q.pos)).abs().max_element() <= 1e-4 && (!power || (Vec3::from(p.power) - Vec3::from(q.power)).abs().max_element() <= 1e-4 * Vec3::from(p.power).max_element())
+            })
+        })
+        .count();
+    same as f64 / cpu.len().max(1) as f64
+}

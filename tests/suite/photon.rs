@@ -251,13 +251,7 @@ fn cpu_and_gpu_store_the_same_photons() {
     m.build_maps(&mut params, &mut PassStats::default()).unwrap();
     let gpu = m.read_maps(&params).unwrap();
     for (name, c, g) in [("caustic", &cpu.caustic, &gpu.caustic), ("global", &cpu.global, &gpu.global)] {
-        let by_id: std::collections::HashMap<u32, &Photon> = g.items.iter().map(|p| (p.id, p)).collect();
-        let same = c
-            .items
-            .iter()
-            .filter(|p| by_id.get(&p.id).is_some_and(|q| (Vec3::from(p.pos) - Vec3::from(q.pos)).abs().max_element() <= 1e-4))
-            .count();
-        let frac = same as f64 / c.items.len().max(1) as f64;
+        let frac = same_photons(&c.items, &g.items, false);
         eprintln!("{name}: CPU {} GPU {} photons, {:.3} % the same", c.items.len(), g.items.len(), 100.0 * frac);
         assert!(frac >= 0.99, "{name}: only {:.2} % of the CPU's photons are on the GPU", 100.0 * frac);
         let diff = (c.items.len() as f64 - g.items.len() as f64).abs();
@@ -275,9 +269,7 @@ fn gpu_photon_images_match_the_cpu_and_repeat_bit_for_bit() {
     assert_eq!(g1, g2, "same seed, same GPU: bitwise identical");
     assert!(g1.all_finite_non_negative());
     let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
-    let (mc, mg) = (c.mean(), g1.mean());
-    let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
-    let frac = close as f64 / mc.len() as f64;
+    let frac = agreeing_pixels(&c, &g1);
     eprintln!("{:.2} % of pixels agree to 1e-3", 100.0 * frac);
     assert!(frac >= 0.97, "only {:.2} % of pixels agree", 100.0 * frac);
     let cmp = compare(&Estimate::from_film(&c), &Estimate::from_film(&g1), 8);
@@ -331,9 +323,7 @@ fn gpu_sky_photons_and_the_debug_view_match_the_cpu() {
         let g = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
         let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
         assert!(g.all_finite_non_negative());
-        let (mc, mg) = (c.mean(), g.mean());
-        let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
-        let frac = close as f64 / mc.len() as f64;
+        let frac = agreeing_pixels(&c, &g);
         eprintln!("sky scene, final_gather {final_gather}: {:.2} % of pixels agree to 1e-3", 100.0 * frac);
         assert!(frac >= 0.97, "final_gather {final_gather}: only {:.2} % of pixels agree", 100.0 * frac);
     }
@@ -401,9 +391,7 @@ fn gpu_photon_mapping_of_new_lights_and_glossy_materials_matches_the_cpu() {
         let s = settings(20_000, 2, 8);
         let g = render_photon_gpu(ctx, &scene, &s, &|_| {}).unwrap().0;
         let c = render_photon_cpu(&scene, &s, Some(2), &|_| {}).unwrap().0;
-        let (mc, mg) = (c.mean(), g.mean());
-        let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
-        let frac = close as f64 / mc.len() as f64;
+        let frac = agreeing_pixels(&c, &g);
         eprintln!("{name}: {:.2} % of pixels agree to 1e-3", 100.0 * frac);
         assert!(frac >= 0.97, "{name}: only {:.2} % of pixels agree", 100.0 * frac);
         let cmp = compare(&Estimate::from_film(&c), &Estimate::from_film(&g), 8);

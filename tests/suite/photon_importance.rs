@@ -8,8 +8,7 @@ use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, PassStat
 use liar_gpu::gpu::photon_pass::GpuPhotonMapper;
 use liar_gpu::integrator::photon::guide::{bin_of, guide_cdf, guided_numbers, ImportanceMap, GUIDE_BINS};
 use liar_gpu::integrator::photon::PhotonSettings;
-use liar_gpu::layout::Photon;
-use liar_gpu::rng::{photon_key, rng_f32, rng_key};
+use liar_gpu::rng::photon_key;
 use liar_gpu::scene_data::SceneData;
 use liar_gpu::stats::{compare, Estimate};
 
@@ -88,7 +87,6 @@ fn the_importance_map_marks_what_the_camera_sees() {
     assert!(imp.marked > 100, "{} cells", imp.marked);
     assert!(imp.contains(Vec3::new(0.0, 0.0, 1.0)), "the floor before the spheres");
     assert!(!imp.contains(Vec3::new(0.0, 0.0, 3.9)), "the floor under the camera");
-    let _ = rng_f32(rng_key(0, 0, 0), 0);
 }
 
 fn guided_pass_cpu(scene: &SceneData, s: &PhotonSettings, cdf: &[f32]) -> liar_gpu::integrator::photon::gather::PhotonMaps {
@@ -109,13 +107,7 @@ fn a_guided_pass_stores_the_same_photons_on_the_gpu() {
     m.build_maps(&mut params, &mut PassStats::default()).unwrap();
     let gpu_maps = m.read_maps(&params).unwrap();
     for (name, c, g) in [("caustic", &cpu.caustic, &gpu_maps.caustic), ("global", &cpu.global, &gpu_maps.global)] {
-        let by_id: std::collections::HashMap<u32, &Photon> = g.items.iter().map(|p| (p.id, p)).collect();
-        let same = c
-            .items
-            .iter()
-            .filter(|p| by_id.get(&p.id).is_some_and(|q| (Vec3::from(p.pos) - Vec3::from(q.pos)).abs().max_element() <= 1e-4 && (Vec3::from(p.power) - Vec3::from(q.power)).abs().max_element() <= 1e-4 * Vec3::from(p.power).max_element()))
-            .count();
-        let frac = same as f64 / c.items.len().max(1) as f64;
+        let frac = same_photons(&c.items, &g.items, true);
         eprintln!("guided {name}: CPU {} GPU {} photons, {:.3} % the same", c.items.len(), g.items.len(), 100.0 * frac);
         assert!(frac >= 0.99, "{name}: only {:.2} % of the CPU's guided photons are on the GPU", 100.0 * frac);
     }

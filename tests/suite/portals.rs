@@ -8,7 +8,6 @@ use glam::Vec3;
 use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, PassStats};
 use liar_gpu::gpu::photon_pass::{render_photon_gpu, GpuPhotonMapper};
 use liar_gpu::integrator::photon::PhotonSettings;
-use liar_gpu::layout::Photon;
 use liar_gpu::lights::{portal, sample_light, sky_light_pdf};
 use liar_gpu::rng::{rng_f32, rng_key};
 use liar_gpu::scene::SkyDesc;
@@ -139,9 +138,7 @@ fn gpu_portal_photons_and_images_match_the_cpu() {
     m.build_maps(&mut params, &mut PassStats::default()).unwrap();
     let gpu_maps = m.read_maps(&params).unwrap();
     for (name, c, g) in [("caustic", &cpu.caustic, &gpu_maps.caustic), ("global", &cpu.global, &gpu_maps.global)] {
-        let by_id: std::collections::HashMap<u32, &Photon> = g.items.iter().map(|p| (p.id, p)).collect();
-        let same = c.items.iter().filter(|p| by_id.get(&p.id).is_some_and(|q| (Vec3::from(p.pos) - Vec3::from(q.pos)).abs().max_element() <= 1e-4)).count();
-        let frac = same as f64 / c.items.len().max(1) as f64;
+        let frac = same_photons(&c.items, &g.items, false);
         eprintln!("window room {name}: CPU {} GPU {} photons, {:.3} % the same", c.items.len(), g.items.len(), 100.0 * frac);
         assert!(!c.items.is_empty(), "{name}: no photons came in through the portal");
         assert!(frac >= 0.99, "{name}: only {:.2} % of the CPU's photons are on the GPU", 100.0 * frac);
@@ -155,9 +152,7 @@ fn gpu_portal_photons_and_images_match_the_cpu() {
     let path = room(24, 5, true, None);
     let (gp, _) = liar_gpu::gpu::render_gpu(ctx, &path, 0, 128, &|_| {}).unwrap();
     let cp = render_cpu(&path, 128, 2);
-    let (mc, mg) = (cp.mean(), gp.mean());
-    let close = mc.iter().zip(&mg).filter(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-3 * x[k].abs().max(1e-2))).count();
-    let frac = close as f64 / mc.len() as f64;
+    let frac = agreeing_pixels(&cp, &gp);
     eprintln!("window room path tracing: {:.2} % of pixels agree to 1e-3", 100.0 * frac);
     assert!(frac >= 0.97, "path tracing through the portal: only {:.2} % of pixels agree", 100.0 * frac);
 }

@@ -5,8 +5,9 @@
 #import shared/sampling.wgsl
 
 // Irradiance from grid gi at x (normal n), radius r: box kernel, or Jensen's
-// cone filter (k = 1) when `cone`.
-fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) -> vec3<f32> {
+// cone filter (k = 1) when `cone`; `plane`: only photons near the tangent
+// plane count (photon_counts).
+fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool, plane: bool) -> vec3<f32> {
     let g = params.grids[gi];
     let cells = grid_cells(g, x, r);
     let r2 = r * r;
@@ -21,7 +22,7 @@ fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) ->
             let p = photon(grid_items[g.item_off + k]);
             let d = p.pos - x;
             let d2 = dot(d, d);
-            if (d2 < r2 && dot(n, p.normal) >= NORMAL_COS) {
+            if (d2 < r2 && photon_counts(p, x, n, r, plane)) {
                 sum += p.power * select(1.0, 1.0 - sqrt(d2) / r, cone);
             }
         }
@@ -36,7 +37,7 @@ fn photon_counts(p: Photon, x: vec3<f32>, n: vec3<f32>, r: f32, plane: bool) -> 
 }
 
 fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
-    return irradiance_kernel(gi, x, n, r, false);
+    return irradiance_kernel(gi, x, n, r, false, false);
 }
 
 // Global map plus caustic map (where the scene can have caustics).
@@ -50,7 +51,7 @@ fn irradiance_both(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
 
 #ifdef HAS_CAUSTICS
 fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
-    return irradiance_kernel(gi, x, n, r, true);
+    return irradiance_kernel(gi, x, n, r, true, false);
 }
 
 // The caustic lookup radius at x: rc, or with k > 0 rc*sqrt(k/n) for the n
@@ -84,30 +85,7 @@ fn caustic_radius(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> f32 {
 }
 
 fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> {
-    if (k == 0u) {
-        return irradiance_cone(GRID_CAUSTIC, x, n, rc);
-    }
-    let r = caustic_radius(x, n, rc, k);
-    let g = params.grids[GRID_CAUSTIC];
-    let cells = grid_cells(g, x, r);
-    let r2 = r * r;
-    var sum = vec3<f32>(0.0);
-    for (var c = 0u; c < 8u; c++) {
-        let b = cell_bucket_at(g, cells, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var i = range.x; i < range.y; i++) {
-            let p = photon(grid_items[g.item_off + i]);
-            let d = p.pos - x;
-            let d2 = dot(d, d);
-            if (d2 < r2 && photon_counts(p, x, n, r, true)) {
-                sum += p.power * (1.0 - sqrt(d2) / r);
-            }
-        }
-    }
-    return sum * (3.0 / (PI * r * r));
+    return irradiance_kernel(GRID_CAUSTIC, x, n, caustic_radius(x, n, rc, k), true, k > 0u);
 }
 #endif
 

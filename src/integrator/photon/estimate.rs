@@ -25,11 +25,12 @@ use crate::layout::{tags, Photon};
 use crate::rng::{rng_f32, rng_key, streams};
 
 /// Irradiance from `grid` at `x` (normal `n`), radius `r`: box kernel, or
-/// the cone filter (k = 1) when `cone`.
-pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, cone: bool) -> Vec3 {
+/// the cone filter (k = 1) when `cone`; `plane`: only photons near the
+/// tangent plane count ([`photon_counts`]).
+pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, cone: bool, plane: bool) -> Vec3 {
     let mut sum = Vec3::ZERO;
     grid.for_each_near(x, r, |p, d2| {
-        if n.dot(Vec3::from(p.normal)) >= NORMAL_COS {
+        if photon_counts(p, x, n, r, plane) {
             sum += Vec3::from(p.power) * if cone { 1.0 - d2.sqrt() / r } else { 1.0 };
         }
     });
@@ -38,12 +39,12 @@ pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, cone: bool
 
 /// Irradiance from `grid` at `x`, box kernel of radius `r`.
 pub fn irradiance_box(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
-    irradiance_kernel(grid, x, n, r, false)
+    irradiance_kernel(grid, x, n, r, false, false)
 }
 
 /// Irradiance from `grid` at `x`, cone filter of radius `r` (k = 1).
 pub fn irradiance_cone(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
-    irradiance_kernel(grid, x, n, r, true)
+    irradiance_kernel(grid, x, n, r, true, false)
 }
 
 /// An adaptive caustic lookup counts a photon only within this fraction of
@@ -82,17 +83,7 @@ pub fn caustic_radius(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> f
 /// Caustic irradiance at `x`: the cone filter at the map's radius (`k` =
 /// 0), or at the adaptive radius with the plane test.
 pub fn caustic_irradiance(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> Vec3 {
-    if k == 0 {
-        return irradiance_cone(grid, x, n, rc);
-    }
-    let r = caustic_radius(grid, x, n, rc, k);
-    let mut sum = Vec3::ZERO;
-    grid.for_each_near(x, r, |p, d2| {
-        if photon_counts(p, x, n, r, true) {
-            sum += Vec3::from(p.power) * (1.0 - d2.sqrt() / r);
-        }
-    });
-    sum * (3.0 / (PI * r * r))
+    irradiance_kernel(grid, x, n, caustic_radius(grid, x, n, rc, k), true, k > 0)
 }
 
 /// Whether global photon `id` of pass `pass` carries a record.

@@ -76,17 +76,8 @@ pub fn guided_numbers(key: u32, cdf: &[f32]) -> ([f32; 5], f32) {
     let g = rng_f32(key, dims::GUIDE);
     if g >= 0.5 {
         // A bin by the CDF, the path's own numbers inside it.
-        let x = 2.0 * g - 1.0;
-        let (mut lo, mut hi) = (0u32, GUIDE_BINS - 1);
-        while lo < hi {
-            let mid = (lo + hi) / 2;
-            if x < cdf[mid as usize] {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        let mut b = lo;
+        // (The light CDF's binary search serves any inclusive CDF.)
+        let mut b = crate::lights::select_light(cdf, 2.0 * g - 1.0);
         for d in (0..5).rev() {
             let r = GUIDE_RES[d];
             // Inside the bin, below its upper edge (f32 rounding).
@@ -98,11 +89,6 @@ pub fn guided_numbers(key: u32, cdf: &[f32]) -> ([f32; 5], f32) {
     let below = if b == 0 { 0.0 } else { cdf[b - 1] };
     let density = (cdf[b] - below) * GUIDE_BINS as f32;
     (u, 1.0 / (0.5 + 0.5 * density))
-}
-
-/// The draw of path `index` in pass `pass` took the uniform half.
-pub fn drew_uniform(seed: u32, pass: u32, index: u32, guided: bool) -> bool {
-    !guided || rng_f32(photon_key(seed, pass, index), dims::GUIDE) < 0.5
 }
 
 /// Where the camera looks up photons: a set of hashed grid cells.
@@ -213,11 +199,12 @@ pub fn learn(counts: &mut [u32], seed: u32, pass: u32, cdf: &[f32], importance: 
             if p.id == tags::NONE || !importance.contains(Vec3::from(p.pos)) {
                 continue;
             }
-            let index = p.id / MAX_PHOTON_BOUNCES;
-            if !drew_uniform(seed, pass, index, !cdf.is_empty()) {
+            let key = photon_key(seed, pass, p.id / MAX_PHOTON_BOUNCES);
+            // Only paths the uniform half drew (all of an unguided pass).
+            if !cdf.is_empty() && rng_f32(key, dims::GUIDE) >= 0.5 {
                 continue;
             }
-            let (u, _) = guided_numbers(photon_key(seed, pass, index), &[]);
+            let (u, _) = guided_numbers(key, &[]);
             let b = bin_of(&u) as usize;
             counts[b] = counts[b].saturating_add(1);
         }
