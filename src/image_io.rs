@@ -2,9 +2,14 @@
 //! `variance.R/G/B`, the variance of each pixel's mean, and the sample count in
 //! the header attribute `spp`; the same film always gives the same bytes. PNG: 8-bit sRGB (the IEC 61966-2-1 transfer
 //! curve) of the mean through the scene's exposure and tone curve
-//! (`crate::tonemap`; by default values clamped to [0, 1]).
+//! (`crate::tonemap`; by default values clamped to [0, 1]). PFM: the mean as
+//! 32-bit float RGB, the format Open Image Denoise's `oidnDenoise` reads.
+//! AOV layers (`crate::integrator::aov`) go into the EXR as more channels
+//! and next to a PFM as files of their own.
 
 use std::path::Path;
+
+use crate::integrator::aov::{AovKind, Aovs};
 
 use exr::prelude::*;
 
@@ -43,20 +48,35 @@ pub fn write_png_atomic(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]], 
 }
 
 pub fn write_exr(path: &Path, film: &Film) -> std::result::Result<(), String> {
+    write_exr_with(path, film, None)
+}
+
+/// AOV layers to add to an output: the values and which layers.
+pub type AovLayers<'a> = (&'a Aovs, &'a [AovKind]);
+
+/// [`write_exr`] with the AOV layers `aovs` as more channels
+/// (`albedo.R` …, [`AovKind::channels`]).
+pub fn write_exr_with(path: &Path, film: &Film, aovs: Option<AovLayers>) -> std::result::Result<(), String> {
     let (w, h) = (film.width as usize, film.height as usize);
     let mean = film.mean();
     let var = film.variance_of_mean();
     let channel = |name: &str, data: &[[f32; 3]], c: usize| {
         AnyChannel::new(name, FlatSamples::F32(data.iter().map(|p| p[c]).collect()))
     };
-    let channels = AnyChannels::sort(SmallVec::from_vec(vec![
+    let mut list = vec![
         channel("R", &mean, 0),
         channel("G", &mean, 1),
         channel("B", &mean, 2),
         channel("variance.R", &var, 0),
         channel("variance.G", &var, 1),
         channel("variance.B", &var, 2),
-    ]));
+    ];
+    for &kind in aovs.map_or(&[][..], |a| a.1) {
+        for (name, values) in kind.channels().iter().zip(aovs.unwrap().0.channels(kind)) {
+            list.push(AnyChannel::new(*name, FlatSamples::F32(values)));
+        }
+    }
+    let channels = AnyChannels::sort(SmallVec::from_vec(list));
     // Chunks in increasing order: the same film gives the same bytes (with
     // the default, unspecified order, parallel compression shuffles them).
     let encoding = Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS };
@@ -115,6 +135,39 @@ pub fn exr_from_bytes(bytes: &[u8]) -> std::result::Result<ExrImage, String> {
     Ok((w as u32, h as u32, zip3(r, g, b), var))
 }
 
+/// A PFM image (the format Open Image Denoise's `oidnDenoise` reads):
+/// `values` holds `channels` (1 or 3) floats per pixel, row 0 at the top.
+pub fn write_pfm(path: &Path, width: u32, height: u32, channels: usize, values: &[f32]) -> std::result::Result<(), String> {
+    let mut bytes = format!("{}\n{width} {height}\n-1.0\n", if channels == 1 { "Pf" } else { "PF" }).into_bytes();
+    // Little-endian (scale −1), rows bottom to top.
+    let row = width as usize * channels;
+    for y in (0..height as usize).rev() {
+        for v in &values[y * row..(y + 1) * row] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    std::fs::write(path, bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+/// The file next to `path` that holds AOV layer `kind` of a PFM output:
+/// `beauty.pfm` → `beauty.albedo.pfm`.
+pub fn pfm_layer_path(path: &Path, kind: AovKind) -> std::path::PathBuf {
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!("{stem}.{}.pfm", kind.name()))
+}
+
+fn write_pfm_with(path: &Path, film: &Film, aovs: Option<AovLayers>) -> std::result::Result<(), String> {
+    let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
+    write_pfm(path, film.width, film.height, 3, &flat(&film.mean()))?;
+    for &kind in aovs.map_or(&[][..], |a| a.1) {
+        let layers = aovs.unwrap().0.channels(kind);
+        let n = (film.width * film.height) as usize;
+        let values: Vec<f32> = (0..n).flat_map(|i| layers.iter().map(move |c| c[i])).collect();
+        write_pfm(&pfm_layer_path(path, kind), film.width, film.height, layers.len(), &values)?;
+    }
+    Ok(())
+}
+
 /// Writes the film to `path`, choosing the format from the extension.
 pub fn write_output(path: &Path, film: &Film) -> std::result::Result<(), String> {
     write_output_toned(path, film, &crate::tonemap::ToneMap::default())
@@ -122,10 +175,17 @@ pub fn write_output(path: &Path, film: &Film) -> std::result::Result<(), String>
 
 /// [`write_output`], a PNG through `tone` (the EXR stays linear).
 pub fn write_output_toned(path: &Path, film: &Film, tone: &crate::tonemap::ToneMap) -> std::result::Result<(), String> {
+    write_output_with(path, film, tone, None)
+}
+
+/// [`write_output_toned`] with AOV layers: channels of an EXR, files next
+/// to a PFM ([`pfm_layer_path`]); a PNG has none.
+pub fn write_output_with(path: &Path, film: &Film, tone: &crate::tonemap::ToneMap, aovs: Option<AovLayers>) -> std::result::Result<(), String> {
     match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
-        Some("exr") => write_exr(path, film),
+        Some("exr") => write_exr_with(path, film, aovs),
+        Some("pfm") => write_pfm_with(path, film, aovs),
         Some("png") => write_png_toned(path, film.width, film.height, &film.mean(), tone),
-        _ => Err(format!("`{}`: unknown output format (expected .exr or .png)", path.display())),
+        _ => Err(format!("`{}`: unknown output format (expected .exr, .png or .pfm)", path.display())),
     }
 }
 

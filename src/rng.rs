@@ -65,6 +65,8 @@ pub mod streams {
     pub const PHOTON: u32 = 0x9e37_79b9;
     /// Which global photons carry an irradiance record.
     pub const RECORD: u32 = 0x85eb_ca6b;
+    /// The AOV layers' camera samples (`integrator::aov`).
+    pub const AOV: u32 = 0xc2b2_ae35;
 }
 
 /// Dimension layout of one photon path (shared with WGSL).

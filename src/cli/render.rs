@@ -22,7 +22,7 @@ use liar_gpu::gpu::compose::Features;
 use liar_gpu::gpu::path_pass::{render_gpu_exact, PathRenderer};
 use liar_gpu::progressive::{render_progressive, PhotonStopper, Reached, StopReason, StopRule};
 use liar_gpu::gpu::{GpuContext, GpuError};
-use liar_gpu::image_io::write_output_toned;
+use liar_gpu::image_io::write_output_with;
 use liar_gpu::preview::{Preview, PreviewHook};
 use liar_gpu::scene::{load_scene, Backend, Integrator, SceneDesc, MAX_PHOTONS, MAX_SPP};
 use liar_gpu::scene_data::{build_scene, SceneData};
@@ -31,7 +31,7 @@ use liar_gpu::scene_data::{build_scene, SceneData};
 pub struct RenderArgs {
     /// The scene file (see docs/scene-format.md), or a glTF 2.0 file (`.gltf`, `.glb`).
     scene: PathBuf,
-    /// Output file; format from the extension (.exr or .png). Repeatable.
+    /// Output file; format from the extension (.exr, .png or .pfm). Repeatable.
     /// Overrides the scene's `render.output`.
     #[arg(short, long = "output")]
     output: Vec<PathBuf>,
@@ -108,6 +108,16 @@ pub struct RenderArgs {
     /// of samples (path tracer) or each pass (photon mapper).
     #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
     preview_every: Option<f64>,
+    /// AOV layers for denoisers and compositors, comma-separated: albedo,
+    /// normal, depth, position (overrides `render.aovs`). Channels of the
+    /// EXR output, files next to a PFM output (docs/aovs.md).
+    #[arg(long, value_delimiter = ',', value_name = "LAYERS", value_parser = aov_name)]
+    aov: Option<Vec<liar_gpu::integrator::aov::AovKind>>,
+}
+
+fn aov_name(s: &str) -> Result<liar_gpu::integrator::aov::AovKind, String> {
+    use liar_gpu::integrator::aov::AovKind;
+    AovKind::from_name(s).ok_or_else(|| format!("unknown AOV `{s}`: one of {}", AovKind::NAMES.join(", ")))
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -168,6 +178,12 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
     if let Some(e) = args.exposure {
         desc.render.tone.exposure = e;
     }
+    if let Some(a) = &args.aov {
+        let mut a = a.clone();
+        a.sort();
+        a.dedup();
+        desc.render.aovs = a;
+    }
     if let Some(t) = args.tonemap {
         desc.render.tone.curve = match t {
             TonemapArg::Clamp => liar_gpu::tonemap::Curve::Clamp,
@@ -205,7 +221,7 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
     }
     if !args.output.is_empty() {
         for o in &args.output {
-            liar_gpu::scene::check_output_ext(&o.to_string_lossy()).map_err(|e| format!("error: {e}\n   = expected a file name ending in .exr or .png"))?;
+            liar_gpu::scene::check_output_ext(&o.to_string_lossy()).map_err(|e| format!("error: {e}\n   = expected a file name ending in .exr, .png or .pfm"))?;
         }
         desc.render.outputs = args.output.clone();
     }
@@ -400,6 +416,9 @@ fn plan_shard(args: &RenderArgs, desc: &SceneDesc, spec: &str) -> Result<ShardPl
     if desc.render.integrator == Integrator::Photon {
         return Err("--shard: the photon integrator cannot be sharded yet (its progressive passes would be the shards, and their merge is not built); render it on one machine, or shard the path tracer".into());
     }
+    if !desc.render.aovs.is_empty() {
+        return Err("--shard: AOV layers are not written to part files; render them without --shard (they take one short pass of camera rays)".into());
+    }
     let range = shard_range(desc.render.spp, shard.index, shard.count)?;
     let stem = args.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
     let default_name = format!("{stem}.shard-{}-of-{}.part", shard.index, shard.count);
@@ -590,8 +609,15 @@ pub fn render(args: RenderArgs) -> i32 {
             vec![p.path.clone()]
         }
         None => {
+            let aovs = match render_aovs(&desc, &scene, &gpu, spp) {
+                Ok(a) => a,
+                Err(e) => {
+                    eprintln!("error: the AOV layers: {e}");
+                    return 1;
+                }
+            };
             for out in &desc.render.outputs {
-                if let Err(e) = write_output_toned(out, &r.film, &desc.render.tone) {
+                if let Err(e) = write_output_with(out, &r.film, &desc.render.tone, aovs.as_ref().map(|a| (a, desc.render.aovs.as_slice()))) {
                     eprintln!("error: {e}");
                     return 1;
                 }
@@ -631,6 +657,30 @@ pub fn render(args: RenderArgs) -> i32 {
         return 130;
     }
     0
+}
+
+/// The AOV layers the scene asks for (none: `None`), on the render's
+/// backend, from `spp` samples' worth of camera rays (`aov::aov_samples`).
+fn render_aovs(desc: &SceneDesc, scene: &SceneData, gpu: &Option<GpuContext>, spp: u32) -> Result<Option<liar_gpu::integrator::aov::Aovs>, String> {
+    use liar_gpu::integrator::aov::{aov_samples, aov_sums_cpu, Aovs};
+    if desc.render.aovs.is_empty() {
+        return Ok(None);
+    }
+    if !desc.render.outputs.iter().any(|o| o.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr") || e.eq_ignore_ascii_case("pfm"))) {
+        eprintln!("warning: AOV layers go into .exr and .pfm outputs, and this render writes neither");
+        return Ok(None);
+    }
+    let n = aov_samples(spp as u64);
+    let sums = match gpu {
+        Some(ctx) => match liar_gpu::gpu::aov_pass::aov_sums_gpu(ctx, scene, n) {
+            Ok(s) => s,
+            // The render went to the CPU for the same reason (--backend auto).
+            Err(GpuError::TooLarge { .. } | GpuError::TooLargeSplit { .. }) if desc.render.backend == Backend::Auto => aov_sums_cpu(scene, n),
+            Err(e) => return Err(e.to_string()),
+        },
+        None => aov_sums_cpu(scene, n),
+    };
+    Ok(Some(Aovs::from_sums(&sums, n)))
 }
 
 /// A progress display for open-ended renders (`--time`, `--until-error`).

@@ -221,6 +221,8 @@ pub fn prelude() -> String {
             ("GDIM_CORNER_NEE", g::CORNER_NEE),
             ("STREAM_PHOTON", streams::PHOTON),
             ("STREAM_RECORD", streams::RECORD),
+            ("STREAM_AOV", streams::AOV),
+            ("MAX_AOV_CHAIN", crate::integrator::aov::MAX_AOV_CHAIN),
             ("MAX_PHOTON_BOUNCES", ph::MAX_PHOTON_BOUNCES),
             ("MAX_CAMERA_CHAIN", ph::MAX_CAMERA_CHAIN),
             ("MAX_GATHER_CHAIN", ph::MAX_GATHER_CHAIN),

@@ -42,6 +42,7 @@ pub const SOURCES: &[(&str, &str)] = &[
     ("integrator/path_step.wgsl", include_str!("../../shaders/integrator/path_step.wgsl")),
     ("integrator/path.wgsl", include_str!("../../shaders/integrator/path.wgsl")),
     ("integrator/wavefront.wgsl", include_str!("../../shaders/integrator/wavefront.wgsl")),
+    ("integrator/aov.wgsl", include_str!("../../shaders/integrator/aov.wgsl")),
     ("tests/rng_test.wgsl", include_str!("../../shaders/tests/rng_test.wgsl")),
     ("tests/primary_hits.wgsl", include_str!("../../shaders/tests/primary_hits.wgsl")),
     ("tests/surface_test.wgsl", include_str!("../../shaders/tests/surface_test.wgsl")),
@@ -82,9 +83,10 @@ pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_recor
 pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gather");
 pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
 pub const RAY_HITS: (&str, &str) = ("tests/ray_hits.wgsl", "ray_hits");
+pub const AOV: (&str, &str) = ("integrator/aov.wgsl", "render_aov");
 pub const ALL: &[(&str, &str)] = &[
     PATH, RNG_TEST, PRIMARY_HITS, SURFACE_TEST, FUNCTIONS, BSDF_TEST, PHASE_TEST, TEXTURE_TEST, LIGHT_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
-    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP, RAY_HITS,
+    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP, RAY_HITS, AOV,
 ];
 
 /// The source of `path`: the embedded copy, or with `LIAR_SHADER_DIR` set

@@ -4,6 +4,7 @@
 //! `upload` turns a [`crate::scene_data::SceneData`] into buffers;
 //! `path_pass` runs the path-tracing megakernel in chunks of samples.
 
+pub mod aov_pass;
 pub mod compose;
 pub mod context;
 mod error;

@@ -59,6 +59,8 @@ pub struct RenderSettings {
     pub medium: Option<u32>,
     /// Exposure and tone curve of the PNG outputs.
     pub tone: crate::tonemap::ToneMap,
+    /// AOV layers added to the outputs (`[render] aovs`), in name order.
+    pub aovs: Vec<crate::integrator::aov::AovKind>,
 }
 
 /// A homogeneous participating medium (`[media.NAME]`): coefficients per

@@ -4,6 +4,7 @@ mod cli_render;
 mod cli_stops;
 mod common;
 
+mod aovs;
 mod bvh;
 mod binding_limit;
 mod instancing;

@@ -71,7 +71,7 @@ pub(super) fn parse_render(v: Option<&Value>, scene: &Path, media: &[NamedMedium
             for item in items {
                 let s = super::super::reader::string(item, "output")?;
                 if let Err(e) = check_output_ext(s.get_ref()) {
-                    return err(s.span(), e, "a file name ending in .exr or .png");
+                    return err(s.span(), e, "a file name ending in .exr, .png or .pfm");
                 }
                 out.push(PathBuf::from(s.into_inner()));
             }
@@ -85,7 +85,27 @@ pub(super) fn parse_render(v: Option<&Value>, scene: &Path, media: &[NamedMedium
     let exposure = t.number("exposure", Some(0.0), -64.0, 64.0)? as f32;
     let curve = t.choice("tonemap", Some("clamp"), crate::tonemap::Curve::NAMES)?;
     let tone = crate::tonemap::ToneMap { exposure, curve: crate::tonemap::Curve::from_name(curve.get_ref()).expect("a listed curve") };
-    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs, medium, tone })
+    let aovs = parse_aovs(&t)?;
+    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs, medium, tone, aovs })
+}
+
+/// `aovs = ["albedo", "normal", …]`: each layer at most once.
+fn parse_aovs(t: &Table) -> Result<Vec<crate::integrator::aov::AovKind>> {
+    use crate::integrator::aov::AovKind;
+    let Some(v) = t.get("aovs") else { return Ok(Vec::new()) };
+    let want = format!("an array of layer names: {}", AovKind::NAMES.join(", "));
+    let DeValue::Array(items) = v.get_ref() else { return err(v.span(), "`aovs` is not an array", want) };
+    let mut out = Vec::new();
+    for item in items {
+        let s = super::super::reader::string(item, "aovs")?;
+        let Some(k) = AovKind::from_name(s.get_ref()) else { return err(s.span(), format!("unknown AOV `{}`", s.get_ref()), want) };
+        if out.contains(&k) {
+            return err(s.span(), format!("AOV `{}` is listed twice", s.get_ref()), "each layer once");
+        }
+        out.push(k);
+    }
+    out.sort();
+    Ok(out)
 }
 
 pub(super) fn parse_photons(v: Option<&Value>) -> Result<crate::integrator::photon::PhotonSettings> {
@@ -126,7 +146,7 @@ pub(super) fn parse_photons(v: Option<&Value>) -> Result<crate::integrator::phot
 pub fn check_output_ext(path: &str) -> std::result::Result<(), String> {
     let ext = Path::new(path).extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
     match ext.as_deref() {
-        Some("exr") | Some("png") => Ok(()),
+        Some("exr") | Some("png") | Some("pfm") => Ok(()),
         _ => Err(format!("output `{path}` has an unknown format")),
     }
 }
