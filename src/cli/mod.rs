@@ -35,6 +35,16 @@ enum Command {
     /// Merge the part files of a sharded render (`render --shard I/N`) into
     /// the image one machine would have made, bit for bit.
     Merge(MergeArgs),
+    /// Translate a Mitsuba 3 XML scene into liar-gpu's TOML (what `render
+    /// scene.xml` renders), printed or written with -o (docs/mitsuba-import.md).
+    Convert {
+        /// The Mitsuba 3 scene (`.xml`).
+        scene: PathBuf,
+        /// Write the TOML here instead of printing it (file names in it are
+        /// made to work from there).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
     /// Loop-subdivide a triangle mesh (creases from an OBJ's OpenSubdiv
     /// tags) and write the final level as OBJ or PLY.
     Subdivide(SubdivideArgs),
@@ -66,6 +76,36 @@ enum Command {
     },
 }
 
+fn convert(scene: &std::path::Path, output: Option<&std::path::Path>) -> i32 {
+    let out_dir = output.map(|o| o.parent().unwrap_or(std::path::Path::new("")));
+    let c = match liar_gpu::scene::mitsuba::convert(scene, out_dir) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("{e}");
+            return 2;
+        }
+    };
+    for n in &c.notes {
+        eprintln!("note: {}: {n}", scene.display());
+    }
+    match output {
+        None => {
+            print!("{}", c.toml);
+            0
+        }
+        Some(o) => match std::fs::write(o, &c.toml) {
+            Ok(()) => {
+                eprintln!("wrote {}", o.display());
+                0
+            }
+            Err(e) => {
+                eprintln!("error: cannot write `{}`: {e}", o.display());
+                1
+            }
+        },
+    }
+}
+
 pub fn run() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -80,6 +120,7 @@ pub fn run() -> i32 {
         Command::Merge(args) => merge(args),
         Command::Converge(args) => converge(args),
         Command::Subdivide(args) => subdivide_cmd(args),
+        Command::Convert { scene, output } => convert(&scene, output.as_deref()),
         Command::Compare { a, b, tile, diff } => compare(&a, &b, tile, diff.as_deref()),
         Command::Info { adapter } => {
             use std::io::Write;

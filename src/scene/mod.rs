@@ -6,6 +6,7 @@
 mod error;
 pub mod gltf;
 pub mod mesh_file;
+pub mod mitsuba;
 pub mod parse;
 mod reader;
 mod transform;
@@ -223,6 +224,9 @@ pub struct SceneDesc {
 pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
     if matches!(path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(), Some("gltf" | "glb")) {
         return gltf::scene_from_gltf(path);
+    }
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml")) {
+        return mitsuba::scene_from_mitsuba(path);
     }
     let source = mesh_file::read_input(path, "scene file").map_err(|e| SceneError::file(path, e))?;
     let source = String::from_utf8(source).map_err(|e| {

@@ -100,6 +100,14 @@ fn render_writes_the_layers_asked_for_into_the_exr_and_next_to_a_pfm() {
         assert!(bytes.starts_with(header.as_bytes()), "{}: header", file.display());
         assert_eq!(bytes.len(), header.len() + 20 * 16 * channels * 4);
     }
+    // The photon mapper writes the same layers, from passes × gather rays.
+    let exr2 = dir.join("aov_photon.exr");
+    let (code, err) = cli(&["render", path.to_str().unwrap(), "--backend", "cpu", "--integrator", "photon", "--photons", "2000", "--passes", "1", "--gather-rays", "4", "--aov", "albedo", "-o", exr2.to_str().unwrap()], &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let img2 = exr::prelude::read_all_flat_layers_from_file(&exr2).unwrap();
+    let albedo_g: Vec<f32> = img2.layer_data[0].channel_data.list.iter().find(|c| c.name.to_string() == "albedo.G").unwrap().sample_data.values_as_f32().collect();
+    let want4 = Aovs::from_sums(&aov_sums_cpu(&liar_gpu::scene_data::build_scene(&desc), 4), 4);
+    assert_eq!(albedo_g, want4.albedo.iter().map(|p| p[1]).collect::<Vec<_>>());
     let bytes = std::fs::read(dir.join("aov.depth.pfm")).unwrap();
     let first_row_last = f32::from_le_bytes(bytes[bytes.len() - 4..].try_into().unwrap());
     assert_eq!(first_row_last, want.depth[19], "the PFM's last value is the top row's last pixel");

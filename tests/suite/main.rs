@@ -22,6 +22,7 @@ mod gpu;
 mod hard_cases;
 mod layout;
 mod lights;
+mod mitsuba_import;
 mod materials;
 mod media;
 mod robustness;
