@@ -293,12 +293,17 @@ pub fn plan(desc: &SceneDesc, scene: &SceneData, source: &str, device: Option<&c
         },
         Pass {
             name: match (&scene.bvh8, &scene.bvh4) {
+                (Some(_), _) if scene.two_level() => "two-level BVH8 traversal (AVX2)".into(),
                 (Some(_), _) => "BVH8 traversal (AVX2)".into(),
                 (None, Some(_)) => "BVH4 traversal".into(),
                 _ => "BVH2 traversal (two-level or CSG)".into(),
             },
             runs: true,
-            reason: if scene.two_level() { "instances or CSG walk the two-level BVH2".into() } else { "a one-level scene".into() },
+            reason: match (scene.two_level(), scene.bvh8.is_some()) {
+                (true, true) => "two levels: the instances' objects in the BVH8 too; CSG solids walk their BVH2s".into(),
+                (true, false) => "instances or CSG walk the two-level BVH2".into(),
+                _ => "a one-level scene".into(),
+            },
         },
     ];
 

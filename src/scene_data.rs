@@ -99,8 +99,9 @@ impl SceneData {
         [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
     }
 
-    /// The scene walks a two-level BVH2 (instances or CSG solids): the BVH4
-    /// and the CWBVH are one-level.
+    /// The scene has two levels (instances or CSG solids): the BVH4 and the
+    /// CWBVH are one-level, so the GPU and a CPU without AVX2 walk the
+    /// two-level BVH2; the BVH8 holds both levels.
     pub fn two_level(&self) -> bool {
         !self.instances.is_empty() || !self.csgs.is_empty()
     }
@@ -424,11 +425,13 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     // The near-origin rule of the ray offset follows the scene's size
     // (1 for scenes of unit size and above: geometry::ray::ray_offset_scale).
     frame.cam_pos[3] = crate::geometry::ray::ray_offset_scale(max_abs_coordinate(&bvh));
-    // The BVH4 and the CWBVH are one-level: instanced scenes traverse the
-    // two-level BVH2 on both backends.
+    // The BVH4 and the CWBVH are one-level: instanced and CSG scenes
+    // traverse the two-level BVH2 there. The BVH8 folds both levels (the
+    // instances' bottom levels too; CSG solids still walk their BVH2s).
     let one_level = instances.is_empty() && csgs.is_empty();
     let bvh4 = if one_level { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, &triangles) } else { None };
-    let bvh8 = if one_level && crate::bvh::bvh8::available() { crate::bvh::bvh8::Bvh8::from_bvh2(&bvh, &triangles) } else { None };
+    let inst_roots: Vec<u32> = instances.iter().map(|i| i.root).collect();
+    let bvh8 = if crate::bvh::bvh8::available() { crate::bvh::bvh8::Bvh8::from_levels(&bvh, &triangles, (triangles.len() + spheres.len()) as u32, &inst_roots) } else { None };
     frame.num_instances = instances.len() as u32;
     frame.num_csgs = csgs.len() as u32;
     frame.num_media = media.len() as u32;

@@ -151,6 +151,33 @@ pub(crate) fn count_all_refs(bvh: &Bvh) -> Vec<u32> {
     refs
 }
 
+/// [`count_all_refs`] under each of `roots` (a two-level BVH's top and
+/// bottom levels).
+/// References from `heavy` on (instances, CSG solids) count `leaf_prims`
+/// each, so that a wide leaf never holds one beside other primitives' boxes
+/// (its own box is tested before its costly walk); a BVH2 leaf counts at
+/// most `leaf_prims`, so that it is never opened.
+pub(crate) fn count_refs_from(bvh: &Bvh, roots: &[u32], heavy: u32, leaf_prims: u32) -> Vec<u32> {
+    let mut refs = vec![0u32; bvh.nodes.len()];
+    for &r in roots {
+        count_weighted(bvh, r, heavy, leaf_prims, &mut refs);
+    }
+    refs
+}
+
+fn count_weighted(bvh: &Bvh, k: u32, heavy: u32, leaf_prims: u32, out: &mut [u32]) -> u32 {
+    let n = &bvh.nodes[k as usize];
+    let c = if n.count > 0 {
+        let refs = &bvh.prim_refs[n.first as usize..(n.first + n.count) as usize];
+        let w: u32 = refs.iter().map(|&r| if r >= heavy { leaf_prims } else { 1 }).sum();
+        w.min(leaf_prims.max(n.count))
+    } else {
+        count_weighted(bvh, n.first, heavy, leaf_prims, out) + count_weighted(bvh, n.first + 1, heavy, leaf_prims, out)
+    };
+    out[k as usize] = c;
+    c
+}
+
 fn count_refs(bvh: &Bvh, k: u32, out: &mut [u32]) -> u32 {
     let n = &bvh.nodes[k as usize];
     let c = if n.count > 0 { n.count } else { count_refs(bvh, n.first, out) + count_refs(bvh, n.first + 1, out) };

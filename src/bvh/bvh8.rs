@@ -86,6 +86,9 @@ pub struct Bvh8 {
     pub others: Vec<u32>,
     /// Per leaf: its other primitives, `others[first .. first + count]`.
     pub leaf_others: Vec<(u32, u32)>,
+    /// Per instance: the BVH8 node of its object's bottom level (the
+    /// two-level BVH2's bottoms folded like the top; `two_level.rs`).
+    pub inst_roots: Vec<u32>,
     pub depth: u32,
     /// Too large for a core's cache ([`PREFETCH_BYTES`]): the traversal
     /// asks for each entered child's lines ahead of its visit.
@@ -127,12 +130,26 @@ impl Bvh8 {
     /// Folds `bvh` into eight-wide nodes (as `Bvh4::from_bvh2` folds it
     /// into four-wide ones). `None` for an empty scene or one too deep.
     pub fn from_bvh2(bvh: &Bvh, triangles: &[Triangle]) -> Option<Bvh8> {
+        Self::from_levels(bvh, triangles, u32::MAX, &[])
+    }
+
+    /// [`Bvh8::from_bvh2`] of a two-level BVH2: the top level from node 0
+    /// and each instance's bottom level from its root `inst_roots[k]` (a
+    /// BVH2 node; objects placed several times are folded once). Top-level
+    /// references from `nprims` on (instances, CSG solids) get wide leaves
+    /// of their own.
+    pub fn from_levels(bvh: &Bvh, triangles: &[Triangle], nprims: u32, inst_roots: &[u32]) -> Option<Bvh8> {
         if bvh.prim_refs.is_empty() {
             return None;
         }
-        let refs = super::bvh4::count_all_refs(bvh);
+        let mut roots: Vec<u32> = inst_roots.to_vec();
+        roots.sort_unstable();
+        roots.dedup();
+        let refs = super::bvh4::count_refs_from(bvh, &[&[0], roots.as_slice()].concat(), nprims, LEAF8_PRIMS as u32);
         let mut b = Build { nodes: Vec::with_capacity(bvh.nodes.len() / 8 + 1), leaves: Vec::new(), others: Vec::new(), leaf_others: Vec::new(), depth: 0 };
         b.fold(bvh, &refs, triangles, 0, 1);
+        let folded: Vec<(u32, u32)> = roots.iter().map(|&r| (r, b.fold(bvh, &refs, triangles, r, 1))).collect();
+        let inst_roots = inst_roots.iter().map(|r| folded.iter().find(|f| f.0 == *r).expect("folded above").1).collect();
         if b.leaves.len() >= 1 << LEAF_INDEX_BITS || b.depth as usize * WIDTH > BVH8_STACK {
             return None;
         }
@@ -142,6 +159,7 @@ impl Bvh8 {
             leaves: PageArray::new(&b.leaves),
             others: b.others,
             leaf_others: b.leaf_others,
+            inst_roots,
             depth: b.depth,
             prefetch,
         })
@@ -298,7 +316,7 @@ mod avx2 {
     /// loop, each with one call site, so that both are inlined.)
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn intersect_leaf<const ANY: bool>(scene: &SceneData, b8: &Bvh8, word: u32, ray: &Ray, r: &Ray8, hit: &mut Hit) {
+    fn intersect_leaf<const ANY: bool>(scene: &SceneData, b8: &Bvh8, word: u32, inst: u32, ray: &Ray, r: &Ray8, hit: &mut Hit) {
         let leaf = &b8.leaves[leaf_index(word)];
         let triangles = leaf_triangles(word);
         if triangles > 0 {
@@ -340,7 +358,7 @@ mod avx2 {
                         let mut ts = [0.0f32; WIDTH];
                         // SAFETY: eight f32 (unaligned store).
                         unsafe { _mm256_storeu_ps(ts.as_mut_ptr(), t) };
-                        *hit = Hit { t: ts[lane], prim: leaf.prim[lane], u: 0.0, v: 0.0, inst: tags::NONE };
+                        *hit = Hit { t: ts[lane], prim: leaf.prim[lane], u: 0.0, v: 0.0, inst };
                         return;
                     }
                     mask = 0;
@@ -352,12 +370,14 @@ mod avx2 {
                     // SAFETY: eight f32 (unaligned store).
                     unsafe { _mm256_storeu_ps(ts.as_mut_ptr(), t) };
                     let (mut best, mut best_lane) = (hit.t, usize::MAX);
-                    let mut best_prim = hit.prim;
+                    let (mut best_prim, best_inst) = (hit.prim, hit.inst);
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         let (tl, prim) = (ts[lane], leaf.prim[lane]);
-                        if tl < best || (tl == best && prim < best_prim && best_prim != tags::NONE) {
+                        // `traverse::closer`: the smallest (t, primitive, instance).
+                        let tie = (prim, inst) < (best_prim, if best_lane == usize::MAX { best_inst } else { inst });
+                        if tl < best || (tl == best && tie && best_prim != tags::NONE) {
                             (best, best_lane, best_prim) = (tl, lane, prim);
                         }
                     }
@@ -373,14 +393,14 @@ mod avx2 {
                             prim: best_prim,
                             u: bu[best_lane],
                             v: bv[best_lane],
-                            inst: tags::NONE,
+                            inst,
                         };
                     }
                 }
             }
         }
         if word & LEAF_OTHERS != 0 {
-            intersect_others(scene, b8, leaf_index(word), ray, &r.sh, hit);
+            intersect_others::<ANY>(scene, b8, leaf_index(word), ray, &r.sh, hit);
         }
     }
 
@@ -403,26 +423,56 @@ mod avx2 {
         }
     }
 
-    /// A leaf's spheres and disks (kept out of line, so that the triangle
-    /// test inlines into the traversal loops).
+    /// A leaf's other primitives (kept out of line, so that the triangle
+    /// test inlines into the traversal loops): spheres and disks; in a
+    /// two-level BVH the instances, whose object's bottom level the ray
+    /// walks in object space, and the CSG solids (`geometry::csg`), as
+    /// `traverse::walk` does.
     #[inline(never)]
-    fn intersect_others(scene: &SceneData, b8: &Bvh8, leaf: usize, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
+    #[target_feature(enable = "avx2")]
+    fn intersect_others<const ANY: bool>(scene: &SceneData, b8: &Bvh8, leaf: usize, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
         let (first, count) = b8.leaf_others[leaf];
+        let nprims = scene.num_prims() as u32;
         for i in first..first + count {
-            intersect_prim(scene, b8.others[i as usize], ray, sh, hit);
+            let p = b8.others[i as usize];
+            if p < nprims {
+                intersect_prim(scene, p, ray, sh, hit);
+            } else if ((p - nprims) as usize) < scene.instances.len() {
+                let k = p - nprims;
+                let oray = super::super::traverse::ray_to_object(scene, k, ray);
+                let root = b8.inst_roots[k as usize];
+                if ANY {
+                    any_from(scene, b8, root, k, &oray, hit);
+                } else {
+                    closest_from(scene, b8, root, k, &oray, hit);
+                }
+            } else {
+                crate::geometry::csg::intersect_csg(scene, p - nprims - scene.instances.len() as u32, ray, hit, false);
+            }
+            if ANY && hit.prim != tags::NONE {
+                return;
+            }
         }
     }
 
     #[target_feature(enable = "avx2")]
     pub(super) fn traverse_closest(scene: &SceneData, b8: &Bvh8, ray: &Ray, tmax: f32) -> Hit {
         let mut hit = Hit::miss(tmax);
+        closest_from(scene, b8, 0, tags::NONE, ray, &mut hit);
+        hit
+    }
+
+    /// The closest hit below node `root` (0: the top level; an object's
+    /// bottom level with its instance `inst` and `ray` in object space).
+    #[target_feature(enable = "avx2")]
+    fn closest_from(scene: &SceneData, b8: &Bvh8, root: u32, inst: u32, ray: &Ray, hit: &mut Hit) {
         let r = splat_ray(ray);
         // (child, is leaf, entry distance), popped nearest first.
         let mut stack = NearStack::<BVH8_STACK>::new();
-        let (mut child, mut leaf) = (0u32, 0u32);
+        let (mut child, mut leaf) = (root, 0u32);
         loop {
             if leaf != 0 {
-                intersect_leaf::<false>(scene, b8, child, ray, &r, &mut hit);
+                intersect_leaf::<false>(scene, b8, child, inst, ray, &r, hit);
             } else {
                 let n = &b8.nodes[child as usize];
                 let (near, mut mask) = enter8(n, &r, hit.t);
@@ -443,7 +493,7 @@ mod avx2 {
             }
             match stack.pop_closer(hit.t) {
                 Some(next) => (child, leaf) = next,
-                None => return hit,
+                None => return,
             }
         }
     }
@@ -451,10 +501,18 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     pub(super) fn traverse_any(scene: &SceneData, b8: &Bvh8, ray: &Ray, tmax: f32) -> Hit {
         let mut hit = Hit::miss(tmax);
+        any_from(scene, b8, 0, tags::NONE, ray, &mut hit);
+        hit
+    }
+
+    /// Some hit below node `root` before `hit.t` (as [`closest_from`]).
+    #[target_feature(enable = "avx2")]
+    fn any_from(scene: &SceneData, b8: &Bvh8, root: u32, inst: u32, ray: &Ray, hit: &mut Hit) {
         let r = splat_ray(ray);
+        let tmax = hit.t;
         let mut stack = [MaybeUninit::<u32>::uninit(); BVH8_STACK];
         let mut sp = 0usize;
-        let mut node = 0u32;
+        let mut node = root;
         loop {
             let n = &b8.nodes[node as usize];
             let (_, mut mask) = enter8(n, &r, tmax);
@@ -462,9 +520,9 @@ mod avx2 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if (n.leaf_mask >> lane) & 1 != 0 {
-                    intersect_leaf::<true>(scene, b8, n.child[lane], ray, &r, &mut hit);
+                    intersect_leaf::<true>(scene, b8, n.child[lane], inst, ray, &r, hit);
                     if hit.prim != tags::NONE {
-                        return hit;
+                        return;
                     }
                 } else {
                     prefetch_child(b8, n, lane);
@@ -473,7 +531,7 @@ mod avx2 {
                 }
             }
             if sp == 0 {
-                return hit;
+                return;
             }
             sp -= 1;
             // SAFETY: entries below `sp` were written by the pushes above.

@@ -126,6 +126,15 @@ fn cpu_image_is_the_same_with_every_bvh() {
     assert_eq!(render(&data.clone().without_wide_bvh()), base, "BVH2");
     assert_eq!(render(&data.clone().without_bvh8()), base, "BVH4");
     assert_eq!(render(&data.clone().with_cwbvh()), base, "CWBVH");
+    // Two levels: the BVH8 over instances' objects and CSG solids, the BVH2.
+    for name in ["scenes/instances.toml", "scenes/csg.toml"] {
+        let mut desc = load(name);
+        desc.camera.width = 24;
+        desc.camera.height = 24;
+        let data = build_scene(&desc);
+        assert_eq!(data.bvh8.is_some(), liar_gpu::bvh::bvh8::available());
+        assert_eq!(render(&data.clone().without_wide_bvh()), render(&data), "{name}: BVH2 against BVH8");
+    }
 }
 
 /// Two Cornell-box paths (256 × 256, seed 0) whose shadow rays graze a

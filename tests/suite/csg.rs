@@ -117,11 +117,13 @@ fn csg_hits_through_the_bvh_equal_brute_force() {
     let mut hits = 0;
     for (name, body, _) in solids() {
         let scene = csg_scene(name, &body, 17.0);
-        assert!(scene.bvh4.is_none() && scene.bvh8.is_none() && !scene.csgs.is_empty());
+        assert!(scene.bvh4.is_none() && !scene.csgs.is_empty());
+        assert_eq!(scene.bvh8.is_some(), liar_gpu::bvh::bvh8::available(), "the BVH8 holds the CSG solids' boxes");
         for ray in random_rays(3000) {
             let a = intersect_scene(&scene, &ray, f32::MAX);
             let b = intersect_brute_force(&scene, &ray, f32::MAX);
             assert_eq!(a, b, "{name}: ray {ray:?}");
+            assert_eq!(liar_gpu::bvh::intersect_bvh2(&scene, &ray, f32::MAX), b, "{name}: ray {ray:?} (BVH2)");
             assert_eq!(occluded(&scene, &ray, 2.0), b.prim != tags::NONE && b.t < 2.0, "{name}: ray {ray:?}");
             hits += (a.prim != tags::NONE) as u32;
         }

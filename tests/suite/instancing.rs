@@ -72,7 +72,8 @@ fn instances_share_their_objects_geometry() {
     }
     let many = build_scene(&scene_from_str("many.toml", &many));
     assert_eq!((many.triangles.len(), many.instances.len()), (20, 100));
-    assert!(many.bvh4.is_none() && many.bvh8.is_none() && many.cwbvh.is_none(), "instanced scenes walk the two-level BVH2");
+    assert!(many.bvh4.is_none() && many.cwbvh.is_none(), "the BVH4 and the CWBVH are one-level");
+    assert_eq!(many.bvh8.is_some(), liar_gpu::bvh::bvh8::available(), "the BVH8 folds both levels");
 }
 
 /// The two-level BVH returns brute force's hit exactly (both test objects
@@ -86,6 +87,8 @@ fn two_level_bvh_equals_brute_force_and_the_flattened_scene() {
         let a = intersect_scene(&inst, &ray, f32::MAX);
         let b = intersect_brute_force(&inst, &ray, f32::MAX);
         assert_eq!(a, b, "ray {ray:?}");
+        // The two-level BVH2 (the GPU's, and the CPU's without AVX2) too.
+        assert_eq!(liar_gpu::bvh::intersect_bvh2(&inst, &ray, f32::MAX), b, "ray {ray:?} (BVH2)");
         assert_eq!(occluded(&inst, &ray, f32::MAX), b.prim != tags::NONE);
         let f = intersect_scene(&flat, &ray, f32::MAX);
         assert_eq!(a.prim == tags::NONE, f.prim == tags::NONE, "ray {ray:?}: {a:?} vs flattened {f:?}");

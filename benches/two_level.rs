@@ -1,0 +1,105 @@
+//! Instanced and CSG scenes against their flattened twins (issue 24 item
+//! 4): CPU rays/s of each scene's two-level BVH walked as the BVH2 (what
+//! the GPU and a CPU without AVX2 walk) and as the BVH8, and of the same
+//! triangles flattened into one BVH8 (instances copied out; CSG solids as
+//! plain shapes, every surface kept). One run, side by side, with the
+//! ratio "per ray, times slower than flattened". `cargo bench --bench
+//! two_level [-- SPP]` (default 8); the bunny grid needs ../shared/assets.
+
+use std::path::Path;
+
+use glam::{Mat3, Mat4};
+use liar_gpu::scene::{Geometry, SceneDesc, ShapeDesc};
+use liar_gpu::scene_data::{build_scene, SceneData};
+
+/// The scene with every instance replaced by its object's shapes carried to
+/// world space, and every CSG tree by its solids.
+fn flatten(desc: &SceneDesc) -> SceneDesc {
+    let mut out = desc.clone();
+    out.shapes.clear();
+    out.objects.clear();
+    for s in &desc.shapes {
+        match &s.geometry {
+            Geometry::Instance { object, to_world } => {
+                for o in &desc.objects[*object as usize].1 {
+                    out.shapes.push(carried(o, to_world));
+                }
+            }
+            Geometry::Csg(tree) => out.shapes.extend(tree.solids().into_iter().cloned()),
+            _ => out.shapes.push(s.clone()),
+        }
+    }
+    out
+}
+
+fn carried(s: &ShapeDesc, m: &Mat4) -> ShapeDesc {
+    let mut s = s.clone();
+    let nm = Mat3::from_mat4(*m).inverse().transpose();
+    if let Geometry::Triangles { positions, normals, .. } = &mut s.geometry {
+        for p in positions.iter_mut() {
+            *p = m.transform_point3(*p);
+        }
+        if let Some(ns) = normals {
+            for c in ns.iter_mut() {
+                for n in c.iter_mut() {
+                    *n = (nm * *n).normalize();
+                }
+            }
+        }
+    }
+    s.flip_normals ^= Mat3::from_mat4(*m).determinant() < 0.0;
+    s
+}
+
+fn rays_per_second(scene: &SceneData, spp: u32) -> f64 {
+    // The best of three (the machine's other load only slows a run down).
+    (0..3)
+        .map(|_| {
+            let (_, st) = liar_gpu::cpu::render_cpu(scene, 0, spp, None, &|_| {}).unwrap();
+            st.rays as f64 / st.seconds
+        })
+        .fold(0.0, f64::max)
+}
+
+fn main() {
+    let spp: u32 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(8);
+    println!("device: CPU, {} ({} threads), path tracer, {spp} spp, M rays/s (best of 3)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
+    if !liar_gpu::bvh::bvh8::available() {
+        println!("no AVX2: the BVH8 is not built here; only the BVH2 rows mean anything");
+    }
+    let mut scenes: Vec<(String, SceneDesc)> = Vec::new();
+    for name in ["scenes/instances.toml", "scenes/csg.toml"] {
+        let mut d = liar_gpu::scene::load_scene(Path::new(name)).unwrap();
+        d.camera.width = 128;
+        d.camera.height = 128;
+        scenes.push((name.into(), d));
+    }
+    if let Some(ply) = liar_gpu::bench_util::shared_bunny() {
+        // 27 bunnies (3 × 3 × 3, each turned): 1.9 M triangles flattened.
+        let mut toml = format!(
+            "[camera]\nposition = [0.6, 0.9, 2.6]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [128, 128]\n[sky]\nradiance = [1, 1, 1]\n[materials.m]\ntype = \"diffuse\"\n[[objects.bunny.shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n",
+            ply.display()
+        );
+        for k in 0..27 {
+            let (i, j, l) = (k % 3, (k / 3) % 3, k / 9);
+            toml += &format!(
+                "[[shapes]]\ntype = \"instance\"\nobject = \"bunny\"\ntransform = {{ scale = 4, rotate = {{ axis = [0, 1, 0], angle = {} }}, translate = [{}, {}, {}] }}\n",
+                (k * 37) % 360,
+                i as f32 * 0.6 - 0.6,
+                j as f32 * 0.6 - 0.8,
+                l as f32 * 0.6 - 0.6
+            );
+        }
+        scenes.push(("27 bunny instances".into(), liar_gpu::scene::parse_scene(Path::new("bunnies.toml"), &toml).unwrap()));
+    }
+    println!("\n| scene | two-level BVH2 | two-level BVH8 | flattened BVH8 | BVH2 / flat | BVH8 / flat |");
+    println!("|---|---|---|---|---|---|");
+    for (name, desc) in &scenes {
+        let two = build_scene(desc);
+        let flat = build_scene(&flatten(desc));
+        let b2 = rays_per_second(&two.clone().without_wide_bvh(), spp);
+        let b8 = rays_per_second(&two, spp);
+        let f = rays_per_second(&flat, spp);
+        println!("| {name} | {:.3} | {:.3} | {:.3} | {:.2}× slower | {:.2}× slower |", b2 / 1e6, b8 / 1e6, f / 1e6, f / b2, f / b8);
+    }
+}
