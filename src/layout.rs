@@ -29,6 +29,8 @@ pub mod tags {
     pub const LIGHT_DISK: u32 = 6;
     /// `Light::flags`: an area light emitting on both sides.
     pub const LIGHT_TWO_SIDED: u32 = 1;
+    /// A spot whose edge falls linearly in angle (Mitsuba 3's), not smoothly in cosine.
+    pub const LIGHT_ANGLE_FALLOFF: u32 = 2;
 
     /// Primitive flag: flip the geometric normal.
     pub const FLAG_FLIP_NORMAL: u32 = 1;
@@ -141,7 +143,7 @@ pub struct Light {
     pub area: f32,
     /// Probability that light sampling picks this light.
     pub select_pdf: f32,
-    /// `tags::LIGHT_TWO_SIDED`; from bit 16 up, 1 + the index of the
+    /// `tags::LIGHT_TWO_SIDED`, `tags::LIGHT_ANGLE_FALLOFF`; from bit 16 up, 1 + the index of the
     /// emission's texture (area lights; 0: none).
     pub flags: u32,
     /// Point and spot: the position.

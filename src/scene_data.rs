@@ -388,10 +388,11 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
                 Light { emission: *intensity, kind: tags::LIGHT_POINT, position: (*position).into(), ..Default::default() },
                 4.0 * std::f32::consts::PI * luminance(*intensity),
             ),
-            L::Spot { position, direction, intensity, cos_outer, cos_inner } => (
+            L::Spot { position, direction, intensity, cos_outer, cos_inner, linear_angle } => (
                 Light {
                     emission: *intensity,
                     kind: tags::LIGHT_SPOT,
+                    flags: if *linear_angle { tags::LIGHT_ANGLE_FALLOFF } else { 0 },
                     position: (*position).into(),
                     direction: (*direction).into(),
                     cos_outer: *cos_outer,

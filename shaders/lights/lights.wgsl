@@ -72,6 +72,16 @@ fn sphere_cone(s: Sphere, p: vec3<f32>) -> f32 {
 
 #ifdef HAS_PUNCTUAL_LIGHTS
 fn spot_falloff(light: Light, cos: f32) -> f32 {
+    if ((light.flags & LIGHT_ANGLE_FALLOFF) != 0u) {
+        if (cos <= light.cos_outer) {
+            return 0.0;
+        }
+        if (cos >= light.cos_inner) {
+            return 1.0;
+        }
+        let outer = acos(light.cos_outer);
+        return clamp((outer - acos(cos)) / (outer - acos(light.cos_inner)), 0.0, 1.0);
+    }
     let w = light.cos_inner - light.cos_outer;
     if (w <= 1e-6) {
         return select(0.0, 1.0, cos > light.cos_outer);

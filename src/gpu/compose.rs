@@ -179,6 +179,7 @@ pub fn prelude() -> String {
     s += &u("LIGHT_DIRECTIONAL", tags::LIGHT_DIRECTIONAL);
     s += &u("LIGHT_DISK", tags::LIGHT_DISK);
     s += &u("LIGHT_TWO_SIDED", tags::LIGHT_TWO_SIDED);
+    s += &u("LIGHT_ANGLE_FALLOFF", tags::LIGHT_ANGLE_FALLOFF);
     s += &u("FLAG_FLIP_NORMAL", tags::FLAG_FLIP_NORMAL);
     s += &u("FLAG_SHADING_NORMALS", tags::FLAG_SHADING_NORMALS);
     s += &u("FLAG_DISK", tags::FLAG_DISK);

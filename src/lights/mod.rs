@@ -75,8 +75,20 @@ pub fn sphere_cone(s: &Sphere, p: Vec3) -> Option<f32> {
     Some(sin2 / (1.0 + cos_max))
 }
 
-/// Smooth spot falloff: 0 at and beyond cos_outer, 1 within cos_inner.
+/// Spot falloff: 0 at and beyond cos_outer, 1 within cos_inner, between
+/// smoothstep in cos θ, or with `LIGHT_ANGLE_FALLOFF` linear in θ (Mitsuba
+/// 3's spot: (θ_outer − θ)/(θ_outer − θ_inner)).
 pub fn spot_falloff(light: &Light, cos: f32) -> f32 {
+    if light.flags & tags::LIGHT_ANGLE_FALLOFF != 0 {
+        if cos <= light.cos_outer {
+            return 0.0;
+        }
+        if cos >= light.cos_inner {
+            return 1.0;
+        }
+        let outer = light.cos_outer.acos();
+        return ((outer - cos.acos()) / (outer - light.cos_inner.acos())).clamp(0.0, 1.0);
+    }
     let w = light.cos_inner - light.cos_outer;
     if w <= 1e-6 {
         return if cos > light.cos_outer { 1.0 } else { 0.0 };

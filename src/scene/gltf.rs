@@ -227,7 +227,7 @@ pub fn import(path: &Path, xf: Mat4, at: Offsets) -> Result<GltfImport, String> 
             out.lights.push(match light.kind() {
                 Kind::Point => LightDesc::Point { position, intensity: power },
                 Kind::Directional => LightDesc::Directional { direction, irradiance: power },
-                Kind::Spot { inner_cone_angle, outer_cone_angle } => LightDesc::Spot { position, direction, intensity: power, cos_outer: outer_cone_angle.cos(), cos_inner: inner_cone_angle.cos() },
+                Kind::Spot { inner_cone_angle, outer_cone_angle } => LightDesc::Spot { position, direction, intensity: power, cos_outer: outer_cone_angle.cos(), cos_inner: inner_cone_angle.cos(), linear_angle: false },
             });
         }
         let Some(mesh) = node.mesh() else { continue };

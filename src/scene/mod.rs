@@ -184,9 +184,10 @@ pub enum LightDesc {
     /// Radiant intensity `intensity` (W/sr per channel) from a point.
     Point { position: Vec3, intensity: [f32; 3] },
     /// A point light restricted to a cone of half-angle `angle` about
-    /// `direction`, its intensity falling smoothly to 0 over the outer
-    /// `blend` fraction of the angle.
-    Spot { position: Vec3, direction: Vec3, intensity: [f32; 3], cos_outer: f32, cos_inner: f32 },
+    /// `direction`, its intensity falling to 0 over the outer `blend`
+    /// fraction of the angle: smoothly in cos θ, or with `linear_angle`
+    /// linearly in θ (Mitsuba 3's spot).
+    Spot { position: Vec3, direction: Vec3, intensity: [f32; 3], cos_outer: f32, cos_inner: f32, linear_angle: bool },
     /// Parallel light travelling along `direction`, irradiance `irradiance`
     /// (W/m² per channel) on a surface facing it.
     Directional { direction: Vec3, irradiance: [f32; 3] },

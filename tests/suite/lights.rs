@@ -125,6 +125,17 @@ fn point_spot_and_directional_lights_match_their_closed_forms() {
             2.0 * d.y / d.length().powi(3) * t * t * (3.0 - 2.0 * t)
         },
     );
+    // Mitsuba 3's spot (`falloff = "linear_angle"`): linear in θ from
+    // 18° to 30°, as `liar-gpu render` imports its beam_width and cutoff.
+    check_direct(
+        "spot (linear in angle)",
+        "[[lights]]\ntype = \"spot\"\nposition = [0.4, 1.5, -0.2]\ndirection = [0, -1, 0]\nintensity = [2, 2, 2]\nangle = 30\nblend = 0.4\nfalloff = \"linear_angle\"\n",
+        &|x| {
+            let d = pl - x;
+            let theta = (d.y / d.length()).acos().to_degrees();
+            2.0 * d.y / d.length().powi(3) * ((30.0 - theta) / 12.0).clamp(0.0, 1.0)
+        },
+    );
     let dir = Vec3::new(0.3, -1.0, 0.2).normalize();
     check_direct("directional", "[[lights]]\ntype = \"directional\"\ndirection = [0.3, -1, 0.2]\nirradiance = [1.5, 1.5, 1.5]\n", &|_| 1.5 * -dir.y);
 }

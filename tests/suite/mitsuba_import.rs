@@ -73,7 +73,7 @@ fn every_imported_plugin_maps_as_documented() {
     assert_eq!(d.shapes.iter().filter(|s| s.emission == Some([10.0, 9.0, 8.0])).count(), 1);
     assert!(matches!(d.lights[0], LightDesc::Point { intensity: [5.0, 5.0, 5.0], .. }));
     match d.lights[1] {
-        LightDesc::Spot { cos_outer, cos_inner, .. } => assert!(cos_outer == cos_inner && (cos_outer - 25f32.to_radians().cos()).abs() < 1e-6),
+        LightDesc::Spot { cos_outer, cos_inner, linear_angle, .. } => assert!(linear_angle && cos_outer == cos_inner && (cos_outer - 25f32.to_radians().cos()).abs() < 1e-6),
         ref l => panic!("{l:?}"),
     }
     match d.lights[2] {
@@ -138,7 +138,7 @@ fn what_does_not_map_is_an_error_at_its_element() {
         ("<shape type=\"serpentine\"/>", "shape `serpentine` is not imported"),
         ("<shape type=\"sphere\"><transform name=\"to_world\"><scale x=\"2\"/></transform></shape>", "a sphere's to_world must keep it a sphere"),
         ("<shape type=\"cube\"><ref id=\"nowhere\"/></shape>", "no <bsdf id=\"nowhere\">"),
-        ("<emitter type=\"spot\"><rgb name=\"intensity\" value=\"1\"/></emitter>", "beam_width"),
+        ("<emitter type=\"spot\"><float name=\"beam_width\" value=\"30\"/></emitter>", "beam_width = 30° with cutoff_angle 20°"),
         ("<emitter type=\"skysun\"/>", "emitter `skysun` is not imported"),
         ("<integrator type=\"volpath\"/>", "integrator `volpath` is not imported"),
         ("<medium type=\"homogeneous\"/>", "<medium> is not imported"),

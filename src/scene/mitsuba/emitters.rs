@@ -29,18 +29,25 @@ impl<'x> Cx<'x> {
             "spot" => {
                 let cutoff = p.float("cutoff_angle", 20.0)?;
                 let beam = p.float("beam_width", cutoff * 0.75)?;
-                if beam != cutoff {
-                    // Mitsuba's edge falls linearly in angle, liar-gpu's
-                    // smoothly in cosine: only a hard edge is the same light.
-                    return Err(xml.err(p.get("beam_width").unwrap_or(n), format!("a spot whose beam_width ({beam}°) is not its cutoff_angle ({cutoff}°)"), "beam_width = cutoff_angle (a hard edge; Mitsuba's default beam_width is ¾ of the cutoff, its falloff is not liar-gpu's)"));
-                }
                 if !(cutoff > 0.01 && cutoff <= 90.0) {
                     return Err(xml.err(p.get("cutoff_angle").unwrap_or(n), format!("cutoff_angle = {cutoff}"), "0.01 ..= 90 degrees"));
+                }
+                if !(beam > 0.0 && beam <= cutoff) {
+                    return Err(xml.err(p.get("beam_width").unwrap_or(n), format!("beam_width = {beam}° with cutoff_angle {cutoff}°"), "0 < beam_width ≤ cutoff_angle"));
                 }
                 let i = p.colour("intensity", [1.0; 3])?;
                 let at = m.transform_point3(DVec3::ZERO);
                 let dir = m.transform_vector3(DVec3::Z).normalize();
-                let _ = writeln!(self.out.lights, "[[lights]] # spot {line}\ntype = \"spot\"\nposition = {}\ndirection = {}\nintensity = {}\nangle = {}\nblend = 0.0\n", vec3(at), vec3(dir), rgb(i), num(cutoff));
+                // Mitsuba's edge: linear in angle from beam_width to cutoff.
+                let _ = writeln!(
+                    self.out.lights,
+                    "[[lights]] # spot {line}\ntype = \"spot\"\nposition = {}\ndirection = {}\nintensity = {}\nangle = {}\nblend = {}\nfalloff = \"linear_angle\"\n",
+                    vec3(at),
+                    vec3(dir),
+                    rgb(i),
+                    num(cutoff),
+                    num(1.0 - beam / cutoff)
+                );
             }
             "directional" => {
                 let dir = if p.has("direction") { p.point("direction", DVec3::Z)? } else { m.transform_vector3(DVec3::Z) };

@@ -13,7 +13,7 @@ use super::{f32x3, COORD, RADIANCE};
 /// Light types and the keys besides `type` each accepts.
 const LIGHT_KEYS: &[(&str, &[&str])] = &[
     ("point", &["position", "intensity"]),
-    ("spot", &["position", "look_at", "direction", "intensity", "angle", "blend"]),
+    ("spot", &["position", "look_at", "direction", "intensity", "angle", "blend", "falloff"]),
     ("directional", &["direction", "irradiance"]),
 ];
 
@@ -53,7 +53,8 @@ pub(super) fn parse_light(i: usize, v: &Value) -> Result<LightDesc> {
             let blend = t.number("blend", Some(0.2), 0.0, 1.0)?;
             let outer = angle.to_radians();
             let inner = outer * (1.0 - blend);
-            LightDesc::Spot { position, direction, intensity: intensity(&t)?, cos_outer: outer.cos() as f32, cos_inner: inner.cos() as f32 }
+            let linear_angle = t.choice("falloff", Some("smooth"), &["smooth", "linear_angle"])?.get_ref() == "linear_angle";
+            LightDesc::Spot { position, direction, intensity: intensity(&t)?, cos_outer: outer.cos() as f32, cos_inner: inner.cos() as f32, linear_angle }
         }
         _ => LightDesc::Directional { direction: direction(&t, None)?, irradiance: f32x3(t.vec3("irradiance", None, 0.0, RADIANCE)?) },
     })

@@ -45,7 +45,7 @@ const RADIANCE: f64 = 1e12;
 /// The keys each table accepts (also checked against docs/scene-format.md).
 pub mod keys {
     pub const TOP: &[&str] = &["camera", "render", "media", "materials", "shapes", "objects", "lights", "sky", "portals", "photons"];
-    pub const LIGHT: &[&str] = &["type", "position", "look_at", "direction", "intensity", "irradiance", "angle", "blend"];
+    pub const LIGHT: &[&str] = &["type", "position", "look_at", "direction", "intensity", "irradiance", "angle", "blend", "falloff"];
     pub const PHOTONS: &[&str] =
         &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather", "importance", "caustic_neighbours"];
     pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
