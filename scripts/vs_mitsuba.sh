@@ -6,7 +6,9 @@
 #   DRJIT_LIBLLVM_PATH=/path/to/libLLVM.so.19.1 bash scripts/vs_mitsuba.sh [ROUNDS]
 #
 # Needs `pip install mitsuba`, a release build (cargo build --release) and
-# ../shared/assets. Prints one line per process: scene, renderer, seconds.
+# ../shared/assets. Dr.Jit needs LLVM >= 16: on Debian bookworm
+# `apt-get download libllvm19 && dpkg -x libllvm19_*.deb /tmp/llvm19` gives
+# /tmp/llvm19/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1 without installing it. Prints one line per process: scene, renderer, seconds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rounds=${1:-3}
