@@ -3,9 +3,14 @@
 # its defaults with importance off and on (and, for window_room, without
 # its portal), path-traced for about the same seconds, all against a long
 # path-traced reference (1024 spp, another seed). Prints relMSE and seconds.
-# Usage: scripts/importance_ab.sh [scene ...]   (from the repository root)
+# Usage: [BACKEND=gpu] scripts/importance_ab.sh [scene ...]   (from the
+# repository root; BACKEND=gpu renders the rows on the GPU adapter, e.g.
+# lavapipe through VK_ICD_FILENAMES; the reference is always the CPU's)
 set -euo pipefail
 bin=target/release/liar-gpu
+backend=${BACKEND:-cpu}
+if [ "$backend" = cpu ]; then echo "rows on: CPU"; else echo "rows on: $($bin info 2>/dev/null | sed -n 's/^driver: //p' | head -1)"; fi
+
 out=${OUT:-/tmp/importance_ab}
 mkdir -p "$out"
 for name in "${@:-window_room sunrise_glass cornell_glass}"; do
@@ -16,7 +21,7 @@ for name in "${@:-window_room sunrise_glass cornell_glass}"; do
     row() {
       local label=$1; shift
       local secs
-      secs=$( { /usr/bin/time -f %e $bin render "$@" --backend cpu -o "$out/x.exr" > /dev/null; } 2>&1 | tail -1)
+      secs=$( { /usr/bin/time -f %e $bin render "$@" --backend "$backend" -o "$out/x.exr" > /dev/null; } 2>&1 | tail -1)
       local err
       err=$($bin compare "$ref" "$out/x.exr" 2>&1 | sed -n 's/relMSE of A against B: //p' || true)
       printf '%-14s %-34s %8s s  relMSE %s\n' "$scene" "$label" "$secs" "$err"
