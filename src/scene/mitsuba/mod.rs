@@ -7,6 +7,10 @@
 //! few settings that are read but cannot match (the film's reconstruction
 //! filter, the sampler's pattern), are in docs/mitsuba-import.md.
 
+// A `SceneError` carries the located snippet; it is made once per failed
+// import, so its size on the error path costs nothing worth boxing.
+#![allow(clippy::result_large_err)]
+
 mod emitters;
 mod materials;
 mod shapes;

@@ -137,7 +137,7 @@ impl<'x> Cx<'x> {
         }
         let material = match material {
             Some(m) => m,
-            None => self.default_material()?,
+            None => self.default_material(),
         };
         s += &material_line(&material);
         if flip {
@@ -151,13 +151,13 @@ impl<'x> Cx<'x> {
     }
 
     /// Mitsuba's BSDF for a shape without one: diffuse, reflectance 0.5.
-    fn default_material(&mut self) -> Result<String, SceneError> {
+    fn default_material(&mut self) -> String {
         let name = "mitsuba_default".to_string();
         if !self.out.materials.contains("[materials.mitsuba_default]") {
             let _ = writeln!(self.out.materials, "[materials.mitsuba_default] # Mitsuba's BSDF of a shape without one\ntype = \"diffuse\"\nalbedo = [0.5, 0.5, 0.5]\n");
             self.one_sided += 1;
         }
-        Ok(name)
+        name
     }
 
     fn shapegroup(&mut self, n: Node, group: Option<&str>) -> Result<String, SceneError> {
