@@ -284,6 +284,12 @@ pub fn plan(desc: &SceneDesc, scene: &SceneData, source: &str, device: Option<&c
             pass("final gather (camera)", true, if records { "gather rays read the records" } else { "the camera pass reads the maps directly" });
         }
     }
+    let aovs: Vec<&str> = desc.render.aovs.iter().map(|a| a.name()).collect();
+    pass(
+        "AOV layers",
+        !aovs.is_empty(),
+        &if aovs.is_empty() { "no [render] aovs or --aov".to_string() } else { format!("{}: one pass of camera rays after the render (docs/aovs.md)", aovs.join(", ")) },
+    );
 
     let cpu_paths = vec![
         Pass {

@@ -123,6 +123,13 @@ fn a_bad_aov_list_is_a_located_error() {
         let e = liar_gpu::scene::load_scene(&path).unwrap_err().to_string();
         assert!(e.contains(says) && e.contains("aov_bad.toml:"), "{aovs}: {e}");
     }
+    // --explain lists the pass.
+    let (code, out) = cli(&["render", "scenes/cornell_box.toml", "--aov", "normal,albedo", "--explain=json", "--backend", "cpu"], &[]);
+    assert_eq!(code, Some(0), "{out}");
+    let plan: serde_json::Value = serde_json::from_str(&out[out.find('{').unwrap()..]).unwrap();
+    let pass = plan["passes"].as_array().unwrap().iter().find(|p| p["name"] == "AOV layers").expect("an AOV pass");
+    assert_eq!(pass["runs"], true, "{pass}");
+    assert!(pass["reason"].as_str().unwrap().starts_with("albedo, normal"), "{pass}");
     let (code, err) = cli(&["render", "scenes/cornell_box.toml", "--aov", "albedo,glow"], &[]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("unknown AOV `glow`"), "{err}");
