@@ -39,12 +39,13 @@ pub fn write_png_toned(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]], t
 }
 
 /// [`write_png_toned`] written beside `path` first and then renamed over
-/// it, so that a viewer never reads half a file (the live preview).
+/// it, so that a viewer never reads half a file (the live preview, and the
+/// final PNG after it).
 pub fn write_png_atomic(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]], tone: &crate::tonemap::ToneMap) -> std::result::Result<(), String> {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "preview.png".into());
     let tmp = path.with_file_name(format!(".{name}.partial.png"));
     write_png_toned(&tmp, width, height, rgb, tone)?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("cannot move the preview to `{}`: {e}", path.display()))
+    std::fs::rename(&tmp, path).map_err(|e| format!("cannot move the PNG to `{}`: {e}", path.display()))
 }
 
 pub fn write_exr(path: &Path, film: &Film) -> std::result::Result<(), String> {
@@ -184,7 +185,9 @@ pub fn write_output_with(path: &Path, film: &Film, tone: &crate::tonemap::ToneMa
     match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
         Some("exr") => write_exr_with(path, film, aovs),
         Some("pfm") => write_pfm_with(path, film, aovs),
-        Some("png") => write_png_toned(path, film.width, film.height, &film.mean(), tone),
+        // Atomically: a viewer watching the live preview never reads the
+        // final image half written either.
+        Some("png") => write_png_atomic(path, film.width, film.height, &film.mean(), tone),
         _ => Err(format!("`{}`: unknown output format (expected .exr, .png or .pfm)", path.display())),
     }
 }
