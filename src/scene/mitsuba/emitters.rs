@@ -19,7 +19,7 @@ impl<'x> Cx<'x> {
         let p = Props::new(xml, n)?;
         let to_world = p.transform("to_world")?;
         let m = to_world.as_ref().map_or(DMat4::IDENTITY, |t| t.matrix);
-        let line = super::line_of(xml, n);
+        let line = super::line_of(n);
         match kind.as_str() {
             "point" => {
                 let at = if p.has("position") { p.point("position", DVec3::ZERO)? } else { m.transform_point3(DVec3::ZERO) };

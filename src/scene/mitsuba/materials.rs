@@ -55,7 +55,7 @@ impl<'x> Cx<'x> {
             }
         }
         let body = self.material_body(n, false)?;
-        let _ = writeln!(self.out.materials, "[materials.{}] # {}\n{body}", key(&name), super::line_of(xml, n));
+        let _ = writeln!(self.out.materials, "[materials.{}] # {}\n{body}", key(&name), super::line_of(n));
         if let Some(i) = id {
             self.bsdf_ids.insert(i.to_string(), name.clone());
         }

@@ -108,7 +108,7 @@ struct Out {
     lights: String,
     sky: Option<String>,
     notes: Vec<String>,
-    /// One line per XML element translated, for the header.
+    /// A sensor (required) and an integrator (optional) were read.
     sensor_seen: bool,
     integrator_seen: bool,
 }
@@ -170,10 +170,8 @@ fn key(s: &str) -> String {
 }
 
 /// Where an element is, for the comments of the TOML.
-fn line_of(xml: &Xml, node: Node) -> String {
-    let p = node.document().text_pos_at(node.range().start);
-    let _ = xml;
-    format!("line {}", p.row)
+fn line_of(node: Node) -> String {
+    format!("line {}", node.document().text_pos_at(node.range().start).row)
 }
 
 /// A transform as our `transform = { … }`: the structured form where the

@@ -33,7 +33,7 @@ impl<'x> Cx<'x> {
             Some(g) => format!("[[objects.{}.shapes]]", key(g)),
             None => "[[shapes]]".to_string(),
         };
-        let mut s = format!("{header} # {} {}\n", kind, super::line_of(xml, n));
+        let mut s = format!("{header} # {} {}\n", kind, super::line_of(n));
         // Nested objects: the BSDF (a reference or inline), an area emitter.
         let mut material: Option<String> = None;
         let mut emission: Option<[f64; 3]> = None;
