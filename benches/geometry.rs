@@ -25,20 +25,7 @@ fn main() {
         format!("[camera]\nposition = [0, 0.1, 0.4]\nlook_at = [0, 0.1, 0]\nresolution = [64, 64]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n{extra}", ply.display())
     };
     // 1000 instances of the bunny in a 10 × 10 × 10 grid, turned.
-    let mut toml = format!(
-        "[camera]\nposition = [0.6, 0.9, 2.6]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [128, 128]\n[sky]\nradiance = [1, 1, 1]\n[materials.m]\ntype = \"diffuse\"\n[[objects.bunny.shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n",
-        ply.display()
-    );
-    for k in 0..1000 {
-        let (i, j, l) = (k % 10, (k / 10) % 10, k / 100);
-        toml += &format!(
-            "[[shapes]]\ntype = \"instance\"\nobject = \"bunny\"\ntransform = {{ scale = 1.2, rotate = {{ axis = [0, 1, 0], angle = {} }}, translate = [{}, {}, {}] }}\n",
-            (k * 37) % 360,
-            i as f32 * 0.2 - 0.9,
-            j as f32 * 0.2 - 1.0,
-            l as f32 * 0.2 - 1.0
-        );
-    }
+    let toml = liar_gpu::bench_util::bunny_grid_toml(&ply, 10, 1.2, 0.2, [-0.9, -1.0, -1.0]);
     let rss0 = peak_rss_mib();
     let t = Instant::now();
     let desc = liar_gpu::scene::parse_scene(Path::new("instances.toml"), &toml).unwrap();

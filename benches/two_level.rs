@@ -76,20 +76,7 @@ fn main() {
     }
     if let Some(ply) = liar_gpu::bench_util::shared_bunny() {
         // 27 bunnies (3 × 3 × 3, each turned): 1.9 M triangles flattened.
-        let mut toml = format!(
-            "[camera]\nposition = [0.6, 0.9, 2.6]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [128, 128]\n[sky]\nradiance = [1, 1, 1]\n[materials.m]\ntype = \"diffuse\"\n[[objects.bunny.shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n",
-            ply.display()
-        );
-        for k in 0..27 {
-            let (i, j, l) = (k % 3, (k / 3) % 3, k / 9);
-            toml += &format!(
-                "[[shapes]]\ntype = \"instance\"\nobject = \"bunny\"\ntransform = {{ scale = 4, rotate = {{ axis = [0, 1, 0], angle = {} }}, translate = [{}, {}, {}] }}\n",
-                (k * 37) % 360,
-                i as f32 * 0.6 - 0.6,
-                j as f32 * 0.6 - 0.8,
-                l as f32 * 0.6 - 0.6
-            );
-        }
+        let toml = liar_gpu::bench_util::bunny_grid_toml(&ply, 3, 4.0, 0.6, [-0.6, -0.8, -0.6]);
         scenes.push(("27 bunny instances".into(), liar_gpu::scene::parse_scene(Path::new("bunnies.toml"), &toml).unwrap()));
     }
     println!("\n| scene | two-level BVH2 | two-level BVH8 | flattened BVH8 | BVH2 / flat | BVH8 / flat |");

@@ -9,6 +9,27 @@ pub fn cpu_name() -> String {
         .unwrap_or_else(|| "unknown CPU".into())
 }
 
+/// A sky-lit scene of `side`³ instances of the bunny at `ply` on a grid
+/// (`spacing` apart from `origin`, each scaled by `scale` and turned by its
+/// own angle), for the instancing benches.
+pub fn bunny_grid_toml(ply: &std::path::Path, side: u32, scale: f32, spacing: f32, origin: [f32; 3]) -> String {
+    let mut toml = format!(
+        "[camera]\nposition = [0.6, 0.9, 2.6]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [128, 128]\n[sky]\nradiance = [1, 1, 1]\n[materials.m]\ntype = \"diffuse\"\n[[objects.bunny.shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"m\"\n",
+        ply.display()
+    );
+    for k in 0..side * side * side {
+        let (i, j, l) = (k % side, (k / side) % side, k / (side * side));
+        toml += &format!(
+            "[[shapes]]\ntype = \"instance\"\nobject = \"bunny\"\ntransform = {{ scale = {scale}, rotate = {{ axis = [0, 1, 0], angle = {} }}, translate = [{}, {}, {}] }}\n",
+            (k * 37) % 360,
+            i as f32 * spacing + origin[0],
+            j as f32 * spacing + origin[1],
+            l as f32 * spacing + origin[2]
+        );
+    }
+    toml
+}
+
 /// The full-resolution Stanford bunny (69 451 triangles) in
 /// ../shared/assets, if it is there.
 pub fn shared_bunny() -> Option<std::path::PathBuf> {

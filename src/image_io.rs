@@ -72,9 +72,11 @@ pub fn write_exr_with(path: &Path, film: &Film, aovs: Option<AovLayers>) -> std:
         channel("variance.G", &var, 1),
         channel("variance.B", &var, 2),
     ];
-    for &kind in aovs.map_or(&[][..], |a| a.1) {
-        for (name, values) in kind.channels().iter().zip(aovs.unwrap().0.channels(kind)) {
-            list.push(AnyChannel::new(*name, FlatSamples::F32(values)));
+    if let Some((layers, kinds)) = aovs {
+        for &kind in kinds {
+            for (name, values) in kind.channels().iter().zip(layers.channels(kind)) {
+                list.push(AnyChannel::new(*name, FlatSamples::F32(values)));
+            }
         }
     }
     let channels = AnyChannels::sort(SmallVec::from_vec(list));
@@ -160,11 +162,12 @@ pub fn pfm_layer_path(path: &Path, kind: AovKind) -> std::path::PathBuf {
 fn write_pfm_with(path: &Path, film: &Film, aovs: Option<AovLayers>) -> std::result::Result<(), String> {
     let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
     write_pfm(path, film.width, film.height, 3, &flat(&film.mean()))?;
-    for &kind in aovs.map_or(&[][..], |a| a.1) {
-        let layers = aovs.unwrap().0.channels(kind);
+    let Some((layers, kinds)) = aovs else { return Ok(()) };
+    for &kind in kinds {
+        let channels = layers.channels(kind);
         let n = (film.width * film.height) as usize;
-        let values: Vec<f32> = (0..n).flat_map(|i| layers.iter().map(move |c| c[i])).collect();
-        write_pfm(&pfm_layer_path(path, kind), film.width, film.height, layers.len(), &values)?;
+        let values: Vec<f32> = (0..n).flat_map(|i| channels.iter().map(move |c| c[i])).collect();
+        write_pfm(&pfm_layer_path(path, kind), film.width, film.height, channels.len(), &values)?;
     }
     Ok(())
 }

@@ -146,9 +146,7 @@ pub(crate) fn leaf_prims(bvh: &Bvh, triangles: &[Triangle], k: u32, others: &mut
 
 /// Primitive references under each BVH2 node.
 pub(crate) fn count_all_refs(bvh: &Bvh) -> Vec<u32> {
-    let mut refs = vec![0u32; bvh.nodes.len()];
-    count_refs(bvh, 0, &mut refs);
-    refs
+    count_refs_from(bvh, &[0], u32::MAX, u32::MAX)
 }
 
 /// [`count_all_refs`] under each of `roots` (a two-level BVH's top and
@@ -174,13 +172,6 @@ fn count_weighted(bvh: &Bvh, k: u32, heavy: u32, leaf_prims: u32, out: &mut [u32
     } else {
         count_weighted(bvh, n.first, heavy, leaf_prims, out) + count_weighted(bvh, n.first + 1, heavy, leaf_prims, out)
     };
-    out[k as usize] = c;
-    c
-}
-
-fn count_refs(bvh: &Bvh, k: u32, out: &mut [u32]) -> u32 {
-    let n = &bvh.nodes[k as usize];
-    let c = if n.count > 0 { n.count } else { count_refs(bvh, n.first, out) + count_refs(bvh, n.first + 1, out) };
     out[k as usize] = c;
     c
 }

@@ -370,15 +370,14 @@ mod avx2 {
                     // SAFETY: eight f32 (unaligned store).
                     unsafe { _mm256_storeu_ps(ts.as_mut_ptr(), t) };
                     let (mut best, mut best_lane) = (hit.t, usize::MAX);
-                    let (mut best_prim, best_inst) = (hit.prim, hit.inst);
+                    let (mut best_prim, mut best_inst) = (hit.prim, hit.inst);
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         let (tl, prim) = (ts[lane], leaf.prim[lane]);
                         // `traverse::closer`: the smallest (t, primitive, instance).
-                        let tie = (prim, inst) < (best_prim, if best_lane == usize::MAX { best_inst } else { inst });
-                        if tl < best || (tl == best && tie && best_prim != tags::NONE) {
-                            (best, best_lane, best_prim) = (tl, lane, prim);
+                        if tl < best || (tl == best && (prim, inst) < (best_prim, best_inst) && best_prim != tags::NONE) {
+                            (best, best_lane, best_prim, best_inst) = (tl, lane, prim, inst);
                         }
                     }
                     if best_lane != usize::MAX {

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use glam::{DMat3, DMat4, DQuat, DVec3};
 use roxmltree::Node;
 
-use super::xml::{elements, Props, PROPERTY_TAGS, Step};
+use super::xml::{Props, Step};
 use super::{num, rgb, string, vec3, Cx};
 use crate::scene::SceneError;
 
@@ -13,9 +13,7 @@ impl<'x> Cx<'x> {
     pub(super) fn emitter(&mut self, n: Node) -> Result<(), SceneError> {
         let xml = self.xml;
         let kind = xml.required(n, "type")?;
-        if let Some(c) = elements(n).find(|c| !PROPERTY_TAGS.contains(&c.tag_name().name())) {
-            return Err(xml.err(c, format!("<{}> inside an emitter is not imported", c.tag_name().name()), "properties (textures are not imported)"));
-        }
+        xml.only_properties(n, &format!("the {kind} emitter"))?;
         let p = Props::new(xml, n)?;
         let to_world = p.transform("to_world")?;
         let m = to_world.as_ref().map_or(DMat4::IDENTITY, |t| t.matrix);

@@ -69,10 +69,7 @@ impl<'x> Cx<'x> {
         let p = Props::new(xml, n)?;
         let inner: Vec<Node> = super::elements(n).filter(|c| !super::xml::PROPERTY_TAGS.contains(&c.tag_name().name())).collect();
         if kind != "twosided" {
-            if let Some(c) = inner.first() {
-                let what = if c.tag_name().name() == "texture" { "a texture".to_string() } else { format!("<{}>", c.tag_name().name()) };
-                return Err(xml.err(*c, format!("{what} inside a {kind} BSDF is not imported"), "<rgb>, <spectrum>, <float> and the other properties docs/mitsuba-import.md lists"));
-            }
+            xml.only_properties(n, &format!("a {kind} BSDF"))?;
         }
         let one_sided = matches!(kind.as_str(), "diffuse" | "conductor" | "roughconductor" | "plastic" | "roughplastic");
         if one_sided && !two_sided {

@@ -80,12 +80,13 @@ struct FileNames {
 
 impl FileNames {
     fn new(xml_dir: &Path, out_dir: Option<&Path>) -> Self {
-        let same = match out_dir {
-            None => true,
-            Some(o) => std::fs::canonicalize(if o.as_os_str().is_empty() { Path::new(".") } else { o }).ok()
-                == std::fs::canonicalize(if xml_dir.as_os_str().is_empty() { Path::new(".") } else { xml_dir }).ok(),
+        // An empty parent is the current folder.
+        let canonical = |d: &Path| std::fs::canonicalize(if d.as_os_str().is_empty() { Path::new(".") } else { d }).ok();
+        let xml = canonical(xml_dir);
+        let prefix = match out_dir {
+            Some(o) if canonical(o) != xml => Some(xml.unwrap_or_else(|| xml_dir.to_path_buf())),
+            _ => None,
         };
-        let prefix = (!same).then(|| std::fs::canonicalize(if xml_dir.as_os_str().is_empty() { Path::new(".") } else { xml_dir }).unwrap_or_else(|_| xml_dir.to_path_buf()));
         Self { prefix }
     }
 

@@ -10,15 +10,6 @@ use super::xml::{elements, Props, PROPERTY_TAGS};
 use super::{key, num, rgb, string, transform_toml, vec3, Cx};
 use crate::scene::SceneError;
 
-/// Whether `m` is a similarity (rotation, uniform scale, translation):
-/// its scale, or `None`.
-fn similarity(m: &DMat4) -> Option<f64> {
-    let c = [m.x_axis.truncate(), m.y_axis.truncate(), m.z_axis.truncate()];
-    let s = c[0].length();
-    let ok = c.iter().all(|v| (v.length() - s).abs() <= 1e-6 * s) && c[0].dot(c[1]).abs() <= 1e-6 * s * s && c[0].dot(c[2]).abs() <= 1e-6 * s * s && c[1].dot(c[2]).abs() <= 1e-6 * s * s;
-    ok.then_some(s)
-}
-
 impl<'x> Cx<'x> {
     /// The TOML of `<shape>` `n` (empty for a shapegroup, written to the
     /// objects); `group`: the shapegroup it is in.
@@ -65,6 +56,7 @@ impl<'x> Cx<'x> {
                     if ek != "area" {
                         return Err(xml.err(c, format!("a `{ek}` emitter inside a shape"), "type=\"area\""));
                     }
+                    xml.only_properties(c, "the area emitter")?;
                     let ep = Props::new(xml, c)?;
                     let radiance = ep.colour("radiance", [1.0; 3])?;
                     ep.finish("the area emitter")?;
@@ -100,7 +92,8 @@ impl<'x> Cx<'x> {
                 s += xf.as_deref().unwrap_or("");
             }
             "sphere" | "disk" => {
-                let Some(_) = similarity(&m) else {
+                // The parser's own check, here to point at the XML.
+                let Some(_) = crate::scene::parse::similarity(&m.as_mat4()) else {
                     let at = to_world.as_ref().map_or(n, |_| p.get("to_world").unwrap());
                     return Err(xml.err(at, format!("a {kind}'s to_world must keep it a {kind}"), "rotation, uniform scale and translation only"));
                 };

@@ -49,6 +49,19 @@ impl<'a> Xml<'a> {
         Ok(Some(out))
     }
 
+    /// Refuses any element inside `node` that is not a property (`what`:
+    /// the plugin, for the message): a plugin that takes only values.
+    pub fn only_properties(&self, node: Node, what: &str) -> Result<(), SceneError> {
+        match elements(node).find(|c| !PROPERTY_TAGS.contains(&c.tag_name().name())) {
+            Some(c) => {
+                let tag = c.tag_name().name();
+                let thing = if tag == "texture" { "a texture".to_string() } else { format!("<{tag}>") };
+                Err(self.err(c, format!("{thing} inside {what} is not imported"), "<rgb>, <spectrum>, <float> and the other properties docs/mitsuba-import.md lists"))
+            }
+            None => Ok(()),
+        }
+    }
+
     pub fn required(&self, node: Node, name: &str) -> Result<String, SceneError> {
         self.attr(node, name)?.ok_or_else(|| self.err(node, format!("<{}> has no `{name}` attribute", node.tag_name().name()), format!("{name}=\"…\"")))
     }
@@ -93,7 +106,6 @@ pub fn elements<'a, 'i>(node: Node<'a, 'i>) -> impl Iterator<Item = Node<'a, 'i>
 /// [`Props::finish`] refuses the rest.
 pub struct Props<'x, 'a, 'i> {
     pub xml: &'x Xml<'x>,
-    pub node: Node<'a, 'i>,
     map: Vec<(String, Node<'a, 'i>)>,
     used: RefCell<Vec<String>>,
 }
@@ -108,7 +120,7 @@ impl<'x, 'a, 'i> Props<'x, 'a, 'i> {
             }
             map.push((name, c));
         }
-        Ok(Self { xml, node, map, used: RefCell::new(Vec::new()) })
+        Ok(Self { xml, map, used: RefCell::new(Vec::new()) })
     }
 
     pub fn get(&self, name: &str) -> Option<Node<'a, 'i>> {
@@ -176,10 +188,6 @@ impl<'x, 'a, 'i> Props<'x, 'a, 'i> {
 
     /// A colour: `<rgb>`, a uniform `<spectrum>` or a `<float>`.
     pub fn colour(&self, name: &str, default: [f64; 3]) -> Result<[f64; 3], SceneError> {
-        let nested = elements(self.node).find(|c| !PROPERTY_TAGS.contains(&c.tag_name().name()) && c.attribute("name") == Some(name));
-        if let Some(t) = nested {
-            return Err(self.xml.err(t, format!("`{name}` is a <{}>: textures are not imported", t.tag_name().name()), "an <rgb>, a uniform <spectrum> or a <float>"));
-        }
         let Some(n) = self.typed(name, &["rgb", "spectrum", "float"])? else { return Ok(default) };
         let text = self.xml.required(n, "value")?;
         if n.tag_name().name() == "spectrum" && text.contains(':') {
@@ -224,7 +232,6 @@ pub enum Step {
 pub struct Transform {
     pub matrix: DMat4,
     pub steps: Vec<Step>,
-    pub node_start: usize,
 }
 
 /// Mitsuba's look-at frame: columns left, up, forward, origin.
@@ -291,5 +298,5 @@ fn transform(xml: &Xml, node: Node) -> Result<Transform, SceneError> {
     if !det.is_finite() || det.abs() < 1e-30 {
         return Err(xml.err(node, "the transform is singular", "an invertible transform"));
     }
-    Ok(Transform { matrix, steps, node_start: node.range().start })
+    Ok(Transform { matrix, steps })
 }

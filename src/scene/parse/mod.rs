@@ -30,6 +30,7 @@ use super::*;
 
 pub use materials::CONDUCTOR_PRESETS;
 pub use render::check_output_ext;
+pub(crate) use shapes::similarity;
 use shapes::Outer;
 
 /// Largest accepted image side, pixels.

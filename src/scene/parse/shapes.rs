@@ -168,6 +168,17 @@ pub(super) fn sphere(t: &Table, xf: &Mat4) -> Result<Geometry> {
 /// translation): analytic spheres and disks stay what they are only under
 /// those; else an error at the shape's `transform`.
 pub(super) fn similarity_scale(t: &Table, xf: &Mat4, message: &str, expected: &str) -> Result<f32> {
+    let Some(s) = similarity(xf) else {
+        // Its own transform, or (inside a CSG node) the enclosing one's.
+        let span = t.get("transform").map_or(t.span.clone(), |x| x.span());
+        return err(span, message, expected);
+    };
+    Ok(s)
+}
+
+/// The scale of `xf` when it is a similarity (uniform scale, rotation,
+/// translation), else `None` (also the Mitsuba import's check).
+pub(crate) fn similarity(xf: &Mat4) -> Option<f32> {
     let cols = [xf.x_axis.truncate(), xf.y_axis.truncate(), xf.z_axis.truncate()];
     let s = cols[0].length();
     let similar = cols.iter().all(|c| (c.length() - s).abs() <= 1e-4 * s)
@@ -175,12 +186,7 @@ pub(super) fn similarity_scale(t: &Table, xf: &Mat4, message: &str, expected: &s
         && cols[0].dot(cols[2]).abs() <= 1e-4 * s * s
         && cols[1].dot(cols[2]).abs() <= 1e-4 * s * s
         && xf.row(3).abs_diff_eq(glam::Vec4::W, 1e-6);
-    if !similar {
-        // Its own transform, or (inside a CSG node) the enclosing one's.
-        let span = t.get("transform").map_or(t.span.clone(), |x| x.span());
-        return err(span, message, expected);
-    }
-    Ok(s)
+    similar.then_some(s)
 }
 
 pub(super) fn triangles(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, xf: &Mat4) -> Geometry {
