@@ -74,6 +74,10 @@ impl<H: crate::cpu::photon::PassHook> crate::cpu::photon::PassHook for PreviewHo
         true
     }
 
+    fn before_passes(&mut self) {
+        self.inner.before_passes();
+    }
+
     fn after_pass(&mut self, passes: u32, film: Option<&Film>) -> bool {
         if let Some(f) = film {
             self.preview.add_film(f);

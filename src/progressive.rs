@@ -185,6 +185,12 @@ impl crate::cpu::photon::PassHook for PhotonStopper {
         self.rule.rel_mse.is_some() || self.rule.seconds.is_some()
     }
 
+    /// The budget counts from [`PhotonStopper::new`], set-up included; the
+    /// first pass's time, which predicts the next, counts from here.
+    fn before_passes(&mut self) {
+        self.last = self.start.elapsed().as_secs_f64();
+    }
+
     fn after_pass(&mut self, passes: u32, film: Option<&Film>) -> bool {
         if let Some(f) = film {
             self.spread.add(f);
@@ -369,5 +375,22 @@ mod tests {
         // The estimate is the film's, and the film is the samples rendered.
         assert_eq!(estimated_rel_mse(&acc.to_film()), r.rel_mse);
         assert_eq!(acc, fake(0, r.spp));
+    }
+
+    #[test]
+    fn the_first_pass_predicts_the_next_without_the_set_up() {
+        use crate::cpu::photon::PassHook;
+        // 0.3 s of set-up, then a short pass, under a 0.5 s budget: the
+        // set-up counts against the budget but does not predict the next
+        // pass (0.3 + 0.3 would overrun; 0.3 + the pass does not).
+        let mut stopper = PhotonStopper::new(StopRule { max_spp: 100, seconds: Some(0.5), rel_mse: None });
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        stopper.before_passes();
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        assert!(!stopper.after_pass(1, None), "the set-up was taken for the first pass's time");
+        // A pass that would overrun still stops it.
+        std::thread::sleep(std::time::Duration::from_millis(150));
+        assert!(stopper.after_pass(2, None));
+        assert_eq!(stopper.reason, StopReason::Time);
     }
 }

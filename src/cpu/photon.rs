@@ -183,6 +183,9 @@ pub trait PassHook {
     /// Whether [`PassHook::after_pass`] needs the image so far (reading
     /// it back costs a film copy per pass, so only when asked).
     fn needs_film(&self) -> bool;
+    /// Called once, after the set-up (BVHs, buffers, pipelines) and before
+    /// the first pass, so that a pass's time never includes the set-up.
+    fn before_passes(&mut self) {}
     /// Called with the passes done and, when asked for, the image so far;
     /// true stops the render there.
     fn after_pass(&mut self, passes: u32, film: Option<&Film>) -> bool;
@@ -207,6 +210,9 @@ pub fn render_photon_cpu_with(
     let mut acc = Accum::new(scene.frame.width, scene.frame.height, 0, 0);
     let mut stats = PhotonStats::default();
     let mut guide = pool.install(|| Guide::new(scene, settings));
+    if let Some(h) = after_pass.as_mut() {
+        h.before_passes();
+    }
     for pass in 0..settings.passes {
         let mut st = PassStats::default();
         let params = pass_params(scene, settings, pass);

@@ -287,6 +287,9 @@ pub fn render_photon_gpu_with(
     // goes into the auxiliary words before a guided pass, and the pass's
     // photons come back to teach it.
     let mut guide = crate::cpu::photon::Guide::new(scene, settings);
+    if let Some(h) = after_pass.as_mut() {
+        h.before_passes();
+    }
     for pass in 0..settings.passes {
         let mut st = PassStats::default();
         let mut params = pass_params(scene, settings, pass);
