@@ -1,14 +1,20 @@
 //! Instanced and CSG scenes against their flattened twins (issue 24 item
-//! 4): CPU rays/s of each scene's two-level BVH walked as the BVH2 (what
-//! the GPU and a CPU without AVX2 walk) and as the BVH8, and of the same
-//! triangles flattened into one BVH8 (instances copied out; CSG solids as
-//! plain shapes, every surface kept). One run, side by side, with the
-//! ratio "per ray, times slower than flattened". `cargo bench --bench
-//! two_level [-- SPP]` (default 8); the bunny grid needs ../shared/assets.
+//! 4): CPU rays/s of each scene's two-level BVH walked as the BVH2 (what a
+//! CPU without AVX2 walks) and as the BVH8, and of the same triangles
+//! flattened into one BVH8 (instances copied out; CSG solids as plain
+//! shapes, every surface kept); then the same on the GPU (lavapipe here):
+//! the two-level BVH2, the two-level CWBVH (instances; CSG scenes keep the
+//! BVH2) and the flattened CWBVH. One run, side by side, with the ratio
+//! "per ray, times slower than flattened". `cargo bench --bench two_level
+//! [-- SPP [GPU_SPP]]` (default 8 and 2; `--cpu-only`); the bunny grid
+//! needs ../shared/assets.
 
 use std::path::Path;
 
 use glam::{Mat3, Mat4};
+use liar_gpu::gpu::compose::Features;
+use liar_gpu::gpu::path_pass::render_gpu_with;
+use liar_gpu::gpu::GpuContext;
 use liar_gpu::scene::{Geometry, SceneDesc, ShapeDesc};
 use liar_gpu::scene_data::{build_scene, SceneData};
 
@@ -61,8 +67,24 @@ fn rays_per_second(scene: &SceneData, spp: u32) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The GPU path tracer's rays/s with `features` (a 1-spp render first, so
+/// that the pipelines are compiled; the best of two).
+fn gpu_rays_per_second(ctx: &GpuContext, scene: &SceneData, features: &Features, spp: u32) -> f64 {
+    let _ = render_gpu_with(ctx, scene, features, 0, 1, &|_| {}).expect("gpu render");
+    (0..2)
+        .map(|_| {
+            let (_, st) = render_gpu_with(ctx, scene, features, 0, spp, &|_| {}).expect("gpu render");
+            st.rays as f64 / st.seconds
+        })
+        .fold(0.0, f64::max)
+}
+
 fn main() {
-    let spp: u32 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(8);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let numbers: Vec<u32> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    let spp = numbers.first().copied().unwrap_or(8);
+    let gpu_spp = numbers.get(1).copied().unwrap_or(2);
+    let gpu = if args.iter().any(|a| a == "--cpu-only") { None } else { GpuContext::new(None).map_err(|e| println!("(GPU rows skipped: {e})")).ok() };
     println!("device: CPU, {} ({} threads), path tracer, {spp} spp, M rays/s (best of 3)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
     if !liar_gpu::bvh::bvh8::available() {
         println!("no AVX2: the BVH8 is not built here; only the BVH2 rows mean anything");
@@ -88,5 +110,25 @@ fn main() {
         let b8 = rays_per_second(&two, spp);
         let f = rays_per_second(&flat, spp);
         println!("| {name} | {:.3} | {:.3} | {:.3} | {:.2}× slower | {:.2}× slower |", b2 / 1e6, b8 / 1e6, f / 1e6, f / b2, f / b8);
+    }
+    let Some(ctx) = &gpu else { return };
+    println!("\ndevice: GPU {}, path tracer (megakernel), {gpu_spp} spp, M rays/s (best of 2)", ctx.device_label());
+    println!("\n| scene | two-level BVH2 | two-level CWBVH | flattened CWBVH | BVH2 / flat | CWBVH / flat |");
+    println!("|---|---|---|---|---|---|");
+    for (name, desc) in &scenes {
+        let two = build_scene(desc);
+        let flat = build_scene(&flatten(desc));
+        let cw = Features::of_scene(&two);
+        let mut bvh2 = cw.clone();
+        bvh2.0.remove("BVH_CWBVH");
+        let b2 = gpu_rays_per_second(ctx, &two, &bvh2, gpu_spp);
+        let f = gpu_rays_per_second(ctx, &flat, &Features::of_scene(&flat), gpu_spp);
+        let (c, ratio) = if cw.0.contains("BVH_CWBVH") {
+            let c = gpu_rays_per_second(ctx, &two, &cw, gpu_spp);
+            (format!("{:.3}", c / 1e6), format!("{:.2}× slower", f / c))
+        } else {
+            ("- (CSG: BVH2)".into(), "-".into())
+        };
+        println!("| {name} | {:.3} | {c} | {:.3} | {:.2}× slower | {ratio} |", b2 / 1e6, f / 1e6, f / b2);
     }
 }

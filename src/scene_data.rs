@@ -74,19 +74,23 @@ pub struct SceneData {
 }
 
 impl SceneData {
-    /// Also builds the CWBVH of the scene.
-    /// (Instanced scenes keep their two-level BVH2: the CWBVH is one-level.)
+    /// Also builds the CWBVH of the scene (two-level for instances). CSG
+    /// scenes keep their two-level BVH2: the solids' crossings walk it.
     pub fn with_cwbvh(mut self) -> Self {
-        if !self.two_level() {
-            self.cwbvh = Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres));
-        }
+        self.cwbvh = self.build_cwbvh();
         self
     }
 
-    /// The instances' records as the GPU reads them (after the environment
-    /// block in the auxiliary words (`aux_words`, binding 5), at `frame.instance_base`).
-    pub fn instance_words(&self) -> Vec<f32> {
-        bytemuck::cast_slice(&self.instances).to_vec()
+    /// The scene's CWBVH ([`SceneData::with_cwbvh`]); none with CSG.
+    pub fn build_cwbvh(&self) -> Option<crate::bvh::cwbvh::CwBvh> {
+        if !self.csgs.is_empty() {
+            None
+        } else if self.instances.is_empty() {
+            Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres))
+        } else {
+            let roots: Vec<u32> = self.instances.iter().map(|i| i.root).collect();
+            Some(crate::bvh::cwbvh::build_cwbvh_levels(&self.bvh, &self.triangles, &self.spheres, &roots))
+        }
     }
 
     /// The auxiliary block (`aux_words`, binding 5): the light CDF, the
@@ -96,12 +100,25 @@ impl SceneData {
     /// (at `frame.texture_base`), the shader spaces (at `frame.space_base`)
     /// and the portals (at `frame.portal_base`).
     pub fn aux_words(&self) -> Vec<f32> {
-        [self.light_cdf.as_slice(), self.env_data.as_slice(), &self.instance_words(), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
+        self.aux_words_with(None)
     }
 
-    /// The scene has two levels (instances or CSG solids): the BVH4 and the
-    /// CWBVH are one-level, so the GPU and a CPU without AVX2 walk the
-    /// two-level BVH2; the BVH8 holds both levels.
+    /// [`SceneData::aux_words`] for a kernel walking `cw`: each instance's
+    /// root is its object's root there (`CwBvh::inst_roots`).
+    pub fn aux_words_with(&self, cw: Option<&crate::bvh::cwbvh::CwBvh>) -> Vec<f32> {
+        let mut instances = self.instances.clone();
+        if let Some(cw) = cw.filter(|cw| cw.inst_roots.len() == instances.len()) {
+            for (i, &r) in instances.iter_mut().zip(&cw.inst_roots) {
+                i.root = r;
+            }
+        }
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), bytemuck::cast_slice(&instances), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
+    }
+
+    /// The scene has two levels (instances or CSG solids): the BVH4 is
+    /// one-level, so a CPU without AVX2 walks the two-level BVH2; the BVH8
+    /// and the GPU's CWBVH hold both levels of instances (CSG scenes walk
+    /// the BVH2 on the GPU).
     pub fn two_level(&self) -> bool {
         !self.instances.is_empty() || !self.csgs.is_empty()
     }
@@ -426,9 +443,10 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     // The near-origin rule of the ray offset follows the scene's size
     // (1 for scenes of unit size and above: geometry::ray::ray_offset_scale).
     frame.cam_pos[3] = crate::geometry::ray::ray_offset_scale(max_abs_coordinate(&bvh));
-    // The BVH4 and the CWBVH are one-level: instanced and CSG scenes
-    // traverse the two-level BVH2 there. The BVH8 folds both levels (the
-    // instances' bottom levels too; CSG solids still walk their BVH2s).
+    // The BVH4 is one-level: instanced and CSG scenes traverse the
+    // two-level BVH2 there. The BVH8 folds both levels (the instances'
+    // bottom levels too; CSG solids still walk their BVH2s); the GPU's
+    // CWBVH is built at upload (SceneData::build_cwbvh).
     let one_level = instances.is_empty() && csgs.is_empty();
     let bvh4 = if one_level { crate::bvh::bvh4::Bvh4::from_bvh2(&bvh, &triangles) } else { None };
     let inst_roots: Vec<u32> = instances.iter().map(|i| i.root).collect();

@@ -55,17 +55,39 @@ fn cw_intersect_node(d: array<vec4<u32>, 5>, origin: vec3<f32>, inv: vec3<f32>, 
 // every call.
 var<private> cw_stack: array<vec2<u32>, CW_STACK_SIZE>;
 
-fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
+// The ray's octant, as the node's child order wants it (per byte).
+fn cw_octant(dir: vec3<f32>) -> u32 {
+    return select(0x04040404u, 0u, dir.x < 0.0) | select(0x02020202u, 0u, dir.y < 0.0) | select(0x01010101u, 0u, dir.z < 0.0);
+}
+
+// Two levels in one loop (twin of traverse_cwbvh in src/bvh/cwbvh.rs): a
+// top-level leaf's reference to instance k saves the top level's place
+// (its next nodes, its leaf's other references, its stack depth), carries
+// the ray to object space and walks the object from the root in the
+// instance's record on the same stack; when the object's part of the stack
+// is spent, the top level resumes where it was.
+fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
     var hit = Hit(tmax, NONE, 0.0, 0.0, NONE);
     if (frame.num_triangles + frame.num_spheres == 0u) {
         return hit;
     }
-    let inv = safe_inverse(ray.dir);
-    let sh = ray_shear(ray.dir);
-    let oct_inv4 = select(0x04040404u, 0u, ray.dir.x < 0.0) | select(0x02020202u, 0u, ray.dir.y < 0.0) | select(0x01010101u, 0u, ray.dir.z < 0.0);
+    var ray = world;
+    var inv = safe_inverse(ray.dir);
+    var sh = ray_shear(ray.dir);
+    var oct_inv4 = cw_octant(ray.dir);
     var sp = 0u;
     var current = vec2<u32>(0u, 0x80000000u);
     var prims = vec2<u32>(0u, 0u);
+#ifdef HAS_INSTANCES
+    let nprims = frame.num_triangles + frame.num_spheres;
+    // The instance walked (NONE: the top level) and the top level's place.
+    var inst = NONE;
+    var top_sp = 0u;
+    var top_current = vec2<u32>(0u, 0u);
+    var top_prims = vec2<u32>(0u, 0u);
+#else
+    let inst = NONE;
+#endif
     loop {
         // The leaf triangles entered, one per pass, as a do-while: llvmpipe
         // runs a loop's body once more, masked, after its last lane is done,
@@ -76,7 +98,23 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
             if (prims.y != 0u) {
                 let local = firstLeadingBit(prims.y);
                 prims.y &= ~(1u << local);
-                intersect_slot(prims.x + local, NONE, ray, sh, &hit);
+#ifdef HAS_INSTANCES
+                let r = slot_ref(prims.x + local);
+                if (r >= nprims) {
+                    let k = r - nprims;
+                    top_sp = sp;
+                    top_current = current;
+                    top_prims = prims;
+                    inst = k;
+                    ray = ray_to_object(k, world);
+                    inv = safe_inverse(ray.dir);
+                    sh = ray_shear(ray.dir);
+                    oct_inv4 = cw_octant(ray.dir);
+                    current = vec2<u32>(bitcast<u32>(instance_word(k, INSTANCE_ROOT_WORD)), 0x80000000u);
+                    break;
+                }
+#endif
+                intersect_slot(prims.x + local, inst, ray, sh, &hit);
                 if (any_hit && hit.prim != NONE) {
                     return hit;
                 }
@@ -105,6 +143,19 @@ fn traverse(ray: Ray, tmax: f32, any_hit: bool) -> Hit {
             current = vec2<u32>(0u, 0u);
         }
         if (prims.y == 0u && (current.y & 0xff000000u) == 0u) {
+#ifdef HAS_INSTANCES
+            if (inst != NONE && sp == top_sp) {
+                // The object is done: back to the top level.
+                inst = NONE;
+                ray = world;
+                inv = safe_inverse(ray.dir);
+                sh = ray_shear(ray.dir);
+                oct_inv4 = cw_octant(ray.dir);
+                current = top_current;
+                prims = top_prims;
+                continue;
+            }
+#endif
             if (sp == 0u) {
                 break;
             }

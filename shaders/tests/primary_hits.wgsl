@@ -1,5 +1,5 @@
 // Test kernel: the primary hit through each pixel centre, as
-// (prim, bits of t, bits of u, bits of v), for Tier-1 comparison with the
+// (prim, bits of t, bits of u, instance), for Tier-1 comparison with the
 // CPU traversal.
 #import shared/bindings.wgsl
 #import bvh/traverse.wgsl
@@ -14,5 +14,5 @@ fn primary_hits(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let ray = camera_ray(f32(gid.x) + 0.5, f32(gid.y) + 0.5);
     let hit = intersect_scene(ray, F32_MAX);
-    out[gid.y * frame.width + gid.x] = vec4<u32>(hit.prim, bitcast<u32>(hit.t), bitcast<u32>(hit.u), bitcast<u32>(hit.v));
+    out[gid.y * frame.width + gid.x] = vec4<u32>(hit.prim, bitcast<u32>(hit.t), bitcast<u32>(hit.u), hit.inst);
 }

@@ -26,8 +26,13 @@ use crate::layout::{Sphere, Triangle};
 pub struct CwBvh {
     /// Nodes as 20 words each.
     pub nodes: Vec<[u32; 20]>,
-    /// Global primitive ids (as in [`super::Bvh::prim_refs`]).
+    /// Global primitive ids (as in [`super::Bvh::prim_refs`]); in a
+    /// two-level CWBVH also `nprims + k` for instance k.
     pub prim_refs: Vec<u32>,
+    /// Per instance, the node of its object's root ([`build_cwbvh_levels`]);
+    /// empty for a one-level CWBVH. The GPU reads it in the instance's
+    /// record (`SceneData::aux_words_with`), in place of the BVH2 root.
+    pub inst_roots: Vec<u32>,
 }
 
 /// Leaves hold at most 3 primitives (the CWBVH encoding's limit).
@@ -35,20 +40,121 @@ pub const MAX_PRIMS_PER_LEAF: u32 = 3;
 
 pub fn build_cwbvh(triangles: &[Triangle], spheres: &[Sphere]) -> CwBvh {
     if triangles.is_empty() && spheres.is_empty() {
-        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new() };
+        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: Vec::new() };
     }
     let params = BvhBuildParams::slow_build();
     let bvh2 = super::build_bvh2_presplit(triangles, spheres, &params);
     let cw = bvh2_to_cwbvh(&bvh2, MAX_PRIMS_PER_LEAF, true, false);
     let nodes = cw.nodes.iter().map(|n| bytemuck::cast::<_, [u32; 20]>(*n)).collect();
-    CwBvh { nodes, prim_refs: cw.primitive_indices }
+    CwBvh { nodes, prim_refs: cw.primitive_indices, inst_roots: Vec::new() }
+}
+
+/// The CWBVH of an instanced scene's two-level BVH2 (`bvh`, from
+/// [`super::build_two_level`]; instance k's object root at `roots[k]`):
+/// the top level and each object's bottom level converted on their own
+/// and laid end to end (child and primitive offsets shifted), the top
+/// level's root first. A top-level reference `nprims + k` is instance k,
+/// walked from `inst_roots[k]` in its object space.
+pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[Sphere], roots: &[u32]) -> CwBvh {
+    if bvh.prim_refs.is_empty() {
+        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: vec![0; roots.len()] };
+    }
+    let mut cw = CwBvh { nodes: Vec::new(), prim_refs: Vec::new(), inst_roots: Vec::new() };
+    let mut placed: Vec<(u32, u32)> = Vec::new();
+    let mut level_roots: Vec<u32> = std::iter::once(0).chain(roots.iter().copied()).collect();
+    level_roots.sort_unstable();
+    level_roots.dedup();
+    for r in level_roots {
+        let level = bvh2_to_cwbvh(&single_leaves(bvh, r, triangles, spheres), MAX_PRIMS_PER_LEAF, true, false);
+        let (node_off, ref_off) = (cw.nodes.len() as u32, cw.prim_refs.len() as u32);
+        placed.push((r, node_off));
+        cw.nodes.extend(level.nodes.iter().map(|n| {
+            let mut d = bytemuck::cast::<_, [u32; 20]>(*n);
+            d[4] += node_off;
+            d[5] += ref_off;
+            d
+        }));
+        cw.prim_refs.extend_from_slice(&level.primitive_indices);
+    }
+    // The top level's root (BVH2 node 0) is the first placed.
+    debug_assert_eq!(placed[0], (0, 0));
+    cw.inst_roots = roots.iter().map(|r| placed[placed.binary_search_by_key(r, |p| p.0).unwrap()].1).collect();
+    cw
+}
+
+/// The subtree of `bvh` from node `root`, as the BVH2 that obvhs's CWBVH
+/// conversion takes: children adjacent, root at 0, one primitive a leaf
+/// (a leaf of several becomes a small tree of them, each boxed by its
+/// primitive's box within the leaf's, or by the leaf's for an instance).
+/// The subtree ends at its leaves: a bottom level is reached through an
+/// instance reference, not a node.
+fn single_leaves(bvh: &super::Bvh, root: u32, triangles: &[Triangle], spheres: &[Sphere]) -> obvhs::bvh2::Bvh2 {
+    use obvhs::aabb::Aabb;
+    use obvhs::bvh2::node::Bvh2Node;
+    let boxed = |n: &crate::layout::BvhNode| Aabb::new(glam::Vec3A::from(n.min), glam::Vec3A::from(n.max));
+    let ntri = triangles.len();
+    let prim_box = |r: u32, leaf: &Aabb| -> Aabb {
+        let b = match r as usize {
+            i if i < ntri => super::triangle_aabb(&triangles[i]),
+            i if i < ntri + spheres.len() => super::sphere_aabb(&spheres[i - ntri]),
+            _ => return *leaf,
+        };
+        // Pre-split references reach past their leaf's box: clip to it.
+        Aabb::new(b.min.max(leaf.min), b.max.min(leaf.max))
+    };
+    let mut out = obvhs::bvh2::Bvh2 { uses_spatial_splits: true, ..Default::default() };
+    let node = |aabb: Aabb, count: u32, first: u32| Bvh2Node { aabb, prim_count: count, first_index: first, ..Default::default() };
+    out.nodes.push(node(Aabb::empty(), 0, 0));
+    // (slot in out, what goes there): a node of `bvh`, or references
+    // refs[a..b] of one of its leaves under the leaf's box.
+    enum Job {
+        Node(u32),
+        Refs(usize, usize, Aabb),
+    }
+    let mut jobs = vec![(0usize, Job::Node(root))];
+    while let Some((slot, job)) = jobs.pop() {
+        let (a, b, leaf) = match job {
+            Job::Node(i) => {
+                let n = &bvh.nodes[i as usize];
+                if n.count == 0 {
+                    let c = out.nodes.len() as u32;
+                    out.nodes[slot] = node(boxed(n), 0, c);
+                    out.nodes.push(node(Aabb::empty(), 0, 0));
+                    out.nodes.push(node(Aabb::empty(), 0, 0));
+                    jobs.push((c as usize, Job::Node(n.first)));
+                    jobs.push((c as usize + 1, Job::Node(n.first + 1)));
+                    continue;
+                }
+                (n.first as usize, (n.first + n.count) as usize, boxed(n))
+            }
+            Job::Refs(a, b, leaf) => (a, b, leaf),
+        };
+        if b - a == 1 {
+            let r = bvh.prim_refs[a];
+            out.nodes[slot] = node(prim_box(r, &leaf), 1, out.primitive_indices.len() as u32);
+            out.primitive_indices.push(r);
+        } else {
+            let mid = a + (b - a) / 2;
+            let c = out.nodes.len() as u32;
+            let mut bx = Aabb::empty();
+            for &r in &bvh.prim_refs[a..b] {
+                bx = bx.union(&prim_box(r, &leaf));
+            }
+            out.nodes[slot] = node(bx, 0, c);
+            out.nodes.push(node(Aabb::empty(), 0, 0));
+            out.nodes.push(node(Aabb::empty(), 0, 0));
+            jobs.push((c as usize, Job::Refs(a, mid, leaf)));
+            jobs.push((c as usize + 1, Job::Refs(mid, b, leaf)));
+        }
+    }
+    out
 }
 
 // ---- Traversal: twin of shaders/bvh/cwbvh.wgsl, in 32-bit words.
 
 use glam::Vec3;
 
-use super::traverse::{intersect_prim, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
+use super::traverse::{intersect_prim_in, ray_to_object, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
 use crate::geometry::triangle::ray_shear;
 use crate::geometry::Ray;
 use crate::layout::tags;
@@ -106,27 +212,54 @@ fn cw_intersect_node(d: &[u32; 20], origin: Vec3, inv: Vec3, tmax: f32, oct_inv4
 /// |q·adj_inv| + |adj_o| ≤ 255·|adj_inv| + |adj_o|.
 pub const CW_SLAB_ERROR: f32 = 2.0 * (4.0 * 5.960_464_5e-8 / (1.0 - 4.0 * 5.960_464_5e-8));
 
+/// The ray's octant, as the node's child order wants it (per byte).
+#[inline(always)]
+fn octant_inv4(dir: Vec3) -> u32 {
+    (if dir.x < 0.0 { 0 } else { 0x0404_0404 }) | (if dir.y < 0.0 { 0 } else { 0x0202_0202 }) | (if dir.z < 0.0 { 0 } else { 0x0101_0101 })
+}
+
 /// Nearest (or, with `any`, first) hit through the CWBVH of `scene`.
-pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, ray: &Ray, tmax: f32, any: bool) -> Hit {
+///
+/// Two levels in one loop (no recursion, as in WGSL): a top-level leaf's
+/// reference to instance k saves the top level's place (its next nodes,
+/// its leaf's other references, its stack depth), carries the ray to
+/// object space and walks the object from `inst_roots[k]` on the same
+/// stack; when the object's part of the stack is spent, the top level
+/// resumes where it was.
+pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any: bool) -> Hit {
     let mut hit = Hit::miss(tmax);
     if cw.prim_refs.is_empty() {
         return hit;
     }
-    let inv = safe_inverse(ray.dir);
-    let inv = Vec3::new(inv.x, inv.y, inv.z);
-    let sh = ray_shear(ray.dir);
-    let oct_inv4 = (if ray.dir.x < 0.0 { 0 } else { 0x0404_0404 })
-        | (if ray.dir.y < 0.0 { 0 } else { 0x0202_0202 })
-        | (if ray.dir.z < 0.0 { 0 } else { 0x0101_0101 });
+    let nprims = (scene.triangles.len() + scene.spheres.len()) as u32;
+    let mut ray = *world;
+    let mut inv = Vec3::from(safe_inverse(ray.dir));
+    let mut sh = ray_shear(ray.dir);
+    let mut oct_inv4 = octant_inv4(ray.dir);
     let mut stack = [(0u32, 0u32); CW_STACK_SIZE];
     let mut sp = 0usize;
     let mut current = (0u32, 0x8000_0000u32);
     let mut prims = (0u32, 0u32);
+    // The instance walked (NONE: the top level) and the top level's place.
+    let mut inst = tags::NONE;
+    let (mut top_sp, mut top_current, mut top_prims) = (0usize, (0u32, 0u32), (0u32, 0u32));
     loop {
         while prims.1 != 0 {
             let local = 31 - prims.1.leading_zeros();
             prims.1 &= !(1 << local);
-            intersect_prim(scene, cw.prim_refs[(prims.0 + local) as usize], ray, &sh, &mut hit);
+            let r = cw.prim_refs[(prims.0 + local) as usize];
+            if r >= nprims {
+                let k = r - nprims;
+                (top_sp, top_current, top_prims) = (sp, current, prims);
+                inst = k;
+                ray = ray_to_object(scene, k, world);
+                inv = Vec3::from(safe_inverse(ray.dir));
+                sh = ray_shear(ray.dir);
+                oct_inv4 = octant_inv4(ray.dir);
+                current = (cw.inst_roots[k as usize], 0x8000_0000);
+                break;
+            }
+            intersect_prim_in(scene, r, inst, &ray, &sh, &mut hit);
             if any && hit.prim != tags::NONE {
                 return hit;
             }
@@ -151,6 +284,16 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, ray: &Ray, tmax: f32, any: 
             current = (0, 0);
         }
         if prims.1 == 0 && current.1 & 0xff00_0000 == 0 {
+            if inst != tags::NONE && sp == top_sp {
+                // The object is done: back to the top level.
+                inst = tags::NONE;
+                ray = *world;
+                inv = Vec3::from(safe_inverse(ray.dir));
+                sh = ray_shear(ray.dir);
+                oct_inv4 = octant_inv4(ray.dir);
+                (current, prims) = (top_current, top_prims);
+                continue;
+            }
             if sp == 0 {
                 break;
             }

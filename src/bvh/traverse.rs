@@ -89,7 +89,7 @@ pub(crate) fn intersect_prim(scene: &SceneData, prim: u32, ray: &Ray, sh: &RaySh
 /// [`intersect_prim`] for a primitive of instance `inst` (`ray` in its
 /// object space: t is the same parameter as along the world ray).
 #[inline(always)]
-fn intersect_prim_in(scene: &SceneData, prim: u32, inst: u32, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
+pub(crate) fn intersect_prim_in(scene: &SceneData, prim: u32, inst: u32, ray: &Ray, sh: &RayShear, hit: &mut Hit) {
     let ntri = scene.triangles.len() as u32;
     if prim < ntri {
         if let Some((t, u, v)) = intersect_triangle(&scene.triangles[prim as usize], ray, sh, hit.t) {

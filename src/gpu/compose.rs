@@ -106,9 +106,10 @@ impl Features {
         if scene.materials.iter().any(crate::bsdf::bsdf_has_delta_lobe) {
             f.insert("HAS_CAUSTICS");
         }
-        // Measured faster on lavapipe (docs/architecture.md); one-level, so
-        // instanced scenes walk the two-level BVH2.
-        if !scene.two_level() {
+        // Measured faster on lavapipe (docs/architecture.md); two-level for
+        // instances (bvh/cwbvh.wgsl), while CSG scenes walk the BVH2 (the
+        // solids' crossings walk their BVH2s).
+        if scene.csgs.is_empty() {
             f.insert("BVH_CWBVH");
         }
         if !scene.instances.is_empty() {

@@ -173,13 +173,13 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
     });
     let built;
     let cw = if features.0.contains("BVH_CWBVH") {
-        Some(match &scene.cwbvh {
-            Some(cw) => cw,
+        match &scene.cwbvh {
+            Some(cw) => Some(cw),
             None => {
-                built = crate::bvh::cwbvh::build_cwbvh(&scene.triangles, &scene.spheres);
-                &built
+                built = scene.build_cwbvh();
+                built.as_ref()
             }
-        })
+        }
     } else {
         None
     };
@@ -235,7 +235,7 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         // The environment map's block follows the CDF (lights::envmap), then
         // the instances' records (frame.instance_base), the triangles'
         // texture coordinates (frame.uv_base) and the CSG records.
-        storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", &scene.aux_words())?,
+        storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", &scene.aux_words_with(cw))?,
         nodes,
         ref_buffer,
     ];

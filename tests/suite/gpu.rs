@@ -105,7 +105,11 @@ fn check_primary_hits_with(name: &str, data: &SceneData, features: &Features) {
             let g = gpu[(y * w + x) as usize];
             let ray = camera_ray(&f, x as f32 + 0.5, y as f32 + 0.5);
             let c = intersect_scene(data, &ray, f32::MAX);
-            if g[0] != c.prim {
+            if (g[0], g[3]) != (c.prim, c.inst) && g[0] == c.prim {
+                // The same object triangle in another instance.
+                eprintln!("{name}: pixel ({x}, {y}): GPU instance {}, CPU instance {}", g[3], c.inst);
+                prim_diff += 1;
+            } else if g[0] != c.prim {
                 // A tie: a ray through an edge that two triangles share hits
                 // both at the same distance, and either answer is right. The
                 // symmetric Cornell box puts pixel centres exactly on quad
@@ -153,6 +157,15 @@ fn primary_hits_agree_exactly() {
     check_primary_hits("cornell box", &cb);
     let (_, f) = small(load("scenes/furnace.toml"), 128, 1, 0);
     check_primary_hits("furnace", &f);
+}
+
+/// Instances on the GPU's two-level CWBVH (and its two-level BVH2): the
+/// same primitive of the same instance as the CPU.
+#[test]
+fn primary_hits_agree_on_instances() {
+    let (_, data) = small(load("scenes/instances.toml"), 96, 1, 0);
+    assert!(!data.instances.is_empty());
+    check_primary_hits("instances", &data);
 }
 
 #[test]

@@ -72,8 +72,15 @@ fn instances_share_their_objects_geometry() {
     }
     let many = build_scene(&scene_from_str("many.toml", &many));
     assert_eq!((many.triangles.len(), many.instances.len()), (20, 100));
-    assert!(many.bvh4.is_none() && many.cwbvh.is_none(), "the BVH4 and the CWBVH are one-level");
+    assert!(many.bvh4.is_none(), "the BVH4 is one-level");
     assert_eq!(many.bvh8.is_some(), liar_gpu::bvh::bvh8::available(), "the BVH8 folds both levels");
+    // The GPU's CWBVH folds them too: the object's nodes once, each
+    // instance's record pointing at them.
+    let cw = many.build_cwbvh().expect("a CWBVH for instances");
+    let once = build_scene(&scene_from_str("one.toml", &format!("{HEAD}[[shapes]]\n{OBJECT_SHAPES}[[shapes]]\n{TETRA}"))).build_cwbvh().unwrap();
+    assert_eq!(cw.inst_roots.len(), 100);
+    assert!(cw.inst_roots.iter().all(|&r| r == cw.inst_roots[0]) && cw.inst_roots[0] > 0, "{:?}", &cw.inst_roots[..4]);
+    assert!(cw.nodes.len() < 2 * once.nodes.len() + 40, "{} nodes for 100 instances of {}", cw.nodes.len(), once.nodes.len());
 }
 
 /// The two-level BVH returns brute force's hit exactly (both test objects
@@ -82,14 +89,19 @@ fn instances_share_their_objects_geometry() {
 #[test]
 fn two_level_bvh_equals_brute_force_and_the_flattened_scene() {
     let (inst, flat) = scenes();
+    let cw = inst.clone().with_cwbvh();
+    assert!(cw.cwbvh.as_ref().is_some_and(|c| c.inst_roots.len() == 3));
     let (mut hits_instances, mut neighbours) = (0, 0);
     for ray in random_rays(6000) {
         let a = intersect_scene(&inst, &ray, f32::MAX);
         let b = intersect_brute_force(&inst, &ray, f32::MAX);
         assert_eq!(a, b, "ray {ray:?}");
-        // The two-level BVH2 (the GPU's, and the CPU's without AVX2) too.
+        // The two-level BVH2 (the CPU's without AVX2) and the GPU's
+        // two-level CWBVH (its CPU twin) too.
         assert_eq!(liar_gpu::bvh::intersect_bvh2(&inst, &ray, f32::MAX), b, "ray {ray:?} (BVH2)");
+        assert_eq!(intersect_scene(&cw, &ray, f32::MAX), b, "ray {ray:?} (CWBVH)");
         assert_eq!(occluded(&inst, &ray, f32::MAX), b.prim != tags::NONE);
+        assert_eq!(occluded(&cw, &ray, f32::MAX), b.prim != tags::NONE, "ray {ray:?} (CWBVH)");
         let f = intersect_scene(&flat, &ray, f32::MAX);
         assert_eq!(a.prim == tags::NONE, f.prim == tags::NONE, "ray {ray:?}: {a:?} vs flattened {f:?}");
         if a.prim == tags::NONE {
@@ -135,6 +147,8 @@ fn instanced_renders_match_the_flattened_scene_on_both_backends() {
         assert!(g.all_finite_non_negative());
         let c = compare(&Estimate::from_film(&a), &Estimate::from_film(&g), 8);
         assert!(c.pass(), "instanced, CPU vs GPU: {c}");
+        // That was the two-level CWBVH (tests/suite/gpu.rs compares its hits).
+        assert!(liar_gpu::gpu::compose::Features::of_scene(&inst).0.contains("BVH_CWBVH"));
     }
 }
 
