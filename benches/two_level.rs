@@ -3,8 +3,7 @@
 //! CPU without AVX2 walks) and as the BVH8, and of the same triangles
 //! flattened into one BVH8 (instances copied out; CSG solids as plain
 //! shapes, every surface kept); then the same on the GPU (lavapipe here):
-//! the two-level BVH2, the two-level CWBVH (instances; CSG scenes keep the
-//! BVH2) and the flattened CWBVH. One run, side by side, with the ratio
+//! the two-level BVH2, the two-level CWBVH and the flattened CWBVH. One run, side by side, with the ratio
 //! "per ray, times slower than flattened". `cargo bench --bench two_level
 //! [-- SPP [GPU_SPP]]` (default 8 and 2; `--cpu-only`); the bunny grid
 //! needs ../shared/assets.
@@ -123,12 +122,7 @@ fn main() {
         bvh2.0.remove("BVH_CWBVH");
         let b2 = gpu_rays_per_second(ctx, &two, &bvh2, gpu_spp);
         let f = gpu_rays_per_second(ctx, &flat, &Features::of_scene(&flat), gpu_spp);
-        let (c, ratio) = if cw.0.contains("BVH_CWBVH") {
-            let c = gpu_rays_per_second(ctx, &two, &cw, gpu_spp);
-            (format!("{:.3}", c / 1e6), format!("{:.2}× slower", f / c))
-        } else {
-            ("- (CSG: BVH2)".into(), "-".into())
-        };
-        println!("| {name} | {:.3} | {c} | {:.3} | {:.2}× slower | {ratio} |", b2 / 1e6, f / 1e6, f / b2);
+        let c = gpu_rays_per_second(ctx, &two, &cw, gpu_spp);
+        println!("| {name} | {:.3} | {:.3} | {:.3} | {:.2}× slower | {:.2}× slower |", b2 / 1e6, c / 1e6, f / 1e6, f / b2, f / c);
     }
 }

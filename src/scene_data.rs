@@ -74,22 +74,20 @@ pub struct SceneData {
 }
 
 impl SceneData {
-    /// Also builds the CWBVH of the scene (two-level for instances). CSG
-    /// scenes keep their two-level BVH2: the solids' crossings walk it.
+    /// Also builds the CWBVH of the scene (two-level for instances and CSG
+    /// solids).
     pub fn with_cwbvh(mut self) -> Self {
         self.cwbvh = self.build_cwbvh();
         self
     }
 
-    /// The scene's CWBVH ([`SceneData::with_cwbvh`]); none with CSG.
+    /// The scene's CWBVH ([`SceneData::with_cwbvh`]).
     pub fn build_cwbvh(&self) -> Option<crate::bvh::cwbvh::CwBvh> {
-        if !self.csgs.is_empty() {
-            None
-        } else if self.instances.is_empty() {
+        if !self.two_level() {
             Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres))
         } else {
             let roots: Vec<u32> = self.instances.iter().map(|i| i.root).collect();
-            Some(crate::bvh::cwbvh::build_cwbvh_levels(&self.bvh, &self.triangles, &self.spheres, &roots))
+            Some(crate::bvh::cwbvh::build_cwbvh_levels(&self.bvh, &self.triangles, &self.spheres, &roots, &self.csgs))
         }
     }
 
@@ -104,15 +102,18 @@ impl SceneData {
     }
 
     /// [`SceneData::aux_words`] for a kernel walking `cw`: each instance's
-    /// root is its object's root there (`CwBvh::inst_roots`).
+    /// root is its object's root there (`CwBvh::inst_roots`), and each CSG
+    /// mesh's root its root there (`CwBvh::csgs`).
     pub fn aux_words_with(&self, cw: Option<&crate::bvh::cwbvh::CwBvh>) -> Vec<f32> {
         let mut instances = self.instances.clone();
-        if let Some(cw) = cw.filter(|cw| cw.inst_roots.len() == instances.len()) {
+        let mut csgs = &self.csgs;
+        if let Some(cw) = cw.filter(|cw| cw.inst_roots.len() == instances.len() && cw.csgs.len() == self.csgs.len()) {
             for (i, &r) in instances.iter_mut().zip(&cw.inst_roots) {
                 i.root = r;
             }
+            csgs = &cw.csgs;
         }
-        [self.light_cdf.as_slice(), self.env_data.as_slice(), bytemuck::cast_slice(&instances), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(&self.csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), bytemuck::cast_slice(&instances), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
     }
 
     /// The scene has two levels (instances or CSG solids): the BVH4 is

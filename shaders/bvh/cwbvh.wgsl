@@ -60,6 +60,11 @@ fn cw_octant(dir: vec3<f32>) -> u32 {
     return select(0x04040404u, 0u, dir.x < 0.0) | select(0x02020202u, 0u, dir.y < 0.0) | select(0x01010101u, 0u, dir.z < 0.0);
 }
 
+#ifdef HAS_CSG
+// CSG solids' crossings walk their meshes' subtrees of this CWBVH.
+#import geometry/csg.wgsl
+#endif
+
 // Two levels in one loop (twin of traverse_cwbvh in src/bvh/cwbvh.rs): a
 // top-level leaf's reference to instance k saves the top level's place
 // (its next nodes, its leaf's other references, its stack depth), carries
@@ -78,8 +83,8 @@ fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
     var sp = 0u;
     var current = vec2<u32>(0u, 0x80000000u);
     var prims = vec2<u32>(0u, 0u);
-#ifdef HAS_INSTANCES
     let nprims = frame.num_triangles + frame.num_spheres;
+#ifdef HAS_INSTANCES
     // The instance walked (NONE: the top level) and the top level's place.
     var inst = NONE;
     var top_sp = 0u;
@@ -98,8 +103,22 @@ fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
             if (prims.y != 0u) {
                 let local = firstLeadingBit(prims.y);
                 prims.y &= ~(1u << local);
-#ifdef HAS_INSTANCES
                 let r = slot_ref(prims.x + local);
+#ifdef HAS_CSG
+                // A CSG solid (top level only): its crossings walk its
+                // meshes' subtrees here too.
+                if (r >= nprims + frame.num_instances) {
+                    intersect_csg(r - nprims - frame.num_instances, world, &hit);
+                    if (any_hit && hit.prim != NONE) {
+                        return hit;
+                    }
+                    if (prims.y == 0u) {
+                        break;
+                    }
+                    continue;
+                }
+#endif
+#ifdef HAS_INSTANCES
                 if (r >= nprims) {
                     let k = r - nprims;
                     top_sp = sp;

@@ -22,7 +22,11 @@ struct Crossing {
 
 // Module scope, as the traversal stacks (see bvh/traverse.wgsl).
 var<private> csg_next: array<Crossing, CSG_MAX_LEAVES>;
+#ifdef BVH_CWBVH
+var<private> cw_stack_csg: array<vec2<u32>, CW_STACK_SIZE>;
+#else
 var<private> bvh_stack_csg: array<u32, BVH_STACK_SIZE>;
+#endif
 
 fn csg_word(c: u32, w: u32) -> u32 {
     return bitcast<u32>(aux_at(frame.csg_base + c * CSG_WORDS + w));
@@ -70,6 +74,16 @@ fn csg_entering(tri: Triangle, dir: vec3<f32>) -> bool {
     return (dot(n, dir) < 0.0) != ((tri.flags & FLAG_FLIP_NORMAL) != 0u);
 }
 
+// Triangle prim as the next crossing after (t0, p0), if it is nearer
+// than best (the (t, prim) order).
+fn csg_test(prim: u32, ray: Ray, sh: RayShear, t0: f32, p0: u32, best: ptr<function, Crossing>) {
+    let tri = triangle_at(prim);
+    let h = intersect_triangle(tri, ray, sh, (*best).t);
+    if (h.x > 0.0 && csg_after(h.x, prim, t0, p0) && (h.x < (*best).t || (h.x == (*best).t && prim < (*best).prim))) {
+        *best = Crossing(h.x, prim, h.y, h.z, csg_entering(tri, ray.dir));
+    }
+}
+
 // The next crossing of the solid `leaf` (a Csg::leaves word) after
 // (t0, p0); prim = NONE when there is none.
 fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32, p0: u32) -> Crossing {
@@ -91,6 +105,52 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
 #endif
         return best;
     }
+#ifdef BVH_CWBVH
+    // The mesh's subtree of the CWBVH from node `leaf` (twin of
+    // cw_walk_solid in src/bvh/cwbvh.rs: the walk of bvh/cwbvh.wgsl on one
+    // level, on a stack of its own).
+    let oct_inv4 = cw_octant(ray.dir);
+    var sp = 0u;
+    var current = vec2<u32>(leaf, 0x80000000u);
+    var prims = vec2<u32>(0u, 0u);
+    loop {
+        loop {
+            if (prims.y != 0u) {
+                let local = firstLeadingBit(prims.y);
+                prims.y &= ~(1u << local);
+                csg_test(prim_ref_at(prims.x + local), ray, sh, t0, p0, &best);
+            }
+            if (prims.y == 0u) {
+                break;
+            }
+        }
+        if ((current.y & 0xff000000u) != 0u) {
+            let hits_imask = current.y;
+            let offset = firstLeadingBit(hits_imask);
+            let base = current.x;
+            current.y &= ~(1u << offset);
+            if ((current.y & 0xff000000u) != 0u && sp < CW_STACK_SIZE) {
+                cw_stack_csg[sp] = current;
+                sp++;
+            }
+            let slot = (offset - 24u) ^ (oct_inv4 & 0xffu);
+            let relative = countOneBits(hits_imask & ~(0xffffffffu << slot));
+            let d = cw_node_at(base + relative).d;
+            let hitmask = cw_intersect_node(d, ray.origin, inv, best.t, oct_inv4);
+            current = vec2<u32>(d[1].x, (hitmask & 0xff000000u) | (d[0].w >> 24u));
+            prims = vec2<u32>(d[1].y, hitmask & 0x00ffffffu);
+        } else {
+            current = vec2<u32>(0u, 0u);
+        }
+        if (prims.y == 0u && (current.y & 0xff000000u) == 0u) {
+            if (sp == 0u) {
+                break;
+            }
+            sp--;
+            current = cw_stack_csg[sp];
+        }
+    }
+#else
     if (box_entry(bvh_node_at(leaf), ray.origin, inv, best.t) == BOX_MISS) {
         return best;
     }
@@ -100,18 +160,14 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
         let n = bvh_node_at(idx);
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
-                let prim = prim_ref_at(i);
-                let tri = triangle_at(prim);
-                let h = intersect_triangle(tri, ray, sh, best.t);
-                if (h.x > 0.0 && csg_after(h.x, prim, t0, p0) && (h.x < best.t || (h.x == best.t && prim < best.prim))) {
-                    best = Crossing(h.x, prim, h.y, h.z, csg_entering(tri, ray.dir));
-                }
+                csg_test(prim_ref_at(i), ray, sh, t0, p0, &best);
             }
         }
         if (!next_node(n, ray.origin, inv, best.t, &bvh_stack_csg, &sp, &idx)) {
             break;
         }
     }
+#endif
     return best;
 }
 

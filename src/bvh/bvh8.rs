@@ -446,7 +446,7 @@ mod avx2 {
                     closest_from(scene, b8, root, k, &oray, hit);
                 }
             } else {
-                crate::geometry::csg::intersect_csg(scene, p - nprims - scene.instances.len() as u32, ray, hit, false);
+                crate::geometry::csg::intersect_csg(scene, p - nprims - scene.instances.len() as u32, ray, hit, crate::geometry::csg::Crossings::Bvh2);
             }
             if ANY && hit.prim != tags::NONE {
                 return;

@@ -33,6 +33,9 @@ pub struct CwBvh {
     /// empty for a one-level CWBVH. The GPU reads it in the instance's
     /// record (`SceneData::aux_words_with`), in place of the BVH2 root.
     pub inst_roots: Vec<u32>,
+    /// The scene's CSG records with each mesh solid's root here in place
+    /// of its BVH2 root (what the GPU reads in the auxiliary words).
+    pub csgs: Vec<crate::layout::Csg>,
 }
 
 /// Leaves hold at most 3 primitives (the CWBVH encoding's limit).
@@ -40,28 +43,30 @@ pub const MAX_PRIMS_PER_LEAF: u32 = 3;
 
 pub fn build_cwbvh(triangles: &[Triangle], spheres: &[Sphere]) -> CwBvh {
     if triangles.is_empty() && spheres.is_empty() {
-        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: Vec::new() };
+        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: Vec::new(), csgs: Vec::new() };
     }
     let params = BvhBuildParams::slow_build();
     let bvh2 = super::build_bvh2_presplit(triangles, spheres, &params);
     let cw = bvh2_to_cwbvh(&bvh2, MAX_PRIMS_PER_LEAF, true, false);
     let nodes = cw.nodes.iter().map(|n| bytemuck::cast::<_, [u32; 20]>(*n)).collect();
-    CwBvh { nodes, prim_refs: cw.primitive_indices, inst_roots: Vec::new() }
+    CwBvh { nodes, prim_refs: cw.primitive_indices, inst_roots: Vec::new(), csgs: Vec::new() }
 }
 
-/// The CWBVH of an instanced scene's two-level BVH2 (`bvh`, from
-/// [`super::build_two_level`]; instance k's object root at `roots[k]`):
-/// the top level and each object's bottom level converted on their own
-/// and laid end to end (child and primitive offsets shifted), the top
-/// level's root first. A top-level reference `nprims + k` is instance k,
-/// walked from `inst_roots[k]` in its object space.
-pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[Sphere], roots: &[u32]) -> CwBvh {
+/// The CWBVH of a two-level BVH2 (`bvh`, from [`super::build_two_level`];
+/// instance k's object root at `roots[k]`, CSG solids in `csgs`): the top
+/// level, each object's bottom level and each CSG mesh's converted on
+/// their own and laid end to end (child and primitive offsets shifted),
+/// the top level's root first. A top-level reference `nprims + k` is
+/// instance k, walked from `inst_roots[k]` in its object space; after the
+/// instances, CSG solid c, whose meshes' roots here are in `csgs[c]`.
+pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[Sphere], roots: &[u32], csgs: &[crate::layout::Csg]) -> CwBvh {
     if bvh.prim_refs.is_empty() {
-        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: vec![0; roots.len()] };
+        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: vec![0; roots.len()], csgs: csgs.to_vec() };
     }
-    let mut cw = CwBvh { nodes: Vec::new(), prim_refs: Vec::new(), inst_roots: Vec::new() };
+    let mesh_leaves = |c: &crate::layout::Csg| (0..c.num_leaves as usize).map(|k| c.leaves[k]).filter(|l| l & tags::CSG_LEAF_SPHERE == 0).collect::<Vec<u32>>();
+    let mut cw = CwBvh { nodes: Vec::new(), prim_refs: Vec::new(), inst_roots: Vec::new(), csgs: Vec::new() };
     let mut placed: Vec<(u32, u32)> = Vec::new();
-    let mut level_roots: Vec<u32> = std::iter::once(0).chain(roots.iter().copied()).collect();
+    let mut level_roots: Vec<u32> = std::iter::once(0).chain(roots.iter().copied()).chain(csgs.iter().flat_map(mesh_leaves)).collect();
     level_roots.sort_unstable();
     level_roots.dedup();
     for r in level_roots {
@@ -78,7 +83,16 @@ pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[S
     }
     // The top level's root (BVH2 node 0) is the first placed.
     debug_assert_eq!(placed[0], (0, 0));
-    cw.inst_roots = roots.iter().map(|r| placed[placed.binary_search_by_key(r, |p| p.0).unwrap()].1).collect();
+    let at = |r: u32| placed[placed.binary_search_by_key(&r, |p| p.0).unwrap()].1;
+    cw.inst_roots = roots.iter().map(|&r| at(r)).collect();
+    cw.csgs = csgs.to_vec();
+    for c in &mut cw.csgs {
+        for k in 0..c.num_leaves as usize {
+            if c.leaves[k] & tags::CSG_LEAF_SPHERE == 0 {
+                c.leaves[k] = at(c.leaves[k]);
+            }
+        }
+    }
     cw
 }
 
@@ -155,6 +169,7 @@ fn single_leaves(bvh: &super::Bvh, root: u32, triangles: &[Triangle], spheres: &
 use glam::Vec3;
 
 use super::traverse::{intersect_prim_in, ray_to_object, safe_inverse, Hit, BOX_EXIT_SCALE, BOX_TIE_SCALE};
+use crate::geometry::csg::Crossings;
 use crate::geometry::triangle::ray_shear;
 use crate::geometry::Ray;
 use crate::layout::tags;
@@ -232,6 +247,7 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
         return hit;
     }
     let nprims = (scene.triangles.len() + scene.spheres.len()) as u32;
+    let ninst = scene.instances.len() as u32;
     let mut ray = *world;
     let mut inv = Vec3::from(safe_inverse(ray.dir));
     let mut sh = ray_shear(ray.dir);
@@ -248,6 +264,15 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
             let local = 31 - prims.1.leading_zeros();
             prims.1 &= !(1 << local);
             let r = cw.prim_refs[(prims.0 + local) as usize];
+            if r >= nprims + ninst {
+                // A CSG solid (top level only): its crossings walk its
+                // meshes here too.
+                crate::geometry::csg::intersect_csg(scene, r - nprims - ninst, world, &mut hit, Crossings::Cw(cw));
+                if any && hit.prim != tags::NONE {
+                    return hit;
+                }
+                continue;
+            }
             if r >= nprims {
                 let k = r - nprims;
                 (top_sp, top_current, top_prims) = (sp, current, prims);
@@ -302,4 +327,50 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
         }
     }
     hit
+}
+
+/// The nearest hit of `test` among the references of the CWBVH subtree
+/// from node `root` (a CSG mesh's: its next crossing), the walk of
+/// [`traverse_cwbvh`] on one level; `test(reference, t)` tries one
+/// against the best distance so far and returns the new one. Twin of
+/// `cw_walk_solid` in shaders/geometry/csg.wgsl.
+pub(crate) fn cw_walk_solid(cw: &CwBvh, root: u32, ray: &Ray, mut t: f32, test: &mut dyn FnMut(u32, f32) -> f32) {
+    let inv = Vec3::from(safe_inverse(ray.dir));
+    let oct_inv4 = octant_inv4(ray.dir);
+    let mut stack = [(0u32, 0u32); CW_STACK_SIZE];
+    let mut sp = 0usize;
+    let mut current = (root, 0x8000_0000u32);
+    let mut prims = (0u32, 0u32);
+    loop {
+        while prims.1 != 0 {
+            let local = 31 - prims.1.leading_zeros();
+            prims.1 &= !(1 << local);
+            t = test(cw.prim_refs[(prims.0 + local) as usize], t);
+        }
+        if current.1 & 0xff00_0000 != 0 {
+            let hits_imask = current.1;
+            let offset = 31 - hits_imask.leading_zeros();
+            let base = current.0;
+            current.1 &= !(1 << offset);
+            if current.1 & 0xff00_0000 != 0 && sp < CW_STACK_SIZE {
+                stack[sp] = current;
+                sp += 1;
+            }
+            let slot = (offset - 24) ^ (oct_inv4 & 0xff);
+            let relative = (hits_imask & !(0xffff_ffffu32 << slot)).count_ones();
+            let d = &cw.nodes[(base + relative) as usize];
+            let hitmask = cw_intersect_node(d, ray.origin, inv, t, oct_inv4);
+            current = (d[4], (hitmask & 0xff00_0000) | (d[3] >> 24));
+            prims = (d[5], hitmask & 0x00ff_ffff);
+        } else {
+            current = (0, 0);
+        }
+        if prims.1 == 0 && current.1 & 0xff00_0000 == 0 {
+            if sp == 0 {
+                break;
+            }
+            sp -= 1;
+            current = stack[sp];
+        }
+    }
 }

@@ -3,7 +3,7 @@
 
 use glam::{Vec3, Vec3A};
 
-use crate::geometry::csg::intersect_csg;
+use crate::geometry::csg::{intersect_csg, Crossings};
 use crate::geometry::sphere::intersect_sphere;
 use crate::geometry::triangle::{intersect_triangle, ray_shear, RayShear};
 use crate::geometry::Ray;
@@ -153,7 +153,7 @@ fn walk(scene: &SceneData, root: u32, inst: u32, ray: &Ray, hit: &mut Hit, any: 
                         let oray = ray_to_object(scene, k, ray);
                         walk(scene, scene.instances[k as usize].root, k, &oray, hit, any);
                     } else {
-                        intersect_csg(scene, k - scene.instances.len() as u32, ray, hit, false);
+                        intersect_csg(scene, k - scene.instances.len() as u32, ray, hit, Crossings::Bvh2);
                     }
                 } else {
                     intersect_prim_in(scene, r, inst, ray, &sh, hit);
@@ -257,7 +257,7 @@ pub fn intersect_brute_force(scene: &SceneData, ray: &Ray, tmax: f32) -> Hit {
         intersect_prim(scene, prim, ray, &sh, &mut hit);
     }
     for c in 0..scene.csgs.len() as u32 {
-        intersect_csg(scene, c, ray, &mut hit, true);
+        intersect_csg(scene, c, ray, &mut hit, Crossings::Brute);
     }
     for (k, ins) in scene.instances.iter().enumerate() {
         let oray = ray_to_object(scene, k as u32, ray);

@@ -42,6 +42,16 @@ struct Crossing {
     entering: bool,
 }
 
+/// How a solid's crossings are searched: through its own BVH2 (a bottom
+/// level of the scene's), through its subtree of the GPU's CWBVH (the
+/// kernel's twin), or over all its triangles (tests).
+#[derive(Clone, Copy)]
+pub enum Crossings<'a> {
+    Bvh2,
+    Cw(&'a crate::bvh::cwbvh::CwBvh),
+    Brute,
+}
+
 /// (t, prim) strictly after (t0, p0) in the crossing order.
 #[inline]
 fn after(t: f32, prim: u32, t0: f32, p0: u32) -> bool {
@@ -71,8 +81,11 @@ pub fn inside(rec: &Csg, mask: u32) -> bool {
 }
 
 /// The next crossing of leaf `k` after (t0, p0).
-fn next_crossing(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShear, t0: f32, p0: u32, brute: bool) -> Option<Crossing> {
-    let leaf = scene.csgs[c].leaves[k];
+fn next_crossing(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShear, t0: f32, p0: u32, via: Crossings) -> Option<Crossing> {
+    let leaf = match via {
+        Crossings::Cw(cw) => cw.csgs[c].leaves[k],
+        _ => scene.csgs[c].leaves[k],
+    };
     let ntri = scene.triangles.len() as u32;
     if leaf & tags::CSG_LEAF_SPHERE != 0 {
         let s = leaf & !tags::CSG_LEAF_SPHERE;
@@ -98,7 +111,12 @@ fn next_crossing(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShear
             }
         }
     };
-    if brute {
+    if let Crossings::Cw(cw) = via {
+        crate::bvh::cwbvh::cw_walk_solid(cw, leaf, ray, best.t, &mut |prim, _| {
+            test(prim, &mut best);
+            best.t
+        });
+    } else if let Crossings::Brute = via {
         let (first, count) = scene.csg_leaf_triangles[c][k];
         for prim in first..first + count {
             test(prim, &mut best);
@@ -135,14 +153,14 @@ fn entering(tri: &crate::layout::Triangle, dir: Vec3) -> bool {
 
 /// Updates `hit` with CSG solid `c`'s surface if it is closer (the hit
 /// rule of `bvh::traverse`). `ray.dir` unit length (world space).
-pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, brute: bool) {
+pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: Crossings) {
     let c = c as usize;
     let n = scene.csgs[c].num_leaves as usize;
     let sh = ray_shear(ray.dir);
     let mut next: [Option<Crossing>; CSG_MAX_LEAVES as usize] = [None; CSG_MAX_LEAVES as usize];
     let mut mask = 0u32;
     for (k, slot) in next.iter_mut().enumerate().take(n) {
-        *slot = next_crossing(scene, c, k, ray, &sh, 0.0, tags::NONE, brute);
+        *slot = next_crossing(scene, c, k, ray, &sh, 0.0, tags::NONE, via);
         if matches!(slot, Some(x) if !x.entering) {
             mask |= 1 << k;
         }
@@ -171,7 +189,7 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, brute:
             }
             return;
         }
-        next[k] = next_crossing(scene, c, k, ray, &sh, x.t, x.prim, brute);
+        next[k] = next_crossing(scene, c, k, ray, &sh, x.t, x.prim, via);
     }
 }
 

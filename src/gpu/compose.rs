@@ -107,11 +107,8 @@ impl Features {
             f.insert("HAS_CAUSTICS");
         }
         // Measured faster on lavapipe (docs/architecture.md); two-level for
-        // instances (bvh/cwbvh.wgsl), while CSG scenes walk the BVH2 (the
-        // solids' crossings walk their BVH2s).
-        if scene.csgs.is_empty() {
-            f.insert("BVH_CWBVH");
-        }
+        // instances and CSG solids (bvh/cwbvh.wgsl).
+        f.insert("BVH_CWBVH");
         if !scene.instances.is_empty() {
             f.insert("HAS_INSTANCES");
         }

@@ -134,9 +134,7 @@ fn cpu_image_is_the_same_with_every_bvh() {
         let data = build_scene(&desc);
         assert_eq!(data.bvh8.is_some(), liar_gpu::bvh::bvh8::available());
         assert_eq!(render(&data.clone().without_wide_bvh()), render(&data), "{name}: BVH2 against BVH8");
-        if data.csgs.is_empty() {
-            assert_eq!(render(&data.clone().with_cwbvh()), render(&data), "{name}: two-level CWBVH against BVH8");
-        }
+        assert_eq!(render(&data.clone().with_cwbvh()), render(&data), "{name}: two-level CWBVH against BVH8");
     }
 }
 

@@ -119,11 +119,17 @@ fn csg_hits_through_the_bvh_equal_brute_force() {
         let scene = csg_scene(name, &body, 17.0);
         assert!(scene.bvh4.is_none() && !scene.csgs.is_empty());
         assert_eq!(scene.bvh8.is_some(), liar_gpu::bvh::bvh8::available(), "the BVH8 holds the CSG solids' boxes");
+        // The GPU's two-level CWBVH (its CPU twin): the solids' meshes are
+        // subtrees of it, walked for each crossing.
+        let cw = scene.clone().with_cwbvh();
+        assert!(cw.cwbvh.as_ref().is_some_and(|c| c.csgs.len() == scene.csgs.len()));
         for ray in random_rays(3000) {
             let a = intersect_scene(&scene, &ray, f32::MAX);
             let b = intersect_brute_force(&scene, &ray, f32::MAX);
             assert_eq!(a, b, "{name}: ray {ray:?}");
             assert_eq!(liar_gpu::bvh::intersect_bvh2(&scene, &ray, f32::MAX), b, "{name}: ray {ray:?} (BVH2)");
+            assert_eq!(intersect_scene(&cw, &ray, f32::MAX), b, "{name}: ray {ray:?} (CWBVH)");
+            assert_eq!(occluded(&cw, &ray, 2.0), b.prim != tags::NONE && b.t < 2.0, "{name}: ray {ray:?} (CWBVH)");
             assert_eq!(occluded(&scene, &ray, 2.0), b.prim != tags::NONE && b.t < 2.0, "{name}: ray {ray:?}");
             hits += (a.prim != tags::NONE) as u32;
         }
@@ -138,11 +144,13 @@ fn showcase() -> SceneData {
 
 /// The GPU finds the same surfaces as the CPU through every pixel of
 /// scenes with each operation: point and normal (turned walls included).
+/// The GPU walks its two-level CWBVH (the solids' meshes are subtrees).
 #[test]
 fn gpu_csg_surfaces_equal_the_cpus() {
     let Some(ctx) = crate::gpu::gpu() else { return };
     for (name, body, _) in solids() {
         let s = csg_scene(name, &body, 17.0);
+        assert!(liar_gpu::gpu::compose::Features::of_scene(&s).0.contains("BVH_CWBVH"));
         let f = s.frame;
         let (w, h) = (f.width, f.height);
         let out = crate::gpu::run(ctx, &s, liar_gpu::gpu::kernels::SURFACE_TEST, f, (w * h) as u64 * 48, (w.div_ceil(8), h.div_ceil(8)));
