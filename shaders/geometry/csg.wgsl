@@ -20,8 +20,18 @@ struct Crossing {
     entering: bool,
 }
 
-// Module scope, as the traversal stacks (see bvh/traverse.wgsl).
+// The two nearest crossings of a solid after a point (the next, and the
+// one after it).
+struct CrossingPair {
+    a: Crossing,
+    b: Crossing,
+}
+
+// Module scope, as the traversal stacks (see bvh/traverse.wgsl): each
+// solid's next crossing and (while intersect_csg's `known` has its bit)
+// the one after it.
 var<private> csg_next: array<Crossing, CSG_MAX_LEAVES>;
+var<private> csg_second: array<Crossing, CSG_MAX_LEAVES>;
 #ifdef BVH_CWBVH
 var<private> cw_stack_csg: array<vec2<u32>, CW_STACK_SIZE>;
 #else
@@ -74,20 +84,34 @@ fn csg_entering(tri: Triangle, dir: vec3<f32>) -> bool {
     return (dot(n, dir) < 0.0) != ((tri.flags & FLAG_FLIP_NORMAL) != 0u);
 }
 
-// Triangle prim as the next crossing after (t0, p0), if it is nearer
-// than best (the (t, prim) order).
-fn csg_test(prim: u32, ray: Ray, sh: RayShear, t0: f32, p0: u32, best: ptr<function, Crossing>) {
+// (t, prim) before (t1, p1) in the crossing order (NONE last).
+fn csg_before(t: f32, prim: u32, t1: f32, p1: u32) -> bool {
+    return t < t1 || (t == t1 && prim < p1);
+}
+
+// Triangle prim as one of the two nearest crossings after (t0, p0), if it
+// is nearer than the second (the (t, prim) order); walks cull against the
+// second.
+fn csg_test(prim: u32, ray: Ray, sh: RayShear, t0: f32, p0: u32, first: ptr<function, Crossing>, second: ptr<function, Crossing>) {
     let tri = triangle_at(prim);
-    let h = intersect_triangle(tri, ray, sh, (*best).t);
-    if (h.x > 0.0 && csg_after(h.x, prim, t0, p0) && (h.x < (*best).t || (h.x == (*best).t && prim < (*best).prim))) {
-        *best = Crossing(h.x, prim, h.y, h.z, csg_entering(tri, ray.dir));
+    let h = intersect_triangle(tri, ray, sh, (*second).t);
+    if (h.x > 0.0 && csg_after(h.x, prim, t0, p0)) {
+        let x = Crossing(h.x, prim, h.y, h.z, csg_entering(tri, ray.dir));
+        if (csg_before(h.x, prim, (*first).t, (*first).prim)) {
+            *second = *first;
+            *first = x;
+        } else if (csg_before(h.x, prim, (*second).t, (*second).prim)) {
+            *second = x;
+        }
     }
 }
 
-// The next crossing of the solid `leaf` (a Csg::leaves word) after
-// (t0, p0); prim = NONE when there is none.
-fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32, p0: u32) -> Crossing {
+// The two nearest crossings of the solid `leaf` (a Csg::leaves word) after
+// (t0, p0), in order; prim = NONE where there is none. Twin of
+// next_crossings in src/geometry/csg.rs.
+fn csg_next_crossings(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32, p0: u32) -> CrossingPair {
     var best = Crossing(F32_MAX, NONE, 0.0, 0.0, false);
+    var second = best;
     if ((leaf & CSG_LEAF_SPHERE) != 0u) {
 #ifdef HAS_SPHERES
         let s = leaf & ~CSG_LEAF_SPHERE;
@@ -95,15 +119,16 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
         let r = sphere_roots(sphere_at(s), ray);
         // A tangent ray (equal roots) touches without crossing.
         if (r.z != 0.0 && r.x != r.y) {
+            let exit = Crossing(r.y, prim, 0.0, 0.0, false);
             if (r.x > 0.0 && csg_after(r.x, prim, t0, p0)) {
-                return Crossing(r.x, prim, 0.0, 0.0, true);
+                return CrossingPair(Crossing(r.x, prim, 0.0, 0.0, true), exit);
             }
             if (r.y > 0.0 && csg_after(r.y, prim, t0, p0)) {
-                return Crossing(r.y, prim, 0.0, 0.0, false);
+                return CrossingPair(exit, second);
             }
         }
 #endif
-        return best;
+        return CrossingPair(best, second);
     }
 #ifdef BVH_CWBVH
     // The mesh's subtree of the CWBVH from node `leaf` (twin of
@@ -118,7 +143,7 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
             if (prims.y != 0u) {
                 let local = firstLeadingBit(prims.y);
                 prims.y &= ~(1u << local);
-                csg_test(prim_ref_at(prims.x + local), ray, sh, t0, p0, &best);
+                csg_test(prim_ref_at(prims.x + local), ray, sh, t0, p0, &best, &second);
             }
             if (prims.y == 0u) {
                 break;
@@ -136,7 +161,7 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
             let slot = (offset - 24u) ^ (oct_inv4 & 0xffu);
             let relative = countOneBits(hits_imask & ~(0xffffffffu << slot));
             let d = cw_node_at(base + relative).d;
-            let hitmask = cw_intersect_node(d, ray.origin, inv, best.t, oct_inv4);
+            let hitmask = cw_intersect_node(d, ray.origin, inv, second.t, oct_inv4);
             current = vec2<u32>(d[1].x, (hitmask & 0xff000000u) | (d[0].w >> 24u));
             prims = vec2<u32>(d[1].y, hitmask & 0x00ffffffu);
         } else {
@@ -151,8 +176,8 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
         }
     }
 #else
-    if (box_entry(bvh_node_at(leaf), ray.origin, inv, best.t) == BOX_MISS) {
-        return best;
+    if (box_entry(bvh_node_at(leaf), ray.origin, inv, second.t) == BOX_MISS) {
+        return CrossingPair(best, second);
     }
     var sp = 0u;
     var idx = leaf;
@@ -160,15 +185,15 @@ fn csg_next_crossing(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32,
         let n = bvh_node_at(idx);
         if (n.count > 0u) {
             for (var i = n.first; i < n.first + n.count; i++) {
-                csg_test(prim_ref_at(i), ray, sh, t0, p0, &best);
+                csg_test(prim_ref_at(i), ray, sh, t0, p0, &best, &second);
             }
         }
-        if (!next_node(n, ray.origin, inv, best.t, &bvh_stack_csg, &sp, &idx)) {
+        if (!next_node(n, ray.origin, inv, second.t, &bvh_stack_csg, &sp, &idx)) {
             break;
         }
     }
 #endif
-    return best;
+    return CrossingPair(best, second);
 }
 
 // Updates hit with CSG solid c's surface if it is closer (the hit rule of
@@ -178,9 +203,13 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
     let sh = ray_shear(ray.dir);
     let inv = safe_inverse(ray.dir);
     var mask = 0u;
+    var known = 0u;
     for (var k = 0u; k < n; k++) {
-        let x = csg_next_crossing(csg_word(c, k), ray, sh, inv, 0.0, NONE);
+        let two = csg_next_crossings(csg_word(c, k), ray, sh, inv, 0.0, NONE);
+        let x = two.a;
         csg_next[k] = x;
+        csg_second[k] = two.b;
+        known |= 1u << k;
         if (x.prim != NONE && !x.entering) {
             mask |= 1u << k;
         }
@@ -211,6 +240,14 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
             }
             return;
         }
-        csg_next[pick] = csg_next_crossing(csg_word(c, pick), ray, sh, inv, x.t, x.prim);
+        if ((known & (1u << pick)) != 0u) {
+            csg_next[pick] = csg_second[pick];
+            known &= ~(1u << pick);
+        } else {
+            let two = csg_next_crossings(csg_word(c, pick), ray, sh, inv, x.t, x.prim);
+            csg_next[pick] = two.a;
+            csg_second[pick] = two.b;
+            known |= 1u << pick;
+        }
     }
 }

@@ -17,7 +17,9 @@
 //!
 //! Setting bits from the crossing's direction, rather than toggling them,
 //! keeps a ray that crosses a mesh edge (both faces report the same
-//! entry) right. Crossings are searched through the solid's own BVH (a
+//! entry) right. Each search returns a solid's two nearest crossings, so
+//! the event that takes the first finds the second without a walk (a
+//! convex solid is crossed twice: one walk). Crossings are searched through the solid's own BVH (a
 //! bottom level, like an instanced object's, but in world space), or with
 //! `brute = true` over its triangles, for tests.
 
@@ -80,8 +82,11 @@ pub fn inside(rec: &Csg, mask: u32) -> bool {
     stack & 1 == 1
 }
 
-/// The next crossing of leaf `k` after (t0, p0).
-fn next_crossing(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShear, t0: f32, p0: u32, via: Crossings) -> Option<Crossing> {
+/// The two nearest crossings of solid `k` of CSG `c` after (t0, p0), in
+/// the crossing order: the next, and the one after it, so that the event
+/// that takes the next need not walk the solid again.
+#[allow(clippy::too_many_arguments)]
+fn next_crossings(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShear, t0: f32, p0: u32, via: Crossings) -> [Option<Crossing>; 2] {
     let leaf = match via {
         Crossings::Cw(cw) => cw.csgs[c].leaves[k],
         _ => scene.csgs[c].leaves[k],
@@ -90,57 +95,66 @@ fn next_crossing(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShear
     if leaf & tags::CSG_LEAF_SPHERE != 0 {
         let s = leaf & !tags::CSG_LEAF_SPHERE;
         let prim = ntri + s;
-        let (a, b) = sphere_roots(&scene.spheres[s as usize], ray)?;
+        let mut out = [None; 2];
         // A tangent ray (a = b) touches without crossing.
-        if a == b {
-            return None;
-        }
-        for (t, entering) in [(a, true), (b, false)] {
-            if t > 0.0 && after(t, prim, t0, p0) {
-                return Some(Crossing { t, prim, u: 0.0, v: 0.0, entering });
+        if let Some((a, b)) = sphere_roots(&scene.spheres[s as usize], ray).filter(|(a, b)| a != b) {
+            let mut n = 0;
+            for (t, entering) in [(a, true), (b, false)] {
+                if t > 0.0 && after(t, prim, t0, p0) {
+                    out[n] = Some(Crossing { t, prim, u: 0.0, v: 0.0, entering });
+                    n += 1;
+                }
             }
         }
-        return None;
+        return out;
     }
-    let mut best = Crossing { t: f32::MAX, prim: tags::NONE, u: 0.0, v: 0.0, entering: false };
-    let test = |prim: u32, best: &mut Crossing| {
+    let none = Crossing { t: f32::MAX, prim: tags::NONE, u: 0.0, v: 0.0, entering: false };
+    let mut two = [none; 2];
+    // Keeps the two smallest (t, prim) after (t0, p0); a walk culls
+    // against the second.
+    let test = |prim: u32, two: &mut [Crossing; 2]| {
         let tri = &scene.triangles[prim as usize];
-        if let Some((t, u, v)) = intersect_triangle(tri, ray, sh, best.t) {
-            if after(t, prim, t0, p0) && (t < best.t || (t == best.t && prim < best.prim)) {
-                *best = Crossing { t, prim, u, v, entering: entering(tri, ray.dir) };
+        if let Some((t, u, v)) = intersect_triangle(tri, ray, sh, two[1].t) {
+            if after(t, prim, t0, p0) {
+                let x = Crossing { t, prim, u, v, entering: entering(tri, ray.dir) };
+                if (t, prim) < (two[0].t, two[0].prim) {
+                    two[1] = two[0];
+                    two[0] = x;
+                } else if (t, prim) < (two[1].t, two[1].prim) {
+                    two[1] = x;
+                }
             }
         }
     };
     if let Crossings::Cw(cw) = via {
-        crate::bvh::cwbvh::cw_walk_solid(cw, leaf, ray, best.t, &mut |prim, _| {
-            test(prim, &mut best);
-            best.t
+        crate::bvh::cwbvh::cw_walk_solid(cw, leaf, ray, two[1].t, &mut |prim, _| {
+            test(prim, &mut two);
+            two[1].t
         });
     } else if let Crossings::Brute = via {
         let (first, count) = scene.csg_leaf_triangles[c][k];
         for prim in first..first + count {
-            test(prim, &mut best);
+            test(prim, &mut two);
         }
     } else {
         let (nodes, refs) = (&scene.bvh.nodes, &scene.bvh.prim_refs);
         let (origin, inv) = (Vec3A::from(ray.origin), safe_inverse(ray.dir));
-        if box_entry(&nodes[leaf as usize], origin, inv, best.t) == BOX_MISS {
-            return None;
-        }
-        let mut w = Walk::new(leaf);
-        loop {
-            let n = &nodes[w.idx as usize];
-            if n.count > 0 {
-                for i in n.first..n.first + n.count {
-                    test(refs[i as usize], &mut best);
+        if box_entry(&nodes[leaf as usize], origin, inv, two[1].t) != BOX_MISS {
+            let mut w = Walk::new(leaf);
+            loop {
+                let n = &nodes[w.idx as usize];
+                if n.count > 0 {
+                    for i in n.first..n.first + n.count {
+                        test(refs[i as usize], &mut two);
+                    }
                 }
-            }
-            if !w.next(nodes, n, origin, inv, best.t) {
-                break;
+                if !w.next(nodes, n, origin, inv, two[1].t) {
+                    break;
+                }
             }
         }
     }
-    (best.prim != tags::NONE).then_some(best)
+    two.map(|x| (x.prim != tags::NONE).then_some(x))
 }
 
 /// The ray meets the triangle against its geometric normal (after flags).
@@ -157,11 +171,16 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
     let c = c as usize;
     let n = scene.csgs[c].num_leaves as usize;
     let sh = ray_shear(ray.dir);
+    // Each solid's next crossing and, while `known` has its bit, the one
+    // after it (from the same walk).
     let mut next: [Option<Crossing>; CSG_MAX_LEAVES as usize] = [None; CSG_MAX_LEAVES as usize];
+    let mut second: [Option<Crossing>; CSG_MAX_LEAVES as usize] = [None; CSG_MAX_LEAVES as usize];
+    let mut known = 0u32;
     let mut mask = 0u32;
-    for (k, slot) in next.iter_mut().enumerate().take(n) {
-        *slot = next_crossing(scene, c, k, ray, &sh, 0.0, tags::NONE, via);
-        if matches!(slot, Some(x) if !x.entering) {
+    for k in 0..n {
+        [next[k], second[k]] = next_crossings(scene, c, k, ray, &sh, 0.0, tags::NONE, via);
+        known |= 1 << k;
+        if matches!(next[k], Some(x) if !x.entering) {
             mask |= 1 << k;
         }
     }
@@ -189,7 +208,13 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
             }
             return;
         }
-        next[k] = next_crossing(scene, c, k, ray, &sh, x.t, x.prim, via);
+        if known & (1 << k) != 0 {
+            next[k] = second[k];
+            known &= !(1 << k);
+        } else {
+            [next[k], second[k]] = next_crossings(scene, c, k, ray, &sh, x.t, x.prim, via);
+            known |= 1 << k;
+        }
     }
 }
 
