@@ -88,41 +88,49 @@ fn main() {
     if !liar_gpu::bvh::bvh8::available() {
         println!("no AVX2: the BVH8 is not built here; only the BVH2 rows mean anything");
     }
-    let mut scenes: Vec<(String, SceneDesc)> = Vec::new();
+    // (name, scene, whether its flattened twin is built).
+    let mut scenes: Vec<(String, SceneDesc, bool)> = Vec::new();
     for name in ["scenes/instances.toml", "scenes/csg.toml"] {
         let mut d = liar_gpu::scene::load_scene(Path::new(name)).unwrap();
         d.camera.width = 128;
         d.camera.height = 128;
-        scenes.push((name.into(), d));
+        scenes.push((name.into(), d, true));
     }
     if let Some(ply) = liar_gpu::bench_util::shared_bunny() {
         // 27 bunnies (3 × 3 × 3, each turned): 1.9 M triangles flattened.
         let toml = liar_gpu::bench_util::bunny_grid_toml(&ply, 3, 4.0, 0.6, [-0.6, -0.8, -0.6]);
-        scenes.push(("27 bunny instances".into(), liar_gpu::scene::parse_scene(Path::new("bunnies.toml"), &toml).unwrap()));
+        scenes.push(("27 bunny instances".into(), liar_gpu::scene::parse_scene(Path::new("bunnies.toml"), &toml).unwrap(), true));
+        // 1000 (10³) in the same cube: 69 M triangles flattened, more than
+        // this machine builds a BVH over in a bench, so no twin.
+        let toml = liar_gpu::bench_util::bunny_grid_toml(&ply, 10, 1.2, 1.2 / 9.0, [-0.6, -0.8, -0.6]);
+        scenes.push(("1000 bunny instances".into(), liar_gpu::scene::parse_scene(Path::new("bunnies.toml"), &toml).unwrap(), false));
     }
+    let ratio = |f: Option<f64>, x: f64| f.map_or("-".to_string(), |f| format!("{:.2}× slower", f / x));
+    let rate = |f: Option<f64>| f.map_or("- (not built)".to_string(), |f| format!("{:.3}", f / 1e6));
     println!("\n| scene | two-level BVH2 | two-level BVH8 | flattened BVH8 | BVH2 / flat | BVH8 / flat |");
     println!("|---|---|---|---|---|---|");
-    for (name, desc) in &scenes {
+    for (name, desc, twin) in &scenes {
         let two = build_scene(desc);
-        let flat = build_scene(&flatten(desc));
         let b2 = rays_per_second(&two.clone().without_wide_bvh(), spp);
         let b8 = rays_per_second(&two, spp);
-        let f = rays_per_second(&flat, spp);
-        println!("| {name} | {:.3} | {:.3} | {:.3} | {:.2}× slower | {:.2}× slower |", b2 / 1e6, b8 / 1e6, f / 1e6, f / b2, f / b8);
+        let f = twin.then(|| rays_per_second(&build_scene(&flatten(desc)), spp));
+        println!("| {name} | {:.3} | {:.3} | {} | {} | {} |", b2 / 1e6, b8 / 1e6, rate(f), ratio(f, b2), ratio(f, b8));
     }
     let Some(ctx) = &gpu else { return };
     println!("\ndevice: GPU {}, path tracer (megakernel), {gpu_spp} spp, M rays/s (best of 2)", ctx.device_label());
     println!("\n| scene | two-level BVH2 | two-level CWBVH | flattened CWBVH | BVH2 / flat | CWBVH / flat |");
     println!("|---|---|---|---|---|---|");
-    for (name, desc) in &scenes {
+    for (name, desc, twin) in &scenes {
         let two = build_scene(desc);
-        let flat = build_scene(&flatten(desc));
         let cw = Features::of_scene(&two);
         let mut bvh2 = cw.clone();
         bvh2.0.remove("BVH_CWBVH");
         let b2 = gpu_rays_per_second(ctx, &two, &bvh2, gpu_spp);
-        let f = gpu_rays_per_second(ctx, &flat, &Features::of_scene(&flat), gpu_spp);
         let c = gpu_rays_per_second(ctx, &two, &cw, gpu_spp);
-        println!("| {name} | {:.3} | {:.3} | {:.3} | {:.2}× slower | {:.2}× slower |", b2 / 1e6, c / 1e6, f / 1e6, f / b2, f / c);
+        let f = twin.then(|| {
+            let flat = build_scene(&flatten(desc));
+            gpu_rays_per_second(ctx, &flat, &Features::of_scene(&flat), gpu_spp)
+        });
+        println!("| {name} | {:.3} | {:.3} | {} | {} | {} |", b2 / 1e6, c / 1e6, rate(f), ratio(f, b2), ratio(f, c));
     }
 }
