@@ -5,7 +5,8 @@
 // solid's bit, and the first crossing that changes the tree's answer is the
 // hit (INST_TURNED where the result's inside lies on the solid's outside).
 // Records: src/layout.rs Csg, CSG_WORDS words at frame.csg_base in the
-// auxiliary words (aux_at): leaves 0..8, program 8..10, num_leaves 10, num_codes 11.
+// auxiliary words (aux_at): leaves 0..8, program 8..10, num_leaves 10,
+// num_codes 11, the tree's box 12..18 (lo, hi).
 #import shared/bindings.wgsl
 #import geometry/triangle.wgsl
 #ifdef HAS_SPHERES
@@ -202,6 +203,12 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
     let n = csg_word(c, 10u);
     let sh = ray_shear(ray.dir);
     let inv = safe_inverse(ray.dir);
+    // The tree's box first, however the BVH's leaf grouped the solid.
+    let b = frame.csg_base + c * CSG_WORDS + 12u;
+    let bounds = BvhNode(vec3<f32>(aux_at(b), aux_at(b + 1u), aux_at(b + 2u)), 0u, vec3<f32>(aux_at(b + 3u), aux_at(b + 4u), aux_at(b + 5u)), 0u);
+    if (box_entry(bounds, ray.origin, inv, (*hit).t) == BOX_MISS) {
+        return;
+    }
     var mask = 0u;
     var known = 0u;
     for (var k = 0u; k < n; k++) {

@@ -169,6 +169,12 @@ fn entering(tri: &crate::layout::Triangle, dir: Vec3) -> bool {
 /// rule of `bvh::traverse`). `ray.dir` unit length (world space).
 pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: Crossings) {
     let c = c as usize;
+    // The tree's box first (brute force, the tests' reference, skips it).
+    let rec = &scene.csgs[c];
+    let bounds = crate::layout::BvhNode { min: rec.lo, count: 0, max: rec.hi, first: 0 };
+    if !matches!(via, Crossings::Brute) && box_entry(&bounds, Vec3A::from(ray.origin), safe_inverse(ray.dir), hit.t) == BOX_MISS {
+        return;
+    }
     let n = scene.csgs[c].num_leaves as usize;
     let sh = ray_shear(ray.dir);
     // Each solid's next crossing and, while `known` has its bit, the one
@@ -252,5 +258,6 @@ pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aa
     }
     let mut rec = Csg::default();
     let b = walk(tree, &mut rec, leaf);
+    (rec.lo, rec.hi) = (b.min.into(), b.max.into());
     (rec, b)
 }
