@@ -298,7 +298,7 @@ pub const CSG_MAX_EVENTS: u32 = 4096;
 
 /// A CSG solid (`type = "csg"`): its solids and its boolean tree. The
 /// top-level BVH holds its box as reference `num_triangles + num_spheres +
-/// num_instances + index`. 18 words, after the instances in the
+/// num_instances + index`. 26 words, after the instances in the
 /// auxiliary words (`aux_words`, binding 5; `Frame::csg_base`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -316,10 +316,14 @@ pub struct Csg {
     /// skips the crossing loop, however the BVH's leaf grouped the solid.
     pub lo: [f32; 3],
     pub hi: [f32; 3],
+    /// The program's answer for every mask of solids inside (bit m of the
+    /// 256: mask m), so that a crossing looks its answer up instead of
+    /// running the program.
+    pub table: [u32; 8],
 }
 
 /// Words of one [`Csg`] in the auxiliary words (`aux_words`, binding 5).
-pub const CSG_WORDS: u32 = 18;
+pub const CSG_WORDS: u32 = 26;
 
 /// One photon stored on a non-delta surface, or one precomputed irradiance
 /// record (same shape: `power` then holds the irradiance). 48 bytes.

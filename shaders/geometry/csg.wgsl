@@ -6,7 +6,8 @@
 // hit (INST_TURNED where the result's inside lies on the solid's outside).
 // Records: src/layout.rs Csg, CSG_WORDS words at frame.csg_base in the
 // auxiliary words (aux_at): leaves 0..8, program 8..10, num_leaves 10,
-// num_codes 11, the tree's box 12..18 (lo, hi).
+// num_codes 11, the tree's box 12..18 (lo, hi), the program's answer
+// for each mask 18..26.
 #import shared/bindings.wgsl
 #import geometry/triangle.wgsl
 #ifdef HAS_SPHERES
@@ -48,34 +49,10 @@ fn csg_after(t: f32, prim: u32, t0: f32, p0: u32) -> bool {
     return t > t0 || (t == t0 && prim > p0);
 }
 
-// Whether the point with solids `mask` inside is inside tree c.
+// Whether the point with solids `mask` inside is inside tree c: the
+// record's table of the program's answers (words 18..26, bit m: mask m).
 fn csg_inside(c: u32, mask: u32) -> bool {
-    let prog0 = csg_word(c, 8u);
-    let prog1 = csg_word(c, 9u);
-    let n = csg_word(c, 11u);
-    var stack = 0u;
-    var sp = 0u;
-    for (var k = 0u; k < n; k++) {
-        let code = (select(prog0, prog1, k >= 8u) >> (4u * (k % 8u))) & 15u;
-        var bit: u32;
-        if (code < CSG_MAX_LEAVES) {
-            bit = (mask >> code) & 1u;
-        } else {
-            let b = (stack >> (sp - 1u)) & 1u;
-            let a = (stack >> (sp - 2u)) & 1u;
-            sp -= 2u;
-            if (code == CSG_UNION) {
-                bit = a | b;
-            } else if (code == CSG_INTERSECTION) {
-                bit = a & b;
-            } else {
-                bit = a & (b ^ 1u);
-            }
-        }
-        stack = (stack & ~(1u << sp)) | (bit << sp);
-        sp++;
-    }
-    return (stack & 1u) == 1u;
+    return ((csg_word(c, 18u + (mask >> 5u)) >> (mask & 31u)) & 1u) == 1u;
 }
 
 // The ray meets the triangle against its geometric normal (after flags).

@@ -60,8 +60,15 @@ fn after(t: f32, prim: u32, t0: f32, p0: u32) -> bool {
     t > t0 || (t == t0 && prim > p0)
 }
 
-/// Whether the point with solids `mask` inside is inside the tree.
+/// Whether the point with solids `mask` inside is inside the tree: the
+/// record's table (filled by [`compile`] from the program).
+#[inline]
 pub fn inside(rec: &Csg, mask: u32) -> bool {
+    (rec.table[(mask >> 5) as usize] >> (mask & 31)) & 1 == 1
+}
+
+/// [`inside`] by running the tree's program (what fills the table).
+pub fn run_program(rec: &Csg, mask: u32) -> bool {
     let (mut stack, mut sp) = (0u32, 0u32);
     for k in 0..rec.num_codes {
         let code = (rec.program[(k / 8) as usize] >> (4 * (k % 8))) & 15;
@@ -259,5 +266,8 @@ pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aa
     let mut rec = Csg::default();
     let b = walk(tree, &mut rec, leaf);
     (rec.lo, rec.hi) = (b.min.into(), b.max.into());
+    for m in 0..1u32 << CSG_MAX_LEAVES {
+        rec.table[(m >> 5) as usize] |= (run_program(&rec, m) as u32) << (m & 31);
+    }
     (rec, b)
 }

@@ -137,6 +137,22 @@ fn csg_hits_through_the_bvh_equal_brute_force() {
     assert!(hits > 2000, "{hits} of 12000 rays hit");
 }
 
+/// The record's table holds the program's answer for every mask, in the
+/// bit order the kernel reads (word m / 32, bit m % 32).
+#[test]
+fn the_inside_table_is_the_programs_answer() {
+    for (name, body, _) in solids() {
+        let scene = csg_scene(name, &body, 17.0);
+        for rec in &scene.csgs {
+            for m in 0..256u32 {
+                assert_eq!(liar_gpu::geometry::csg::inside(rec, m), liar_gpu::geometry::csg::run_program(rec, m), "{name}: mask {m:#b}");
+            }
+            // Not a constant: some mask is inside and some is not.
+            assert!((0..256).any(|m| liar_gpu::geometry::csg::inside(rec, m)) && (0..256).any(|m| !liar_gpu::geometry::csg::inside(rec, m)), "{name}");
+        }
+    }
+}
+
 fn showcase() -> SceneData {
     let body = format!("{}[[shapes]]\ntype = \"quad\"\nmaterial = \"white\"\nvertices = [[-4, -1, 4], [4, -1, 4], [4, -1, -4], [-4, -1, -4]]\n", solids()[3].1);
     csg_scene("nested", &body, 17.0)
