@@ -118,8 +118,8 @@ impl SceneData {
 
     /// The scene has two levels (instances or CSG solids): the BVH4 is
     /// one-level, so a CPU without AVX2 walks the two-level BVH2; the BVH8
-    /// and the GPU's CWBVH hold both levels of instances (CSG scenes walk
-    /// the BVH2 on the GPU).
+    /// and the GPU's CWBVH hold both levels (on the CPU, CSG solids' meshes
+    /// are walked as BVH2s; on the GPU as subtrees of the CWBVH).
     pub fn two_level(&self) -> bool {
         !self.instances.is_empty() || !self.csgs.is_empty()
     }
