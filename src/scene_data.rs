@@ -107,7 +107,8 @@ impl SceneData {
     pub fn aux_words_with(&self, cw: Option<&crate::bvh::cwbvh::CwBvh>) -> Vec<f32> {
         let mut instances = self.instances.clone();
         let mut csgs = &self.csgs;
-        if let Some(cw) = cw.filter(|cw| cw.inst_roots.len() == instances.len() && cw.csgs.len() == self.csgs.len()) {
+        if let Some(cw) = cw {
+            debug_assert!(cw.inst_roots.len() == instances.len() && cw.csgs.len() == self.csgs.len(), "a CWBVH of another scene");
             for (i, &r) in instances.iter_mut().zip(&cw.inst_roots) {
                 i.root = r;
             }

@@ -60,6 +60,32 @@ fn cw_octant(dir: vec3<f32>) -> u32 {
     return select(0x04040404u, 0u, dir.x < 0.0) | select(0x02020202u, 0u, dir.y < 0.0) | select(0x01010101u, 0u, dir.z < 0.0);
 }
 
+// One step of a walk (traverse, and the CSG crossings' walk in
+// geometry/csg.wgsl): the nearest node of `current`'s group of entered
+// inner children (the rest of the group pushed on `stack`), whose entered
+// inner children become the group; returns its entered leaf children's
+// references (first slot, unary bits), none when the group was empty.
+// Twin of cw_step in src/bvh/cwbvh.rs.
+fn cw_step(current: ptr<function, vec2<u32>>, stack: ptr<private, array<vec2<u32>, CW_STACK_SIZE>>, sp: ptr<function, u32>, origin: vec3<f32>, inv: vec3<f32>, t: f32, oct_inv4: u32) -> vec2<u32> {
+    let hits_imask = (*current).y;
+    if ((hits_imask & 0xff000000u) == 0u) {
+        *current = vec2<u32>(0u, 0u);
+        return vec2<u32>(0u, 0u);
+    }
+    let offset = firstLeadingBit(hits_imask);
+    (*current).y &= ~(1u << offset);
+    if (((*current).y & 0xff000000u) != 0u && *sp < CW_STACK_SIZE) {
+        (*stack)[*sp] = *current;
+        *sp += 1u;
+    }
+    let slot = (offset - 24u) ^ (oct_inv4 & 0xffu);
+    let relative = countOneBits(hits_imask & ~(0xffffffffu << slot));
+    let d = cw_node_at((*current).x + relative).d;
+    let hitmask = cw_intersect_node(d, origin, inv, t, oct_inv4);
+    *current = vec2<u32>(d[1].x, (hitmask & 0xff000000u) | (d[0].w >> 24u));
+    return vec2<u32>(d[1].y, hitmask & 0x00ffffffu);
+}
+
 #ifdef HAS_CSG
 // CSG solids' crossings walk their meshes' subtrees of this CWBVH.
 #import geometry/csg.wgsl
@@ -103,7 +129,7 @@ fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
             if (prims.y != 0u) {
                 let local = firstLeadingBit(prims.y);
                 prims.y &= ~(1u << local);
-                let r = slot_ref(prims.x + local);
+                let r = prim_ref_at(prims.x + local);
 #ifdef HAS_CSG
                 // A CSG solid (top level only): its crossings walk its
                 // meshes' subtrees here too.
@@ -142,25 +168,7 @@ fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
                 break;
             }
         }
-        prims = vec2<u32>(0u, 0u);
-        if ((current.y & 0xff000000u) != 0u) {
-            let hits_imask = current.y;
-            let offset = firstLeadingBit(hits_imask);
-            let base = current.x;
-            current.y &= ~(1u << offset);
-            if ((current.y & 0xff000000u) != 0u && sp < CW_STACK_SIZE) {
-                cw_stack[sp] = current;
-                sp++;
-            }
-            let slot = (offset - 24u) ^ (oct_inv4 & 0xffu);
-            let relative = countOneBits(hits_imask & ~(0xffffffffu << slot));
-            let d = cw_node_at(base + relative).d;
-            let hitmask = cw_intersect_node(d, ray.origin, inv, hit.t, oct_inv4);
-            current = vec2<u32>(d[1].x, (hitmask & 0xff000000u) | (d[0].w >> 24u));
-            prims = vec2<u32>(d[1].y, hitmask & 0x00ffffffu);
-        } else {
-            current = vec2<u32>(0u, 0u);
-        }
+        prims = cw_step(&current, &cw_stack, &sp, ray.origin, inv, hit.t, oct_inv4);
         if (prims.y == 0u && (current.y & 0xff000000u) == 0u) {
 #ifdef HAS_INSTANCES
             if (inst != NONE && sp == top_sp) {

@@ -93,16 +93,6 @@ fn intersect_slot(i: u32, inst: u32, ray: Ray, sh: RayShear, hit: ptr<function, 
 #endif
 }
 
-// The reference at slot i of the BVH's references (a primitive, or past
-// them an instance or a CSG solid).
-fn slot_ref(i: u32) -> u32 {
-#ifdef LEAF_WORDS
-    return leaf_word(3u * i).w;
-#else
-    return prim_ref_at(i);
-#endif
-}
-
 #ifdef HAS_INSTANCES
 // Word w of instance k's record (src/layout.rs: Instance), stored after the
 // environment block of the auxiliary words (aux_at).

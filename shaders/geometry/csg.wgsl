@@ -127,24 +127,7 @@ fn csg_next_crossings(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32
                 break;
             }
         }
-        if ((current.y & 0xff000000u) != 0u) {
-            let hits_imask = current.y;
-            let offset = firstLeadingBit(hits_imask);
-            let base = current.x;
-            current.y &= ~(1u << offset);
-            if ((current.y & 0xff000000u) != 0u && sp < CW_STACK_SIZE) {
-                cw_stack_csg[sp] = current;
-                sp++;
-            }
-            let slot = (offset - 24u) ^ (oct_inv4 & 0xffu);
-            let relative = countOneBits(hits_imask & ~(0xffffffffu << slot));
-            let d = cw_node_at(base + relative).d;
-            let hitmask = cw_intersect_node(d, ray.origin, inv, second.t, oct_inv4);
-            current = vec2<u32>(d[1].x, (hitmask & 0xff000000u) | (d[0].w >> 24u));
-            prims = vec2<u32>(d[1].y, hitmask & 0x00ffffffu);
-        } else {
-            current = vec2<u32>(0u, 0u);
-        }
+        prims = cw_step(&current, &cw_stack_csg, &sp, ray.origin, inv, second.t, oct_inv4);
         if (prims.y == 0u && (current.y & 0xff000000u) == 0u) {
             if (sp == 0u) {
                 break;

@@ -227,6 +227,33 @@ fn cw_intersect_node(d: &[u32; 20], origin: Vec3, inv: Vec3, tmax: f32, oct_inv4
 /// |q·adj_inv| + |adj_o| ≤ 255·|adj_inv| + |adj_o|.
 pub const CW_SLAB_ERROR: f32 = 2.0 * (4.0 * 5.960_464_5e-8 / (1.0 - 4.0 * 5.960_464_5e-8));
 
+/// One step of a walk ([`traverse_cwbvh`], [`cw_walk_solid`]): the
+/// nearest node of `current`'s group of entered inner children (the rest
+/// of the group pushed on `stack`), whose entered inner children become
+/// the group; returns its entered leaf children's references (first slot,
+/// unary bits), none when the group was empty. WGSL: `cw_step`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn cw_step(cw: &CwBvh, current: &mut (u32, u32), stack: &mut [(u32, u32); CW_STACK_SIZE], sp: &mut usize, origin: Vec3, inv: Vec3, t: f32, oct_inv4: u32) -> (u32, u32) {
+    let hits_imask = current.1;
+    if hits_imask & 0xff00_0000 == 0 {
+        *current = (0, 0);
+        return (0, 0);
+    }
+    let offset = 31 - hits_imask.leading_zeros();
+    current.1 &= !(1 << offset);
+    if current.1 & 0xff00_0000 != 0 && *sp < CW_STACK_SIZE {
+        stack[*sp] = *current;
+        *sp += 1;
+    }
+    let slot = (offset - 24) ^ (oct_inv4 & 0xff);
+    let relative = (hits_imask & !(0xffff_ffffu32 << slot)).count_ones();
+    let d = &cw.nodes[(current.0 + relative) as usize];
+    let hitmask = cw_intersect_node(d, origin, inv, t, oct_inv4);
+    *current = (d[4], (hitmask & 0xff00_0000) | (d[3] >> 24));
+    (d[5], hitmask & 0x00ff_ffff)
+}
+
 /// The ray's octant, as the node's child order wants it (per byte).
 #[inline(always)]
 fn octant_inv4(dir: Vec3) -> u32 {
@@ -289,25 +316,7 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
                 return hit;
             }
         }
-        prims = (0, 0);
-        if current.1 & 0xff00_0000 != 0 {
-            let hits_imask = current.1;
-            let offset = 31 - hits_imask.leading_zeros();
-            let base = current.0;
-            current.1 &= !(1 << offset);
-            if current.1 & 0xff00_0000 != 0 && sp < CW_STACK_SIZE {
-                stack[sp] = current;
-                sp += 1;
-            }
-            let slot = (offset - 24) ^ (oct_inv4 & 0xff);
-            let relative = (hits_imask & !(0xffff_ffffu32 << slot)).count_ones();
-            let d = &cw.nodes[(base + relative) as usize];
-            let hitmask = cw_intersect_node(d, ray.origin, inv, hit.t, oct_inv4);
-            current = (d[4], (hitmask & 0xff00_0000) | (d[3] >> 24));
-            prims = (d[5], hitmask & 0x00ff_ffff);
-        } else {
-            current = (0, 0);
-        }
+        prims = cw_step(cw, &mut current, &mut stack, &mut sp, ray.origin, inv, hit.t, oct_inv4);
         if prims.1 == 0 && current.1 & 0xff00_0000 == 0 {
             if inst != tags::NONE && sp == top_sp {
                 // The object is done: back to the top level.
@@ -331,10 +340,10 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
 
 /// The nearest hit of `test` among the references of the CWBVH subtree
 /// from node `root` (a CSG mesh's: its next crossing), the walk of
-/// [`traverse_cwbvh`] on one level; `test(reference, t)` tries one
-/// against the best distance so far and returns the new one. Twin of
-/// `cw_walk_solid` in shaders/geometry/csg.wgsl.
-pub(crate) fn cw_walk_solid(cw: &CwBvh, root: u32, ray: &Ray, mut t: f32, test: &mut dyn FnMut(u32, f32) -> f32) {
+/// [`traverse_cwbvh`] on one level; `test(reference)` tries one and
+/// returns the distance to cull against from then on. Twin of the
+/// `BVH_CWBVH` walk of `csg_next_crossings` (shaders/geometry/csg.wgsl).
+pub(crate) fn cw_walk_solid(cw: &CwBvh, root: u32, ray: &Ray, mut t: f32, test: &mut dyn FnMut(u32) -> f32) {
     let inv = Vec3::from(safe_inverse(ray.dir));
     let oct_inv4 = octant_inv4(ray.dir);
     let mut stack = [(0u32, 0u32); CW_STACK_SIZE];
@@ -345,26 +354,9 @@ pub(crate) fn cw_walk_solid(cw: &CwBvh, root: u32, ray: &Ray, mut t: f32, test: 
         while prims.1 != 0 {
             let local = 31 - prims.1.leading_zeros();
             prims.1 &= !(1 << local);
-            t = test(cw.prim_refs[(prims.0 + local) as usize], t);
+            t = test(cw.prim_refs[(prims.0 + local) as usize]);
         }
-        if current.1 & 0xff00_0000 != 0 {
-            let hits_imask = current.1;
-            let offset = 31 - hits_imask.leading_zeros();
-            let base = current.0;
-            current.1 &= !(1 << offset);
-            if current.1 & 0xff00_0000 != 0 && sp < CW_STACK_SIZE {
-                stack[sp] = current;
-                sp += 1;
-            }
-            let slot = (offset - 24) ^ (oct_inv4 & 0xff);
-            let relative = (hits_imask & !(0xffff_ffffu32 << slot)).count_ones();
-            let d = &cw.nodes[(base + relative) as usize];
-            let hitmask = cw_intersect_node(d, ray.origin, inv, t, oct_inv4);
-            current = (d[4], (hitmask & 0xff00_0000) | (d[3] >> 24));
-            prims = (d[5], hitmask & 0x00ff_ffff);
-        } else {
-            current = (0, 0);
-        }
+        prims = cw_step(cw, &mut current, &mut stack, &mut sp, ray.origin, inv, t, oct_inv4);
         if prims.1 == 0 && current.1 & 0xff00_0000 == 0 {
             if sp == 0 {
                 break;

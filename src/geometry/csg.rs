@@ -134,7 +134,7 @@ fn next_crossings(scene: &SceneData, c: usize, k: usize, ray: &Ray, sh: &RayShea
         }
     };
     if let Crossings::Cw(cw) = via {
-        crate::bvh::cwbvh::cw_walk_solid(cw, leaf, ray, two[1].t, &mut |prim, _| {
+        crate::bvh::cwbvh::cw_walk_solid(cw, leaf, ray, two[1].t, &mut |prim| {
             test(prim, &mut two);
             two[1].t
         });
