@@ -2,7 +2,9 @@
 # Photon importance and portals, A/B on the CPU: each scene photon-mapped at
 # its defaults with importance off and on (and, for window_room, without
 # its portal), path-traced for about the same seconds, all against a long
-# path-traced reference (1024 spp, another seed). Prints relMSE and seconds.
+# path-traced reference (REF_SPP, default 1024, another seed). Prints relMSE
+# (the reference's own variance removed, as `liar-gpu converge` does) and
+# seconds.
 # Usage: [BACKEND=gpu] scripts/importance_ab.sh [scene ...]   (from the
 # repository root; BACKEND=gpu renders the rows on the GPU adapter, e.g.
 # lavapipe through VK_ICD_FILENAMES; the reference is always the CPU's)
@@ -17,13 +19,14 @@ for name in "${@:-window_room sunrise_glass cornell_glass}"; do
   for scene in $name; do
     s=scenes/$scene.toml
     ref=$out/${scene}_ref.exr
-    [ -f "$ref" ] || $bin render "$s" --backend cpu --spp 1024 --seed 99 -o "$ref" > /dev/null
+    [ -f "$ref" ] || $bin render "$s" --backend cpu --spp "${REF_SPP:-1024}" --seed 99 -o "$ref" > /dev/null
     row() {
       local label=$1; shift
       local secs
       secs=$( { /usr/bin/time -f %e $bin render "$@" --backend "$backend" -o "$out/x.exr" > /dev/null; } 2>&1 | tail -1)
       local err
-      err=$($bin compare "$ref" "$out/x.exr" 2>&1 | sed -n 's/relMSE of A against B: //p' || true)
+      # The render against the reference, the reference's own noise removed.
+      err=$($bin compare "$out/x.exr" "$ref" 2>&1 | sed -n "s/relMSE of A against B, B's variance removed: //p" || true)
       printf '%-14s %-34s %8s s  relMSE %s\n' "$scene" "$label" "$secs" "$err"
     }
     row "photon, uniform" "$s" --integrator photon --photon-importance off

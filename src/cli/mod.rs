@@ -165,6 +165,9 @@ fn compare(a: &std::path::Path, b: &std::path::Path, tile: u32, diff: Option<&st
     let mut out = std::io::stdout().lock();
     let _ = writeln!(out, "{c}");
     let _ = writeln!(out, "relMSE of A against B: {:.4e}", liar_gpu::stats::rel_mse(&ea.mean, &eb.mean));
+    // With B a reference: A's error against the truth, B's own noise (its
+    // variance of the mean) taken out, as `converge` measures it.
+    let _ = writeln!(out, "relMSE of A against B, B's variance removed: {:.4e}", liar_gpu::converge::metrics(&ea.mean, &eb, None).rel_mse);
     let _ = writeln!(out, "{}", if c.pass() { "agree" } else { "DISAGREE" });
     if c.pass() { 0 } else { 1 }
 }

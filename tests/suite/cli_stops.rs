@@ -149,6 +149,35 @@ fn compare_says_it_reads_exr_and_refuses_unknown_noise() {
     assert!(err.contains("no variance channels"), "{err}");
 }
 
+/// `compare A B` with B a reference: the plain relMSE holds both images'
+/// noise; with B's variance removed what is left is A's own error, here
+/// (an unbiased A) its variance, about a sixteenth of the reference's noise
+/// above it. The wrong order (A's values normalising, B's noise kept) once
+/// made scripts/importance_ab.sh report 5–15× too much error.
+#[test]
+fn compare_takes_the_references_noise_out() {
+    let scene = small_box("cmp_noise");
+    let (a, b) = (output_dir().join("cmp_noise_a.exr"), output_dir().join("cmp_noise_b.exr"));
+    for (out, spp, seed) in [(&a, "16", "1"), (&b, "256", "2")] {
+        let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--spp", spp, "--seed", seed, "-o", s(out)], &[]);
+        assert_eq!(code, Some(0), "{err}");
+    }
+    let (_, text) = cli(&["compare", s(&a), s(&b)], &[]);
+    let figure = |label: &str| -> f64 {
+        let line = text.lines().find(|l| l.starts_with(label)).unwrap_or_else(|| panic!("no `{label}` in {text}"));
+        line[label.len()..].trim().parse().unwrap()
+    };
+    let (raw, removed) = (figure("relMSE of A against B:"), figure("relMSE of A against B, B's variance removed:"));
+    let (ea, eb) = (liar_gpu::image_io::read_estimate(&a).unwrap(), liar_gpu::image_io::read_estimate(&b).unwrap());
+    let rel = |v: &[[f32; 3]]| -> f64 {
+        let terms = v.iter().zip(&eb.mean).flat_map(|(v, r)| (0..3).map(move |c| v[c] as f64 / (r[c] as f64 * r[c] as f64 + 0.01)));
+        terms.sum::<f64>() / (3 * v.len()) as f64
+    };
+    let (own, reference) = (rel(&ea.var_of_mean), rel(&eb.var_of_mean));
+    assert!((raw - removed - reference).abs() <= 1e-3 * raw, "raw {raw:e} − removed {removed:e} is the reference's noise {reference:e}");
+    assert!(removed > 0.7 * own && removed < 1.4 * own, "A's error {removed:e} is its variance {own:e} (raw {raw:e})");
+}
+
 /// An RGB-only EXR, as another tool would write it.
 fn write_plain_exr(path: &std::path::Path, film: &liar_gpu::film::Film) {
     use exr::prelude::*;
