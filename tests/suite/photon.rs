@@ -398,3 +398,28 @@ fn gpu_photon_mapping_of_new_lights_and_glossy_materials_matches_the_cpu() {
         assert!(cmp.pass(), "{name}: CPU vs GPU photon mapping: {cmp}");
     }
 }
+
+/// Direct light at the first diffuse vertex is light sampling MIS-weighted
+/// against the gather ray (the power heuristic, as the path tracer does).
+/// Light sampling alone under a map with a low sun (sunrise_glass's, the
+/// glass left out) put 10× the path tracer's per-sample variance on the
+/// floor: the bright sky overhead, where the cosine is largest, is where the
+/// map's pdf (the sun's) is smallest. Each camera sample's variance, both
+/// integrators at 16 samples a pixel, relative to the pixel's squared mean.
+#[test]
+fn the_photon_mappers_direct_light_is_no_noisier_than_the_path_tracers() {
+    let mut desc = load("scenes/sunrise_glass.toml");
+    let glass = desc.materials.iter().position(|(name, _)| name == "glass").unwrap() as u32;
+    desc.shapes.retain(|s| s.material != glass);
+    let (_, scene) = small(desc, 32, 16, 3);
+    let pm = render_photon_cpu(&scene, &settings(20_000, 1, 16), Some(2), &|_| {}).unwrap().0;
+    let pt = render_cpu(&scene, 16, 2);
+    let rel_var = |f: &liar_gpu::film::Film| -> f64 {
+        let e = Estimate::from_film(f);
+        let terms = e.mean.iter().zip(&e.var_of_mean).map(|(m, v)| (0..3).map(|c| v[c] as f64 / (m[c] as f64 * m[c] as f64 + 0.01)).sum::<f64>() / 3.0);
+        terms.sum::<f64>() / e.mean.len() as f64
+    };
+    let (a, b) = (rel_var(&pm), rel_var(&pt));
+    eprintln!("relative variance at 16 samples: photon {a:.4e}, path {b:.4e}");
+    assert!(a < 1.5 * b, "photon mapper {a:e} against path tracer {b:e}");
+}

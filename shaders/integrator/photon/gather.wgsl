@@ -130,9 +130,14 @@ fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: 
     if (ls.pdf <= 0.0 || dot(ls.wi, n) <= 0.0) {
         return vec3<f32>(0.0);
     }
-    let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, ls.wi);
+    let ns = turned_shading_normal(s, n);
+    var f = bsdf_eval(m, ns, s.dpdu, wo, ls.wi);
     if (max(f.x, max(f.y, f.z)) <= 0.0) {
         return vec3<f32>(0.0);
+    }
+    // MIS against the gather ray's BSDF sampling (follow_chain's mis_pdf).
+    if (!ls.delta) {
+        f *= power_heuristic(ls.pdf, bsdf_pdf(m, ns, s.dpdu, wo, ls.wi));
     }
     *rays += 1u;
     let shadow = spawn_ray(s.p, s.n, ls.wi, frame.cam_pos.w);
@@ -149,7 +154,10 @@ fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: 
 #endif
 }
 
-fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max_chain: u32) -> Chain {
+// mis_pdf > 0: a gather ray drawn from a non-delta lobe with this pdf; the
+// emission its first segment meets counts with the power heuristic's weight
+// against direct()'s light sampling at its origin (twin of gather.rs).
+fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, mis_pdf: f32, key: u32, d: u32, max_chain: u32) -> Chain {
     var out: Chain;
     out.beta = beta0;
     out.l = vec3<f32>(0.0);
@@ -176,10 +184,16 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         let hit = intersect_scene(ray, F32_MAX);
         out.rays++;
 #endif
+        let mis = !camera && k == 0u && mis_pdf > 0.0;
         if (hit.prim == NONE) {
 #ifdef HAS_SKY
-            if (camera && frame.sky_light != NONE) {
-                out.l += out.beta * sky_radiance(light_at(frame.sky_light), ray.dir);
+            if ((camera || mis) && frame.sky_light != NONE) {
+                let sky = light_at(frame.sky_light);
+                var w = 1.0;
+                if (mis) {
+                    w = power_heuristic(mis_pdf, sky_light_pdf(sky, ray.origin, ray.dir));
+                }
+                out.l += out.beta * sky_radiance(sky, ray.dir) * w;
             }
 #endif
             return out;
@@ -187,13 +201,17 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, key: u32, d: u32, max
         let s = surface_hit(hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = dot(s.n, wo);
-        if (camera && s.light != NONE) {
+        if ((camera || mis) && s.light != NONE) {
             let light = light_at(s.light);
             if (emits_towards(light, cos_o)) {
+                var w = 1.0;
+                if (mis) {
+                    w = power_heuristic(mis_pdf, area_light_pdf(light, ray.origin, hit.t, abs(cos_o)));
+                }
 #ifdef HAS_TEXTURES
-                out.l += out.beta * emitted_at(light, s);
+                out.l += out.beta * emitted_at(light, s) * w;
 #else
-                out.l += out.beta * light.emission;
+                out.l += out.beta * light.emission * w;
 #endif
             }
         }
@@ -294,7 +312,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     fog_marched = 0u;
 #endif
 #endif
-    let c = follow_chain(ray, vec3<f32>(1.0), true, key, GDIM_CAMERA_CHAIN, MAX_CAMERA_CHAIN);
+    let c = follow_chain(ray, vec3<f32>(1.0), true, 0.0, key, GDIM_CAMERA_CHAIN, MAX_CAMERA_CHAIN);
     var beta = c.beta;
     var l = c.l;
     var rays = c.rays;
@@ -323,7 +341,7 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
             break;
         }
         beta *= bs.weight;
-        let g = follow_chain(spawn_ray(v.s.p, v.s.n, bs.wi, frame.cam_pos.w), beta, bs.delta, key, base + GDIM_CHAIN, MAX_GATHER_CHAIN);
+        let g = follow_chain(spawn_ray(v.s.p, v.s.n, bs.wi, frame.cam_pos.w), beta, bs.delta, select(bs.pdf, 0.0, bs.delta), key, base + GDIM_CHAIN, MAX_GATHER_CHAIN);
         l += g.l;
         beta = g.beta;
         rays += g.rays;

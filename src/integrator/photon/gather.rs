@@ -4,8 +4,9 @@
 //! The camera ray follows specular chains (emission seen along them counts
 //! fully) to the first non-delta vertex x. There
 //! L = NEE(x) + caustic(x) + gather(x):
-//! - NEE: direct light by light sampling alone (gather rays never count
-//!   emission, so there is nothing to weight against);
+//! - direct light: light sampling, MIS-weighted (power heuristic) against
+//!   the gather ray, which counts the emission its first segment meets with
+//!   the other weight;
 //! - caustic: the caustic map at x (cone filter), L S+ x paths;
 //! - gather: one BSDF-sampled ray per camera sample, following specular
 //!   chains to a non-delta vertex y, which returns ρ(y)/π · E(y) from the
@@ -30,7 +31,9 @@ use std::f32::consts::FRAC_1_PI;
 use super::estimate::{cached_irradiance, irradiance_box};
 use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
-use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_sample, bsdf_transmits};
+use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_pdf, bsdf_sample, bsdf_transmits};
+use crate::lights::{area_light_pdf, sky_light_pdf};
+use crate::sampling::power_heuristic;
 use crate::bvh::{intersect_scene, occluded};
 use super::{GATHER_MARCH_STEPS, MARCH_OPTICAL_DEPTH, MAX_MARCH_STEPS};
 use crate::bsdf::phase::hg_phase;
@@ -58,7 +61,10 @@ pub struct PhotonMaps {
     pub caustic_neighbours: u32,
 }
 
-/// Direct light at a non-delta vertex by light sampling alone.
+/// Direct light at a non-delta vertex by light sampling, weighted by the
+/// power heuristic against the gather ray's BSDF sampling: the gather ray
+/// that leaves this vertex counts the emission its first segment meets with
+/// the other weight ([`follow_chain`]'s `mis_pdf`).
 #[allow(clippy::too_many_arguments)]
 fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, media: &MediumStack, key: u32, d: u32, rays: &mut u32) -> Vec3 {
     if scene.frame.num_lights == 0 {
@@ -68,10 +74,12 @@ fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, me
     if ls.pdf <= 0.0 || ls.wi.dot(n) <= 0.0 {
         return Vec3::ZERO;
     }
-    let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, ls.wi);
+    let ns = turned_shading_normal(s, n);
+    let f = bsdf_eval(m, ns, s.dpdu, wo, ls.wi);
     if f.max_element() <= 0.0 {
         return Vec3::ZERO;
     }
+    let f = f * if ls.delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(m, ns, s.dpdu, wo, ls.wi)) };
     *rays += 1;
     let ray = spawn_ray(s.p, s.n, ls.wi, scene.frame.cam_pos[3]);
     let tmax = shadow_tmax(s.p, ray.origin, ls.dist, SHADOW_EPS);
@@ -101,9 +109,13 @@ struct Vertex {
 
 /// Follows `ray` through at most `max_chain` delta vertices, drawing the lobe
 /// choices from dimensions `d ..`; `camera` adds emission seen on the way.
-/// `media`: the dielectrics the ray is inside (scenes with media).
+/// `mis_pdf` > 0: `ray` is a gather ray drawn from a non-delta lobe with
+/// this pdf, and the emission its first segment meets (the sky, an area
+/// light) counts with the power heuristic's weight against the light
+/// sampling of [`direct`] at its origin. `media`: the dielectrics the ray
+/// is inside (scenes with media).
 #[allow(clippy::too_many_arguments)]
-fn follow_chain(scene: &SceneData, fog: &mut Fog, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, media: &mut MediumStack, key: u32, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
+fn follow_chain(scene: &SceneData, fog: &mut Fog, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, mis_pdf: f32, media: &mut MediumStack, key: u32, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
     let f = &scene.frame;
     let mut k = 0;
     loop {
@@ -121,17 +133,22 @@ fn follow_chain(scene: &SceneData, fog: &mut Fog, mut ray: Ray, beta: &mut Vec3,
             *rays += 1;
             intersect_scene(scene, &ray, f32::MAX)
         };
+        let mis = !camera && k == 0 && mis_pdf > 0.0;
         if hit.prim == tags::NONE {
-            if camera && f.sky_light != tags::NONE {
-                *l += *beta * crate::lights::sky_radiance(scene, &scene.lights[f.sky_light as usize], ray.dir);
+            if (camera || mis) && f.sky_light != tags::NONE {
+                let sky = &scene.lights[f.sky_light as usize];
+                let w = if mis { power_heuristic(mis_pdf, sky_light_pdf(scene, sky, ray.origin, ray.dir)) } else { 1.0 };
+                *l += *beta * crate::lights::sky_radiance(scene, sky, ray.dir) * w;
             }
             return None;
         }
         let s = surface_hit(scene, &hit, ray.origin, ray.dir);
         let wo = -ray.dir;
         let cos_o = s.n.dot(wo);
-        if camera && s.light != tags::NONE && crate::lights::emits_towards(&scene.lights[s.light as usize], cos_o) {
-            *l += *beta * crate::integrator::surface::emitted_at(scene, &scene.lights[s.light as usize], &s);
+        if (camera || mis) && s.light != tags::NONE && crate::lights::emits_towards(&scene.lights[s.light as usize], cos_o) {
+            let light = &scene.lights[s.light as usize];
+            let w = if mis { power_heuristic(mis_pdf, area_light_pdf(scene, light, ray.origin, hit.t, cos_o.abs())) } else { 1.0 };
+            *l += *beta * crate::integrator::surface::emitted_at(scene, light, &s) * w;
         }
         let n = if cos_o >= 0.0 { s.n } else { -s.n };
         let m = &material_at_hit(scene, &s);
@@ -274,7 +291,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     let (mut beta, mut l, mut rays) = (Vec3::ONE, Vec3::ZERO, 0u32);
     let mut media = MediumStack::EMPTY;
     let mut fog = Fog { maps, marched: 0 };
-    let Some(mut v) = follow_chain(scene, &mut fog, ray, &mut beta, &mut l, true, &mut media, key, dims::CAMERA_CHAIN, MAX_CAMERA_CHAIN, &mut rays) else {
+    let Some(mut v) = follow_chain(scene, &mut fog, ray, &mut beta, &mut l, true, 0.0, &mut media, key, dims::CAMERA_CHAIN, MAX_CAMERA_CHAIN, &mut rays) else {
         return (l, rays);
     };
     let r = maps.radius;
@@ -298,7 +315,8 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
         }
         beta *= bs.weight;
         let ray = spawn_ray(v.s.p, v.s.n, bs.wi, scene.frame.cam_pos[3]);
-        let Some(y) = follow_chain(scene, &mut fog, ray, &mut beta, &mut l, bs.delta, &mut media, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
+        let mis_pdf = if bs.delta { 0.0 } else { bs.pdf };
+        let Some(y) = follow_chain(scene, &mut fog, ray, &mut beta, &mut l, bs.delta, mis_pdf, &mut media, key, base + dims::CHAIN, MAX_GATHER_CHAIN, &mut rays) else {
             break;
         };
         let my = &material_at_hit(scene, &y.s);
