@@ -38,5 +38,8 @@ for name in "${@:-window_room sunrise_glass cornell_glass}"; do
       row "path 64 spp, no portal" "$out/${scene}_noportal.toml" --integrator path --spp 64
     fi
     row "path 64 spp" "$s" --integrator path --spp 64
+    # A long path-traced row: at 64 spp a few caustic fireflies decide the
+    # error, so its time to an error is better read from here.
+    row "path ${LONG_SPP:-1024} spp" "$s" --integrator path --spp "${LONG_SPP:-1024}"
   done
 done
