@@ -182,7 +182,7 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
     if !matches!(via, Crossings::Brute) && box_entry(&bounds, Vec3A::from(ray.origin), safe_inverse(ray.dir), hit.t) == BOX_MISS {
         return;
     }
-    let n = scene.csgs[c].num_leaves as usize;
+    let n = rec.num_leaves as usize;
     let sh = ray_shear(ray.dir);
     // Each solid's next crossing and, while `known` has its bit, the one
     // after it (from the same walk).
@@ -197,7 +197,7 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
             mask |= 1 << k;
         }
     }
-    let state = inside(&scene.csgs[c], mask);
+    let state = inside(rec, mask);
     for _ in 0..CSG_MAX_EVENTS {
         let mut pick: Option<usize> = None;
         for k in 0..n {
@@ -213,7 +213,7 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
             return;
         }
         mask = if x.entering { mask | 1 << k } else { mask & !(1 << k) };
-        let now = inside(&scene.csgs[c], mask);
+        let now = inside(rec, mask);
         if now != state {
             let inst = if x.entering == now { tags::NONE } else { tags::INST_TURNED };
             if x.t < hit.t || (x.t == hit.t && hit.prim != tags::NONE && (x.prim, inst) < (hit.prim, hit.inst)) {

@@ -3,7 +3,9 @@
 
 use std::path::PathBuf;
 
+use liar_gpu::converge::reference_floor;
 use liar_gpu::image_io::{read_exr, read_exr_spp};
+use liar_gpu::stats::Estimate;
 
 use crate::common::*;
 
@@ -169,11 +171,10 @@ fn compare_takes_the_references_noise_out() {
     };
     let (raw, removed) = (figure("relMSE of A against B:"), figure("relMSE of A against B, B's variance removed:"));
     let (ea, eb) = (liar_gpu::image_io::read_estimate(&a).unwrap(), liar_gpu::image_io::read_estimate(&b).unwrap());
-    let rel = |v: &[[f32; 3]]| -> f64 {
-        let terms = v.iter().zip(&eb.mean).flat_map(|(v, r)| (0..3).map(move |c| v[c] as f64 / (r[c] as f64 * r[c] as f64 + 0.01)));
-        terms.sum::<f64>() / (3 * v.len()) as f64
-    };
-    let (own, reference) = (rel(&ea.var_of_mean), rel(&eb.var_of_mean));
+    // A's variance and B's, each normalised by B's values.
+    let everywhere = |_: u32, _: u32| true;
+    let own = reference_floor(&Estimate { var_of_mean: ea.var_of_mean, ..eb.clone() }, everywhere);
+    let reference = reference_floor(&eb, everywhere);
     assert!((raw - removed - reference).abs() <= 1e-3 * raw, "raw {raw:e} − removed {removed:e} is the reference's noise {reference:e}");
     assert!(removed > 0.7 * own && removed < 1.4 * own, "A's error {removed:e} is its variance {own:e} (raw {raw:e})");
 }

@@ -414,11 +414,8 @@ fn the_photon_mappers_direct_light_is_no_noisier_than_the_path_tracers() {
     let (_, scene) = small(desc, 32, 16, 3);
     let pm = render_photon_cpu(&scene, &settings(20_000, 1, 16), Some(2), &|_| {}).unwrap().0;
     let pt = render_cpu(&scene, 16, 2);
-    let rel_var = |f: &liar_gpu::film::Film| -> f64 {
-        let e = Estimate::from_film(f);
-        let terms = e.mean.iter().zip(&e.var_of_mean).map(|(m, v)| (0..3).map(|c| v[c] as f64 / (m[c] as f64 * m[c] as f64 + 0.01)).sum::<f64>() / 3.0);
-        terms.sum::<f64>() / e.mean.len() as f64
-    };
+    // Each image's variance of the mean against its own values.
+    let rel_var = |f: &liar_gpu::film::Film| liar_gpu::converge::reference_floor(&Estimate::from_film(f), |_, _| true);
     let (a, b) = (rel_var(&pm), rel_var(&pt));
     eprintln!("relative variance at 16 samples: photon {a:.4e}, path {b:.4e}");
     assert!(a < 1.5 * b, "photon mapper {a:e} against path tracer {b:e}");
