@@ -89,6 +89,15 @@ fn cw_step(current: ptr<function, vec2<u32>>, stack: ptr<private, array<vec2<u32
 #ifdef HAS_CSG
 // CSG solids' crossings walk their meshes' subtrees of this CWBVH.
 #import geometry/csg.wgsl
+
+// The CSG references traverse() meets are gathered here and intersected
+// after the walk (or when CSG_PENDING have gathered, and then the walk
+// resumes), so that the crossing loop runs outside the traversal loop,
+// once for all the lanes that met one. The hit rule is a total order, so
+// the nearest hit is the same in any order. Twin: CSG_PENDING in
+// src/bvh/cwbvh.rs.
+const CSG_PENDING: u32 = 4u;
+var<private> csg_pending: array<u32, CSG_PENDING>;
 #endif
 
 // Two levels in one loop (twin of traverse_cwbvh in src/bvh/cwbvh.rs): a
@@ -119,6 +128,10 @@ fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
 #else
     let inst = NONE;
 #endif
+#ifdef HAS_CSG
+    var pending = 0u;
+    loop {
+#endif
     loop {
         // The leaf triangles entered, one per pass, as a do-while: llvmpipe
         // runs a loop's body once more, masked, after its last lane is done,
@@ -134,11 +147,9 @@ fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
                 // A CSG solid (top level only): its crossings walk its
                 // meshes' subtrees here too.
                 if (r >= nprims + frame.num_instances) {
-                    intersect_csg(r - nprims - frame.num_instances, world, &hit);
-                    if (any_hit && hit.prim != NONE) {
-                        return hit;
-                    }
-                    if (prims.y == 0u) {
+                    csg_pending[pending] = r - nprims - frame.num_instances;
+                    pending++;
+                    if (pending == CSG_PENDING || prims.y == 0u) {
                         break;
                     }
                     continue;
@@ -168,6 +179,12 @@ fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
                 break;
             }
         }
+#ifdef HAS_CSG
+        if (pending == CSG_PENDING) {
+            // The list is full: intersect them, then resume here.
+            break;
+        }
+#endif
         prims = cw_step(&current, &cw_stack, &sp, ray.origin, inv, hit.t, oct_inv4);
         if (prims.y == 0u && (current.y & 0xff000000u) == 0u) {
 #ifdef HAS_INSTANCES
@@ -190,5 +207,19 @@ fn traverse(world: Ray, tmax: f32, any_hit: bool) -> Hit {
             current = cw_stack[sp];
         }
     }
+#ifdef HAS_CSG
+    let full = pending == CSG_PENDING;
+    for (var i = 0u; i < pending; i++) {
+        intersect_csg(csg_pending[i], world, &hit);
+        if (any_hit && hit.prim != NONE) {
+            return hit;
+        }
+    }
+    pending = 0u;
+    if (!full) {
+        break;
+    }
+    }
+#endif
     return hit;
 }

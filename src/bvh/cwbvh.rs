@@ -260,6 +260,11 @@ fn octant_inv4(dir: Vec3) -> u32 {
     (if dir.x < 0.0 { 0 } else { 0x0404_0404 }) | (if dir.y < 0.0 { 0 } else { 0x0202_0202 }) | (if dir.z < 0.0 { 0 } else { 0x0101_0101 })
 }
 
+/// CSG references that [`traverse_cwbvh`] gathers before it intersects
+/// them (`csg_pending` in shaders/bvh/cwbvh.wgsl, whose
+/// `CSG_PENDING` must equal this: `gpu::compose` tests say so).
+pub const CSG_PENDING: u32 = 4;
+
 /// Nearest (or, with `any`, first) hit through the CWBVH of `scene`.
 ///
 /// Two levels in one loop (no recursion, as in WGSL): a top-level leaf's
@@ -286,6 +291,12 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
     // The instance walked (NONE: the top level) and the top level's place.
     let mut inst = tags::NONE;
     let (mut top_sp, mut top_current, mut top_prims) = (0usize, (0u32, 0u32), (0u32, 0u32));
+    // The CSG references met, intersected after the walk or when
+    // CSG_PENDING have gathered (then the walk resumes where it was): the
+    // kernel keeps the crossing loop out of its traversal loop.
+    let mut pending = [0u32; CSG_PENDING as usize];
+    let mut npending = 0usize;
+    loop {
     loop {
         while prims.1 != 0 {
             let local = 31 - prims.1.leading_zeros();
@@ -293,10 +304,11 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
             let r = cw.prim_refs[(prims.0 + local) as usize];
             if r >= nprims + ninst {
                 // A CSG solid (top level only): its crossings walk its
-                // meshes here too.
-                crate::geometry::csg::intersect_csg(scene, r - nprims - ninst, world, &mut hit, Crossings::Cw(cw));
-                if any && hit.prim != tags::NONE {
-                    return hit;
+                // meshes here too, after the walk.
+                pending[npending] = r - nprims - ninst;
+                npending += 1;
+                if npending == pending.len() {
+                    break;
                 }
                 continue;
             }
@@ -315,6 +327,9 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
             if any && hit.prim != tags::NONE {
                 return hit;
             }
+        }
+        if npending == pending.len() {
+            break;
         }
         prims = cw_step(cw, &mut current, &mut stack, &mut sp, ray.origin, inv, hit.t, oct_inv4);
         if prims.1 == 0 && current.1 & 0xff00_0000 == 0 {
@@ -335,7 +350,18 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
             current = stack[sp];
         }
     }
-    hit
+    let full = npending == pending.len();
+    for &c in &pending[..npending] {
+        crate::geometry::csg::intersect_csg(scene, c, world, &mut hit, Crossings::Cw(cw));
+        if any && hit.prim != tags::NONE {
+            return hit;
+        }
+    }
+    npending = 0;
+    if !full {
+        return hit;
+    }
+    }
 }
 
 /// The nearest hit of `test` among the references of the CWBVH subtree

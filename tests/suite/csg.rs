@@ -43,6 +43,24 @@ fn solids() -> Vec<(&'static str, String, f64)> {
     ]
 }
 
+/// Solids with a mesh of more than one BVH leaf (the cube above,
+/// Loop-subdivided twice into 192 triangles), whose crossings walk several
+/// levels: (name, csg body).
+fn walked_solids() -> Vec<(&'static str, String)> {
+    vec![
+        ("sphere minus a rounded cube", format!("op = \"difference\"\n[shapes.a]\ntype = \"sphere\"\n[shapes.b]\n{INWARD_CUBE}subdivision = {{ levels = 2 }}\nmaterial = \"blue\"\ntransform = {{ scale = 0.8, translate = [0.6, 0.6, 0.6] }}\n")),
+        (
+            "rounded cube and cube minus a cube",
+            format!("op = \"difference\"\n[shapes.a]\ntype = \"csg\"\nop = \"union\"\n[shapes.a.a]\n{INWARD_CUBE}subdivision = {{ levels = 2 }}\ntransform = {{ scale = 0.9 }}\n[shapes.a.b]\ntype = \"cube\"\ntransform = {{ scale = 0.5, translate = [0.8, 0, 0] }}\n[shapes.b]\ntype = \"cube\"\nmaterial = \"blue\"\ntransform = {{ scale = 0.4, translate = [0, 0.7, 0.3] }}\n"),
+        ),
+    ]
+}
+
+/// Every solid of the tests: [`solids`] and [`walked_solids`].
+fn all_solids() -> Vec<(&'static str, String)> {
+    solids().into_iter().map(|(n, b, _)| (n, b)).chain(walked_solids()).collect()
+}
+
 fn csg_scene(name: &str, body: &str, rotate: f32) -> SceneData {
     let toml = format!("{HEAD}[[shapes]]\ntype = \"csg\"\nmaterial = \"red\"\ntransform = {{ rotate = {{ axis = [1, 2, 3], angle = {rotate} }} }}\n{body}");
     build_scene(&scene_from_str(&format!("{name}.toml"), &toml))
@@ -115,7 +133,7 @@ fn random_rays(n: u32) -> impl Iterator<Item = Ray> {
 #[test]
 fn csg_hits_through_the_bvh_equal_brute_force() {
     let mut hits = 0;
-    for (name, body, _) in solids() {
+    for (name, body) in all_solids() {
         let scene = csg_scene(name, &body, 17.0);
         assert!(scene.bvh4.is_none() && !scene.csgs.is_empty());
         assert_eq!(scene.bvh8.is_some(), liar_gpu::bvh::bvh8::available(), "the BVH8 holds the CSG solids' boxes");
@@ -134,7 +152,7 @@ fn csg_hits_through_the_bvh_equal_brute_force() {
             hits += (a.prim != tags::NONE) as u32;
         }
     }
-    assert!(hits > 2000, "{hits} of 12000 rays hit");
+    assert!(hits > 3000, "{hits} of 18000 rays hit");
 }
 
 /// The record's table holds the program's answer for every mask, in the
@@ -164,7 +182,7 @@ fn showcase() -> SceneData {
 #[test]
 fn gpu_csg_surfaces_equal_the_cpus() {
     let Some(ctx) = crate::gpu::gpu() else { return };
-    for (name, body, _) in solids() {
+    for (name, body) in all_solids() {
         let s = csg_scene(name, &body, 17.0);
         assert!(liar_gpu::gpu::compose::Features::of_scene(&s).0.contains("BVH_CWBVH"));
         let f = s.frame;
@@ -194,6 +212,79 @@ fn gpu_csg_surfaces_equal_the_cpus() {
         // A pixel centre on a rim may round to the other side on one backend.
         assert!(differ <= 1, "{name}: {differ} of {hits} pixels differ");
     }
+}
+
+/// Eight small CSG solids in a row along x, and a camera looking down the
+/// row: a ray along it enters all eight boxes, more than the traversal's
+/// list of CSG references met (`cwbvh::CSG_PENDING`) holds, so the walk
+/// stops, intersects them, and resumes.
+fn csg_row() -> SceneData {
+    let mut toml = HEAD.replace("position = [0.6, 1.4, 4.2]", "position = [-5, 0.3, 0.2]").replace("fov = 40", "fov = 12");
+    for i in 0..8 {
+        let x = -1.75 + 0.5 * i as f32;
+        toml += &format!("[[shapes]]\ntype = \"csg\"\nop = \"difference\"\nmaterial = \"red\"\ntransform = {{ rotate = {{ axis = [1, 2, 3], angle = {} }}, scale = 0.22, translate = [{x}, 0, 0] }}\n[shapes.a]\ntype = \"sphere\"\n[shapes.b]\ntype = \"cube\"\nmaterial = \"blue\"\ntransform = {{ translate = [1, 1, 1] }}\n", 20 * i);
+    }
+    let scene = build_scene(&scene_from_str("row.toml", &toml));
+    assert!(scene.csgs.len() as u32 > liar_gpu::bvh::cwbvh::CSG_PENDING);
+    scene
+}
+
+/// Along the row (rays down it and across it), the CWBVH walk that
+/// gathers CSG references and resumes after intersecting them finds brute
+/// force's hits, bit for bit, and so do the BVH8 and the BVH2.
+#[test]
+fn rows_of_csg_solids_hit_as_brute_force() {
+    let scene = csg_row();
+    let cw = scene.clone().with_cwbvh();
+    let mut hits = [0u32; 8];
+    for i in 0..4000u32 {
+        let k = rng_key(5, i, 0);
+        let origin = Vec3::new(-3.0 + 6.0 * (i % 2) as f32, (rng_f32(k, 0) - 0.5) * 0.5, (rng_f32(k, 1) - 0.5) * 0.5);
+        let to = Vec3::new(3.0 - 6.0 * (i % 2) as f32, (rng_f32(k, 2) - 0.5) * 0.5, (rng_f32(k, 3) - 0.5) * 0.5);
+        let ray = Ray { origin, dir: (to - origin).normalize() };
+        let b = intersect_brute_force(&scene, &ray, f32::MAX);
+        assert_eq!(intersect_scene(&cw, &ray, f32::MAX), b, "ray {ray:?} (CWBVH)");
+        assert_eq!(intersect_scene(&scene, &ray, f32::MAX), b, "ray {ray:?}");
+        assert_eq!(liar_gpu::bvh::intersect_bvh2(&scene, &ray, f32::MAX), b, "ray {ray:?} (BVH2)");
+        for tmax in [0.5, 2.5, 4.5] {
+            assert_eq!(occluded(&cw, &ray, tmax), b.prim != tags::NONE && b.t < tmax, "ray {ray:?}, {tmax} (CWBVH)");
+        }
+        if b.prim != tags::NONE {
+            let x = ray.origin.x + b.t * ray.dir.x;
+            hits[((x + 2.0) / 0.5).clamp(0.0, 7.0) as usize] += 1;
+        }
+    }
+    // Rays from both ends: the end solids take most hits, and some rays
+    // pass between them to inner ones.
+    assert!(hits[0] > 500 && hits[7] > 500 && hits[1..7].iter().sum::<u32>() > 100, "hits per solid {hits:?}");
+}
+
+/// The GPU finds the CPU's surfaces looking down the row.
+#[test]
+fn gpu_csg_rows_equal_the_cpus() {
+    let Some(ctx) = crate::gpu::gpu() else { return };
+    let s = csg_row();
+    let f = s.frame;
+    let (w, h) = (f.width, f.height);
+    let out = crate::gpu::run(ctx, &s, liar_gpu::gpu::kernels::SURFACE_TEST, f, (w * h) as u64 * 48, (w.div_ceil(8), h.div_ceil(8)));
+    let g: &[[f32; 4]] = bytemuck::cast_slice(&out);
+    let (mut hits, mut differ) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let i = 3 * (y * w + x) as usize;
+            let ray = camera_ray(&f, x as f32 + 0.5, y as f32 + 0.5);
+            let hit = intersect_scene(&s, &ray, f32::MAX);
+            let gp = Vec3::new(g[i][0], g[i][1], g[i][2]);
+            if hit.prim == tags::NONE {
+                differ += (Vec3::new(g[i + 1][0], g[i + 1][1], g[i + 1][2]) != Vec3::ZERO) as u32;
+                continue;
+            }
+            hits += 1;
+            differ += ((gp - surface_hit(&s, &hit, ray.origin, ray.dir).p).length() > 1e-4) as u32;
+        }
+    }
+    assert!(hits > 300, "{hits} hits");
+    assert!(differ <= 1, "{differ} of {hits} pixels differ");
 }
 
 /// Rendered (the nested solid on a floor), the GPU agrees with the CPU

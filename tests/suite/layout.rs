@@ -80,3 +80,11 @@ fn wgsl_tag_constants_come_from_rust() {
         }
     }
 }
+
+/// The one constant a shader file keeps for itself (so that only kernels
+/// with CSG change when it does) equals its CPU twin's.
+#[test]
+fn the_csg_pending_list_is_as_long_as_the_cpus() {
+    let src = liar_gpu::gpu::kernels::SOURCES.iter().find(|(p, _)| p.ends_with("bvh/cwbvh.wgsl")).expect("cwbvh.wgsl").1;
+    assert!(src.contains(&format!("const CSG_PENDING: u32 = {}u;", liar_gpu::bvh::cwbvh::CSG_PENDING)));
+}
