@@ -183,17 +183,20 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
     }
     let state = csg_inside(c, mask);
     for (var e = 0u; e < CSG_MAX_EVENTS; e++) {
+        // The nearest next crossing; its (t, prim) kept in registers, not
+        // read back from the array by a lane's own index.
         var pick = NONE;
+        var x = Crossing(F32_MAX, NONE, 0.0, 0.0, false);
         for (var k = 0u; k < n; k++) {
-            let x = csg_next[k];
-            if (x.prim != NONE && (pick == NONE || x.t < csg_next[pick].t || (x.t == csg_next[pick].t && x.prim < csg_next[pick].prim))) {
+            let y = csg_next[k];
+            if (y.prim != NONE && (pick == NONE || y.t < x.t || (y.t == x.t && y.prim < x.prim))) {
                 pick = k;
+                x = y;
             }
         }
         if (pick == NONE) {
             return;
         }
-        let x = csg_next[pick];
         if (x.t > (*hit).t) {
             return;
         }
