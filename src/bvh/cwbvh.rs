@@ -261,8 +261,8 @@ fn octant_inv4(dir: Vec3) -> u32 {
 }
 
 /// CSG references that [`traverse_cwbvh`] gathers before it intersects
-/// them (`csg_pending` in shaders/bvh/cwbvh.wgsl, whose
-/// `CSG_PENDING` must equal this: `gpu::compose` tests say so).
+/// them (`csg_pending` in shaders/bvh/cwbvh.wgsl, whose `CSG_PENDING`
+/// equals this: tests/suite/layout.rs checks it).
 pub const CSG_PENDING: u32 = 4;
 
 /// Nearest (or, with `any`, first) hit through the CWBVH of `scene`.
@@ -296,71 +296,72 @@ pub fn traverse_cwbvh(scene: &SceneData, cw: &CwBvh, world: &Ray, tmax: f32, any
     // kernel keeps the crossing loop out of its traversal loop.
     let mut pending = [0u32; CSG_PENDING as usize];
     let mut npending = 0usize;
+    // Walks until the list is full or the walk is done, then intersects.
     loop {
-    loop {
-        while prims.1 != 0 {
-            let local = 31 - prims.1.leading_zeros();
-            prims.1 &= !(1 << local);
-            let r = cw.prim_refs[(prims.0 + local) as usize];
-            if r >= nprims + ninst {
-                // A CSG solid (top level only): its crossings walk its
-                // meshes here too, after the walk.
-                pending[npending] = r - nprims - ninst;
-                npending += 1;
-                if npending == pending.len() {
+        loop {
+            while prims.1 != 0 {
+                let local = 31 - prims.1.leading_zeros();
+                prims.1 &= !(1 << local);
+                let r = cw.prim_refs[(prims.0 + local) as usize];
+                if r >= nprims + ninst {
+                    // A CSG solid (top level only): its crossings walk its
+                    // meshes here too, after the walk.
+                    pending[npending] = r - nprims - ninst;
+                    npending += 1;
+                    if npending == pending.len() {
+                        break;
+                    }
+                    continue;
+                }
+                if r >= nprims {
+                    let k = r - nprims;
+                    (top_sp, top_current, top_prims) = (sp, current, prims);
+                    inst = k;
+                    ray = ray_to_object(scene, k, world);
+                    inv = Vec3::from(safe_inverse(ray.dir));
+                    sh = ray_shear(ray.dir);
+                    oct_inv4 = octant_inv4(ray.dir);
+                    current = (cw.inst_roots[k as usize], 0x8000_0000);
                     break;
                 }
-                continue;
+                intersect_prim_in(scene, r, inst, &ray, &sh, &mut hit);
+                if any && hit.prim != tags::NONE {
+                    return hit;
+                }
             }
-            if r >= nprims {
-                let k = r - nprims;
-                (top_sp, top_current, top_prims) = (sp, current, prims);
-                inst = k;
-                ray = ray_to_object(scene, k, world);
-                inv = Vec3::from(safe_inverse(ray.dir));
-                sh = ray_shear(ray.dir);
-                oct_inv4 = octant_inv4(ray.dir);
-                current = (cw.inst_roots[k as usize], 0x8000_0000);
+            if npending == pending.len() {
                 break;
             }
-            intersect_prim_in(scene, r, inst, &ray, &sh, &mut hit);
+            prims = cw_step(cw, &mut current, &mut stack, &mut sp, ray.origin, inv, hit.t, oct_inv4);
+            if prims.1 == 0 && current.1 & 0xff00_0000 == 0 {
+                if inst != tags::NONE && sp == top_sp {
+                    // The object is done: back to the top level.
+                    inst = tags::NONE;
+                    ray = *world;
+                    inv = Vec3::from(safe_inverse(ray.dir));
+                    sh = ray_shear(ray.dir);
+                    oct_inv4 = octant_inv4(ray.dir);
+                    (current, prims) = (top_current, top_prims);
+                    continue;
+                }
+                if sp == 0 {
+                    break;
+                }
+                sp -= 1;
+                current = stack[sp];
+            }
+        }
+        let full = npending == pending.len();
+        for &c in &pending[..npending] {
+            crate::geometry::csg::intersect_csg(scene, c, world, &mut hit, Crossings::Cw(cw));
             if any && hit.prim != tags::NONE {
                 return hit;
             }
         }
-        if npending == pending.len() {
-            break;
-        }
-        prims = cw_step(cw, &mut current, &mut stack, &mut sp, ray.origin, inv, hit.t, oct_inv4);
-        if prims.1 == 0 && current.1 & 0xff00_0000 == 0 {
-            if inst != tags::NONE && sp == top_sp {
-                // The object is done: back to the top level.
-                inst = tags::NONE;
-                ray = *world;
-                inv = Vec3::from(safe_inverse(ray.dir));
-                sh = ray_shear(ray.dir);
-                oct_inv4 = octant_inv4(ray.dir);
-                (current, prims) = (top_current, top_prims);
-                continue;
-            }
-            if sp == 0 {
-                break;
-            }
-            sp -= 1;
-            current = stack[sp];
-        }
-    }
-    let full = npending == pending.len();
-    for &c in &pending[..npending] {
-        crate::geometry::csg::intersect_csg(scene, c, world, &mut hit, Crossings::Cw(cw));
-        if any && hit.prim != tags::NONE {
+        npending = 0;
+        if !full {
             return hit;
         }
-    }
-    npending = 0;
-    if !full {
-        return hit;
-    }
     }
 }
 
