@@ -84,8 +84,39 @@ fn caustic_radius(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> f32 {
     return max(rc * sqrt(f32(k) / f32(count)), rc * CAUSTIC_MIN_RADIUS);
 }
 
+// The count that chooses the adaptive radius also sums the estimate at rc,
+// the answer where the radius stays rc (irradiance_kernel's sum, in the
+// same order): only denser spots search a second time.
 fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> {
-    return irradiance_kernel(GRID_CAUSTIC, x, n, caustic_radius(x, n, rc, k), true, k > 0u);
+    if (k == 0u) {
+        return irradiance_kernel(GRID_CAUSTIC, x, n, rc, true, false);
+    }
+    let g = params.grids[GRID_CAUSTIC];
+    let cells = grid_cells(g, x, rc);
+    let r2 = rc * rc;
+    var count = 0u;
+    var sum = vec3<f32>(0.0);
+    for (var c = 0u; c < 8u; c++) {
+        let b = cell_bucket_at(g, cells, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
+        for (var i = range.x; i < range.y; i++) {
+            let p = photon(grid_items[g.item_off + i]);
+            let d = p.pos - x;
+            let d2 = dot(d, d);
+            if (d2 < r2 && photon_counts(p, x, n, rc, true)) {
+                count += 1u;
+                sum += p.power * (1.0 - sqrt(d2) / rc);
+            }
+        }
+    }
+    if (count <= k) {
+        return sum * (3.0 / (PI * rc * rc));
+    }
+    let r = max(rc * sqrt(f32(k) / f32(count)), rc * CAUSTIC_MIN_RADIUS);
+    return irradiance_kernel(GRID_CAUSTIC, x, n, r, true, true);
 }
 #endif
 

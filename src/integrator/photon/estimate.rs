@@ -81,9 +81,26 @@ pub fn caustic_radius(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> f
 }
 
 /// Caustic irradiance at `x`: the cone filter at the map's radius (`k` =
-/// 0), or at the adaptive radius with the plane test.
+/// 0), or at the adaptive radius with the plane test. The count that
+/// chooses the adaptive radius also sums the estimate at `rc`, which is
+/// the answer where the radius stays `rc` (`irradiance_kernel`'s sum, in
+/// the same order): only denser spots search a second time.
 pub fn caustic_irradiance(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> Vec3 {
-    irradiance_kernel(grid, x, n, caustic_radius(grid, x, n, rc, k), true, k > 0)
+    if k == 0 {
+        return irradiance_kernel(grid, x, n, rc, true, false);
+    }
+    let (mut count, mut sum) = (0u32, Vec3::ZERO);
+    grid.for_each_near(x, rc, |p, d2| {
+        if photon_counts(p, x, n, rc, true) {
+            count += 1;
+            sum += Vec3::from(p.power) * (1.0 - d2.sqrt() / rc);
+        }
+    });
+    if count <= k {
+        return sum * (3.0 / (PI * rc * rc));
+    }
+    let r = (rc * (k as f32 / count as f32).sqrt()).max(rc * CAUSTIC_MIN_RADIUS);
+    irradiance_kernel(grid, x, n, r, true, true)
 }
 
 /// Whether global photon `id` of pass `pass` carries a record.
