@@ -186,6 +186,12 @@ fn photon(w: PhotonWords) -> Photon {
     return Photon(bitcast<vec3<f32>>(w.a.xyz), w.a.w, bitcast<vec3<f32>>(w.b.xyz), w.b.w, bitcast<vec3<f32>>(w.c.xyz), w.c.w);
 }
 
+// Its position alone (one vector read where photon() reads three): grid
+// scans test the distance first and read the rest only within the radius.
+fn photon_pos(w: vec4<u32>) -> vec3<f32> {
+    return bitcast<vec3<f32>>(w.xyz);
+}
+
 // Its id alone (one vector read where photon() reads three).
 fn photon_id(w: PhotonWords) -> u32 {
     return w.a.w;

@@ -19,11 +19,13 @@ fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool, pl
         }
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
-            let p = photon(grid_items[g.item_off + k]);
-            let d = p.pos - x;
+            let d = photon_pos(grid_items[g.item_off + k].a) - x;
             let d2 = dot(d, d);
-            if (d2 < r2 && photon_counts(p, x, n, r, plane)) {
-                sum += p.power * select(1.0, 1.0 - sqrt(d2) / r, cone);
+            if (d2 < r2) {
+                let p = photon(grid_items[g.item_off + k]);
+                if (photon_counts(p, x, n, r, plane)) {
+                    sum += p.power * select(1.0, 1.0 - sqrt(d2) / r, cone);
+                }
             }
         }
     }
@@ -71,10 +73,11 @@ fn caustic_radius(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> f32 {
         }
         let range = bucket_range(g, b);
         for (var i = range.x; i < range.y; i++) {
-            let p = photon(grid_items[g.item_off + i]);
-            let d = p.pos - x;
-            if (dot(d, d) < r2 && photon_counts(p, x, n, rc, true)) {
-                count += 1u;
+            let d = photon_pos(grid_items[g.item_off + i].a) - x;
+            if (dot(d, d) < r2) {
+                if (photon_counts(photon(grid_items[g.item_off + i]), x, n, rc, true)) {
+                    count += 1u;
+                }
             }
         }
     }
@@ -103,12 +106,14 @@ fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> 
         }
         let range = bucket_range(g, b);
         for (var i = range.x; i < range.y; i++) {
-            let p = photon(grid_items[g.item_off + i]);
-            let d = p.pos - x;
+            let d = photon_pos(grid_items[g.item_off + i].a) - x;
             let d2 = dot(d, d);
-            if (d2 < r2 && photon_counts(p, x, n, rc, true)) {
-                count += 1u;
-                sum += p.power * (1.0 - sqrt(d2) / rc);
+            if (d2 < r2) {
+                let p = photon(grid_items[g.item_off + i]);
+                if (photon_counts(p, x, n, rc, true)) {
+                    count += 1u;
+                    sum += p.power * (1.0 - sqrt(d2) / rc);
+                }
             }
         }
     }
@@ -136,12 +141,14 @@ fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
         }
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
-            let rec = photon(grid_items[g.item_off + k]);
-            let d = rec.pos - x;
+            let d = photon_pos(grid_items[g.item_off + k].a) - x;
             let d2 = dot(d, d);
-            if (d2 < r * r && d2 < best && dot(n, rec.normal) >= NORMAL_COS) {
-                best = d2;
-                e = rec.power;
+            if (d2 < r * r && d2 < best) {
+                let rec = photon(grid_items[g.item_off + k]);
+                if (dot(n, rec.normal) >= NORMAL_COS) {
+                    best = d2;
+                    e = rec.power;
+                }
             }
         }
     }

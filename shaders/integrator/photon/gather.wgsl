@@ -52,10 +52,12 @@ fn in_scattered(r: Ray, len0: f32, medium: u32, u: f32, max_steps: u32) -> vec3<
             }
             let range = bucket_range(grid, b);
             for (var i = range.x; i < range.y; i++) {
-                let p = photon(grid_items[grid.item_off + i]);
-                let d = p.pos - x;
-                if (dot(d, d) < r2 && all(p.normal == vec3<f32>(0.0))) {
-                    lk += p.power * hg_phase(g, dot(oct_decode(p.dir), r.dir));
+                let d = photon_pos(grid_items[grid.item_off + i].a) - x;
+                if (dot(d, d) < r2) {
+                    let p = photon(grid_items[grid.item_off + i]);
+                    if (all(p.normal == vec3<f32>(0.0))) {
+                        lk += p.power * hg_phase(g, dot(oct_decode(p.dir), r.dir));
+                    }
                 }
             }
         }
@@ -265,16 +267,18 @@ fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Mater
         }
         let range = bucket_range(g, b);
         for (var k = range.x; k < range.y; k++) {
-            let p = photon(grid_items[g.item_off + k]);
-            let d = p.pos - s.p;
+            let d = photon_pos(grid_items[g.item_off + k].a) - s.p;
             let d2 = dot(d, d);
-            if (d2 < r2 && photon_counts(p, s.p, n, r, plane)) {
-                let wp = oct_decode(p.dir);
-                // Flux per geometric area: eval(ns) / |ng . wp|.
-                let cp = dot(n, wp);
-                if (cp > 1e-4) {
-                    let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / cp;
-                    sum += p.power * f * select(1.0, 1.0 - sqrt(d2) / r, cone);
+            if (d2 < r2) {
+                let p = photon(grid_items[g.item_off + k]);
+                if (photon_counts(p, s.p, n, r, plane)) {
+                    let wp = oct_decode(p.dir);
+                    // Flux per geometric area: eval(ns) / |ng . wp|.
+                    let cp = dot(n, wp);
+                    if (cp > 1e-4) {
+                        let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / cp;
+                        sum += p.power * f * select(1.0, 1.0 - sqrt(d2) / r, cone);
+                    }
                 }
             }
         }
