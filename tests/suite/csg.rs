@@ -185,33 +185,40 @@ fn gpu_csg_surfaces_equal_the_cpus() {
     for (name, body) in all_solids() {
         let s = csg_scene(name, &body, 17.0);
         assert!(liar_gpu::gpu::compose::Features::of_scene(&s).0.contains("BVH_CWBVH"));
-        let f = s.frame;
-        let (w, h) = (f.width, f.height);
-        let out = crate::gpu::run(ctx, &s, liar_gpu::gpu::kernels::SURFACE_TEST, f, (w * h) as u64 * 48, (w.div_ceil(8), h.div_ceil(8)));
-        let g: &[[f32; 4]] = bytemuck::cast_slice(&out);
-        let (mut hits, mut differ) = (0, 0);
-        for y in 0..h {
-            for x in 0..w {
-                let i = 3 * (y * w + x) as usize;
-                let ray = camera_ray(&f, x as f32 + 0.5, y as f32 + 0.5);
-                let hit = intersect_scene(&s, &ray, f32::MAX);
-                let (gp, gn) = (Vec3::new(g[i][0], g[i][1], g[i][2]), Vec3::new(g[i + 1][0], g[i + 1][1], g[i + 1][2]));
-                if hit.prim == tags::NONE {
-                    differ += (gn != Vec3::ZERO) as u32;
-                    continue;
-                }
-                hits += 1;
-                let c = surface_hit(&s, &hit, ray.origin, ray.dir);
-                if (gp - c.p).length() > 1e-4 || (gn - c.n).length() > 1e-4 {
-                    eprintln!("{name}: pixel ({x}, {y}): GPU p {gp} n {gn}, CPU p {} n {}", c.p, c.n);
-                    differ += 1;
-                }
-            }
-        }
+        let (hits, differ) = gpu_surfaces_against_cpu(ctx, &s, name);
         assert!(hits > 200, "{name}: {hits} hits");
         // A pixel centre on a rim may round to the other side on one backend.
         assert!(differ <= 1, "{name}: {differ} of {hits} pixels differ");
     }
+}
+
+/// The surface test kernel's point and normal at every pixel centre
+/// against the CPU's: (pixels with a hit, pixels that differ).
+fn gpu_surfaces_against_cpu(ctx: &liar_gpu::gpu::GpuContext, s: &SceneData, name: &str) -> (u32, u32) {
+    let f = s.frame;
+    let (w, h) = (f.width, f.height);
+    let out = crate::gpu::run(ctx, s, liar_gpu::gpu::kernels::SURFACE_TEST, f, (w * h) as u64 * 48, (w.div_ceil(8), h.div_ceil(8)));
+    let g: &[[f32; 4]] = bytemuck::cast_slice(&out);
+    let (mut hits, mut differ) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let i = 3 * (y * w + x) as usize;
+            let ray = camera_ray(&f, x as f32 + 0.5, y as f32 + 0.5);
+            let hit = intersect_scene(s, &ray, f32::MAX);
+            let (gp, gn) = (Vec3::new(g[i][0], g[i][1], g[i][2]), Vec3::new(g[i + 1][0], g[i + 1][1], g[i + 1][2]));
+            if hit.prim == tags::NONE {
+                differ += (gn != Vec3::ZERO) as u32;
+                continue;
+            }
+            hits += 1;
+            let c = surface_hit(s, &hit, ray.origin, ray.dir);
+            if (gp - c.p).length() > 1e-4 || (gn - c.n).length() > 1e-4 {
+                eprintln!("{name}: pixel ({x}, {y}): GPU p {gp} n {gn}, CPU p {} n {}", c.p, c.n);
+                differ += 1;
+            }
+        }
+    }
+    (hits, differ)
 }
 
 /// Eight small CSG solids in a row along x, and a camera looking down the
@@ -263,26 +270,7 @@ fn rows_of_csg_solids_hit_as_brute_force() {
 #[test]
 fn gpu_csg_rows_equal_the_cpus() {
     let Some(ctx) = crate::gpu::gpu() else { return };
-    let s = csg_row();
-    let f = s.frame;
-    let (w, h) = (f.width, f.height);
-    let out = crate::gpu::run(ctx, &s, liar_gpu::gpu::kernels::SURFACE_TEST, f, (w * h) as u64 * 48, (w.div_ceil(8), h.div_ceil(8)));
-    let g: &[[f32; 4]] = bytemuck::cast_slice(&out);
-    let (mut hits, mut differ) = (0, 0);
-    for y in 0..h {
-        for x in 0..w {
-            let i = 3 * (y * w + x) as usize;
-            let ray = camera_ray(&f, x as f32 + 0.5, y as f32 + 0.5);
-            let hit = intersect_scene(&s, &ray, f32::MAX);
-            let gp = Vec3::new(g[i][0], g[i][1], g[i][2]);
-            if hit.prim == tags::NONE {
-                differ += (Vec3::new(g[i + 1][0], g[i + 1][1], g[i + 1][2]) != Vec3::ZERO) as u32;
-                continue;
-            }
-            hits += 1;
-            differ += ((gp - surface_hit(&s, &hit, ray.origin, ray.dir).p).length() > 1e-4) as u32;
-        }
-    }
+    let (hits, differ) = gpu_surfaces_against_cpu(ctx, &csg_row(), "row");
     assert!(hits > 300, "{hits} hits");
     assert!(differ <= 1, "{differ} of {hits} pixels differ");
 }

@@ -56,49 +56,19 @@ fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     return irradiance_kernel(gi, x, n, r, true, false);
 }
 
-// The caustic lookup radius at x: rc, or with k > 0 rc*sqrt(k/n) for the n
-// counting photons within rc, in [rc/8, rc] (twin of estimate.rs).
-fn caustic_radius(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> f32 {
-    if (k == 0u) {
-        return rc;
-    }
-    let g = params.grids[GRID_CAUSTIC];
-    let cells = grid_cells(g, x, rc);
-    let r2 = rc * rc;
-    var count = 0u;
-    for (var c = 0u; c < 8u; c++) {
-        let b = cell_bucket_at(g, cells, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var i = range.x; i < range.y; i++) {
-            let d = photon_pos(grid_items[g.item_off + i].a) - x;
-            if (dot(d, d) < r2) {
-                if (photon_counts(photon(grid_items[g.item_off + i]), x, n, rc, true)) {
-                    count += 1u;
-                }
-            }
-        }
-    }
-    if (count <= k) {
-        return rc;
-    }
-    return max(rc * sqrt(f32(k) / f32(count)), rc * CAUSTIC_MIN_RADIUS);
+// The photons of an adaptive caustic lookup at x within the map's radius
+// rc (normal and plane tests): their count, and their cone filter's sum at
+// rc in irradiance_kernel's order (not normalised). Twin of estimate.rs.
+struct CausticCount {
+    sum: vec3<f32>,
+    count: u32,
 }
 
-// The count that chooses the adaptive radius also sums the estimate at rc,
-// the answer where the radius stays rc (irradiance_kernel's sum, in the
-// same order): only denser spots search a second time.
-fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> {
-    if (k == 0u) {
-        return irradiance_kernel(GRID_CAUSTIC, x, n, rc, true, false);
-    }
+fn caustic_count(x: vec3<f32>, n: vec3<f32>, rc: f32) -> CausticCount {
     let g = params.grids[GRID_CAUSTIC];
     let cells = grid_cells(g, x, rc);
     let r2 = rc * rc;
-    var count = 0u;
-    var sum = vec3<f32>(0.0);
+    var out = CausticCount(vec3<f32>(0.0), 0u);
     for (var c = 0u; c < 8u; c++) {
         let b = cell_bucket_at(g, cells, c);
         if (b == NONE) {
@@ -111,17 +81,44 @@ fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> 
             if (d2 < r2) {
                 let p = photon(grid_items[g.item_off + i]);
                 if (photon_counts(p, x, n, rc, true)) {
-                    count += 1u;
-                    sum += p.power * (1.0 - sqrt(d2) / rc);
+                    out.count += 1u;
+                    out.sum += p.power * (1.0 - sqrt(d2) / rc);
                 }
             }
         }
     }
+    return out;
+}
+
+// rc*sqrt(k/count) in [rc/8, rc]: rc where count <= k.
+fn adaptive_radius(rc: f32, k: u32, count: u32) -> f32 {
     if (count <= k) {
-        return sum * (3.0 / (PI * rc * rc));
+        return rc;
     }
-    let r = max(rc * sqrt(f32(k) / f32(count)), rc * CAUSTIC_MIN_RADIUS);
-    return irradiance_kernel(GRID_CAUSTIC, x, n, r, true, true);
+    return max(rc * sqrt(f32(k) / f32(count)), rc * CAUSTIC_MIN_RADIUS);
+}
+
+// The caustic lookup radius at x: rc, or with k > 0 rc*sqrt(k/n) for the n
+// counting photons within rc, in [rc/8, rc] (twin of estimate.rs).
+fn caustic_radius(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> f32 {
+    if (k == 0u) {
+        return rc;
+    }
+    return adaptive_radius(rc, k, caustic_count(x, n, rc).count);
+}
+
+// The count that chooses the adaptive radius also sums the estimate at rc,
+// the answer where the radius stays rc: only denser spots search a second
+// time.
+fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> {
+    if (k == 0u) {
+        return irradiance_kernel(GRID_CAUSTIC, x, n, rc, true, false);
+    }
+    let cc = caustic_count(x, n, rc);
+    if (cc.count <= k) {
+        return cc.sum * (3.0 / (PI * rc * rc));
+    }
+    return irradiance_kernel(GRID_CAUSTIC, x, n, adaptive_radius(rc, k, cc.count), true, true);
 }
 #endif
 

@@ -61,34 +61,10 @@ pub fn photon_counts(p: &Photon, x: Vec3, n: Vec3, r: f32, plane: bool) -> bool 
     n.dot(Vec3::from(p.normal)) >= NORMAL_COS && (!plane || (Vec3::from(p.pos) - x).dot(n).abs() <= CAUSTIC_PLANE * r)
 }
 
-/// The caustic lookup radius at `x`: the map's `rc`, or with `k` > 0 the
-/// radius that holds about `k` photons by the density within `rc`:
-/// rc·√(k/n) for the n counting photons within rc, in [rc/8, rc].
-pub fn caustic_radius(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> f32 {
-    if k == 0 {
-        return rc;
-    }
-    let mut count = 0u32;
-    grid.for_each_near(x, rc, |p, _| {
-        if photon_counts(p, x, n, rc, true) {
-            count += 1;
-        }
-    });
-    if count <= k {
-        return rc;
-    }
-    (rc * (k as f32 / count as f32).sqrt()).max(rc * CAUSTIC_MIN_RADIUS)
-}
-
-/// Caustic irradiance at `x`: the cone filter at the map's radius (`k` =
-/// 0), or at the adaptive radius with the plane test. The count that
-/// chooses the adaptive radius also sums the estimate at `rc`, which is
-/// the answer where the radius stays `rc` (`irradiance_kernel`'s sum, in
-/// the same order): only denser spots search a second time.
-pub fn caustic_irradiance(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> Vec3 {
-    if k == 0 {
-        return irradiance_kernel(grid, x, n, rc, true, false);
-    }
+/// The photons of an adaptive caustic lookup at `x` within the map's
+/// radius `rc` (normal and plane tests): their count, and their cone
+/// filter's sum at `rc` in `irradiance_kernel`'s order (not normalised).
+fn caustic_count(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32) -> (u32, Vec3) {
     let (mut count, mut sum) = (0u32, Vec3::ZERO);
     grid.for_each_near(x, rc, |p, d2| {
         if photon_counts(p, x, n, rc, true) {
@@ -96,11 +72,41 @@ pub fn caustic_irradiance(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) 
             sum += Vec3::from(p.power) * (1.0 - d2.sqrt() / rc);
         }
     });
+    (count, sum)
+}
+
+/// rc·√(k/count) in [rc/8, rc]: rc where `count` ≤ k.
+fn adaptive_radius(rc: f32, k: u32, count: u32) -> f32 {
+    if count <= k {
+        return rc;
+    }
+    (rc * (k as f32 / count as f32).sqrt()).max(rc * CAUSTIC_MIN_RADIUS)
+}
+
+/// The caustic lookup radius at `x`: the map's `rc`, or with `k` > 0 the
+/// radius that holds about `k` photons by the density within `rc`:
+/// rc·√(k/n) for the n counting photons within rc, in [rc/8, rc].
+pub fn caustic_radius(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> f32 {
+    if k == 0 {
+        return rc;
+    }
+    adaptive_radius(rc, k, caustic_count(grid, x, n, rc).0)
+}
+
+/// Caustic irradiance at `x`: the cone filter at the map's radius (`k` =
+/// 0), or at the adaptive radius with the plane test. The count that
+/// chooses the adaptive radius also sums the estimate at `rc`, which is
+/// the answer where the radius stays `rc`: only denser spots search a
+/// second time.
+pub fn caustic_irradiance(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> Vec3 {
+    if k == 0 {
+        return irradiance_kernel(grid, x, n, rc, true, false);
+    }
+    let (count, sum) = caustic_count(grid, x, n, rc);
     if count <= k {
         return sum * (3.0 / (PI * rc * rc));
     }
-    let r = (rc * (k as f32 / count as f32).sqrt()).max(rc * CAUSTIC_MIN_RADIUS);
-    irradiance_kernel(grid, x, n, r, true, true)
+    irradiance_kernel(grid, x, n, adaptive_radius(rc, k, count), true, true)
 }
 
 /// Whether global photon `id` of pass `pass` carries a record.
