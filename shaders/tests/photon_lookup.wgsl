@@ -15,11 +15,11 @@ fn photon_lookup(@builtin(global_invocation_id) gid: vec3<u32>) {
     let x = q.pos;
     let r = q.power.x;
     let g = params.grids[q.id];
-    let cells = grid_cells(g, x, r);
+    let bk = grid_buckets(g, grid_cells(g, x, r));
     var count = 0u;
     var ids = 0u;
     for (var c = 0u; c < 8u; c++) {
-        let b = cell_bucket_at(g, cells, c);
+        let b = bucket_at(bk, c);
         if (b == NONE) {
             continue;
         }

@@ -9,11 +9,11 @@
 // plane count (photon_counts).
 fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool, plane: bool) -> vec3<f32> {
     let g = params.grids[gi];
-    let cells = grid_cells(g, x, r);
+    let bk = grid_buckets(g, grid_cells(g, x, r));
     let r2 = r * r;
     var sum = vec3<f32>(0.0);
     for (var c = 0u; c < 8u; c++) {
-        let b = cell_bucket_at(g, cells, c);
+        let b = bucket_at(bk, c);
         if (b == NONE) {
             continue;
         }
@@ -66,11 +66,11 @@ struct CausticCount {
 
 fn caustic_count(x: vec3<f32>, n: vec3<f32>, rc: f32) -> CausticCount {
     let g = params.grids[GRID_CAUSTIC];
-    let cells = grid_cells(g, x, rc);
+    let bk = grid_buckets(g, grid_cells(g, x, rc));
     let r2 = rc * rc;
     var out = CausticCount(vec3<f32>(0.0), 0u);
     for (var c = 0u; c < 8u; c++) {
-        let b = cell_bucket_at(g, cells, c);
+        let b = bucket_at(bk, c);
         if (b == NONE) {
             continue;
         }
@@ -128,11 +128,11 @@ fn carries_record(seed: u32, pass_index: u32, id: u32, fraction: f32) -> bool {
 
 fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     let g = params.grids[GRID_RECORDS];
-    let cells = grid_cells(g, x, r);
+    let bk = grid_buckets(g, grid_cells(g, x, r));
     var best = F32_MAX;
     var e = vec3<f32>(0.0);
     for (var c = 0u; c < 8u; c++) {
-        let b = cell_bucket_at(g, cells, c);
+        let b = bucket_at(bk, c);
         if (b == NONE) {
             continue;
         }

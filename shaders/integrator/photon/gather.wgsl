@@ -44,9 +44,9 @@ fn in_scattered(r: Ray, len0: f32, medium: u32, u: f32, max_steps: u32) -> vec3<
         let t = (f32(k) + u) * dt;
         let x = r.origin + r.dir * t;
         var lk = vec3<f32>(0.0);
-        let cells = grid_cells(grid, x, radius);
+        let bk = grid_buckets(grid, grid_cells(grid, x, radius));
         for (var c = 0u; c < 8u; c++) {
-            let b = cell_bucket_at(grid, cells, c);
+            let b = bucket_at(bk, c);
             if (b == NONE) {
                 continue;
             }
@@ -257,11 +257,11 @@ fn lambert_estimate(s: SurfaceHit, m: Material) -> bool {
 // f(wo, photon direction) * power * kernel / (pi r^2), box or cone filter.
 fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32, cone: bool, plane: bool) -> vec3<f32> {
     let g = params.grids[gi];
-    let cells = grid_cells(g, s.p, r);
+    let bk = grid_buckets(g, grid_cells(g, s.p, r));
     let r2 = r * r;
     var sum = vec3<f32>(0.0);
     for (var c = 0u; c < 8u; c++) {
-        let b = cell_bucket_at(g, cells, c);
+        let b = bucket_at(bk, c);
         if (b == NONE) {
             continue;
         }
