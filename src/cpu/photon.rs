@@ -149,7 +149,7 @@ pub fn build_maps(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool:
             .enumerate()
             .map(|(slot, p)| {
                 let selected = carries_record(seed, params.pass_index, p.id, params.record_fraction);
-                make_record(&global, &caustic, p, slot as u32, params.radius, selected)
+                make_record(&global, &caustic, p, slot as u32, params.radius, params.caustic_radius, selected)
             })
             .collect()
     });

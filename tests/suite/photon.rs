@@ -91,6 +91,30 @@ fn cpu_grid_lookups_equal_brute_force() {
     check_maps("cpu", &m);
 }
 
+/// Every record holds the box estimate of both maps at its photon, each
+/// map at its own radius, as a brute-force sum over all photons gives it
+/// (to rounding: the sums run in another order). Caught a record whose
+/// caustic part was looked up at the global radius, wider than the caustic
+/// grid's cells, and missed photons.
+#[test]
+fn records_hold_both_maps_estimates_as_brute_force() {
+    let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 3);
+    let m = cpu_maps(&scene, &settings(20_000, 1, 1), 0);
+    let brute = |g: &PhotonGrid, x: Vec3, n: Vec3, r: f32| -> Vec3 {
+        let sum: Vec3 = g.items.iter().filter(|p| (Vec3::from(p.pos) - x).length_squared() < r * r && n.dot(Vec3::from(p.normal)) >= liar_gpu::integrator::photon::NORMAL_COS).map(|p| Vec3::from(p.power)).sum();
+        sum / (std::f32::consts::PI * r * r)
+    };
+    let mut with_caustics = 0;
+    for rec in &m.records.items {
+        let (x, n) = (Vec3::from(rec.pos), Vec3::from(rec.normal));
+        let (g, c) = (brute(&m.global, x, n, m.radius), brute(&m.caustic, x, n, m.caustic_radius));
+        let e = Vec3::from(rec.power);
+        assert!((e - (g + c)).abs().max_element() <= 1e-4 * (g + c).max_element() + 1e-12, "record at {x}: {e} against brute force {}", g + c);
+        with_caustics += (c.max_element() > 0.0) as u32;
+    }
+    assert!(with_caustics > 20, "only {with_caustics} records see caustic photons");
+}
+
 #[test]
 fn cpu_photon_images_are_bitwise_deterministic_for_any_thread_count() {
     let (_, scene) = small(load("scenes/cornell_glass.toml"), 16, 1, 4);

@@ -42,10 +42,11 @@ fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     return irradiance_kernel(gi, x, n, r, false, false);
 }
 
-// Global map plus caustic map (where the scene can have caustics).
+// Global map at r plus caustic map at its own radius (where the scene can
+// have caustics): no lookup is wider than its grid's cells allow.
 fn irradiance_both(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
 #ifdef HAS_CAUSTICS
-    return irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, r);
+    return irradiance_box(GRID_GLOBAL, x, n, r) + irradiance_box(GRID_CAUSTIC, x, n, params.caustic_radius);
 #else
     return irradiance_box(GRID_GLOBAL, x, n, r);
 #endif

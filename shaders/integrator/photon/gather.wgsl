@@ -286,10 +286,10 @@ fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Mater
     return sum * (select(1.0, 3.0, cone) / (PI * r * r));
 }
 
-// Both maps, box kernel, BSDF-weighted.
+// Both maps, box kernel, BSDF-weighted, each at its own radius.
 fn radiance_both(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32) -> vec3<f32> {
 #ifdef HAS_CAUSTICS
-    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false, false) + radiance_kernel(GRID_CAUSTIC, s, n, wo, m, r, false, false);
+    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false, false) + radiance_kernel(GRID_CAUSTIC, s, n, wo, m, params.caustic_radius, false, false);
 #else
     return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false, false);
 #endif

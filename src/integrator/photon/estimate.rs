@@ -12,9 +12,12 @@
 //! - Only photons whose stored normal agrees with the query's
 //!   (n·nₚ ≥ `NORMAL_COS`) count: no light leaks through thin walls or
 //!   round corners from the other side.
-//! - An irradiance record holds E (global + caustic map, box kernel) at a
-//!   global photon; a lookup takes the nearest record within r whose normal
-//!   agrees, and falls back to the direct estimate where there is none.
+//! - An irradiance record holds E (global + caustic map, box kernel, each
+//!   map at its own radius: r and rc) at a global photon; a lookup takes
+//!   the nearest record within r whose normal agrees, and falls back to the
+//!   direct estimate where there is none.
+//! - No lookup is wider than its grid's radius: a grid's cells are sized
+//!   for it (2 cells per axis), and a wider lookup would miss photons.
 
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -116,18 +119,24 @@ pub fn carries_record(seed: u32, pass: u32, id: u32, fraction: f32) -> bool {
 }
 
 /// The record of global photon `p` (in grid slot `slot`), or an unused slot.
-pub fn make_record(global: &PhotonGrid, caustic: &PhotonGrid, p: &Photon, slot: u32, r: f32, selected: bool) -> Photon {
+pub fn make_record(global: &PhotonGrid, caustic: &PhotonGrid, p: &Photon, slot: u32, r: f32, rc: f32, selected: bool) -> Photon {
     if !selected {
         return Photon { id: tags::NONE, ..Default::default() };
     }
     let (x, n) = (Vec3::from(p.pos), Vec3::from(p.normal));
-    let e = irradiance_box(global, x, n, r) + irradiance_box(caustic, x, n, r);
+    let e = irradiance_both(global, caustic, x, n, r, rc);
     Photon { pos: p.pos, id: slot, power: e.into(), normal: p.normal, ..Default::default() }
 }
 
+/// Irradiance at `x` from both maps, box kernel, each at its own radius
+/// (the global map's `r`, the caustic map's `rc`).
+pub fn irradiance_both(global: &PhotonGrid, caustic: &PhotonGrid, x: Vec3, n: Vec3, r: f32, rc: f32) -> Vec3 {
+    irradiance_box(global, x, n, r) + irradiance_box(caustic, x, n, rc)
+}
+
 /// Cached irradiance at `x`: the nearest agreeing record within `r`, else
-/// the direct estimate from both maps.
-pub fn cached_irradiance(records: &PhotonGrid, global: &PhotonGrid, caustic: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
+/// the direct estimate from both maps ([`irradiance_both`]).
+pub fn cached_irradiance(records: &PhotonGrid, global: &PhotonGrid, caustic: &PhotonGrid, x: Vec3, n: Vec3, r: f32, rc: f32) -> Vec3 {
     let mut best = (f32::MAX, Vec3::ZERO);
     records.for_each_near(x, r, |rec, d2| {
         if d2 < best.0 && n.dot(Vec3::from(rec.normal)) >= NORMAL_COS {
@@ -137,5 +146,5 @@ pub fn cached_irradiance(records: &PhotonGrid, global: &PhotonGrid, caustic: &Ph
     if best.0 < f32::MAX {
         return best.1;
     }
-    irradiance_box(global, x, n, r) + irradiance_box(caustic, x, n, r)
+    irradiance_both(global, caustic, x, n, r, rc)
 }

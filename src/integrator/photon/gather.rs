@@ -28,7 +28,7 @@
 use glam::Vec3;
 use std::f32::consts::FRAC_1_PI;
 
-use super::estimate::{cached_irradiance, irradiance_box};
+use super::estimate::{cached_irradiance, irradiance_both};
 use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_pdf, bsdf_sample, bsdf_transmits};
@@ -298,10 +298,10 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     let m = &material_at_hit(scene, &v.s);
     if !maps.final_gather {
         if !lambert_estimate(&v.s, m) {
-            let lr = radiance_kernel(&maps.global, &v.s, v.n, v.wo, m, r, false, false) + radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, r, false, false);
+            let lr = radiance_kernel(&maps.global, &v.s, v.n, v.wo, m, r, false, false) + radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, false, false);
             return (l + beta * lr, rays);
         }
-        let e = irradiance_box(&maps.global, v.s.p, v.n, r) + irradiance_box(&maps.caustic, v.s.p, v.n, r);
+        let e = irradiance_both(&maps.global, &maps.caustic, v.s.p, v.n, r, maps.caustic_radius);
         return (l + beta * albedo(m) * FRAC_1_PI * e, rays);
     }
     l += beta * direct(scene, &v.s, v.n, v.wo, m, &media, key, dims::NEE, &mut rays);
@@ -328,10 +328,10 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
             continue;
         }
         if lambert_estimate(&y.s, my) {
-            let e = cached_irradiance(&maps.records, &maps.global, &maps.caustic, y.s.p, y.n, r);
+            let e = cached_irradiance(&maps.records, &maps.global, &maps.caustic, y.s.p, y.n, r, maps.caustic_radius);
             l += beta * albedo(my) * FRAC_1_PI * e;
         } else {
-            l += beta * (radiance_kernel(&maps.global, &y.s, y.n, y.wo, my, r, false, false) + radiance_kernel(&maps.caustic, &y.s, y.n, y.wo, my, r, false, false));
+            l += beta * (radiance_kernel(&maps.global, &y.s, y.n, y.wo, my, r, false, false) + radiance_kernel(&maps.caustic, &y.s, y.n, y.wo, my, maps.caustic_radius, false, false));
         }
         break;
     }

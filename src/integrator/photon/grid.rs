@@ -103,6 +103,9 @@ impl PhotonGrid {
         if self.items.is_empty() {
             return;
         }
+        // A lookup wider than the grid's radius would need a third cell per
+        // axis: each map is looked up at most at its own radius.
+        debug_assert!(radius * self.info.inv_cell * super::CELL_RADII <= 1.0 + 1e-5, "lookup radius {radius} wider than the grid's cells allow");
         let r2 = radius * radius;
         let lo = cell_of(x - Vec3::splat(radius), self.info.inv_cell);
         let hi = cell_of(x + Vec3::splat(radius), self.info.inv_cell);
