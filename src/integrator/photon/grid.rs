@@ -4,7 +4,7 @@
 //!
 //! Cells are `CELL_RADII`·r wide, so a lookup sphere of radius r touches at
 //! most 2 cells per axis. A cell (i, j, k) = ⌊p / cell⌋ hashes into one of
-//! 2ᵏ ≈ n/16 buckets (see [`ITEMS_PER_BUCKET`]); `start[b] .. start[b + 1]`
+//! 2ᵏ ≈ n/2 buckets (see [`ITEMS_PER_BUCKET`]); `start[b] .. start[b + 1]`
 //! are bucket b's photons, ordered by photon id. The build is a counting
 //! sort ranked by id: count per bucket, exclusive prefix sum, place. It never depends on the order in
 //! which photons were produced (the GPU appends them atomically and ranks
@@ -27,11 +27,15 @@ pub struct GridInfo {
     pub mask: u32,
 }
 
-/// Items per bucket the table is sized for. A cell (2.002 r wide) holds
-/// tens of photons at the default radius, so most cells are empty and a
-/// table of n/16 buckets still has few collisions, while the build (clear,
-/// scan, one sorting invocation per bucket) scales with the bucket count.
-pub const ITEMS_PER_BUCKET: u32 = 16;
+/// Items per bucket the table is sized for. Photons lie on surfaces, so
+/// most cells are empty and the occupied ones hold only a few: the caustic
+/// map of cornell_glass (14 k photons, its radius half the global one) fills
+/// 5.9 k cells. With n/16 buckets each bucket held ~6 occupied cells and a
+/// caustic lookup scanned 114 photons, 2.5 of them from its own cells; with
+/// n/2 it scans 15.5 (records 38 → 20, global map 152 → 82; counted at the
+/// global photons' positions). The build (clear, scan, one sorting
+/// invocation per bucket) grows with the bucket count, 4 bytes a bucket.
+pub const ITEMS_PER_BUCKET: u32 = 2;
 
 /// Buckets of a grid over `items` source items: a power of two.
 pub fn bucket_count(items: usize) -> u32 {
