@@ -18,6 +18,10 @@ pub struct GridPipelines {
     pub copy: wgpu::ComputePipeline,
 }
 
+/// Buckets per workgroup of `grid_scan_blocks` (`SCAN_BLOCK` in
+/// grid_build.wgsl: 256 invocations, a run of 16 buckets each).
+pub const SCAN_BLOCK: u32 = 4096;
+
 /// Workgroups for `total` groups as a 2D grid (at most 65535 per side).
 pub fn groups_2d(total: u32) -> (u32, u32) {
     let x = total.clamp(1, 65535);
@@ -37,7 +41,7 @@ fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::Comp
     [
         ("clear", &p.clear, over_buckets),
         ("count", &p.count, over_items),
-        ("scan blocks", &p.scan_blocks, over_buckets),
+        ("scan blocks", &p.scan_blocks, groups_2d(buckets.div_ceil(SCAN_BLOCK))),
         ("scan top", &p.scan_top, (1, 1)),
         ("scan add", &p.scan_add, over_buckets),
         ("place", &p.place, over_items),

@@ -88,3 +88,10 @@ fn the_csg_pending_list_is_as_long_as_the_cpus() {
     let src = liar_gpu::gpu::kernels::SOURCES.iter().find(|(p, _)| p.ends_with("bvh/cwbvh.wgsl")).expect("cwbvh.wgsl").1;
     assert!(src.contains(&format!("const CSG_PENDING: u32 = {}u;", liar_gpu::bvh::cwbvh::CSG_PENDING)));
 }
+
+#[test]
+fn the_grid_scan_block_is_as_large_as_the_hosts() {
+    let src = liar_gpu::gpu::kernels::SOURCES.iter().find(|(p, _)| p.ends_with("photon/grid_build.wgsl")).expect("grid_build.wgsl").1;
+    assert!(src.contains(&format!("const SCAN_BLOCK: u32 = {}u;", liar_gpu::gpu::photon_grid::SCAN_BLOCK)));
+    assert!(src.contains("const SCAN_WG: u32 = 256u;") && src.contains("const SCAN_RUN: u32 = 16u;"), "SCAN_BLOCK = SCAN_WG * SCAN_RUN");
+}

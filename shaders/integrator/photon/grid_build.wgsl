@@ -15,6 +15,12 @@
 #import integrator/photon/grid.wgsl
 
 const SCAN_WG: u32 = 256u;
+// Buckets each invocation of grid_scan_blocks sums in turn, and so the
+// buckets of a scan block (SCAN_BLOCK = SCAN_WG * SCAN_RUN; GridPipelines
+// dispatches one workgroup per block). llvmpipe pays for every workgroup
+// barrier; a run per invocation pays for them once per 4096 buckets.
+const SCAN_RUN: u32 = 16u;
+const SCAN_BLOCK: u32 = 4096u;
 
 fn src_item(i: u32) -> PhotonWords {
     switch params.build_grid {
@@ -80,24 +86,33 @@ fn workgroup_scan(lid: u32) {
     workgroupBarrier();
 }
 
-// Per block of 256 buckets: exclusive prefix within the block, block total.
+// Per block of SCAN_BLOCK buckets: exclusive prefix within the block, block
+// total. Invocation lid sums its run of SCAN_RUN buckets, the workgroup
+// scans the runs' sums, and each invocation writes its run's prefixes.
 @compute @workgroup_size(256, 1, 1)
 fn grid_scan_blocks(@builtin(local_invocation_id) lid3: vec3<u32>, @builtin(workgroup_id) wid3: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let lid = lid3.x;
     let block = wid3.y * groups.x + wid3.x;
     let g = build_range();
-    if (block * SCAN_WG > g.mask) {
+    if (block * SCAN_BLOCK > g.mask) {
         return;
     }
-    let b = block * SCAN_WG + lid;
-    var c = 0u;
-    if (b <= g.mask) {
-        c = atomicLoad(&scratch_count[b]);
+    let first = block * SCAN_BLOCK + lid * SCAN_RUN;
+    var run = 0u;
+    for (var k = 0u; k < SCAN_RUN; k++) {
+        if (first + k <= g.mask) {
+            run += atomicLoad(&scratch_count[first + k]);
+        }
     }
-    scan_tmp[lid] = c;
+    scan_tmp[lid] = run;
     workgroup_scan(lid);
-    if (b <= g.mask) {
-        grid_start[g.start_off + b] = scan_tmp[lid] - c;
+    var acc = scan_tmp[lid] - run;
+    for (var k = 0u; k < SCAN_RUN; k++) {
+        if (first + k <= g.mask) {
+            let c = atomicLoad(&scratch_count[first + k]);
+            grid_start[g.start_off + first + k] = acc;
+            acc += c;
+        }
     }
     if (lid == SCAN_WG - 1u) {
         block_sums[block] = scan_tmp[lid];
@@ -110,7 +125,7 @@ fn grid_scan_blocks(@builtin(local_invocation_id) lid3: vec3<u32>, @builtin(work
 fn grid_scan_top(@builtin(local_invocation_id) lid3: vec3<u32>) {
     let lid = lid3.x;
     let g = build_range();
-    let blocks = (g.mask + 1u + SCAN_WG - 1u) / SCAN_WG;
+    let blocks = (g.mask + 1u + SCAN_BLOCK - 1u) / SCAN_BLOCK;
     let per = (blocks + SCAN_WG - 1u) / SCAN_WG;
     let first = lid * per;
     var total = 0u;
@@ -139,7 +154,7 @@ fn grid_scan_add(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     let b = linear_id(gid, groups, 256u);
     let g = build_range();
     if (b <= g.mask) {
-        grid_start[g.start_off + b] += block_sums[b / SCAN_WG];
+        grid_start[g.start_off + b] += block_sums[b / SCAN_BLOCK];
     }
 }
 
