@@ -92,6 +92,7 @@ fn the_csg_pending_list_is_as_long_as_the_cpus() {
 #[test]
 fn the_grid_scan_block_is_as_large_as_the_hosts() {
     let src = liar_gpu::gpu::kernels::SOURCES.iter().find(|(p, _)| p.ends_with("photon/grid_build.wgsl")).expect("grid_build.wgsl").1;
-    assert!(src.contains(&format!("const SCAN_BLOCK: u32 = {}u;", liar_gpu::gpu::photon_grid::SCAN_BLOCK)));
-    assert!(src.contains("const SCAN_WG: u32 = 256u;") && src.contains("const SCAN_RUN: u32 = 16u;"), "SCAN_BLOCK = SCAN_WG * SCAN_RUN");
+    assert!(src.contains("const SCAN_BLOCK: u32 = SCAN_WG * SCAN_RUN;"));
+    assert!(src.contains("const SCAN_WG: u32 = 256u;") && src.contains("const SCAN_RUN: u32 = 16u;"));
+    assert_eq!(liar_gpu::gpu::photon_grid::SCAN_BLOCK, 256 * 16, "the host's SCAN_BLOCK is SCAN_WG * SCAN_RUN");
 }

@@ -20,7 +20,7 @@ const SCAN_WG: u32 = 256u;
 // dispatches one workgroup per block). llvmpipe pays for every workgroup
 // barrier; a run per invocation pays for them once per 4096 buckets.
 const SCAN_RUN: u32 = 16u;
-const SCAN_BLOCK: u32 = 4096u;
+const SCAN_BLOCK: u32 = SCAN_WG * SCAN_RUN;
 
 fn src_item(i: u32) -> PhotonWords {
     switch params.build_grid {

@@ -266,6 +266,12 @@ pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: 
     sum * ((if cone { 3.0 } else { 1.0 }) / (std::f32::consts::PI * r * r))
 }
 
+/// Both maps, box kernel, BSDF-weighted, each at its own radius (twin of
+/// `radiance_both` in gather.wgsl).
+fn radiance_both(maps: &PhotonMaps, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material) -> Vec3 {
+    radiance_kernel(&maps.global, s, n, wo, m, maps.radius, false, false) + radiance_kernel(&maps.caustic, s, n, wo, m, maps.caustic_radius, false, false)
+}
+
 /// Whether ρ/π · E serves at vertex `s`: a Lambertian material without
 /// shading normals (else the BSDF-weighted estimate).
 fn lambert_estimate(s: &SurfaceHit, m: &Material) -> bool {
@@ -298,8 +304,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     let m = &material_at_hit(scene, &v.s);
     if !maps.final_gather {
         if !lambert_estimate(&v.s, m) {
-            let lr = radiance_kernel(&maps.global, &v.s, v.n, v.wo, m, r, false, false) + radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, false, false);
-            return (l + beta * lr, rays);
+            return (l + beta * radiance_both(maps, &v.s, v.n, v.wo, m), rays);
         }
         let e = irradiance_both(&maps.global, &maps.caustic, v.s.p, v.n, r, maps.caustic_radius);
         return (l + beta * albedo(m) * FRAC_1_PI * e, rays);
@@ -331,7 +336,7 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
             let e = cached_irradiance(&maps.records, &maps.global, &maps.caustic, y.s.p, y.n, r, maps.caustic_radius);
             l += beta * albedo(my) * FRAC_1_PI * e;
         } else {
-            l += beta * (radiance_kernel(&maps.global, &y.s, y.n, y.wo, my, r, false, false) + radiance_kernel(&maps.caustic, &y.s, y.n, y.wo, my, maps.caustic_radius, false, false));
+            l += beta * radiance_both(maps, &y.s, y.n, y.wo, my);
         }
         break;
     }
