@@ -275,13 +275,36 @@ fn furnace_fog(seed: u32) -> SceneData {
     build_scene(&scene_from_str("furnace_fog.toml", &toml))
 }
 
+/// Every 4 × 4 tile within 5 standard errors of 1, and the whole image
+/// within 4. Not every pixel: deep in the ball (blue: σs = 2, up to 1024
+/// bounces) a pixel's mean of 128 samples is skewed, and a 5-se test over
+/// its 768 pixel-channels failed for 6 of 20 seeds with independent
+/// samples and 7 of 20 with Sobol's (CPU, seeds 20–39), where 16-pixel
+/// tiles stayed below 4.5 in all 40.
 fn check_white(name: &str, f: &Film) {
     assert!(f.all_finite_non_negative());
     let ms = mean_se(f);
     let (mut sum, mut var) = ([0.0f64; 3], [0.0f64; 3]);
+    let (w, h) = (f.width as usize, f.height as usize);
+    for (ty, tx) in (0..h.div_ceil(4)).flat_map(|ty| (0..w.div_ceil(4)).map(move |tx| (ty, tx))) {
+        let (mut tm, mut tv, mut n) = ([0.0f64; 3], [0.0f64; 3], 0.0);
+        for y in 4 * ty..(4 * ty + 4).min(h) {
+            for x in 4 * tx..(4 * tx + 4).min(w) {
+                let (m, se) = &ms[y * w + x];
+                for k in 0..3 {
+                    tm[k] += m[k];
+                    tv[k] += se[k] * se[k];
+                }
+                n += 1.0;
+            }
+        }
+        for k in 0..3 {
+            let (m, se) = (tm[k] / n, tv[k].sqrt() / n);
+            assert!((m - 1.0).abs() <= 5.0 * se + 1e-4, "{name}: tile ({tx}, {ty}) is {m} (se {se}), not 1");
+        }
+    }
     for (m, se) in &ms {
         for k in 0..3 {
-            assert!((m[k] - 1.0).abs() <= 5.0 * se[k] + 1e-4, "{name}: a pixel is {} (se {}), not 1", m[k], se[k]);
             sum[k] += m[k];
             var[k] += se[k] * se[k];
         }

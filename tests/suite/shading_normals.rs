@@ -81,9 +81,12 @@ fn smooth_shading_renders_the_same_on_both_backends() {
 /// shaded octahedron reflects (a spot lights the octahedron alone), read
 /// straight from the photon maps (`final_gather = false`, so the photons
 /// that scattered off the shading normals are what the image shows).
-/// Measured: −1.2 % with the factor, +16.5 % without it (so this test
-/// fails without it); the same 5 % bound as the progressive tests' single
-/// pass of density-estimation bias.
+/// Many small passes, so that the progressive radius takes the density
+/// estimate's own bias out: with 4 passes of 400 k photons the maps were
+/// 4–8 % below the path tracer (seeds 0–3; the −1.2 % once measured here
+/// was seed 0's luck), with 64 passes of 25 k photons 0.6–1.1 % below
+/// (seeds 0–2). Without the factor the maps were 16.5 % above (measured
+/// with the 4 passes: so this test fails without it); the bound is 5 %.
 #[test]
 fn photons_scattered_by_shading_normals_carry_the_adjoint_factor() {
     use liar_gpu::cpu::photon::render_photon_cpu;
@@ -95,7 +98,7 @@ fn photons_scattered_by_shading_normals_carry_the_adjoint_factor() {
         + "[[lights]]\ntype = \"spot\"\nposition = [0, 4, 0]\nlook_at = [0, 0, 0]\nintensity = [40, 40, 40]\nangle = 13\nblend = 0\n";
     assert!(toml.contains("[0, 2.5, 2.2]"));
     let data = liar_gpu::scene_data::build_scene(&scene_from_str("octahedron_spot.toml", &toml));
-    let s = PhotonSettings { count: 400_000, gather_rays: 8, final_gather: false, ..Default::default() };
+    let s = PhotonSettings { count: 25_000, passes: 64, gather_rays: 1, final_gather: false, ..Default::default() };
     let pm = render_photon_cpu(&data, &s, Some(2), &|_| {}).unwrap().0;
     let pt = path_reference(&data, 1024);
     let (a, b) = (mean_luminance(&pm), mean_luminance(&pt));
