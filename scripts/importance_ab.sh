@@ -19,7 +19,9 @@ for name in "${@:-window_room sunrise_glass cornell_glass}"; do
   for scene in $name; do
     s=scenes/$scene.toml
     ref=$out/${scene}_ref.exr
-    [ -f "$ref" ] || $bin render "$s" --backend cpu --spp "${REF_SPP:-1024}" --seed 99 -o "$ref" > /dev/null
+    # Independent samples: the reference's variance, which the errors take
+    # out, is then exact (docs/testing.md).
+    [ -f "$ref" ] || $bin render "$s" --backend cpu --spp "${REF_SPP:-1024}" --seed 99 --sampler independent -o "$ref" > /dev/null
     row() {
       local label=$1; shift
       local secs

@@ -229,7 +229,9 @@ pub struct Frame {
     /// the auxiliary words ([`PORTAL_WORDS`] each, after the shader spaces).
     pub num_portals: u32,
     pub portal_base: u32,
-    pub _pad_portals: u32,
+    /// Camera dimensions drawn from Sobol sequences (`rng::QMC_DIMS`, or 0
+    /// with `[render] sampler = "independent"`).
+    pub qmc_dims: u32,
 }
 
 /// A homogeneous medium as the auxiliary words hold it: σa (xyz) and the

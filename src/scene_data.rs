@@ -440,6 +440,10 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     frame.num_triangles = triangles.len() as u32;
     frame.num_spheres = spheres.len() as u32;
     frame.max_depth = desc.render.max_depth;
+    frame.qmc_dims = match desc.render.sampler {
+        crate::scene::Sampler::Sobol => crate::rng::QMC_DIMS,
+        crate::scene::Sampler::Independent => 0,
+    };
     frame.row_count = desc.camera.height;
     frame.seed = desc.render.seed;
     // The near-origin rule of the ray offset follows the scene's size

@@ -22,7 +22,7 @@
 #endif
 
 struct PathState {
-    key: u32,
+    key: PathKey,
     ray: Ray,
     radiance: vec3<f32>,
     beta: vec3<f32>,
@@ -38,10 +38,9 @@ struct PathState {
 }
 
 fn path_start(px: u32, py: u32, sample: u32) -> PathState {
-    let key = rng_key(frame.seed, py * frame.width + px, sample);
-    let jx = rng_f32(key, DIM_PIXEL);
-    let jy = rng_f32(key, DIM_PIXEL + 1u);
-    let ray = camera_ray(f32(px) + jx, f32(py) + jy);
+    let key = path_key(frame.seed, py * frame.width + px, sample, min(frame.qmc_dims, DIM_QMC_END));
+    let j = path_uv(key, DIM_PIXEL);
+    let ray = camera_ray(f32(px) + j.x, f32(py) + j.y);
 #ifdef HAS_MEDIA
     return PathState(key, ray, vec3<f32>(0.0), vec3<f32>(1.0), 0.0, false, 0u, 0u, false, EMPTY_STACK);
 #else
@@ -57,7 +56,7 @@ fn russian_roulette(st: ptr<function, PathState>, base: u32) {
     if ((*st).depth >= RR_DEPTH) {
         let b = (*st).beta;
         let q = min(max(b.x, max(b.y, b.z)), 0.95);
-        if (rng_f32((*st).key, base + DIM_ROULETTE) >= q) {
+        if (path_f32((*st).key, base + DIM_ROULETTE) >= q) {
             (*st).done = true;
             return;
         }
@@ -83,7 +82,8 @@ fn volume_step(st: ptr<function, PathState>, t: f32) {
     let g = medium_phase_g(current_medium((*st).media));
     let base = DIM_BOUNCE + depth * DIM_PER_BOUNCE;
     if (frame.num_lights > 0u) {
-        let ls = sample_light(p, rng_f32(key, base + DIM_LIGHT_SELECT), rng_f32(key, base + DIM_LIGHT_UV), rng_f32(key, base + DIM_LIGHT_UV + 1u));
+        let lu = path_uv(key, base + DIM_LIGHT_UV);
+        let ls = sample_light(p, path_f32(key, base + DIM_LIGHT_SELECT), lu.x, lu.y);
         let fp = hg_phase(g, dot(ray.dir, ls.wi));
         if (ls.pdf > 0.0 && fp > 0.0) {
             (*st).rays++;
@@ -96,7 +96,8 @@ fn volume_step(st: ptr<function, PathState>, t: f32) {
             (*st).radiance += (*st).beta * fp * ls.radiance * (w / ls.pdf) * sv.tr;
         }
     }
-    let hs = hg_sample(g, ray.dir, rng_f32(key, base + DIM_BSDF_UV), rng_f32(key, base + DIM_BSDF_UV + 1u));
+    let hu = path_uv(key, base + DIM_BSDF_UV);
+    let hs = hg_sample(g, ray.dir, hu.x, hu.y);
     (*st).prev_pdf = hs.w;
     (*st).prev_delta = false;
     (*st).ray = Ray(p, hs.xyz);
@@ -115,7 +116,8 @@ fn path_step(st: ptr<function, PathState>) {
 #ifdef HAS_FOG
     // Free flights through scattering media.
     let dm = DIM_MEDIUM + depth * DIM_PER_MEDIUM;
-    let mh = trace_media(ray, (*st).media, true, rng_f32(key, dm), rng_f32(key, dm + 1u));
+    let mu = path_uv(key, dm);
+    let mh = trace_media(ray, (*st).media, true, mu.x, mu.y);
 #else
     let mh = trace_media(ray, (*st).media, false, 0.0, 0.0);
 #endif
@@ -175,12 +177,8 @@ fn path_step(st: ptr<function, PathState>) {
 
     // Next-event estimation (never at a delta vertex).
     if (frame.num_lights > 0u && !bsdf_is_delta(material)) {
-        let ls = sample_light(
-            s.p,
-            rng_f32(key, base + DIM_LIGHT_SELECT),
-            rng_f32(key, base + DIM_LIGHT_UV),
-            rng_f32(key, base + DIM_LIGHT_UV + 1u),
-        );
+        let lu = path_uv(key, base + DIM_LIGHT_UV);
+        let ls = sample_light(s.p, path_f32(key, base + DIM_LIGHT_SELECT), lu.x, lu.y);
         if (ls.pdf > 0.0 && dot(ls.wi, n) > 0.0) {
             let fv = bsdf_eval(material, ns, s.dpdu, wo, ls.wi);
             if (max(fv.x, max(fv.y, fv.z)) > 0.0) {
@@ -209,8 +207,9 @@ fn path_step(st: ptr<function, PathState>) {
     }
 
     // BSDF sampling.
-    let bu = rng_f32(key, base + DIM_BSDF_UV);
-    let bv = rng_f32(key, base + DIM_BSDF_UV + 1u);
+    let buv = path_uv(key, base + DIM_BSDF_UV);
+    let bu = buv.x;
+    let bv = buv.y;
 #ifdef HAS_MEDIA
     let ms = sample_in_media((*st).media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, true, bu, bv);
     let bs = ms.bs;

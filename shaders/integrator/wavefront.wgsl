@@ -13,7 +13,9 @@ struct PathSlot {
     origin_pdf: vec4<f32>,
     dir_rx: vec4<f32>,
     beta_ry: vec4<f32>,
-    // key, rays, depth | prev_delta << 30 | done << 31, bits of radiance.z
+    // key.hash, rays, depth | prev_delta << 30 | done << 31, bits of radiance.z
+    // (the key's pixel and sample come back from the slot's index and the
+    // wave's sample: unpack)
     misc: vec4<u32>,
 #ifdef HAS_MEDIA
     media: vec4<u32>,
@@ -36,17 +38,18 @@ fn pack(st: PathState) -> PathSlot {
         vec4<f32>(st.ray.origin, st.prev_pdf),
         vec4<f32>(st.ray.dir, st.radiance.x),
         vec4<f32>(st.beta, st.radiance.y),
-        vec4<u32>(st.key, st.rays, flags, bitcast<u32>(st.radiance.z)),
+        vec4<u32>(st.key.hash, st.rays, flags, bitcast<u32>(st.radiance.z)),
 #ifdef HAS_MEDIA
         st.media,
 #endif
     );
 }
 
-fn unpack(s: PathSlot) -> PathState {
+// Slot i holds pixel i's path of sample frame.sample_start.
+fn unpack(s: PathSlot, i: u32) -> PathState {
     let radiance = vec3<f32>(s.dir_rx.w, s.beta_ry.w, bitcast<f32>(s.misc.w));
     return PathState(
-        s.misc.x,
+        PathKey(s.misc.x, pcg_hash(i + pcg_hash(frame.seed)), frame.sample_start, min(frame.qmc_dims, DIM_QMC_END)),
         Ray(s.origin_pdf.xyz, s.dir_rx.xyz),
         radiance,
         s.beta_ry.xyz,
@@ -79,7 +82,7 @@ fn wf_bounce(@builtin(global_invocation_id) gid: vec3<u32>) {
     if ((slot.misc.z & 0x80000000u) != 0u) {
         return;
     }
-    var st = unpack(slot);
+    var st = unpack(slot, i);
     path_step(&st);
     wave.slots[i] = pack(st);
     if (!st.done) {
@@ -93,7 +96,7 @@ fn wf_finish(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= frame.width * frame.height) {
         return;
     }
-    let st = unpack(wave.slots[i]);
+    let st = unpack(wave.slots[i], i);
     film[2u * i] += vec4<f32>(st.radiance, f32(st.rays));
     film[2u * i + 1u] += vec4<f32>(st.radiance * st.radiance, 0.0);
 }

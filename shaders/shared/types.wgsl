@@ -161,7 +161,7 @@ struct Frame {
     space_base: u32,
     num_portals: u32,
     portal_base: u32,
-    _pad_portals: u32,
+    qmc_dims: u32,
 }
 
 // Photon mapping (src/layout.rs: Photon, GridRange, PhotonParams).

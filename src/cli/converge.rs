@@ -195,6 +195,9 @@ fn run(args: ConvergeArgs) -> Result<(), (i32, String)> {
             };
             let mut s = scene.clone();
             s.frame.seed ^= 0x5eed_5eed;
+            // Independent samples, whose s²/n is the variance that the
+            // errors below take out (Sobol's would overstate it).
+            s.frame.qmc_dims = 0;
             eprintln!("reference: path tracer on {} for {share:.1} s (seed {})", b.device, s.frame.seed);
             let mut renderer = match b.gpu {
                 Some(c) => Some(PathRenderer::new(c, &s, &Features::of_scene(&s)).map_err(|e| (1, e.to_string()))?),

@@ -103,6 +103,12 @@ pub struct RenderArgs {
     /// linear). Overrides the scene's `render.tonemap`.
     #[arg(long, value_enum, value_name = "CURVE")]
     tonemap: Option<TonemapArg>,
+    /// How a camera sample's first dimensions are drawn: sobol (scrambled
+    /// Sobol sequences over each pixel's samples, less noise) or
+    /// independent (every dimension hashed: the image's variance estimate
+    /// is then exact, for references). Overrides the scene's `render.sampler`
+    #[arg(long, value_enum, value_name = "SAMPLER")]
+    sampler: Option<SamplerArg>,
     /// Rewrite the PNG output every SECONDS while rendering (write, then
     /// rename), to watch the render in any image viewer: after each chunk
     /// of samples (path tracer) or each pass (photon mapper).
@@ -125,6 +131,12 @@ enum TonemapArg {
     Clamp,
     Aces,
     Agx,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SamplerArg {
+    Sobol,
+    Independent,
 }
 
 fn exposure_stops(s: &str) -> Result<f32, String> {
@@ -183,6 +195,12 @@ fn apply(args: &RenderArgs, desc: &mut SceneDesc) -> Result<(), String> {
         a.sort();
         a.dedup();
         desc.render.aovs = a;
+    }
+    if let Some(s) = args.sampler {
+        desc.render.sampler = match s {
+            SamplerArg::Sobol => liar_gpu::scene::Sampler::Sobol,
+            SamplerArg::Independent => liar_gpu::scene::Sampler::Independent,
+        };
     }
     if let Some(t) = args.tonemap {
         desc.render.tone.curve = match t {

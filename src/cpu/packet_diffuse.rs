@@ -24,7 +24,8 @@ use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::integrator::path::{add_emission, russian_roulette, PathState, Shadow, SHADOW_EPS};
 use crate::layout::tags;
 use crate::lights::select_light;
-use crate::rng::{dims, pcg_hash};
+use crate::rng::{dims, path_f32_lanes, path_uv_lanes, PathKey};
+
 use crate::scene_data::SceneData;
 
 type F = [f32; LANES];
@@ -99,11 +100,16 @@ impl V {
     }
 }
 
-/// `rng_f32(key, dim)` per lane.
+/// `path_f32(key, dim)` per lane.
 #[inline(always)]
-fn rng(key: &[u32; LANES], dim: &[u32; LANES]) -> F {
-    let u: [u32; LANES] = lanes(|i| pcg_hash(key[i].wrapping_add(pcg_hash(dim[i]))));
-    lanes(|i| (u[i] >> 8) as f32 * (1.0 / 16777216.0))
+fn rng(key: &[PathKey; LANES], dim: &[u32; LANES]) -> F {
+    path_f32_lanes(key, dim)
+}
+
+/// `path_uv(key, dim)` per lane.
+#[inline(always)]
+fn rng_uv(key: &[PathKey; LANES], dim: &[u32; LANES]) -> (F, F) {
+    path_uv_lanes(key, dim)
 }
 
 /// `trig::sin_cos(x[i])` per lane: eight at once with AVX2 and FMA
@@ -282,11 +288,10 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
     let ns = ng.neg_where(&lanes(|i| !(side[i] >= 0.0)));
 
     // Next-event estimation on the triangle lights.
-    let key: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| s.key));
+    let key: [PathKey; LANES] = lanes(|i| st[i].as_ref().map_or(PathKey::default(), |(_, s)| s.key));
     let base: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| dims::BOUNCE + s.depth * dims::PER_BOUNCE));
     let u_sel = rng(&key, &lanes(|i| base[i] + dims::LIGHT_SELECT));
-    let lu = rng(&key, &lanes(|i| base[i] + dims::LIGHT_UV));
-    let lv = rng(&key, &lanes(|i| base[i] + dims::LIGHT_UV + 1));
+    let (lu, lv) = rng_uv(&key, &lanes(|i| base[i] + dims::LIGHT_UV));
     let light = select_lights(&scene.light_cdf, &u_sel);
     let ltri: [usize; LANES] = lanes(|i| scene.lights[light[i]].prim as usize);
     let q0 = v3(|i| Vec3::from(tris[ltri[i]].p0));
@@ -350,10 +355,9 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
 
 #[inline(always)]
 fn advance_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
-    let key: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| s.key));
+    let key: [PathKey; LANES] = lanes(|i| st[i].as_ref().map_or(PathKey::default(), |(_, s)| s.key));
     let base: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| dims::BOUNCE + s.depth * dims::PER_BOUNCE));
-    let u = rng(&key, &lanes(|i| base[i] + dims::BSDF_UV));
-    let v = rng(&key, &lanes(|i| base[i] + dims::BSDF_UV + 1));
+    let (u, v) = rng_uv(&key, &lanes(|i| base[i] + dims::BSDF_UV));
     // cosine_hemisphere.
     let r: F = lanes(|i| u[i].sqrt());
     let phi: F = lanes(|i| 2.0 * PI * v[i]);

@@ -182,6 +182,7 @@ pub fn prelude() -> String {
     s += &u("FLAG_SHADING_NORMALS", tags::FLAG_SHADING_NORMALS);
     s += &u("FLAG_DISK", tags::FLAG_DISK);
     s += &u("NONE", tags::NONE);
+    s += &u("SOBOL_BITS", crate::rng::SOBOL_BITS);
     s += &u("DIM_PIXEL", dims::PIXEL);
     s += &u("DIM_BOUNCE", dims::BOUNCE);
     s += &u("DIM_PER_BOUNCE", dims::PER_BOUNCE);
@@ -189,6 +190,7 @@ pub fn prelude() -> String {
     s += &u("DIM_LIGHT_UV", dims::LIGHT_UV);
     s += &u("DIM_BSDF_UV", dims::BSDF_UV);
     s += &u("DIM_ROULETTE", dims::ROULETTE);
+    s += &u("DIM_QMC_END", dims::QMC_END);
     s += &u("DIM_MEDIUM", dims::MEDIUM);
     s += &u("DIM_PER_MEDIUM", dims::PER_MEDIUM);
     s += &u("RR_DEPTH", crate::integrator::path::RR_DEPTH);
@@ -218,6 +220,7 @@ pub fn prelude() -> String {
             ("GDIM_BSDF_UV", g::BSDF_UV),
             ("GDIM_CHAIN", g::CHAIN),
             ("GDIM_CORNER_NEE", g::CORNER_NEE),
+            ("GDIM_QMC_END", g::QMC_END),
             ("STREAM_PHOTON", streams::PHOTON),
             ("STREAM_RECORD", streams::RECORD),
             ("STREAM_AOV", streams::AOV),

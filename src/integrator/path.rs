@@ -21,7 +21,7 @@ use crate::camera::camera_ray;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
 use crate::layout::tags;
 use crate::lights::{area_light_pdf, emits_towards, sample_light, sky_light_pdf, sky_radiance};
-use crate::rng::{dims, rng_f32, rng_key};
+use crate::rng::{dims, path_f32, path_key, path_uv, PathKey};
 use crate::sampling::power_heuristic;
 use crate::scene_data::SceneData;
 
@@ -36,7 +36,7 @@ pub use super::surface::{emitted_at, material_at_hit, surface_hit, turned_shadin
 /// registers and the wavefront variant in a buffer (`PathState` in WGSL).
 #[derive(Clone, Copy, Debug)]
 pub struct PathState {
-    pub key: u32,
+    pub key: PathKey,
     pub ray: crate::geometry::Ray,
     pub radiance: Vec3,
     pub beta: Vec3,
@@ -53,9 +53,8 @@ pub struct PathState {
 /// A path's state at the camera.
 pub fn path_start(scene: &SceneData, px: u32, py: u32, sample: u32) -> PathState {
     let f = &scene.frame;
-    let key = rng_key(f.seed, py * f.width + px, sample);
-    let jx = rng_f32(key, dims::PIXEL);
-    let jy = rng_f32(key, dims::PIXEL + 1);
+    let key = path_key(f.seed, py * f.width + px, sample, f.qmc_dims.min(dims::QMC_END));
+    let (jx, jy) = path_uv(key, dims::PIXEL);
     PathState {
         key,
         ray: camera_ray(f, px as f32 + jx, py as f32 + jy),
@@ -92,7 +91,7 @@ pub fn path_trace(scene: &SceneData, st: &mut PathState) -> crate::bvh::Hit {
     if scene.has_media {
         // Free flights through scattering media (scenes with fog only).
         let d = dims::MEDIUM + st.depth * dims::PER_MEDIUM;
-        let sample = scene.has_fog.then(|| (rng_f32(st.key, d), rng_f32(st.key, d + 1)));
+        let sample = scene.has_fog.then(|| path_uv(st.key, d));
         let m = trace_media(scene, &st.ray, &mut st.media, sample);
         st.beta *= m.tr;
         st.rays += m.rays;
@@ -190,13 +189,8 @@ pub fn path_shade(scene: &SceneData, st: &mut PathState, hit: &crate::bvh::Hit) 
     // Next-event estimation (never at a delta vertex: it would see nothing).
     let mut shadow = None;
     if f.num_lights > 0 && !bsdf_is_delta(material) {
-        let ls = sample_light(
-            scene,
-            s.p,
-            rng_f32(key, base + dims::LIGHT_SELECT),
-            rng_f32(key, base + dims::LIGHT_UV),
-            rng_f32(key, base + dims::LIGHT_UV + 1),
-        );
+        let (lu, lv) = path_uv(key, base + dims::LIGHT_UV);
+        let ls = sample_light(scene, s.p, path_f32(key, base + dims::LIGHT_SELECT), lu, lv);
         if ls.pdf > 0.0 && ls.wi.dot(n) > 0.0 {
             let fv = bsdf_eval(material, ns, s.dpdu, wo, ls.wi);
             if fv.max_element() > 0.0 {
@@ -228,7 +222,8 @@ fn volume_shade(scene: &SceneData, st: &mut PathState, t: f32) -> Option<(Vertex
     let mut shadow = None;
     if f.num_lights > 0 {
         let key = st.key;
-        let ls = sample_light(scene, p, rng_f32(key, base + dims::LIGHT_SELECT), rng_f32(key, base + dims::LIGHT_UV), rng_f32(key, base + dims::LIGHT_UV + 1));
+        let (lu, lv) = path_uv(key, base + dims::LIGHT_UV);
+        let ls = sample_light(scene, p, path_f32(key, base + dims::LIGHT_SELECT), lu, lv);
         let fp = hg_phase(g, st.ray.dir.dot(ls.wi));
         if ls.pdf > 0.0 && fp > 0.0 {
             st.rays += 1;
@@ -248,7 +243,8 @@ pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
         // Phase sampling: the HG sampler is exact (weight 1).
         let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;
         let g = scene.media[v.medium as usize].phase_g;
-        let (wi, pdf) = hg_sample(g, -v.wo, rng_f32(st.key, base + dims::BSDF_UV), rng_f32(st.key, base + dims::BSDF_UV + 1));
+        let (hu, hv) = path_uv(st.key, base + dims::BSDF_UV);
+        let (wi, pdf) = hg_sample(g, -v.wo, hu, hv);
         st.prev_pdf = pdf;
         st.prev_delta = false;
         st.ray = crate::geometry::Ray { origin: v.p, dir: wi };
@@ -259,7 +255,7 @@ pub fn path_continue(scene: &SceneData, st: &mut PathState, v: &Vertex) {
     let key = st.key;
     let material = &v.mat;
     let base = dims::BOUNCE + st.depth * dims::PER_BOUNCE;
-    let (u, w) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+    let (u, w) = path_uv(key, base + dims::BSDF_UV);
     let bs = if scene.has_media {
         sample_in_media(scene, &mut st.media, v.material, material, v.ns, v.n, v.dpdu, v.wo, v.front, true, u, w)
     } else {
@@ -306,7 +302,7 @@ pub fn add_emitted(scene: &SceneData, st: &mut PathState, light: u32, t: f32, co
 pub fn russian_roulette(st: &mut PathState, base: u32) {
     if st.depth >= RR_DEPTH {
         let q = st.beta.max_element().min(0.95);
-        if rng_f32(st.key, base + dims::ROULETTE) >= q {
+        if path_f32(st.key, base + dims::ROULETTE) >= q {
             st.done = true;
             return;
         }

@@ -62,6 +62,18 @@ pub struct RenderSettings {
     pub tone: crate::tonemap::ToneMap,
     /// AOV layers added to the outputs (`[render] aovs`), in name order.
     pub aovs: Vec<crate::integrator::aov::AovKind>,
+    /// How a camera sample's first dimensions are drawn (`[render] sampler`).
+    pub sampler: Sampler,
+}
+
+/// `[render] sampler`: scrambled Sobol sequences over each pixel's samples
+/// for a camera sample's first dimensions (the default), or the hash for
+/// every dimension (independent samples, whose s²/n is the variance of the
+/// mean: for references whose noise is taken out, docs/testing.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sampler {
+    Sobol,
+    Independent,
 }
 
 /// A homogeneous participating medium (`[media.NAME]`): coefficients per

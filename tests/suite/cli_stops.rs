@@ -160,8 +160,10 @@ fn compare_says_it_reads_exr_and_refuses_unknown_noise() {
 fn compare_takes_the_references_noise_out() {
     let scene = small_box("cmp_noise");
     let (a, b) = (output_dir().join("cmp_noise_a.exr"), output_dir().join("cmp_noise_b.exr"));
+    // Independent samples, whose s²/n is the variance of the mean (with
+    // Sobol's it overstates it, and A's error would be below it).
     for (out, spp, seed) in [(&a, "16", "1"), (&b, "256", "2")] {
-        let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--spp", spp, "--seed", seed, "-o", s(out)], &[]);
+        let (code, err) = cli(&["render", s(&scene), "--backend", "cpu", "--spp", spp, "--seed", seed, "--sampler", "independent", "-o", s(out)], &[]);
         assert_eq!(code, Some(0), "{err}");
     }
     let (_, text) = cli(&["compare", s(&a), s(&b)], &[]);

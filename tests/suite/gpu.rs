@@ -72,11 +72,17 @@ fn rng_gives_identical_integers_for_a_million_draws() {
     let mut frame = data.frame;
     frame.width = n;
     frame.seed = 0xdecafbad;
+    frame.qmc_dims = liar_gpu::rng::QMC_DIMS;
     let out = run(ctx, &data, kernels::RNG_TEST, frame, n as u64 * 4, (n.div_ceil(64), 1));
     let gpu: &[u32] = bytemuck::cast_slice(&out);
     let mut mismatches = 0;
     for i in 0..n {
-        if gpu[i as usize] != rng_u32(rng_key(frame.seed, i / 64, i % 64), (i * 13) % 1000) {
+        let cpu = if i & 1 == 1 {
+            rng_u32(rng_key(frame.seed, i / 64, i % 64), (i * 13) % 1000)
+        } else {
+            liar_gpu::rng::path_f32(liar_gpu::rng::path_key(frame.seed, i / 64, i % 64, frame.qmc_dims), (i * 7) % 50).to_bits()
+        };
+        if gpu[i as usize] != cpu {
             mismatches += 1;
         }
     }

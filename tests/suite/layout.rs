@@ -23,7 +23,7 @@ fn rust_structs_match_wgsl_structs() {
         rust_layout!(BvhNode; min, count, max, first),
         rust_layout!(Portal; corner, cdf, edge1, area, edge2, total_area, normal, _pad),
         rust_layout!(Frame; cam_pos, cam_forward, cam_right, cam_up, sky, width, height, max_depth, seed,
-            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, uv_base, num_csgs, csg_base, tri_shift, node_shift, film_row, num_media, media_base, camera_medium, texture_base, space_base, num_portals, portal_base, _pad_portals),
+            sample_start, sample_count, num_lights, sky_light, num_triangles, num_spheres, row_start, row_count, num_instances, instance_base, uv_base, num_csgs, csg_base, tri_shift, node_shift, film_row, num_media, media_base, camera_medium, texture_base, space_base, num_portals, portal_base, qmc_dims),
     ], &[
         // The stored forms, decoded in member order by triangle(), light(), ...
         ("TriangleWords", size_of::<Triangle>()),

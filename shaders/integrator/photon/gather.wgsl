@@ -75,7 +75,7 @@ struct FogHit {
 
 // trace_media for the camera side in fog, adding the in-scattered radiance
 // of each segment through a scattering medium (gather_media updated).
-fn trace_fog(ray: Ray, key: u32, beta0: vec3<f32>, steps: u32) -> FogHit {
+fn trace_fog(ray: Ray, key: PathKey, beta0: vec3<f32>, steps: u32) -> FogHit {
     var r = ray;
     var beta = beta0;
     var l = vec3<f32>(0.0);
@@ -86,7 +86,7 @@ fn trace_fog(ray: Ray, key: u32, beta0: vec3<f32>, steps: u32) -> FogHit {
         let len = select(hit.t, F32_MAX, hit.prim == NONE);
         let ss = medium_scattering(medium);
         if (max(ss.x, max(ss.y, ss.z)) > 0.0) {
-            let u = rng_f32(key, GDIM_MARCH + fog_marched);
+            let u = path_f32(key, GDIM_MARCH + fog_marched);
             fog_marched++;
             l += beta * in_scattered(r, len, medium, u, steps);
         }
@@ -124,11 +124,12 @@ struct Chain {
     rays: u32,
 }
 
-fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: u32, rays: ptr<function, u32>) -> vec3<f32> {
+fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: PathKey, d: u32, rays: ptr<function, u32>) -> vec3<f32> {
     if (frame.num_lights == 0u) {
         return vec3<f32>(0.0);
     }
-    let ls = sample_light(s.p, rng_f32(key, d), rng_f32(key, d + 1u), rng_f32(key, d + 2u));
+    let lu = path_uv(key, d + 1u);
+    let ls = sample_light(s.p, path_f32(key, d), lu.x, lu.y);
     if (ls.pdf <= 0.0 || dot(ls.wi, n) <= 0.0) {
         return vec3<f32>(0.0);
     }
@@ -159,7 +160,7 @@ fn direct(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, key: u32, d: 
 // mis_pdf > 0: a gather ray drawn from a non-delta lobe with this pdf; the
 // emission its first segment meets counts with the power heuristic's weight
 // against direct()'s light sampling at its origin (twin of gather.rs).
-fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, mis_pdf: f32, key: u32, d: u32, max_chain: u32) -> Chain {
+fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, mis_pdf: f32, key: PathKey, d: u32, max_chain: u32) -> Chain {
     var out: Chain;
     out.beta = beta0;
     out.l = vec3<f32>(0.0);
@@ -227,11 +228,11 @@ fn follow_chain(ray0: Ray, beta0: vec3<f32>, camera: bool, mis_pdf: f32, key: u3
             return out;
         }
 #ifdef HAS_MEDIA
-        let ms = sample_in_media(gather_media, s.material, m, turned_shading_normal(s, n), n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        let ms = sample_in_media(gather_media, s.material, m, turned_shading_normal(s, n), n, s.dpdu, wo, cos_o >= 0.0, true, path_f32(key, d + k), 0.0);
         let bs = ms.bs;
         gather_media = ms.stack;
 #else
-        let bs = bsdf_sample(m, turned_shading_normal(s, n), s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0);
+        let bs = bsdf_sample(m, turned_shading_normal(s, n), s.dpdu, wo, cos_o >= 0.0, true, path_f32(key, d + k), 0.0);
 #endif
         if (bs.pdf <= 0.0 || (dot(bs.wi, n) <= 0.0 && !bsdf_transmits(m))) {
             return out;
@@ -308,8 +309,9 @@ fn caustics(v: Vertex, m: Material) -> vec3<f32> {
 #endif
 
 fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
-    let key = rng_key(frame.seed, py * frame.width + px, sample);
-    let ray = camera_ray(f32(px) + rng_f32(key, GDIM_PIXEL), f32(py) + rng_f32(key, GDIM_PIXEL + 1u));
+    let key = path_key(frame.seed, py * frame.width + px, sample, min(frame.qmc_dims, GDIM_QMC_END));
+    let j = path_uv(key, GDIM_PIXEL);
+    let ray = camera_ray(f32(px) + j.x, f32(py) + j.y);
 #ifdef HAS_MEDIA
     gather_media = EMPTY_STACK;
 #ifdef HAS_FOG
@@ -340,7 +342,8 @@ fn photon_sample(px: u32, py: u32, sample: u32) -> Sample {
     for (var level = 0u; level <= MAX_CORNER_LEVELS; level++) {
         let base = GDIM_LEVEL + level * GDIM_PER_LEVEL;
         let mv = material_at_hit(v.s);
-        let bs = bsdf_sample(mv, turned_shading_normal(v.s, v.n), v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + GDIM_BSDF_UV), rng_f32(key, base + GDIM_BSDF_UV + 1u));
+        let buv = path_uv(key, base + GDIM_BSDF_UV);
+        let bs = bsdf_sample(mv, turned_shading_normal(v.s, v.n), v.s.dpdu, v.wo, v.front, true, buv.x, buv.y);
         if (bs.pdf <= 0.0 || (dot(bs.wi, v.n) <= 0.0 && !bsdf_transmits(mv))) {
             break;
         }

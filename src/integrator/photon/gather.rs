@@ -45,7 +45,7 @@ use crate::integrator::path::SHADOW_EPS;
 use crate::integrator::surface::{material_at_hit, surface_hit, turned_shading_normal, SurfaceHit};
 use crate::layout::{tags, Material};
 use crate::lights::sample_light;
-use crate::rng::{gather_dims as dims, rng_f32, rng_key};
+use crate::rng::{gather_dims as dims, path_f32, path_key, path_uv, PathKey};
 use crate::scene_data::SceneData;
 
 /// The three grids of one pass and their radii.
@@ -66,11 +66,12 @@ pub struct PhotonMaps {
 /// that leaves this vertex counts the emission its first segment meets with
 /// the other weight ([`follow_chain`]'s `mis_pdf`).
 #[allow(clippy::too_many_arguments)]
-fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, media: &MediumStack, key: u32, d: u32, rays: &mut u32) -> Vec3 {
+fn direct(scene: &SceneData, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, media: &MediumStack, key: PathKey, d: u32, rays: &mut u32) -> Vec3 {
     if scene.frame.num_lights == 0 {
         return Vec3::ZERO;
     }
-    let ls = sample_light(scene, s.p, rng_f32(key, d), rng_f32(key, d + 1), rng_f32(key, d + 2));
+    let (lu, lv) = path_uv(key, d + 1);
+    let ls = sample_light(scene, s.p, path_f32(key, d), lu, lv);
     if ls.pdf <= 0.0 || ls.wi.dot(n) <= 0.0 {
         return Vec3::ZERO;
     }
@@ -115,7 +116,7 @@ struct Vertex {
 /// sampling of [`direct`] at its origin. `media`: the dielectrics the ray
 /// is inside (scenes with media).
 #[allow(clippy::too_many_arguments)]
-fn follow_chain(scene: &SceneData, fog: &mut Fog, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, mis_pdf: f32, media: &mut MediumStack, key: u32, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
+fn follow_chain(scene: &SceneData, fog: &mut Fog, mut ray: Ray, beta: &mut Vec3, l: &mut Vec3, camera: bool, mis_pdf: f32, media: &mut MediumStack, key: PathKey, d: u32, max_chain: u32, rays: &mut u32) -> Option<Vertex> {
     let f = &scene.frame;
     let mut k = 0;
     loop {
@@ -160,9 +161,9 @@ fn follow_chain(scene: &SceneData, fog: &mut Fog, mut ray: Ray, beta: &mut Vec3,
         }
         let ns = turned_shading_normal(&s, n);
         let bs = if scene.has_media {
-            sample_in_media(scene, media, s.material, m, ns, n, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0)
+            sample_in_media(scene, media, s.material, m, ns, n, s.dpdu, wo, cos_o >= 0.0, true, path_f32(key, d + k), 0.0)
         } else {
-            bsdf_sample(m, ns, s.dpdu, wo, cos_o >= 0.0, true, rng_f32(key, d + k), 0.0)
+            bsdf_sample(m, ns, s.dpdu, wo, cos_o >= 0.0, true, path_f32(key, d + k), 0.0)
         };
         if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !bsdf_transmits(m)) {
             return None;
@@ -186,7 +187,7 @@ struct Fog<'a> {
 /// scattering medium the radiance scattered towards the ray's origin from
 /// the volume photons ([`in_scattered`]), added to `l` with weight `beta`.
 #[allow(clippy::too_many_arguments)]
-fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStack, key: u32, steps: u32, beta: &mut Vec3, l: &mut Vec3) -> (crate::bvh::Hit, u32) {
+fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStack, key: PathKey, steps: u32, beta: &mut Vec3, l: &mut Vec3) -> (crate::bvh::Hit, u32) {
     let mut r = *ray;
     let mut dist = 0.0;
     for k in 0..=crate::integrator::medium::MAX_SKIPPED {
@@ -194,7 +195,7 @@ fn trace_fog(scene: &SceneData, fog: &mut Fog, ray: &Ray, stack: &mut MediumStac
         let medium = current_medium(scene, stack);
         let len = if hit.prim == tags::NONE { f32::MAX } else { hit.t };
         if scatters(scene, medium) {
-            let u = rng_f32(key, dims::MARCH + fog.marched);
+            let u = path_f32(key, dims::MARCH + fog.marched);
             fog.marched += 1;
             *l += *beta * in_scattered(scene, fog.maps, &r, len, medium, u, steps);
         }
@@ -292,8 +293,9 @@ fn caustics(maps: &PhotonMaps, v: &Vertex, m: &Material) -> Vec3 {
 /// Radiance of camera sample `sample` through pixel (px, py), and the rays cast.
 pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sample: u32) -> (Vec3, u32) {
     let f = &scene.frame;
-    let key = rng_key(f.seed, py * f.width + px, sample);
-    let ray = camera_ray(f, px as f32 + rng_f32(key, dims::PIXEL), py as f32 + rng_f32(key, dims::PIXEL + 1));
+    let key = path_key(f.seed, py * f.width + px, sample, f.qmc_dims.min(dims::QMC_END));
+    let (jx, jy) = path_uv(key, dims::PIXEL);
+    let ray = camera_ray(f, px as f32 + jx, py as f32 + jy);
     let (mut beta, mut l, mut rays) = (Vec3::ONE, Vec3::ZERO, 0u32);
     let mut media = MediumStack::EMPTY;
     let mut fog = Fog { maps, marched: 0 };
@@ -314,7 +316,8 @@ pub fn photon_sample(scene: &SceneData, maps: &PhotonMaps, px: u32, py: u32, sam
     for level in 0..=MAX_CORNER_LEVELS {
         let base = dims::LEVEL + level * dims::PER_LEVEL;
         let m = &material_at_hit(scene, &v.s);
-        let bs = bsdf_sample(m, turned_shading_normal(&v.s, v.n), v.s.dpdu, v.wo, v.front, true, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        let (bu, bv) = path_uv(key, base + dims::BSDF_UV);
+        let bs = bsdf_sample(m, turned_shading_normal(&v.s, v.n), v.s.dpdu, v.wo, v.front, true, bu, bv);
         if bs.pdf <= 0.0 || (bs.wi.dot(v.n) <= 0.0 && !bsdf_transmits(m)) {
             break;
         }

@@ -50,7 +50,7 @@ pub mod keys {
     pub const PHOTONS: &[&str] =
         &["count", "caustic_quality", "radius", "gather_rays", "irradiance_fraction", "passes", "alpha", "final_gather", "importance", "caustic_neighbours"];
     pub const CAMERA: &[&str] = &["position", "look_at", "up", "fov", "resolution"];
-    pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output", "medium", "exposure", "tonemap", "aovs"];
+    pub const RENDER: &[&str] = &["spp", "max_depth", "seed", "integrator", "backend", "output", "medium", "exposure", "tonemap", "aovs", "sampler"];
     pub const MEDIUM: &[&str] = &["absorption", "scattering", "phase_g", "priority"];
     pub const TEXTURE: &[&str] = super::textures::TEXTURE;
     pub const MATERIAL: &[&str] = &[

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use toml::de::{DeTable, DeValue};
 
 use super::super::reader::{err, integer, Result, Table, Value};
-use super::super::{Backend, CameraDesc, Integrator, RenderSettings};
+use super::super::{Backend, CameraDesc, Integrator, RenderSettings, Sampler};
 use super::{MAX_PHOTONS, MAX_RESOLUTION, MAX_SPP, MAX_DEPTH};
 use super::keys::*;
 use super::media::{medium_ref, NamedMedium};
@@ -86,7 +86,11 @@ pub(super) fn parse_render(v: Option<&Value>, scene: &Path, media: &[NamedMedium
     let curve = t.choice("tonemap", Some("clamp"), crate::tonemap::Curve::NAMES)?;
     let tone = crate::tonemap::ToneMap { exposure, curve: crate::tonemap::Curve::from_name(curve.get_ref()).expect("a listed curve") };
     let aovs = parse_aovs(&t)?;
-    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs, medium, tone, aovs })
+    let sampler = match t.choice("sampler", Some("sobol"), &["sobol", "independent"])?.get_ref().as_str() {
+        "independent" => Sampler::Independent,
+        _ => Sampler::Sobol,
+    };
+    Ok(RenderSettings { spp, max_depth, seed, integrator, backend, outputs, medium, tone, aovs, sampler })
 }
 
 /// `aovs = ["albedo", "normal", …]`: each layer at most once.
