@@ -80,7 +80,9 @@ fn rng_gives_identical_integers_for_a_million_draws() {
         let cpu = if i & 1 == 1 {
             rng_u32(rng_key(frame.seed, i / 64, i % 64), (i * 13) % 1000)
         } else {
-            liar_gpu::rng::path_f32(liar_gpu::rng::path_key(frame.seed, i / 64, i % 64, frame.qmc_dims), (i * 7) % 50).to_bits()
+            let k = liar_gpu::rng::path_key(frame.seed, i / 64, i % 64, frame.qmc_dims);
+            let d = (i * 7) % 50;
+            if i & 3 == 0 { liar_gpu::rng::path_f32(k, d) } else { liar_gpu::rng::path_uv(k, d).1 }.to_bits()
         };
         if gpu[i as usize] != cpu {
             mismatches += 1;
