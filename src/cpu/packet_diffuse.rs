@@ -25,7 +25,6 @@ use crate::integrator::path::{add_emission, russian_roulette, PathState, Shadow,
 use crate::layout::tags;
 use crate::lights::select_light;
 use crate::rng::{dims, path_f32_lanes, path_uv_lanes, PathKey};
-
 use crate::scene_data::SceneData;
 
 type F = [f32; LANES];
