@@ -186,13 +186,10 @@ pub fn path_uv(k: PathKey, dim: u32) -> (f32, f32) {
 /// vectorise it.
 #[inline(always)]
 pub fn path_f32_lanes(k: &[PathKey; 8], dim: &[u32; 8]) -> [f32; 8] {
-    let (mut seed, mut out) = ([0u32; 8], [0f32; 8]);
+    let mut out = [0f32; 8];
     for l in 0..8 {
-        seed[l] = pcg_hash(k[l].pixel.wrapping_add(pcg_hash(dim[l] ^ 0x5bd1_e995)));
-    }
-    for l in 0..8 {
-        let i = owen_scramble(k[l].sample, seed[l]) & ((1 << SOBOL_BITS) - 1);
-        let q = scrambled_f32(i, seed[l], 0);
+        let (seed, i) = sobol_index(k[l], dim[l]);
+        let q = scrambled_f32(i, seed, 0);
         let h = rng_f32(k[l].hash, dim[l]);
         out[l] = if dim[l] < k[l].qmc { q } else { h };
     }
@@ -205,8 +202,7 @@ pub fn path_uv_lanes(k: &[PathKey; 8], dim: &[u32; 8]) -> ([f32; 8], [f32; 8]) {
     let (mut seed, mut idx, mut r) = ([0u32; 8], [0u32; 8], [0u32; 8]);
     let (mut u, mut v) = ([0f32; 8], [0f32; 8]);
     for l in 0..8 {
-        seed[l] = pcg_hash(k[l].pixel.wrapping_add(pcg_hash(dim[l] ^ 0x5bd1_e995)));
-        idx[l] = owen_scramble(k[l].sample, seed[l]) & ((1 << SOBOL_BITS) - 1);
+        (seed[l], idx[l]) = sobol_index(k[l], dim[l]);
     }
     for l in 0..8 {
         r[l] = sobol_second_reversed(idx[l]);
