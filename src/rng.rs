@@ -245,6 +245,16 @@ pub fn photon_key(seed: u32, pass: u32, index: u32) -> u32 {
     rng_key(seed ^ streams::PHOTON, index, pass)
 }
 
+/// The key of photon path `index` of pass `pass` as a [`PathKey`]: the
+/// hash of [`photon_key`], and below `qmc` Sobol sequences over the pass's
+/// photons (one shuffle and scramble per pass and dimension), so that a
+/// pass's emissions and first bounces are stratified across its photons
+/// as a pixel's samples are across the pixel.
+#[inline]
+pub fn photon_path_key(seed: u32, pass: u32, index: u32, qmc: u32) -> PathKey {
+    PathKey { hash: photon_key(seed, pass, index), pixel: pcg_hash(pass.wrapping_add(pcg_hash(seed ^ streams::PHOTON))), sample: index, qmc }
+}
+
 /// Seeds of the streams that are not camera paths (xored into the seed).
 pub mod streams {
     pub const PHOTON: u32 = 0x9e37_79b9;
@@ -268,6 +278,9 @@ pub mod photon_dims {
     pub const BSDF_UV: u32 = 0;
     pub const STORE: u32 = 2;
     pub const ROULETTE: u32 = 3;
+    /// Sobol sequences over the pass's photons for the emission and
+    /// bounces 0 and 1 (`super::photon_path_key`, `super::QMC_DIMS`).
+    pub const QMC_END: u32 = BOUNCE + 2 * PER_BOUNCE;
     /// Free flights through fog after bounce k: channel and distance at
     /// `MEDIUM + 2k` (a range of its own, as for camera paths).
     pub const MEDIUM: u32 = 1 << 30;
@@ -363,6 +376,32 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_pass_s_photons_are_stratified_and_their_hashed_dimensions_unchanged() {
+        // The first 256 photons of a pass: a (0, 8, 2)-net in the emitted
+        // direction's pair; passes and seeds have sequences of their own.
+        for (seed, pass) in [(0, 0), (5, 3)] {
+            let mut seen = [false; 256];
+            for i in 0..256 {
+                let (u, v) = path_uv(photon_path_key(seed, pass, i, photon_dims::QMC_END), photon_dims::LIGHT_DIR);
+                let cell = (((u * 16.0) as usize) << 4) | (v * 16.0) as usize;
+                assert!(!seen[cell], "seed {seed} pass {pass}: two photons in one 1/16 square");
+                seen[cell] = true;
+            }
+        }
+        let a = path_f32(photon_path_key(0, 0, 7, photon_dims::QMC_END), photon_dims::LIGHT_SELECT);
+        assert_ne!(a, path_f32(photon_path_key(0, 1, 7, photon_dims::QMC_END), photon_dims::LIGHT_SELECT));
+        assert_ne!(a, path_f32(photon_path_key(1, 0, 7, photon_dims::QMC_END), photon_dims::LIGHT_SELECT));
+        let k = photon_path_key(9, 2, 1234, photon_dims::QMC_END);
+        assert_eq!(k.hash, photon_key(9, 2, 1234));
+        for d in [photon_dims::QMC_END, photon_dims::GUIDE, photon_dims::MEDIUM + 1] {
+            assert_eq!(path_f32(k, d), rng_f32(k.hash, d), "dimension {d}");
+        }
+        // Independent samples: the photons' numbers as before Sobol.
+        let k = photon_path_key(9, 2, 1234, 0);
+        assert_eq!(path_uv(k, photon_dims::LIGHT_POS), (rng_f32(k.hash, 1), rng_f32(k.hash, 2)));
     }
 
     #[test]

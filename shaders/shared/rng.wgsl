@@ -40,6 +40,13 @@ fn path_key(seed: u32, pixel: u32, sample: u32, qmc: u32) -> PathKey {
     return PathKey(pcg_hash(sample + p), p, sample, qmc);
 }
 
+// Photon path `index` of pass `pass_index` as a PathKey: photon_key's
+// hash, Sobol sequences over the pass's photons below qmc (twin of
+// photon_path_key in src/rng.rs).
+fn photon_path_key(seed: u32, pass_index: u32, index: u32, qmc: u32) -> PathKey {
+    return PathKey(photon_key(seed, pass_index, index), pcg_hash(pass_index + pcg_hash(seed ^ STREAM_PHOTON)), index, qmc);
+}
+
 // Laine–Karras style permutation and nested uniform (Owen) scrambling
 // (Burley, JCGT 2020), twins of lk_permute and owen_scramble.
 fn lk_permute(x0: u32, seed: u32) -> u32 {

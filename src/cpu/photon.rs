@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use super::render::{render_tiles, thread_pool};
 use crate::film::{Accum, Film};
-use crate::integrator::photon::emit::{trace_photon, PhotonMap};
+use crate::integrator::photon::emit::{photon_qmc, trace_photon, PhotonMap};
 use crate::integrator::photon::estimate::{carries_record, make_record};
 use crate::integrator::photon::gather::{photon_sample, PhotonMaps};
 use crate::integrator::photon::grid::PhotonGrid;
@@ -98,7 +98,7 @@ impl Guide {
     /// Counts pass `pass`'s photons (emitted by `cdf`) in marked cells.
     pub fn learn(&mut self, scene: &SceneData, pass: u32, cdf: &[f32], photons: &[&[Photon]]) {
         if let Some(imp) = &self.importance {
-            crate::integrator::photon::guide::learn(&mut self.counts, scene.frame.seed, pass, cdf, imp, photons);
+            crate::integrator::photon::guide::learn(&mut self.counts, scene.frame.seed, pass, photon_qmc(scene), cdf, imp, photons);
         }
     }
 

@@ -206,6 +206,7 @@ pub fn prelude() -> String {
             ("PDIM_BSDF_UV", pd::BSDF_UV),
             ("PDIM_STORE", pd::STORE),
             ("PDIM_ROULETTE", pd::ROULETTE),
+            ("PDIM_QMC_END", pd::QMC_END),
             ("PDIM_MEDIUM", pd::MEDIUM),
             ("PDIM_PER_MEDIUM", pd::PER_MEDIUM),
             ("PDIM_GUIDE", pd::GUIDE),

@@ -60,3 +60,34 @@ fn the_adaptive_radius_does_not_leak_onto_a_wall_or_a_plate() {
     assert!(fixed.x > 0.0, "the fixed radius was expected to leak here");
     assert_eq!(adaptive, Vec3::ZERO, "the adaptive radius leaked onto the plate");
 }
+
+/// Photons spread evenly over a 1 × 1 floor, about `per_disk` within the
+/// caustic radius of a point: the adaptive lookup (round or, where the few
+/// photons it finds happen to lie along a line, elliptic) stays unbiased.
+#[test]
+fn a_sparse_even_caustic_stays_unbiased() {
+    const RC_S: f32 = 0.02;
+    for per_disk in [3.0f32, 6.0, 12.0, 40.0] {
+        let n = (per_disk / (std::f32::consts::PI * RC_S * RC_S)) as u32;
+        let photons: Vec<Photon> = (0..n)
+            .map(|i| {
+                let k = rng_key(41, i, 0);
+                Photon { pos: [rng_f32(k, 0) - 0.5, 0.0, rng_f32(k, 1) - 0.5], id: i, power: [POWER; 3], normal: [0.0, 1.0, 0.0], ..Default::default() }
+            })
+            .collect();
+        let g = PhotonGrid::build(&photons, RC_S);
+        let truth = n as f32 * POWER;
+        let m = 20_000u32;
+        let (mut fixed, mut adaptive) = (0.0f64, 0.0f64);
+        for i in 0..m {
+            let k = rng_key(42, i, 0);
+            let x = Vec3::new(0.8 * (rng_f32(k, 0) - 0.5), 0.0, 0.8 * (rng_f32(k, 1) - 0.5));
+            fixed += caustic_irradiance(&g, x, Vec3::Y, RC_S, 0).x as f64;
+            adaptive += caustic_irradiance(&g, x, Vec3::Y, RC_S, 16).x as f64;
+        }
+        let (fixed, adaptive) = (fixed / m as f64 / truth as f64, adaptive / m as f64 / truth as f64);
+        eprintln!("{per_disk} photons within rc: fixed {:+.2} %, adaptive {:+.2} %", 100.0 * (fixed - 1.0), 100.0 * (adaptive - 1.0));
+        assert!((fixed - 1.0).abs() < 0.01, "fixed radius: {fixed}");
+        assert!((adaptive - 1.0).abs() < 0.02, "adaptive radius: {adaptive}");
+    }
+}

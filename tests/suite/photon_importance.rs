@@ -8,7 +8,7 @@ use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, PassStat
 use liar_gpu::gpu::photon_pass::GpuPhotonMapper;
 use liar_gpu::integrator::photon::guide::{bin_of, guide_cdf, guided_numbers, ImportanceMap, GUIDE_BINS};
 use liar_gpu::integrator::photon::PhotonSettings;
-use liar_gpu::rng::photon_key;
+use liar_gpu::rng::{photon_path_key, QMC_DIMS};
 use liar_gpu::scene_data::SceneData;
 use liar_gpu::stats::{compare, Estimate};
 
@@ -32,7 +32,7 @@ fn guided_weights_are_the_inverse_density() {
     let (mut sum, mut sum2) = (0.0f64, 0.0f64);
     let mut per_bin = vec![0.0f64; GUIDE_BINS as usize];
     for i in 0..n {
-        let (u, w) = guided_numbers(photon_key(3, 1, i), &cdf);
+        let (u, w) = guided_numbers(photon_path_key(3, 1, i, QMC_DIMS), &cdf);
         assert!(u.iter().all(|&x| (0.0..1.0).contains(&x)), "numbers out of [0, 1): {u:?}");
         sum += w as f64;
         sum2 += (w * w) as f64;

@@ -84,11 +84,13 @@ fn guide_cdf_at(b: u32) -> f32 {
 
 // The emission numbers of a photon path, guided where the pass is: twin of
 // guided_numbers in src/integrator/photon/guide.rs.
-fn guided_numbers(key: u32) -> EmissionNumbers {
-    var u = array<f32, 5>(rng_f32(key, PDIM_LIGHT_SELECT), rng_f32(key, PDIM_LIGHT_POS), rng_f32(key, PDIM_LIGHT_POS + 1u), rng_f32(key, PDIM_LIGHT_DIR), rng_f32(key, PDIM_LIGHT_DIR + 1u));
+fn guided_numbers(key: PathKey) -> EmissionNumbers {
+    let up = path_uv(key, PDIM_LIGHT_POS);
+    let ud = path_uv(key, PDIM_LIGHT_DIR);
+    var u = array<f32, 5>(path_f32(key, PDIM_LIGHT_SELECT), up.x, up.y, ud.x, ud.y);
     var weight = 1.0;
     if (params.guided != 0u) {
-        let g = rng_f32(key, PDIM_GUIDE);
+        let g = path_f32(key, PDIM_GUIDE);
         if (g >= 0.5) {
             let x = 2.0 * g - 1.0;
             var lo = 0u;
@@ -124,7 +126,7 @@ fn guided_numbers(key: u32) -> EmissionNumbers {
     return EmissionNumbers(u[0], vec2<f32>(u[1], u[2]), vec2<f32>(u[3], u[4]), weight);
 }
 
-fn emit_photon(key: u32) -> Emitted {
+fn emit_photon(key: PathKey) -> Emitted {
     let nums = guided_numbers(key);
     var e = emit_with(nums);
     e.power *= nums.weight;
@@ -250,7 +252,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
     if (index >= params.paths) {
         return;
     }
-    let key = photon_key(frame.seed, params.pass_index, index);
+    let key = photon_path_key(frame.seed, params.pass_index, index, min(frame.qmc_dims, PDIM_QMC_END));
     let e = emit_photon(key);
     var ray = e.ray;
     var beta = e.power;
@@ -269,7 +271,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         // Free flights through fog.
         let dm = PDIM_MEDIUM + bounce * PDIM_PER_MEDIUM;
         let before = beta;
-        let mh = trace_media(ray, media, true, rng_f32(key, dm), rng_f32(key, dm + 1u));
+        let mh = trace_media(ray, media, true, path_f32(key, dm), path_f32(key, dm + 1u));
 #else
         let mh = trace_media(ray, media, false, 0.0, 0.0);
 #endif
@@ -282,15 +284,16 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
             // A volume photon in the global map, with no normal; then HG.
             let vb = PDIM_BOUNCE + bounce * PDIM_PER_BOUNCE;
             let x = mh.scatter_p;
-            if (rng_f32(key, vb + PDIM_STORE) * params.q < 1.0) {
+            if (path_f32(key, vb + PDIM_STORE) * params.q < 1.0) {
                 store_photon(false, Photon(x, index * MAX_PHOTON_BOUNCES + bounce, beta * params.q, oct_encode(-ray.dir), vec3<f32>(0.0), 0u));
             }
             let qv = min(max(beta.x, max(beta.y, beta.z)) / max(before.x, max(before.y, before.z)), 1.0);
-            if (!(qv > 0.0) || rng_f32(key, vb + PDIM_ROULETTE) >= qv) {
+            if (!(qv > 0.0) || path_f32(key, vb + PDIM_ROULETTE) >= qv) {
                 break;
             }
             beta /= qv;
-            let hs = hg_sample(medium_phase_g(current_medium(media)), ray.dir, rng_f32(key, vb + PDIM_BSDF_UV), rng_f32(key, vb + PDIM_BSDF_UV + 1u));
+            let hu = path_uv(key, vb + PDIM_BSDF_UV);
+            let hs = hg_sample(medium_phase_g(current_medium(media)), ray.dir, hu.x, hu.y);
             all_specular = false;
             ray = Ray(x, hs.xyz);
             continue;
@@ -323,19 +326,20 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
                 stored_caustic = true;
             }
 #endif
-            if (!stored_caustic && rng_f32(key, base + PDIM_STORE) * params.q < 1.0) {
+            if (!stored_caustic && path_f32(key, base + PDIM_STORE) * params.q < 1.0) {
                 let pw = beta * params.q;
                 ph.power = pw;
                 store_photon(false, ph);
             }
         }
         let ns = turned_shading_normal(s, n);
+        let bu = path_uv(key, base + PDIM_BSDF_UV);
 #ifdef HAS_MEDIA
-        let ms = sample_in_media(media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
+        let ms = sample_in_media(media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, bu.x, bu.y);
         let bs = ms.bs;
         media = ms.stack;
 #else
-        let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, rng_f32(key, base + PDIM_BSDF_UV), rng_f32(key, base + PDIM_BSDF_UV + 1u));
+        let bs = bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, bu.x, bu.y);
 #endif
         if (bs.pdf <= 0.0 || (dot(bs.wi, n) <= 0.0 && !bsdf_transmits(material))) {
             break;
@@ -346,7 +350,7 @@ fn emit_photons(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         }
         let next = beta * bs.weight * adjoint;
         let q = min(max(next.x, max(next.y, next.z)) / max(beta.x, max(beta.y, beta.z)), 1.0);
-        if (rng_f32(key, base + PDIM_ROULETTE) >= q) {
+        if (path_f32(key, base + PDIM_ROULETTE) >= q) {
             break;
         }
         beta = next / q;

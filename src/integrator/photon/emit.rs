@@ -29,7 +29,7 @@ use crate::geometry::Ray;
 use crate::integrator::surface::surface_hit;
 use crate::layout::{tags, Light, Photon, PhotonParams};
 use crate::lights::{portal, select_light};
-use crate::rng::{photon_dims as dims, photon_key, rng_f32};
+use crate::rng::{path_f32, path_uv, photon_dims as dims, photon_path_key, PathKey};
 use crate::sampling::{cosine_hemisphere, onb, uniform_sphere, uniform_triangle};
 use crate::scene_data::SceneData;
 
@@ -79,7 +79,7 @@ pub fn emit_through_portals(scene: &SceneData, light: &Light, pos: (f32, f32), d
 /// A photon's starting ray and flux.
 /// `guide`: the pass's importance CDF (`guide::guided_numbers`; empty:
 /// uniform shooting).
-pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: u32, guide: &[f32]) -> (Ray, Vec3) {
+pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: PathKey, guide: &[f32]) -> (Ray, Vec3) {
     let (nums, weight) = super::guide::guided_numbers(key, guide);
     let (ray, flux) = emit_with(scene, params, &nums);
     (ray, flux * weight)
@@ -172,11 +172,18 @@ fn emit_with(scene: &SceneData, params: &PhotonParams, nums: &[f32; 5]) -> (Ray,
     (spawn_ray(p, n, d, scene.frame.cam_pos[3]), le * (PI * light.area * sides * scale))
 }
 
+/// `Frame::qmc_dims` for photon paths: Sobol sequences over a pass's
+/// photons up to the end of bounce 1 (none with independent samples).
+#[inline]
+pub fn photon_qmc(scene: &SceneData) -> u32 {
+    scene.frame.qmc_dims.min(dims::QMC_END)
+}
+
 /// Traces photon path `index` of the pass (emission guided by `guide`,
 /// empty: uniform) and hands every stored photon to `store`, in bounce
 /// order.
 pub fn trace_photon(scene: &SceneData, params: &PhotonParams, guide: &[f32], index: u32, store: &mut impl FnMut(PhotonMap, Photon)) -> u32 {
-    let key = photon_key(scene.frame.seed, params.pass_index, index);
+    let key = photon_path_key(scene.frame.seed, params.pass_index, index, photon_qmc(scene));
     let (mut ray, mut beta) = emit_photon(scene, params, key, guide);
     let mut all_specular = true;
     let mut rays = 0;
@@ -189,7 +196,7 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, guide: &[f32], ind
         let hit = if scene.has_media {
             // Free flights through fog (scenes with a scattering medium).
             let d = dims::MEDIUM + bounce * dims::PER_MEDIUM;
-            let sample = scene.has_fog.then(|| (rng_f32(key, d), rng_f32(key, d + 1)));
+            let sample = scene.has_fog.then(|| (path_f32(key, d), path_f32(key, d + 1)));
             let before = beta;
             let m = trace_media(scene, &ray, &mut media, sample);
             beta *= m.tr;
@@ -200,17 +207,18 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, guide: &[f32], ind
                 let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
                 let id = index * MAX_PHOTON_BOUNCES + bounce;
                 let dir = crate::sampling::oct_encode(-ray.dir);
-                if rng_f32(key, base + dims::STORE) * params.q < 1.0 {
+                if path_f32(key, base + dims::STORE) * params.q < 1.0 {
                     store(PhotonMap::Global, Photon { pos: x.into(), id, power: (beta * params.q).into(), dir, normal: [0.0; 3], ..Default::default() });
                 }
                 // Roulette on the medium's albedo, as on a BSDF's.
                 let q = (beta.max_element() / before.max_element()).min(1.0);
-                if !(q > 0.0) || rng_f32(key, base + dims::ROULETTE) >= q {
+                if !(q > 0.0) || path_f32(key, base + dims::ROULETTE) >= q {
                     break;
                 }
                 beta /= q;
                 let g = scene.media[medium as usize].phase_g;
-                let (wi, _) = crate::bsdf::phase::hg_sample(g, ray.dir, rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+                let (u, v) = path_uv(key, base + dims::BSDF_UV);
+                let (wi, _) = crate::bsdf::phase::hg_sample(g, ray.dir, u, v);
                 all_specular = false;
                 ray = Ray { origin: x, dir: wi };
                 continue;
@@ -235,12 +243,12 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, guide: &[f32], ind
             let photon = |power: Vec3| Photon { pos: s.p.into(), id, power: power.into(), dir, normal: n.into(), ..Default::default() };
             if all_specular && bounce > 0 {
                 store(PhotonMap::Caustic, photon(beta));
-            } else if rng_f32(key, base + dims::STORE) * params.q < 1.0 {
+            } else if path_f32(key, base + dims::STORE) * params.q < 1.0 {
                 store(PhotonMap::Global, photon(beta * params.q));
             }
         }
         let ns = crate::integrator::surface::turned_shading_normal(&s, n);
-        let (u, v) = (rng_f32(key, base + dims::BSDF_UV), rng_f32(key, base + dims::BSDF_UV + 1));
+        let (u, v) = path_uv(key, base + dims::BSDF_UV);
         let bs = if scene.has_media {
             sample_in_media(scene, &mut media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, u, v)
         } else {
@@ -253,7 +261,7 @@ pub fn trace_photon(scene: &SceneData, params: &PhotonParams, guide: &[f32], ind
         let adjoint = if ns == n { 1.0 } else { crate::integrator::surface::adjoint_shading_correction(n, ns, wo, bs.wi) };
         let next = beta * bs.weight * adjoint;
         let q = (next.max_element() / beta.max_element()).min(1.0);
-        if rng_f32(key, base + dims::ROULETTE) >= q {
+        if path_f32(key, base + dims::ROULETTE) >= q {
             break;
         }
         beta = next / q;

@@ -36,7 +36,7 @@ use crate::geometry::ray::spawn_ray;
 use crate::geometry::Ray;
 use crate::integrator::surface::{material_at_hit, surface_hit, turned_shading_normal};
 use crate::layout::{tags, Photon};
-use crate::rng::{photon_dims as dims, photon_key, rng_f32, rng_key};
+use crate::rng::{path_f32, path_uv, photon_dims as dims, photon_path_key, rng_f32, rng_key, PathKey};
 use crate::scene_data::SceneData;
 
 /// Bins per emission number: light choice, point (2), direction (2).
@@ -63,17 +63,13 @@ pub fn bin_of(u: &[f32; 5]) -> u32 {
 /// pass, the mixture's; and the weight 1 / p(u) its flux takes. `cdf`:
 /// [`GUIDE_BINS`] inclusive values (empty: not guided). Twin of
 /// `guided_numbers` in `shaders/integrator/photon/emit.wgsl`.
-pub fn guided_numbers(key: u32, cdf: &[f32]) -> ([f32; 5], f32) {
-    let mut u = [0.0f32; 5];
-    u[0] = rng_f32(key, dims::LIGHT_SELECT);
-    u[1] = rng_f32(key, dims::LIGHT_POS);
-    u[2] = rng_f32(key, dims::LIGHT_POS + 1);
-    u[3] = rng_f32(key, dims::LIGHT_DIR);
-    u[4] = rng_f32(key, dims::LIGHT_DIR + 1);
+pub fn guided_numbers(key: PathKey, cdf: &[f32]) -> ([f32; 5], f32) {
+    let (p, d) = (path_uv(key, dims::LIGHT_POS), path_uv(key, dims::LIGHT_DIR));
+    let mut u = [path_f32(key, dims::LIGHT_SELECT), p.0, p.1, d.0, d.1];
     if cdf.is_empty() {
         return (u, 1.0);
     }
-    let g = rng_f32(key, dims::GUIDE);
+    let g = path_f32(key, dims::GUIDE);
     if g >= 0.5 {
         // A bin by the CDF, the path's own numbers inside it.
         // (The light CDF's binary search serves any inclusive CDF.)
@@ -190,23 +186,36 @@ fn first_diffuse(scene: &SceneData, mut ray: Ray, key: u32, d: u32, chain: u32) 
     None
 }
 
-/// Adds pass `pass`'s photons (`maps`: the caustic and global photons)
-/// that lie in marked cells to the bins of their paths' emission numbers
-/// (uniform draws only; `cdf` the pass's guide, empty when unguided).
-pub fn learn(counts: &mut [u32], seed: u32, pass: u32, cdf: &[f32], importance: &ImportanceMap, maps: &[&[Photon]]) {
-    for photons in maps {
+/// What a caustic photon in a marked cell counts for in the guide, against
+/// 1 for a global photon. The camera sees a caustic photon directly,
+/// through the cone filter at the caustic radius, a global one only
+/// through the records and the average of many gather rays; so caustic
+/// paths get more of the guided half. Any weight keeps the estimate
+/// unbiased (the flux is divided by the density the guide draws with).
+/// 16 took cornell_glass's caustic crop from 3.89e-4 to 2.94e-4 (64², 4
+/// passes of 50 000 photons, 4096 camera samples, four seeds, against a
+/// 2M-spp Mitsuba crop: docs/performance.md).
+pub const CAUSTIC_WEIGHT: u32 = 16;
+
+/// Adds pass `pass`'s photons (`maps`: the caustic and global photons, in
+/// that order) that lie in marked cells to the bins of their paths'
+/// emission numbers, a caustic photon [`CAUSTIC_WEIGHT`] times (uniform
+/// draws only; `cdf` the pass's guide, empty when unguided).
+pub fn learn(counts: &mut [u32], seed: u32, pass: u32, qmc: u32, cdf: &[f32], importance: &ImportanceMap, maps: &[&[Photon]]) {
+    for (m, photons) in maps.iter().enumerate() {
+        let w = if m == 0 { CAUSTIC_WEIGHT } else { 1 };
         for p in *photons {
             if p.id == tags::NONE || !importance.contains(Vec3::from(p.pos)) {
                 continue;
             }
-            let key = photon_key(seed, pass, p.id / MAX_PHOTON_BOUNCES);
+            let key = photon_path_key(seed, pass, p.id / MAX_PHOTON_BOUNCES, qmc);
             // Only paths the uniform half drew (all of an unguided pass).
-            if !cdf.is_empty() && rng_f32(key, dims::GUIDE) >= 0.5 {
+            if !cdf.is_empty() && path_f32(key, dims::GUIDE) >= 0.5 {
                 continue;
             }
             let (u, _) = guided_numbers(key, &[]);
             let b = bin_of(&u) as usize;
-            counts[b] = counts[b].saturating_add(1);
+            counts[b] = counts[b].saturating_add(w);
         }
     }
 }
