@@ -100,7 +100,7 @@ def write_ply(path, vertices, faces):
             f.write(f"3 {t[0]} {t[1]} {t[2]}\n")
 
 
-def scene_dict(mi, doc, scene_dir, tmp, size, spp, seed):
+def scene_dict(mi, doc, scene_dir, tmp, size, spp, seed, crop=None):
     cam = doc["camera"]
     render = doc.get("render", {})
     w, h = cam["resolution"]
@@ -114,7 +114,7 @@ def scene_dict(mi, doc, scene_dir, tmp, size, spp, seed):
             "fov": float(cam.get("fov", 40)),
             "fov_axis": "y",
             "to_world": mi.ScalarTransform4f().look_at(origin=cam["position"], target=cam["look_at"], up=cam.get("up", [0, 1, 0])),
-            "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+            "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "box"}, "pixel_format": "rgb", **crop_film(crop)},
             "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
         },
     }
@@ -173,6 +173,14 @@ def scene_dict(mi, doc, scene_dir, tmp, size, spp, seed):
     return d
 
 
+def crop_film(crop):
+    """The film's crop window for `--crop X0 Y0 X1 Y1` (pixels x0..x1, y0..y1, ends excluded)."""
+    if not crop:
+        return {}
+    x0, y0, x1, y1 = crop
+    return {"crop_offset_x": x0, "crop_offset_y": y0, "crop_width": x1 - x0, "crop_height": y1 - y0}
+
+
 def write_exr(mi, path, mean, var, spp):
     data = np.concatenate([mean, var], axis=2).astype(np.float32)
     names = ["R", "G", "B", "variance.R", "variance.G", "variance.B"]
@@ -189,6 +197,8 @@ def main():
     ap.add_argument("--spp", type=int, default=16384, help="samples per pixel in all")
     ap.add_argument("--runs", type=int, default=16, help="independent renders for the variance")
     ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--crop", type=int, nargs=4, metavar=("X0", "Y0", "X1", "Y1"),
+                    help="render only pixels x0..x1, y0..y1 (ends excluded); the EXR is the crop alone")
     a = ap.parse_args()
     import mitsuba as mi
     mi.set_variant(a.variant)
@@ -198,7 +208,7 @@ def main():
     images = []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(a.runs):
-            scene = mi.load_dict(scene_dict(mi, doc, os.path.dirname(os.path.abspath(a.scene)), tmp, a.size, per, 1000 + k))
+            scene = mi.load_dict(scene_dict(mi, doc, os.path.dirname(os.path.abspath(a.scene)), tmp, a.size, per, 1000 + k, a.crop))
             images.append(np.array(mi.render(scene, spp=per, seed=1000 + k), dtype=np.float64)[:, :, :3])
             print(f"run {k + 1}/{a.runs}", file=sys.stderr)
     stack = np.stack(images)
