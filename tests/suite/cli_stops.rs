@@ -200,7 +200,9 @@ fn the_photon_mapper_stops_on_error_or_time_at_the_image_of_its_passes() {
     };
     let mut backends = vec![("cpu", "--until-error", "0.01")];
     if crate::gpu::gpu().is_some() {
-        backends.push(("gpu", "--time", "2"));
+        // Many passes allowed, so that the budget stops it; 4 s leave room
+        // for a set-up slowed by a loaded machine (the budget counts it).
+        backends.push(("gpu", "--time", "4"));
     }
     for (backend, flag, value) in backends {
         let (a, b) = (output_dir().join(format!("photon_stop_{backend}.exr")), output_dir().join(format!("photon_stop_{backend}_n.exr")));
@@ -214,6 +216,9 @@ fn the_photon_mapper_stops_on_error_or_time_at_the_image_of_its_passes() {
         }
         let mut args = vec!["render", s(&scene), "--backend", backend, flag, value, "-o", s(&a)];
         args.extend(common);
+        if backend == "gpu" {
+            args.extend(["--passes", "1000"]);
+        }
         let (code, err) = cli(&args, &[]);
         assert_eq!(code, Some(0), "{err}");
         assert!(err.contains("stopped by the") && err.contains("spread between passes"), "{err}");
