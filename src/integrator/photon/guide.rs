@@ -10,12 +10,13 @@
 //!    cells (the photon grid's cell of pass 0's global radius, hashed into
 //!    2²² bits) where photons are looked up.
 //! 2. **Learning** ([`learn`], after each pass): each stored photon of
-//!    the pass that lies in a marked cell adds one to the bin of its
-//!    path's emission numbers (light choice, point and direction: 5
-//!    numbers, binned 2 × 8⁴ = [`GUIDE_BINS`]), counted only for paths
+//!    the pass that lies in a marked cell adds to the bin of its path's
+//!    emission numbers (light choice, point and direction: 5 numbers,
+//!    binned 2 × 8⁴ = [`GUIDE_BINS`]), a global photon 1 and a caustic one
+//!    [`CAUSTIC_WEIGHT`], counted only for paths
 //!    drawn by the uniform half below (so the counts estimate, without
 //!    bias, how much of each bin's emission lands where the camera
-//!    looks). Counts accumulate over the passes.
+//!    looks, caustic photons weighted). Counts accumulate over the passes.
 //! 3. **Guided emission** (passes after the first): a one-sample mixture in
 //!    primary sample space, half uniform (as without importance), half a
 //!    bin by the counts' CDF and the path's own numbers placed inside it.
@@ -192,9 +193,10 @@ fn first_diffuse(scene: &SceneData, mut ray: Ray, key: u32, d: u32, chain: u32) 
 /// through the records and the average of many gather rays; so caustic
 /// paths get more of the guided half. Any weight keeps the estimate
 /// unbiased (the flux is divided by the density the guide draws with).
-/// 16 took cornell_glass's caustic crop from 3.89e-4 to 2.94e-4 (64², 4
+/// 16 took cornell_glass's caustic crop from 4.43e-4 to 3.42e-4 (64², 4
 /// passes of 50 000 photons, 4096 camera samples, four seeds, against a
-/// 2M-spp Mitsuba crop: docs/performance.md).
+/// 2M-spp Mitsuba crop) and sunrise_glass's image from 2.39e-4 to
+/// 1.46e-4 (docs/performance.md); 64 did no better.
 pub const CAUSTIC_WEIGHT: u32 = 16;
 
 /// Adds pass `pass`'s photons (`maps`: the caustic and global photons, in
