@@ -96,9 +96,9 @@ impl Guide {
     }
 
     /// Counts pass `pass`'s photons (emitted by `cdf`) in marked cells.
-    pub fn learn(&mut self, scene: &SceneData, pass: u32, cdf: &[f32], photons: &[&[Photon]]) {
+    pub fn learn(&mut self, scene: &SceneData, pass: u32, cdf: &[f32], caustic: &[Photon], global: &[Photon]) {
         if let Some(imp) = &self.importance {
-            crate::integrator::photon::guide::learn(&mut self.counts, scene.frame.seed, pass, photon_qmc(scene), cdf, imp, photons);
+            crate::integrator::photon::guide::learn(&mut self.counts, scene.frame.seed, pass, photon_qmc(scene), cdf, imp, caustic, global);
         }
     }
 
@@ -218,7 +218,7 @@ pub fn render_photon_cpu_with(
         let params = pass_params(scene, settings, pass);
         let cdf = guide.cdf();
         let (maps, photon_rays) = build_maps(scene, &params, &cdf, &pool, &mut st);
-        guide.learn(scene, pass, &cdf, &[&maps.caustic.items, &maps.global.items]);
+        guide.learn(scene, pass, &cdf, &maps.caustic.items, &maps.global.items);
         let t = Instant::now();
         let rays = render_tiles(scene, &mut acc, pass * g, g, &pool, progress, &|x, y, s| photon_sample(scene, &maps, x, y, s));
         st.gather_seconds = t.elapsed().as_secs_f64();

@@ -300,7 +300,7 @@ pub fn render_photon_gpu_with(
             // The photons only (not the records' grid).
             let caustic = mapper.read_grid(&params, tags::GRID_CAUSTIC, params.num_caustic)?;
             let global = mapper.read_grid(&params, tags::GRID_GLOBAL, params.num_global)?;
-            guide.learn(scene, pass, &cdf, &[&caustic.items, &global.items]);
+            guide.learn(scene, pass, &cdf, &caustic.items, &global.items);
         }
         let t = Instant::now();
         mapper.gather(pass * g, g, progress)?;

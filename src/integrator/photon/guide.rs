@@ -199,14 +199,13 @@ fn first_diffuse(scene: &SceneData, mut ray: Ray, key: u32, d: u32, chain: u32) 
 /// 1.46e-4 (docs/performance.md); 64 did no better.
 pub const CAUSTIC_WEIGHT: u32 = 16;
 
-/// Adds pass `pass`'s photons (`maps`: the caustic and global photons, in
-/// that order) that lie in marked cells to the bins of their paths'
-/// emission numbers, a caustic photon [`CAUSTIC_WEIGHT`] times (uniform
-/// draws only; `cdf` the pass's guide, empty when unguided).
-pub fn learn(counts: &mut [u32], seed: u32, pass: u32, qmc: u32, cdf: &[f32], importance: &ImportanceMap, maps: &[&[Photon]]) {
-    for (m, photons) in maps.iter().enumerate() {
-        let w = if m == 0 { CAUSTIC_WEIGHT } else { 1 };
-        for p in *photons {
+/// Adds pass `pass`'s caustic and global photons that lie in marked cells
+/// to the bins of their paths' emission numbers, a caustic photon
+/// [`CAUSTIC_WEIGHT`] times (uniform draws only; `cdf` the pass's guide,
+/// empty when unguided).
+pub fn learn(counts: &mut [u32], seed: u32, pass: u32, qmc: u32, cdf: &[f32], importance: &ImportanceMap, caustic: &[Photon], global: &[Photon]) {
+    for (photons, w) in [(caustic, CAUSTIC_WEIGHT), (global, 1)] {
+        for p in photons {
             if p.id == tags::NONE || !importance.contains(Vec3::from(p.pos)) {
                 continue;
             }
