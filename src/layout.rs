@@ -345,7 +345,10 @@ pub struct Photon {
     /// Unit surface normal turned to the side the photon arrived from
     /// (records: to the side their estimate looked at).
     pub normal: [f32; 3],
-    pub _pad1: u32,
+    /// Caustic photons with an adaptive radius (`caustic_neighbours` > 0):
+    /// the caustic photons within the map's radius, itself included, which
+    /// set its own radius (`estimate::photon_radius`); else 0.
+    pub neighbours: u32,
 }
 
 /// Where one photon grid lives in the shared grid buffers, and its cells.

@@ -171,7 +171,8 @@ struct Photon {
     power: vec3<f32>,
     dir: u32,
     normal: vec3<f32>,
-    _pad1: u32,
+    // Caustic photons with an adaptive radius: their neighbours within rc.
+    neighbours: u32,
 }
 
 // A Photon as stored: its 48 bytes as three vectors (pos + id, power + dir,
@@ -198,7 +199,7 @@ fn photon_id(w: PhotonWords) -> u32 {
 }
 
 fn words(p: Photon) -> PhotonWords {
-    return PhotonWords(vec4<u32>(bitcast<vec3<u32>>(p.pos), p.id), vec4<u32>(bitcast<vec3<u32>>(p.power), p.dir), vec4<u32>(bitcast<vec3<u32>>(p.normal), p._pad1));
+    return PhotonWords(vec4<u32>(bitcast<vec3<u32>>(p.pos), p.id), vec4<u32>(bitcast<vec3<u32>>(p.power), p.dir), vec4<u32>(bitcast<vec3<u32>>(p.normal), p.neighbours));
 }
 
 struct GridRange {

@@ -11,7 +11,7 @@ use std::time::Instant;
 use super::render::{render_tiles, thread_pool};
 use crate::film::{Accum, Film};
 use crate::integrator::photon::emit::{photon_qmc, trace_photon, PhotonMap};
-use crate::integrator::photon::estimate::{carries_record, make_record};
+use crate::integrator::photon::estimate::{carries_record, count_caustic_neighbours, make_record};
 use crate::integrator::photon::gather::{photon_sample, PhotonMaps};
 use crate::integrator::photon::grid::PhotonGrid;
 use crate::integrator::photon::{auto_radius, pass_radii, PhotonSettings};
@@ -63,7 +63,9 @@ pub fn pass_params(scene: &SceneData, s: &PhotonSettings, pass: u32) -> PhotonPa
         paths: s.count,
         q: s.caustic_quality,
         radius,
-        caustic_radius,
+        // The adaptive radius (k > 0) shrinks where caustic photons are
+        // dense: its cap is the progressive radius r, the fixed one r/√Q.
+        caustic_radius: if s.caustic_neighbours > 0 { radius } else { caustic_radius },
         record_fraction: s.irradiance_fraction,
         final_gather: s.final_gather as u32,
         caustic_k: s.caustic_neighbours,
@@ -137,7 +139,8 @@ pub fn build_maps(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool:
     }
     st.trace_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let caustic = PhotonGrid::build(&caustic, params.caustic_radius);
+    let mut caustic = PhotonGrid::build(&caustic, params.caustic_radius);
+    count_caustic_neighbours(&mut caustic, params.caustic_radius, params.caustic_k);
     let global = PhotonGrid::build(&global, params.radius);
     st.grid_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();

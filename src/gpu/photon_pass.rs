@@ -31,6 +31,8 @@ struct Pipelines {
     emit: wgpu::ComputePipeline,
     grid: GridPipelines,
     records: wgpu::ComputePipeline,
+    /// The caustic photons' neighbour counts, and their store into the grid.
+    neighbours: [wgpu::ComputePipeline; 2],
     gather: wgpu::ComputePipeline,
 }
 
@@ -54,7 +56,10 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         sort: next(),
         copy: next(),
     };
-    Ok(Pipelines { emit: one(kernels::EMIT)?, grid, records: one(kernels::RECORDS)?, gather: one(kernels::GATHER)? })
+    let wgsl = compose(kernels::RECORDS.0, features).map_err(GpuError::Compose)?;
+    let mut r = ctx.pipelines(kernels::RECORDS.0, &wgsl, &[kernels::RECORDS.1, "caustic_neighbours", "store_caustic_neighbours"], layout)?.into_iter();
+    let (records, count, store) = (r.next().unwrap(), r.next().unwrap(), r.next().unwrap());
+    Ok(Pipelines { emit: one(kernels::EMIT)?, grid, records, neighbours: [count, store], gather: one(kernels::GATHER)? })
 }
 
 fn buckets(n: u32) -> u32 {
@@ -141,6 +146,12 @@ impl<'a> GpuPhotonMapper<'a> {
             params.build_n = n;
             write_params(ctx, &self.bufs, params);
             build_grid(ctx, &self.pipes.grid, &self.bufs, n, params.grids[grid as usize].mask + 1)?;
+            if grid == tags::GRID_CAUSTIC && nc > 0 && params.caustic_k > 0 {
+                // Counts through the scratch, before the next build reuses it.
+                for (pipe, what) in self.pipes.neighbours.iter().zip(["caustic neighbours", "caustic neighbours store"]) {
+                    dispatch(ctx, pipe, &self.bufs, groups_2d(nc.div_ceil(64)), what)?;
+                }
+            }
         }
         st.grid_seconds = t.elapsed().as_secs_f64();
         let t = Instant::now();

@@ -33,7 +33,7 @@ fn rust_structs_match_wgsl_structs() {
         ("BvhNodeWords", size_of::<BvhNode>()),
     ]);
     check_layouts("integrator/photon/gather.wgsl", vec![
-        rust_layout!(Photon; pos, id, power, dir, normal, _pad1),
+        rust_layout!(Photon; pos, id, power, dir, normal, neighbours),
         rust_layout!(GridRange; start_off, item_off, mask, inv_cell),
         rust_layout!(PhotonParams; scene_sphere, pass_index, paths, capacity, q, radius, caustic_radius, record_fraction,
             final_gather, num_caustic, num_global, build_grid, build_n, emit_base, guided, _pad1, caustic_k, grids),

@@ -246,6 +246,13 @@ fn gpu_grids_equal_brute_force_and_are_the_same_run_to_run() {
         assert_eq!(x, y, "two GPU builds with the same seed differ");
     }
     check_maps("gpu", &a);
+    // The caustic photons' neighbour counts (their own radii) as the CPU
+    // counts them on the same grid.
+    assert!(params.caustic_k > 0 && a.caustic.items.iter().any(|p| p.neighbours > params.caustic_k), "no caustic photon has more than k neighbours");
+    let mut counted = a.caustic.clone();
+    counted.items.iter_mut().for_each(|p| p.neighbours = 0);
+    liar_gpu::integrator::photon::estimate::count_caustic_neighbours(&mut counted, a.caustic_radius, params.caustic_k);
+    assert_eq!(counted.items, a.caustic.items, "the GPU's caustic neighbour counts differ from the CPU's");
     // The GPU's own lookup code against brute force on the GPU's grid.
     for (gi, g, r) in [(tags::GRID_CAUSTIC, &a.caustic, a.caustic_radius), (tags::GRID_GLOBAL, &a.global, a.radius)] {
         let qs: Vec<Photon> = queries(g, 2000)

@@ -5,9 +5,8 @@
 #import shared/sampling.wgsl
 
 // Irradiance from grid gi at x (normal n), radius r: box kernel, or Jensen's
-// cone filter (k = 1) when `cone`; `plane`: only photons near the tangent
-// plane count (photon_counts).
-fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool, plane: bool) -> vec3<f32> {
+// cone filter (k = 1) when `cone`.
+fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) -> vec3<f32> {
     let g = params.grids[gi];
     let bk = grid_buckets(g, grid_cells(g, x, r));
     let r2 = r * r;
@@ -23,7 +22,7 @@ fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool, pl
             let d2 = dot(d, d);
             if (d2 < r2) {
                 let p = photon(grid_items[g.item_off + k]);
-                if (photon_counts(p, x, n, r, plane)) {
+                if (photon_counts(p, x, n, r, false)) {
                     sum += p.power * select(1.0, 1.0 - sqrt(d2) / r, cone);
                 }
             }
@@ -39,7 +38,7 @@ fn photon_counts(p: Photon, x: vec3<f32>, n: vec3<f32>, r: f32, plane: bool) -> 
 }
 
 fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
-    return irradiance_kernel(gi, x, n, r, false, false);
+    return irradiance_kernel(gi, x, n, r, false);
 }
 
 // Global map at r plus caustic map at its own radius (where the scene can
@@ -54,22 +53,64 @@ fn irradiance_both(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
 
 #ifdef HAS_CAUSTICS
 fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
-    return irradiance_kernel(gi, x, n, r, true, false);
+    return irradiance_kernel(gi, x, n, r, true);
 }
 
-// The photons of an adaptive caustic lookup at x within the map's radius
-// rc (normal and plane tests): their count, and their cone filter's sum at
-// rc in irradiance_kernel's order (not normalised). Twin of estimate.rs.
-struct CausticCount {
-    sum: vec3<f32>,
-    count: u32,
-}
-
-fn caustic_count(x: vec3<f32>, n: vec3<f32>, rc: f32) -> CausticCount {
+// Caustic photons within rc of x (normal n) that count there with the
+// plane test at rc: a photon's neighbour count, itself included. Twin of
+// estimate.rs.
+fn caustic_count(x: vec3<f32>, n: vec3<f32>, rc: f32) -> u32 {
     let g = params.grids[GRID_CAUSTIC];
     let bk = grid_buckets(g, grid_cells(g, x, rc));
     let r2 = rc * rc;
-    var out = CausticCount(vec3<f32>(0.0), 0u);
+    var count = 0u;
+    for (var c = 0u; c < 8u; c++) {
+        let b = bucket_at(bk, c);
+        if (b == NONE) {
+            continue;
+        }
+        let range = bucket_range(g, b);
+        for (var i = range.x; i < range.y; i++) {
+            let d = photon_pos(grid_items[g.item_off + i].a) - x;
+            if (dot(d, d) < r2 && photon_counts(photon(grid_items[g.item_off + i]), x, n, rc, true)) {
+                count += 1u;
+            }
+        }
+    }
+    return count;
+}
+
+// A caustic photon's own radius: rc*sqrt(k/count) in [rc/16, rc], rc where
+// count <= k.
+fn photon_radius(rc: f32, k: u32, count: u32) -> f32 {
+    if (count <= k) {
+        return rc;
+    }
+    return max(rc * sqrt(f32(k) / f32(count)), rc * CAUSTIC_MIN_RADIUS);
+}
+
+// Caustic photon p's cone filter at x (normal n, squared distance d2) with
+// its own radius, not normalised: (1 - d/rp)/rp^2 where it counts (normal
+// test, plane test at rp), else 0.
+fn adaptive_weight(p: Photon, x: vec3<f32>, n: vec3<f32>, d2: f32, rc: f32, k: u32) -> f32 {
+    let r = photon_radius(rc, k, p.neighbours);
+    if (d2 >= r * r || !photon_counts(p, x, n, r, true)) {
+        return 0.0;
+    }
+    return (1.0 - sqrt(d2) / r) / (r * r);
+}
+
+// Caustic irradiance at x: the cone filter at rc (k = 0), or the
+// sample-point estimate, each photon within rc at its own radius:
+// sum of power (1 - d/rp) 3/(pi rp^2).
+fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> {
+    if (k == 0u) {
+        return irradiance_kernel(GRID_CAUSTIC, x, n, rc, true);
+    }
+    let g = params.grids[GRID_CAUSTIC];
+    let bk = grid_buckets(g, grid_cells(g, x, rc));
+    let r2 = rc * rc;
+    var sum = vec3<f32>(0.0);
     for (var c = 0u; c < 8u; c++) {
         let b = bucket_at(bk, c);
         if (b == NONE) {
@@ -81,45 +122,11 @@ fn caustic_count(x: vec3<f32>, n: vec3<f32>, rc: f32) -> CausticCount {
             let d2 = dot(d, d);
             if (d2 < r2) {
                 let p = photon(grid_items[g.item_off + i]);
-                if (photon_counts(p, x, n, rc, true)) {
-                    out.count += 1u;
-                    out.sum += p.power * (1.0 - sqrt(d2) / rc);
-                }
+                sum += p.power * adaptive_weight(p, x, n, d2, rc, k);
             }
         }
     }
-    return out;
-}
-
-// rc*sqrt(k/count) in [rc/8, rc]: rc where count <= k.
-fn adaptive_radius(rc: f32, k: u32, count: u32) -> f32 {
-    if (count <= k) {
-        return rc;
-    }
-    return max(rc * sqrt(f32(k) / f32(count)), rc * CAUSTIC_MIN_RADIUS);
-}
-
-// The caustic lookup radius at x: rc, or with k > 0 rc*sqrt(k/n) for the n
-// counting photons within rc, in [rc/8, rc] (twin of estimate.rs).
-fn caustic_radius(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> f32 {
-    if (k == 0u) {
-        return rc;
-    }
-    return adaptive_radius(rc, k, caustic_count(x, n, rc).count);
-}
-
-// The count that chooses the adaptive radius also sums the estimate at rc,
-// the answer where the radius stays rc: only denser spots search a second
-// time.
-fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> {
-    if (k == 0u) {
-        return irradiance_kernel(GRID_CAUSTIC, x, n, rc, true, false);
-    }
-    let cc = caustic_count(x, n, rc);
-    if (cc.count <= k) {
-        return cc.sum * (3.0 / (PI * rc * rc));
-    }
-    return irradiance_kernel(GRID_CAUSTIC, x, n, adaptive_radius(rc, k, cc.count), true, true);
+    return sum * (3.0 / PI);
 }
 #endif
 

@@ -21,3 +21,29 @@ fn make_records(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
     }
     records[slot] = words(rec);
 }
+
+// The caustic photons' neighbour counts (`caustic_neighbours` > 0), twin of
+// count_caustic_neighbours in estimate.rs, in two dispatches so that no
+// invocation writes a photon another one reads: first each caustic photon
+// in grid order counts its neighbours into the grid-build scratch, then
+// the counts go into the photons' last word.
+@compute @workgroup_size(64, 1, 1)
+fn caustic_neighbours(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let slot = gid.y * groups.x * 64u + gid.x;
+    if (slot >= params.num_caustic) {
+        return;
+    }
+#ifdef HAS_CAUSTICS
+    let p = photon(grid_items[params.grids[GRID_CAUSTIC].item_off + slot]);
+    scratch_idx[slot] = caustic_count(p.pos, p.normal, params.caustic_radius);
+#endif
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn store_caustic_neighbours(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let slot = gid.y * groups.x * 64u + gid.x;
+    if (slot >= params.num_caustic) {
+        return;
+    }
+    grid_items[params.grids[GRID_CAUSTIC].item_off + slot].c.w = scratch_idx[slot];
+}

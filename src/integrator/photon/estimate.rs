@@ -5,10 +5,12 @@
 //! - Caustic map at the camera vertex: Jensen's cone filter (k = 1),
 //!   E = Σ Φ (1 − d/r) / ((1 − 2/3) π r²), sharper edges, no extra bias in
 //!   flat regions.
-//! - Caustics with `[photons] caustic_neighbours` = k > 0: the cone
-//!   filter's radius adapts to the density, rc·√(k/n) for the n photons
-//!   within the map's radius rc (in [rc/8, rc]), and photons farther than
-//!   r/8 from the query's tangent plane do not count.
+//! - Caustics with `[photons] caustic_neighbours` = k > 0: every caustic
+//!   photon has its own cone filter radius, rₚ = rc·√(k/n) for the n
+//!   caustic photons within the map's radius rc around it (in [rc/16, rc]),
+//!   counted once per pass after the grid is built (the sample-point
+//!   estimator); a photon farther than rₚ/8 from the query's tangent plane
+//!   does not count.
 //! - Only photons whose stored normal agrees with the query's
 //!   (n·nₚ ≥ `NORMAL_COS`) count: no light leaks through thin walls or
 //!   round corners from the other side.
@@ -28,12 +30,11 @@ use crate::layout::{tags, Photon};
 use crate::rng::{rng_f32, rng_key, streams};
 
 /// Irradiance from `grid` at `x` (normal `n`), radius `r`: box kernel, or
-/// the cone filter (k = 1) when `cone`; `plane`: only photons near the
-/// tangent plane count ([`photon_counts`]).
-pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, cone: bool, plane: bool) -> Vec3 {
+/// the cone filter (k = 1) when `cone`.
+pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, cone: bool) -> Vec3 {
     let mut sum = Vec3::ZERO;
     grid.for_each_near(x, r, |p, d2| {
-        if photon_counts(p, x, n, r, plane) {
+        if photon_counts(p, x, n, r, false) {
             sum += Vec3::from(p.power) * if cone { 1.0 - d2.sqrt() / r } else { 1.0 };
         }
     });
@@ -42,20 +43,22 @@ pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, cone: bool
 
 /// Irradiance from `grid` at `x`, box kernel of radius `r`.
 pub fn irradiance_box(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
-    irradiance_kernel(grid, x, n, r, false, false)
+    irradiance_kernel(grid, x, n, r, false)
 }
 
 /// Irradiance from `grid` at `x`, cone filter of radius `r` (k = 1).
 pub fn irradiance_cone(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
-    irradiance_kernel(grid, x, n, r, true, false)
+    irradiance_kernel(grid, x, n, r, true)
 }
 
 /// An adaptive caustic lookup counts a photon only within this fraction of
 /// its radius of the query's tangent plane (a caustic on a floor does not
 /// bleed onto a step or a box standing on it).
 pub const CAUSTIC_PLANE: f32 = 0.125;
-/// An adaptive caustic radius is at least this fraction of the map's.
-pub const CAUSTIC_MIN_RADIUS: f32 = 0.125;
+/// An adaptive caustic radius is at least this fraction of the map's (its
+/// cap, the progressive radius r: r/16 is the fixed radius r/√Q over 4 at
+/// the default Q = 4).
+pub const CAUSTIC_MIN_RADIUS: f32 = 0.0625;
 
 /// A photon counts at `x` (normal `n`) for radius `r`: normals
 /// agree, and (adaptive lookups, `plane`) it lies near the tangent plane.
@@ -64,52 +67,63 @@ pub fn photon_counts(p: &Photon, x: Vec3, n: Vec3, r: f32, plane: bool) -> bool 
     n.dot(Vec3::from(p.normal)) >= NORMAL_COS && (!plane || (Vec3::from(p.pos) - x).dot(n).abs() <= CAUSTIC_PLANE * r)
 }
 
-/// The photons of an adaptive caustic lookup at `x` within the map's
-/// radius `rc` (normal and plane tests): their count, and their cone
-/// filter's sum at `rc` in `irradiance_kernel`'s order (not normalised).
-fn caustic_count(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32) -> (u32, Vec3) {
-    let (mut count, mut sum) = (0u32, Vec3::ZERO);
-    grid.for_each_near(x, rc, |p, d2| {
-        if photon_counts(p, x, n, rc, true) {
-            count += 1;
-            sum += Vec3::from(p.power) * (1.0 - d2.sqrt() / rc);
-        }
-    });
-    (count, sum)
+/// Caustic photons within `rc` of `x` (normal `n`) that count there with
+/// the plane test at `rc`: a photon's neighbour count, itself included.
+fn caustic_count(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32) -> u32 {
+    let mut count = 0u32;
+    grid.for_each_near(x, rc, |p, _| count += photon_counts(p, x, n, rc, true) as u32);
+    count
 }
 
-/// rc·√(k/count) in [rc/8, rc]: rc where `count` ≤ k.
-fn adaptive_radius(rc: f32, k: u32, count: u32) -> f32 {
+/// Every caustic photon's neighbour count ([`Photon::neighbours`]) within
+/// the map's radius `rc`, in grid order; twin of `caustic_neighbours` in
+/// records.wgsl. `k` = 0 (the fixed radius) leaves them 0.
+pub fn count_caustic_neighbours(grid: &mut PhotonGrid, rc: f32, k: u32) {
+    if k == 0 {
+        return;
+    }
+    let counts: Vec<u32> = grid.items.iter().map(|p| caustic_count(grid, Vec3::from(p.pos), Vec3::from(p.normal), rc)).collect();
+    for (p, c) in grid.items.iter_mut().zip(counts) {
+        p.neighbours = c;
+    }
+}
+
+/// A caustic photon's own radius: rc·√(k/count) for its `count`
+/// neighbours within rc, in [rc/16, rc]: rc where `count` ≤ k.
+pub fn photon_radius(rc: f32, k: u32, count: u32) -> f32 {
     if count <= k {
         return rc;
     }
     (rc * (k as f32 / count as f32).sqrt()).max(rc * CAUSTIC_MIN_RADIUS)
 }
 
-/// The caustic lookup radius at `x`: the map's `rc`, or with `k` > 0 the
-/// radius that holds about `k` photons by the density within `rc`:
-/// rc·√(k/n) for the n counting photons within rc, in [rc/8, rc].
-pub fn caustic_radius(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> f32 {
-    if k == 0 {
-        return rc;
+/// Caustic photon `p`'s cone filter at `x` (normal `n`, squared distance
+/// `d2`) with its own radius (k > 0), not normalised: (1 − d/rₚ)/rₚ² where
+/// it counts (normal test, plane test at rₚ), else 0. × 3/π it integrates
+/// to 1 over the plane: each photon spreads its flux over its own disk.
+#[inline]
+pub fn adaptive_weight(p: &Photon, x: Vec3, n: Vec3, d2: f32, rc: f32, k: u32) -> f32 {
+    let r = photon_radius(rc, k, p.neighbours);
+    if d2 >= r * r || !photon_counts(p, x, n, r, true) {
+        return 0.0;
     }
-    adaptive_radius(rc, k, caustic_count(grid, x, n, rc).0)
+    (1.0 - d2.sqrt() / r) / (r * r)
 }
 
 /// Caustic irradiance at `x`: the cone filter at the map's radius (`k` =
-/// 0), or at the adaptive radius with the plane test. The count that
-/// chooses the adaptive radius also sums the estimate at `rc`, which is
-/// the answer where the radius stays `rc`: only denser spots search a
-/// second time.
+/// 0), or with `k` > 0 the sample-point estimate, every photon within rc
+/// with its own radius ([`adaptive_weight`]): Σ Φ (1 − d/rₚ) 3/(π rₚ²).
+/// A balloon estimate (one radius from the density around `x`) keeps the
+/// wide radius beside a dense caustic line, where few photons lie, and
+/// reaches into the line: photon-centred radii keep the line's photons on
+/// the line (docs/photon-mapping.md).
 pub fn caustic_irradiance(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> Vec3 {
     if k == 0 {
-        return irradiance_kernel(grid, x, n, rc, true, false);
+        return irradiance_kernel(grid, x, n, rc, true);
     }
-    let (count, sum) = caustic_count(grid, x, n, rc);
-    if count <= k {
-        return sum * (3.0 / (PI * rc * rc));
-    }
-    irradiance_kernel(grid, x, n, adaptive_radius(rc, k, count), true, true)
+    let mut sum = Vec3::ZERO;
+    grid.for_each_near(x, rc, |p, d2| sum += Vec3::from(p.power) * adaptive_weight(p, x, n, d2, rc, k));
+    sum * (3.0 / PI)
 }
 
 /// Whether global photon `id` of pass `pass` carries a record.

@@ -245,13 +245,12 @@ pub fn in_scattered(scene: &SceneData, maps: &PhotonMaps, r: &Ray, len: f32, med
 }
 
 /// Reflected radiance towards `wo` from `grid`'s photons at `x`: Σ f(wo, ωp)
-/// Φp · kernel / (π r²), box kernel or Jensen's cone filter (k = 1);
-/// `plane`: only photons near the tangent plane (adaptive caustics).
+/// Φp · kernel / (π r²), box kernel or Jensen's cone filter (k = 1).
 #[allow(clippy::too_many_arguments)]
-pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, r: f32, cone: bool, plane: bool) -> Vec3 {
+pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, r: f32, cone: bool) -> Vec3 {
     let mut sum = Vec3::ZERO;
     grid.for_each_near(s.p, r, |p, d2| {
-        if !super::estimate::photon_counts(p, s.p, n, r, plane) {
+        if !super::estimate::photon_counts(p, s.p, n, r, false) {
             return;
         }
         let wp = crate::sampling::oct_decode(p.dir);
@@ -267,10 +266,31 @@ pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: 
     sum * ((if cone { 3.0 } else { 1.0 }) / (std::f32::consts::PI * r * r))
 }
 
+/// The caustic map's BSDF-weighted estimate with every photon at its own
+/// radius (`caustic_neighbours` = k > 0; `estimate::adaptive_weight`), twin
+/// of `radiance_adaptive` in gather.wgsl.
+fn radiance_adaptive(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, rc: f32, k: u32) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    grid.for_each_near(s.p, rc, |p, d2| {
+        let w = super::estimate::adaptive_weight(p, s.p, n, d2, rc, k);
+        if w <= 0.0 {
+            return;
+        }
+        let wp = crate::sampling::oct_decode(p.dir);
+        let c = n.dot(wp);
+        if c <= 1e-4 {
+            return;
+        }
+        let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / c;
+        sum += Vec3::from(p.power) * f * w;
+    });
+    sum * (3.0 / std::f32::consts::PI)
+}
+
 /// Both maps, box kernel, BSDF-weighted, each at its own radius (twin of
 /// `radiance_both` in gather.wgsl).
 fn radiance_both(maps: &PhotonMaps, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material) -> Vec3 {
-    radiance_kernel(&maps.global, s, n, wo, m, maps.radius, false, false) + radiance_kernel(&maps.caustic, s, n, wo, m, maps.caustic_radius, false, false)
+    radiance_kernel(&maps.global, s, n, wo, m, maps.radius, false) + radiance_kernel(&maps.caustic, s, n, wo, m, maps.caustic_radius, false)
 }
 
 /// Whether ρ/π · E serves at vertex `s`: a Lambertian material without
@@ -285,8 +305,10 @@ fn caustics(maps: &PhotonMaps, v: &Vertex, m: &Material) -> Vec3 {
     if lambert_estimate(&v.s, m) {
         albedo(m) * FRAC_1_PI * super::estimate::caustic_irradiance(&maps.caustic, v.s.p, v.n, maps.caustic_radius, k)
     } else {
-        let r = super::estimate::caustic_radius(&maps.caustic, v.s.p, v.n, maps.caustic_radius, k);
-        radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, r, true, k > 0)
+        if k == 0 {
+            return radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, true);
+        }
+        radiance_adaptive(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, k)
     }
 }
 

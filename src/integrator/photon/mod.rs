@@ -76,10 +76,12 @@ impl Default for PhotonSettings {
     }
 }
 
-/// `[photons] caustic_neighbours` by default: the adaptive radius. On the
-/// Cornell glass caustic it measured the same as the fixed radius (0.96–
-/// 1.01×, docs/performance.md); on a dense caustic it is sharper and it
-/// never leaks onto a plate above the floor (tests/suite/caustic_radius.rs).
+/// `[photons] caustic_neighbours` by default: the adaptive radius, each
+/// caustic photon at its own (`estimate::photon_radius`). On the Cornell
+/// glass caustic crop it has 0.55× the fixed radius's error at the same
+/// photons (docs/performance.md); on a dense caustic it is sharper, beside
+/// one it does not bleed, and it never leaks onto a plate above the floor
+/// (tests/suite/caustic_radius.rs).
 pub const DEFAULT_CAUSTIC_NEIGHBOURS: u32 = 16;
 
 /// `radius = "auto"`: a disk holding ~`AUTO_PHOTONS` photons if `count`
