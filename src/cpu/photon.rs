@@ -140,7 +140,7 @@ pub fn build_maps(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool:
     st.trace_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let mut caustic = PhotonGrid::build(&caustic, params.caustic_radius);
-    count_caustic_neighbours(&mut caustic, params.caustic_radius, params.caustic_k);
+    pool.install(|| count_caustic_neighbours(&mut caustic, params.caustic_radius, params.caustic_k));
     let global = PhotonGrid::build(&global, params.radius);
     st.grid_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();

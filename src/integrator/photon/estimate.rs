@@ -82,7 +82,8 @@ pub fn count_caustic_neighbours(grid: &mut PhotonGrid, rc: f32, k: u32) {
     if k == 0 {
         return;
     }
-    let counts: Vec<u32> = grid.items.iter().map(|p| caustic_count(grid, Vec3::from(p.pos), Vec3::from(p.normal), rc)).collect();
+    use rayon::prelude::*;
+    let counts: Vec<u32> = grid.items.par_iter().map(|p| caustic_count(grid, Vec3::from(p.pos), Vec3::from(p.normal), rc)).collect();
     for (p, c) in grid.items.iter_mut().zip(counts) {
         p.neighbours = c;
     }

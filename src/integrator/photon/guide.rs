@@ -16,7 +16,7 @@
 //!    [`CAUSTIC_WEIGHT`], counted only for paths
 //!    drawn by the uniform half below (so the counts estimate, without
 //!    bias, how much of each bin's emission lands where the camera
-//!    looks, caustic photons weighted). Counts accumulate over the passes.
+//!    looks). Counts accumulate over the passes.
 //! 3. **Guided emission** (passes after the first): a one-sample mixture in
 //!    primary sample space, half uniform (as without importance), half a
 //!    bin by the counts' CDF and the path's own numbers placed inside it.
@@ -188,16 +188,16 @@ fn first_diffuse(scene: &SceneData, mut ray: Ray, key: u32, d: u32, chain: u32) 
 }
 
 /// What a caustic photon in a marked cell counts for in the guide, against
-/// 1 for a global photon. The camera sees a caustic photon directly,
-/// through the cone filter at the caustic radius, a global one only
-/// through the records and the average of many gather rays; so caustic
-/// paths get more of the guided half. Any weight keeps the estimate
-/// unbiased (the flux is divided by the density the guide draws with).
-/// 16 took cornell_glass's caustic crop from 4.43e-4 to 3.42e-4 (64², 4
-/// passes of 50 000 photons, 4096 camera samples, four seeds, against a
-/// 2M-spp Mitsuba crop) and sunrise_glass's image from 2.39e-4 to
-/// 1.46e-4 (docs/performance.md); 64 did no better.
-pub const CAUSTIC_WEIGHT: u32 = 16;
+/// 1 for a global photon. Any weight keeps the estimate unbiased (the flux
+/// is divided by the density the guide draws with). In the seventh session
+/// 16 took cornell_glass's caustic crop from 4.43e-4 to 3.42e-4 with the
+/// balloon radius at r/√Q; with photon-centred radii capped by r (eighth
+/// session) the weight no longer changes cornell_glass's error (3.49e-4 at
+/// 1, 4 and 16) and its crop's (2.04e-4 at 1, 2.02e-4 at 16), while the
+/// denser caustic costs lookups: 16 made importance slower than uniform
+/// shooting there (lavapipe 17–19 s against 12.9 s for 1.09× lower
+/// error). So it is 1 (docs/performance.md).
+pub const CAUSTIC_WEIGHT: u32 = 1;
 
 /// Adds pass `pass`'s caustic and global photons that lie in marked cells
 /// to the bins of their paths' emission numbers, a caustic photon
