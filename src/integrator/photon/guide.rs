@@ -196,7 +196,9 @@ fn first_diffuse(scene: &SceneData, mut ray: Ray, key: u32, d: u32, chain: u32) 
 /// 1, 4 and 16) and its crop's (2.04e-4 at 1, 2.02e-4 at 16), while the
 /// denser caustic costs lookups: 16 made importance slower than uniform
 /// shooting there (lavapipe 17–19 s against 12.9 s for 1.09× lower
-/// error). So it is 1 (docs/performance.md).
+/// error), 4 too (14.8 s against 14.0 s). It still helps the sky-lit
+/// scenes (sunrise_glass 1.21e-4 at 1, 1.05e-4 at 4), which meet issue
+/// 23's target at 1 with room. So it is 1 (docs/performance.md).
 pub const CAUSTIC_WEIGHT: u32 = 1;
 
 /// Adds pass `pass`'s caustic and global photons that lie in marked cells
