@@ -56,8 +56,8 @@ pub fn irradiance_cone(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
 /// bleed onto a step or a box standing on it).
 pub const CAUSTIC_PLANE: f32 = 0.125;
 /// An adaptive caustic radius is at least this fraction of the map's (its
-/// cap, the progressive radius r: r/16 is the fixed radius r/√Q over 4 at
-/// the default Q = 4).
+/// cap, the progressive radius r): r/16 is the minimum it had when its cap
+/// was r/√Q, (r/√Q)/8 at the default Q = 4.
 pub const CAUSTIC_MIN_RADIUS: f32 = 0.0625;
 
 /// A photon counts at `x` (normal `n`) for radius `r`: normals
