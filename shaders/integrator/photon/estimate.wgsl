@@ -4,9 +4,37 @@
 #import integrator/photon/grid.wgsl
 #import shared/sampling.wgsl
 
-// Irradiance from grid gi at x (normal n), radius r: box kernel, or Jensen's
-// cone filter (k = 1) when `cone`.
-fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) -> vec3<f32> {
+// How a lookup of radius r weights its photons (twin of estimate::Filter):
+// the box kernel, Jensen's cone filter (k = 1), or every caustic photon's
+// cone at its own radius (caustic_neighbours = k > 0, adaptive_weight).
+const FILTER_BOX: u32 = 0u;
+const FILTER_CONE: u32 = 1u;
+const FILTER_ADAPTIVE: u32 = 2u;
+
+// Photon p's weight at x (normal n, squared distance d2 < r^2), not
+// normalised; 0 where it does not count.
+fn filter_weight(p: Photon, x: vec3<f32>, n: vec3<f32>, d2: f32, r: f32, filt: u32) -> f32 {
+#ifdef HAS_CAUSTICS
+    if (filt == FILTER_ADAPTIVE) {
+        return adaptive_weight(p, x, n, d2, r, params.caustic_k);
+    }
+#endif
+    if (!photon_counts(p, x, n, r, false)) {
+        return 0.0;
+    }
+    return select(1.0, 1.0 - sqrt(d2) / r, filt == FILTER_CONE);
+}
+
+// What the sum of weighted fluxes is multiplied by.
+fn filter_norm(r: f32, filt: u32) -> f32 {
+    if (filt == FILTER_ADAPTIVE) {
+        return 3.0 / PI;
+    }
+    return select(1.0, 3.0, filt == FILTER_CONE) / (PI * r * r);
+}
+
+// Irradiance from grid gi at x (normal n), radius r, by `filt`.
+fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, filt: u32) -> vec3<f32> {
     let g = params.grids[gi];
     let bk = grid_buckets(g, grid_cells(g, x, r));
     let r2 = r * r;
@@ -22,13 +50,14 @@ fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, cone: bool) ->
             let d2 = dot(d, d);
             if (d2 < r2) {
                 let p = photon(grid_items[g.item_off + k]);
-                if (photon_counts(p, x, n, r, false)) {
-                    sum += p.power * select(1.0, 1.0 - sqrt(d2) / r, cone);
+                let w = filter_weight(p, x, n, d2, r, filt);
+                if (w > 0.0) {
+                    sum += p.power * w;
                 }
             }
         }
     }
-    return sum * (select(1.0, 3.0, cone) / (PI * r * r));
+    return sum * filter_norm(r, filt);
 }
 
 // A photon counts at x (normal n) for radius r: normals agree and, for
@@ -38,7 +67,7 @@ fn photon_counts(p: Photon, x: vec3<f32>, n: vec3<f32>, r: f32, plane: bool) -> 
 }
 
 fn irradiance_box(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
-    return irradiance_kernel(gi, x, n, r, false);
+    return irradiance_kernel(gi, x, n, r, FILTER_BOX);
 }
 
 // Global map at r plus caustic map at its own radius (where the scene can
@@ -53,7 +82,7 @@ fn irradiance_both(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
 
 #ifdef HAS_CAUSTICS
 fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
-    return irradiance_kernel(gi, x, n, r, true);
+    return irradiance_kernel(gi, x, n, r, FILTER_CONE);
 }
 
 // Caustic photons within rc of x (normal n) that count there with the
@@ -104,29 +133,13 @@ fn adaptive_weight(p: Photon, x: vec3<f32>, n: vec3<f32>, d2: f32, rc: f32, k: u
 // sample-point estimate, each photon within rc at its own radius:
 // sum of power (1 - d/rp) 3/(pi rp^2).
 fn caustic_irradiance(x: vec3<f32>, n: vec3<f32>, rc: f32, k: u32) -> vec3<f32> {
-    if (k == 0u) {
-        return irradiance_kernel(GRID_CAUSTIC, x, n, rc, true);
-    }
-    let g = params.grids[GRID_CAUSTIC];
-    let bk = grid_buckets(g, grid_cells(g, x, rc));
-    let r2 = rc * rc;
-    var sum = vec3<f32>(0.0);
-    for (var c = 0u; c < 8u; c++) {
-        let b = bucket_at(bk, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var i = range.x; i < range.y; i++) {
-            let d = photon_pos(grid_items[g.item_off + i].a) - x;
-            let d2 = dot(d, d);
-            if (d2 < r2) {
-                let p = photon(grid_items[g.item_off + i]);
-                sum += p.power * adaptive_weight(p, x, n, d2, rc, k);
-            }
-        }
-    }
-    return sum * (3.0 / PI);
+    return irradiance_kernel(GRID_CAUSTIC, x, n, rc, caustic_filter(k));
+}
+
+// The caustic map's filter: the cone at its radius (k = 0), else each
+// photon's own.
+fn caustic_filter(k: u32) -> u32 {
+    return select(FILTER_ADAPTIVE, FILTER_CONE, k == 0u);
 }
 #endif
 

@@ -255,8 +255,9 @@ fn lambert_estimate(s: SurfaceHit, m: Material) -> bool {
 }
 
 // Reflected radiance towards wo from grid gi's photons at s.p: the sum of
-// f(wo, photon direction) * power * kernel / (pi r^2), box or cone filter.
-fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32, cone: bool) -> vec3<f32> {
+// f(wo, photon direction) * power * weight * norm, the photons weighted by
+// `filt` (FILTER_*, estimate.wgsl).
+fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32, filt: u32) -> vec3<f32> {
     let g = params.grids[gi];
     let bk = grid_buckets(g, grid_cells(g, s.p, r));
     let r2 = r * r;
@@ -272,27 +273,28 @@ fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Mater
             let d2 = dot(d, d);
             if (d2 < r2) {
                 let p = photon(grid_items[g.item_off + k]);
-                if (photon_counts(p, s.p, n, r, false)) {
+                let w = filter_weight(p, s.p, n, d2, r, filt);
+                if (w > 0.0) {
                     let wp = oct_decode(p.dir);
                     // Flux per geometric area: eval(ns) / |ng . wp|.
                     let cp = dot(n, wp);
                     if (cp > 1e-4) {
                         let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / cp;
-                        sum += p.power * f * select(1.0, 1.0 - sqrt(d2) / r, cone);
+                        sum += p.power * f * w;
                     }
                 }
             }
         }
     }
-    return sum * (select(1.0, 3.0, cone) / (PI * r * r));
+    return sum * filter_norm(r, filt);
 }
 
 // Both maps, box kernel, BSDF-weighted, each at its own radius.
 fn radiance_both(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32) -> vec3<f32> {
 #ifdef HAS_CAUSTICS
-    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false) + radiance_kernel(GRID_CAUSTIC, s, n, wo, m, params.caustic_radius, false);
+    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, FILTER_BOX) + radiance_kernel(GRID_CAUSTIC, s, n, wo, m, params.caustic_radius, FILTER_BOX);
 #else
-    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, false);
+    return radiance_kernel(GRID_GLOBAL, s, n, wo, m, r, FILTER_BOX);
 #endif
 }
 
@@ -303,43 +305,7 @@ fn caustics(v: Vertex, m: Material) -> vec3<f32> {
     if (lambert_estimate(v.s, m)) {
         return m.albedo.xyz * FRAC_1_PI * caustic_irradiance(v.s.p, v.n, params.caustic_radius, k);
     }
-    if (k == 0u) {
-        return radiance_kernel(GRID_CAUSTIC, v.s, v.n, v.wo, m, params.caustic_radius, true);
-    }
-    return radiance_adaptive(v.s, v.n, v.wo, m, params.caustic_radius, k);
-}
-
-// The caustic map's BSDF-weighted estimate with every photon at its own
-// radius (k > 0; adaptive_weight), twin of gather.rs.
-fn radiance_adaptive(s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, rc: f32, k: u32) -> vec3<f32> {
-    let g = params.grids[GRID_CAUSTIC];
-    let bk = grid_buckets(g, grid_cells(g, s.p, rc));
-    let r2 = rc * rc;
-    var sum = vec3<f32>(0.0);
-    for (var c = 0u; c < 8u; c++) {
-        let b = bucket_at(bk, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var i = range.x; i < range.y; i++) {
-            let d = photon_pos(grid_items[g.item_off + i].a) - s.p;
-            let d2 = dot(d, d);
-            if (d2 < r2) {
-                let p = photon(grid_items[g.item_off + i]);
-                let w = adaptive_weight(p, s.p, n, d2, rc, k);
-                if (w > 0.0) {
-                    let wp = oct_decode(p.dir);
-                    let cp = dot(n, wp);
-                    if (cp > 1e-4) {
-                        let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / cp;
-                        sum += p.power * f * w;
-                    }
-                }
-            }
-        }
-    }
-    return sum * (3.0 / PI);
+    return radiance_kernel(GRID_CAUSTIC, v.s, v.n, v.wo, m, params.caustic_radius, caustic_filter(k));
 }
 #endif
 

@@ -29,26 +29,67 @@ use super::NORMAL_COS;
 use crate::layout::{tags, Photon};
 use crate::rng::{rng_f32, rng_key, streams};
 
-/// Irradiance from `grid` at `x` (normal `n`), radius `r`: box kernel, or
-/// the cone filter (k = 1) when `cone`.
-pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, cone: bool) -> Vec3 {
+/// How a lookup of radius r weights its photons: the box kernel, Jensen's
+/// cone filter (k = 1), or (caustics, `caustic_neighbours` = k > 0) every
+/// photon's cone filter at its own radius ([`adaptive_weight`]). Twin of
+/// the `FILTER_*` constants in estimate.wgsl.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Filter {
+    Box,
+    Cone,
+    Adaptive(u32),
+}
+
+impl Filter {
+    /// Photon `p`'s weight at `x` (normal `n`, squared distance `d2` < r²),
+    /// not normalised; 0 where it does not count.
+    #[inline]
+    pub fn weight(self, p: &Photon, x: Vec3, n: Vec3, d2: f32, r: f32) -> f32 {
+        match self {
+            Filter::Box => photon_counts(p, x, n, r, false) as u32 as f32,
+            Filter::Cone if photon_counts(p, x, n, r, false) => 1.0 - d2.sqrt() / r,
+            Filter::Cone => 0.0,
+            Filter::Adaptive(k) => adaptive_weight(p, x, n, d2, r, k),
+        }
+    }
+
+    /// What the sum of weighted fluxes is multiplied by.
+    #[inline]
+    pub fn norm(self, r: f32) -> f32 {
+        match self {
+            Filter::Box => 1.0 / (PI * r * r),
+            Filter::Cone => 3.0 / (PI * r * r),
+            Filter::Adaptive(_) => 3.0 / PI,
+        }
+    }
+}
+
+/// The caustic map's filter: the cone at its radius (`k` = 0), else each
+/// photon's own.
+pub fn caustic_filter(k: u32) -> Filter {
+    if k == 0 { Filter::Cone } else { Filter::Adaptive(k) }
+}
+
+/// Irradiance from `grid` at `x` (normal `n`), radius `r`, by `filter`.
+pub fn irradiance_kernel(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32, filter: Filter) -> Vec3 {
     let mut sum = Vec3::ZERO;
     grid.for_each_near(x, r, |p, d2| {
-        if photon_counts(p, x, n, r, false) {
-            sum += Vec3::from(p.power) * if cone { 1.0 - d2.sqrt() / r } else { 1.0 };
+        let w = filter.weight(p, x, n, d2, r);
+        if w > 0.0 {
+            sum += Vec3::from(p.power) * w;
         }
     });
-    sum * ((if cone { 3.0 } else { 1.0 }) / (PI * r * r))
+    sum * filter.norm(r)
 }
 
 /// Irradiance from `grid` at `x`, box kernel of radius `r`.
 pub fn irradiance_box(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
-    irradiance_kernel(grid, x, n, r, false)
+    irradiance_kernel(grid, x, n, r, Filter::Box)
 }
 
 /// Irradiance from `grid` at `x`, cone filter of radius `r` (k = 1).
 pub fn irradiance_cone(grid: &PhotonGrid, x: Vec3, n: Vec3, r: f32) -> Vec3 {
-    irradiance_kernel(grid, x, n, r, true)
+    irradiance_kernel(grid, x, n, r, Filter::Cone)
 }
 
 /// An adaptive caustic lookup counts a photon only within this fraction of
@@ -119,12 +160,7 @@ pub fn adaptive_weight(p: &Photon, x: Vec3, n: Vec3, d2: f32, rc: f32, k: u32) -
 /// reaches into the line: photon-centred radii keep the line's photons on
 /// the line (docs/photon-mapping.md).
 pub fn caustic_irradiance(grid: &PhotonGrid, x: Vec3, n: Vec3, rc: f32, k: u32) -> Vec3 {
-    if k == 0 {
-        return irradiance_kernel(grid, x, n, rc, true);
-    }
-    let mut sum = Vec3::ZERO;
-    grid.for_each_near(x, rc, |p, d2| sum += Vec3::from(p.power) * adaptive_weight(p, x, n, d2, rc, k));
-    sum * (3.0 / PI)
+    irradiance_kernel(grid, x, n, rc, caustic_filter(k))
 }
 
 /// Whether global photon `id` of pass `pass` carries a record.

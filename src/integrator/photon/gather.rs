@@ -28,7 +28,7 @@
 use glam::Vec3;
 use std::f32::consts::FRAC_1_PI;
 
-use super::estimate::{cached_irradiance, irradiance_both};
+use super::estimate::{cached_irradiance, caustic_filter, irradiance_both, Filter};
 use super::grid::PhotonGrid;
 use super::{CORNER_FACTOR, MAX_CAMERA_CHAIN, MAX_CORNER_LEVELS, MAX_GATHER_CHAIN};
 use crate::bsdf::{bsdf_eval, bsdf_is_delta, bsdf_is_lambertian, bsdf_pdf, bsdf_sample, bsdf_transmits};
@@ -245,12 +245,14 @@ pub fn in_scattered(scene: &SceneData, maps: &PhotonMaps, r: &Ray, len: f32, med
 }
 
 /// Reflected radiance towards `wo` from `grid`'s photons at `x`: Σ f(wo, ωp)
-/// Φp · kernel / (π r²), box kernel or Jensen's cone filter (k = 1).
+/// Φp · weight · norm, the photons weighted by `filter` (box, Jensen's cone
+/// or each caustic photon's own cone, `estimate::Filter`).
 #[allow(clippy::too_many_arguments)]
-pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, r: f32, cone: bool) -> Vec3 {
+pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, r: f32, filter: Filter) -> Vec3 {
     let mut sum = Vec3::ZERO;
     grid.for_each_near(s.p, r, |p, d2| {
-        if !super::estimate::photon_counts(p, s.p, n, r, false) {
+        let w = filter.weight(p, s.p, n, d2, r);
+        if w <= 0.0 {
             return;
         }
         let wp = crate::sampling::oct_decode(p.dir);
@@ -261,36 +263,15 @@ pub fn radiance_kernel(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: 
             return;
         }
         let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / c;
-        sum += Vec3::from(p.power) * f * if cone { 1.0 - d2.sqrt() / r } else { 1.0 };
-    });
-    sum * ((if cone { 3.0 } else { 1.0 }) / (std::f32::consts::PI * r * r))
-}
-
-/// The caustic map's BSDF-weighted estimate with every photon at its own
-/// radius (`caustic_neighbours` = k > 0; `estimate::adaptive_weight`), twin
-/// of `radiance_adaptive` in gather.wgsl.
-fn radiance_adaptive(grid: &PhotonGrid, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material, rc: f32, k: u32) -> Vec3 {
-    let mut sum = Vec3::ZERO;
-    grid.for_each_near(s.p, rc, |p, d2| {
-        let w = super::estimate::adaptive_weight(p, s.p, n, d2, rc, k);
-        if w <= 0.0 {
-            return;
-        }
-        let wp = crate::sampling::oct_decode(p.dir);
-        let c = n.dot(wp);
-        if c <= 1e-4 {
-            return;
-        }
-        let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / c;
         sum += Vec3::from(p.power) * f * w;
     });
-    sum * (3.0 / std::f32::consts::PI)
+    sum * filter.norm(r)
 }
 
 /// Both maps, box kernel, BSDF-weighted, each at its own radius (twin of
 /// `radiance_both` in gather.wgsl).
 fn radiance_both(maps: &PhotonMaps, s: &SurfaceHit, n: Vec3, wo: Vec3, m: &Material) -> Vec3 {
-    radiance_kernel(&maps.global, s, n, wo, m, maps.radius, false) + radiance_kernel(&maps.caustic, s, n, wo, m, maps.caustic_radius, false)
+    radiance_kernel(&maps.global, s, n, wo, m, maps.radius, Filter::Box) + radiance_kernel(&maps.caustic, s, n, wo, m, maps.caustic_radius, Filter::Box)
 }
 
 /// Whether ρ/π · E serves at vertex `s`: a Lambertian material without
@@ -305,10 +286,7 @@ fn caustics(maps: &PhotonMaps, v: &Vertex, m: &Material) -> Vec3 {
     if lambert_estimate(&v.s, m) {
         albedo(m) * FRAC_1_PI * super::estimate::caustic_irradiance(&maps.caustic, v.s.p, v.n, maps.caustic_radius, k)
     } else {
-        if k == 0 {
-            return radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, true);
-        }
-        radiance_adaptive(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, k)
+        radiance_kernel(&maps.caustic, &v.s, v.n, v.wo, m, maps.caustic_radius, caustic_filter(k))
     }
 }
 
