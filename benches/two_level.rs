@@ -5,8 +5,9 @@
 //! shapes, every surface kept); then the same on the GPU (lavapipe here):
 //! the two-level BVH2, the two-level CWBVH and the flattened CWBVH. One run, side by side, with the ratio
 //! "per ray, times slower than flattened". `cargo bench --bench two_level
-//! [-- SPP [GPU_SPP]]` (default 8 and 2; `--cpu-only`); the bunny grid
-//! needs ../shared/assets.
+//! [-- SPP [GPU_SPP]]` (default 8 and 8; `--cpu-only`); the bunny grid
+//! needs ../shared/assets. Each scene's variants are timed in alternated
+//! rounds, so that a slow moment of the machine does not fall on one row.
 
 use std::path::Path;
 
@@ -56,35 +57,45 @@ fn carried(s: &ShapeDesc, m: &Mat4) -> ShapeDesc {
     s
 }
 
-fn rays_per_second(scene: &SceneData, spp: u32) -> f64 {
-    // The best of three (the machine's other load only slows a run down).
-    (0..3)
-        .map(|_| {
-            let (_, st) = liar_gpu::cpu::render_cpu(scene, 0, spp, None, &|_| {}).unwrap();
-            st.rays as f64 / st.seconds
-        })
-        .fold(0.0, f64::max)
+/// Rounds of each row, alternated (the best of each is printed): the
+/// machine's other load only slows a run down, and it comes and goes, so
+/// each round times every variant of a scene in turn.
+const ROUNDS: usize = 3;
+
+/// The best rate of each of `runs` over [`ROUNDS`] alternated rounds.
+fn best_alternated<const N: usize>(runs: [&dyn Fn() -> f64; N]) -> [f64; N] {
+    let mut best = [0.0f64; N];
+    for _ in 0..ROUNDS {
+        for (b, run) in best.iter_mut().zip(&runs) {
+            *b = b.max(run());
+        }
+    }
+    best
 }
 
-/// The GPU path tracer's rays/s with `features` (a 1-spp render first, so
-/// that the pipelines are compiled; the best of two).
+fn rays_per_second(scene: &SceneData, spp: u32) -> f64 {
+    let (_, st) = liar_gpu::cpu::render_cpu(scene, 0, spp, None, &|_| {}).unwrap();
+    st.rays as f64 / st.seconds
+}
+
+/// The GPU path tracer's rays/s with `features` in one render.
 fn gpu_rays_per_second(ctx: &GpuContext, scene: &SceneData, features: &Features, spp: u32) -> f64 {
+    let (_, st) = render_gpu_with(ctx, scene, features, 0, spp, &|_| {}).expect("gpu render");
+    st.rays as f64 / st.seconds
+}
+
+/// A 1-spp render, so that the pipelines are compiled before timing.
+fn compile(ctx: &GpuContext, scene: &SceneData, features: &Features) {
     let _ = render_gpu_with(ctx, scene, features, 0, 1, &|_| {}).expect("gpu render");
-    (0..2)
-        .map(|_| {
-            let (_, st) = render_gpu_with(ctx, scene, features, 0, spp, &|_| {}).expect("gpu render");
-            st.rays as f64 / st.seconds
-        })
-        .fold(0.0, f64::max)
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let numbers: Vec<u32> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let spp = numbers.first().copied().unwrap_or(8);
-    let gpu_spp = numbers.get(1).copied().unwrap_or(2);
+    let gpu_spp = numbers.get(1).copied().unwrap_or(8);
     let gpu = if args.iter().any(|a| a == "--cpu-only") { None } else { GpuContext::new(None).map_err(|e| println!("(GPU rows skipped: {e})")).ok() };
-    println!("device: CPU, {} ({} threads), path tracer, {spp} spp, M rays/s (best of 3)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
+    println!("device: CPU, {} ({} threads), path tracer, {spp} spp, M rays/s (best of {ROUNDS} alternated rounds)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
     if !liar_gpu::bvh::bvh8::available() {
         println!("no AVX2: the BVH8 is not built here; only the BVH2 rows mean anything");
     }
@@ -111,13 +122,14 @@ fn main() {
     println!("|---|---|---|---|---|---|");
     for (name, desc, twin) in &scenes {
         let two = build_scene(desc);
-        let b2 = rays_per_second(&two.clone().without_wide_bvh(), spp);
-        let b8 = rays_per_second(&two, spp);
-        let f = twin.then(|| rays_per_second(&build_scene(&flatten(desc)), spp));
+        let narrow = two.clone().without_wide_bvh();
+        let flat = twin.then(|| build_scene(&flatten(desc)));
+        let [b2, b8, fr] = best_alternated([&|| rays_per_second(&narrow, spp), &|| rays_per_second(&two, spp), &|| flat.as_ref().map_or(0.0, |f| rays_per_second(f, spp))]);
+        let f = twin.then_some(fr);
         println!("| {name} | {:.3} | {:.3} | {} | {} | {} |", b2 / 1e6, b8 / 1e6, rate(f), ratio(f, b2), ratio(f, b8));
     }
     let Some(ctx) = &gpu else { return };
-    println!("\ndevice: GPU {}, path tracer (megakernel), {gpu_spp} spp, M rays/s (best of 2)", ctx.device_label());
+    println!("\ndevice: GPU {}, path tracer (megakernel), {gpu_spp} spp, M rays/s (best of {ROUNDS} alternated rounds)", ctx.device_label());
     println!("\n| scene | two-level BVH2 | two-level CWBVH | flattened CWBVH | BVH2 / flat | CWBVH / flat |");
     println!("|---|---|---|---|---|---|");
     for (name, desc, twin) in &scenes {
@@ -125,12 +137,19 @@ fn main() {
         let cw = Features::of_scene(&two);
         let mut bvh2 = cw.clone();
         bvh2.0.remove("BVH_CWBVH");
-        let b2 = gpu_rays_per_second(ctx, &two, &bvh2, gpu_spp);
-        let c = gpu_rays_per_second(ctx, &two, &cw, gpu_spp);
-        let f = twin.then(|| {
-            let flat = build_scene(&flatten(desc));
-            gpu_rays_per_second(ctx, &flat, &Features::of_scene(&flat), gpu_spp)
-        });
+        let flat = twin.then(|| build_scene(&flatten(desc)));
+        let flat_features = flat.as_ref().map(Features::of_scene);
+        compile(ctx, &two, &bvh2);
+        compile(ctx, &two, &cw);
+        if let (Some(f), Some(ff)) = (&flat, &flat_features) {
+            compile(ctx, f, ff);
+        }
+        let [b2, c, fr] = best_alternated([
+            &|| gpu_rays_per_second(ctx, &two, &bvh2, gpu_spp),
+            &|| gpu_rays_per_second(ctx, &two, &cw, gpu_spp),
+            &|| flat.as_ref().zip(flat_features.as_ref()).map_or(0.0, |(f, ff)| gpu_rays_per_second(ctx, f, ff, gpu_spp)),
+        ]);
+        let f = twin.then_some(fr);
         println!("| {name} | {:.3} | {:.3} | {} | {} | {} |", b2 / 1e6, c / 1e6, rate(f), ratio(f, b2), ratio(f, c));
     }
 }

@@ -14,11 +14,13 @@
 #import geometry/sphere.wgsl
 #endif
 
+// A solid's crossing. Unlike the CPU twin's, it holds no barycentrics:
+// intersect_csg recomputes them for the one crossing that becomes the hit
+// (the same test, so the same bits), which keeps the solids' crossings
+// in fewer registers.
 struct Crossing {
     t: f32,
     prim: u32,
-    u: f32,
-    v: f32,
     entering: bool,
 }
 
@@ -29,11 +31,19 @@ struct CrossingPair {
     b: Crossing,
 }
 
+// Solids a tree of the scene may have: the arrays below are this long,
+// and the loops over them run this many times with constant indices.
+#ifdef CSG_SMALL
+const CSG_LEAVES: u32 = CSG_SMALL_LEAVES;
+#else
+const CSG_LEAVES: u32 = CSG_MAX_LEAVES;
+#endif
+
 // Module scope, as the traversal stacks (see bvh/traverse.wgsl): each
 // solid's next crossing and (while intersect_csg's `known` has its bit)
-// the one after it.
-var<private> csg_next: array<Crossing, CSG_MAX_LEAVES>;
-var<private> csg_second: array<Crossing, CSG_MAX_LEAVES>;
+// the one after it. Only ever indexed by constants (csg_set).
+var<private> csg_next: array<Crossing, CSG_LEAVES>;
+var<private> csg_second: array<Crossing, CSG_LEAVES>;
 #ifdef BVH_CWBVH
 var<private> cw_stack_csg: array<vec2<u32>, CW_STACK_SIZE>;
 #else
@@ -74,7 +84,7 @@ fn csg_test(prim: u32, ray: Ray, sh: RayShear, t0: f32, p0: u32, first: ptr<func
     let tri = triangle_at(prim);
     let h = intersect_triangle(tri, ray, sh, (*second).t);
     if (h.x > 0.0 && csg_after(h.x, prim, t0, p0)) {
-        let x = Crossing(h.x, prim, h.y, h.z, csg_entering(tri, ray.dir));
+        let x = Crossing(h.x, prim, csg_entering(tri, ray.dir));
         if (csg_before(h.x, prim, (*first).t, (*first).prim)) {
             *second = *first;
             *first = x;
@@ -88,7 +98,7 @@ fn csg_test(prim: u32, ray: Ray, sh: RayShear, t0: f32, p0: u32, first: ptr<func
 // (t0, p0), in order; prim = NONE where there is none. Twin of
 // next_crossings in src/geometry/csg.rs.
 fn csg_next_crossings(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32, p0: u32) -> CrossingPair {
-    var best = Crossing(F32_MAX, NONE, 0.0, 0.0, false);
+    var best = Crossing(F32_MAX, NONE, false);
     var second = best;
     if ((leaf & CSG_LEAF_SPHERE) != 0u) {
 #ifdef HAS_SPHERES
@@ -97,9 +107,9 @@ fn csg_next_crossings(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32
         let r = sphere_roots(sphere_at(s), ray);
         // A tangent ray (equal roots) touches without crossing.
         if (r.z != 0.0 && r.x != r.y) {
-            let exit = Crossing(r.y, prim, 0.0, 0.0, false);
+            let exit = Crossing(r.y, prim, false);
             if (r.x > 0.0 && csg_after(r.x, prim, t0, p0)) {
-                return CrossingPair(Crossing(r.x, prim, 0.0, 0.0, true), exit);
+                return CrossingPair(Crossing(r.x, prim, true), exit);
             }
             if (r.y > 0.0 && csg_after(r.y, prim, t0, p0)) {
                 return CrossingPair(exit, second);
@@ -157,6 +167,18 @@ fn csg_next_crossings(leaf: u32, ray: Ray, sh: RayShear, inv: vec3<f32>, t0: f32
     return CrossingPair(best, second);
 }
 
+// csg_next[k] and csg_second[k] = two, every index a constant once the
+// loop is unrolled: llvmpipe builds an array access by a lane's own index
+// lane by lane, while constant indices let the arrays live in registers.
+fn csg_set(k: u32, two: CrossingPair) {
+    for (var j = 0u; j < CSG_LEAVES; j++) {
+        if (j == k) {
+            csg_next[j] = two.a;
+            csg_second[j] = two.b;
+        }
+    }
+}
+
 // Updates hit with CSG solid c's surface if it is closer (the hit rule of
 // bvh/traverse.wgsl). ray.dir unit length (world space).
 fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
@@ -174,8 +196,7 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
     for (var k = 0u; k < n; k++) {
         let two = csg_next_crossings(csg_word(c, k), ray, sh, inv, 0.0, NONE);
         let x = two.a;
-        csg_next[k] = x;
-        csg_second[k] = two.b;
+        csg_set(k, two);
         known |= 1u << k;
         if (x.prim != NONE && !x.entering) {
             mask |= 1u << k;
@@ -186,10 +207,10 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
         // The nearest next crossing; its (t, prim) kept in registers, not
         // read back from the array by a lane's own index.
         var pick = NONE;
-        var x = Crossing(F32_MAX, NONE, 0.0, 0.0, false);
-        for (var k = 0u; k < n; k++) {
+        var x = Crossing(F32_MAX, NONE, false);
+        for (var k = 0u; k < CSG_LEAVES; k++) {
             let y = csg_next[k];
-            if (y.prim != NONE && (pick == NONE || y.t < x.t || (y.t == x.t && y.prim < x.prim))) {
+            if (k < n && y.prim != NONE && (pick == NONE || y.t < x.t || (y.t == x.t && y.prim < x.prim))) {
                 pick = k;
                 x = y;
             }
@@ -206,17 +227,24 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
             let inst = select(INST_TURNED, NONE, x.entering == now);
             let h = *hit;
             if (x.t < h.t || (x.t == h.t && h.prim != NONE && (x.prim < h.prim || (x.prim == h.prim && inst < h.inst)))) {
-                *hit = Hit(x.t, x.prim, x.u, x.v, inst);
+                // The crossing's barycentrics, from the same test.
+                var uv = vec2<f32>(0.0);
+                if (x.prim < frame.num_triangles) {
+                    uv = intersect_triangle(triangle_at(x.prim), ray, sh, F32_MAX).yz;
+                }
+                *hit = Hit(x.t, x.prim, uv.x, uv.y, inst);
             }
             return;
         }
         if ((known & (1u << pick)) != 0u) {
-            csg_next[pick] = csg_second[pick];
+            for (var j = 0u; j < CSG_LEAVES; j++) {
+                if (j == pick) {
+                    csg_next[j] = csg_second[j];
+                }
+            }
             known &= ~(1u << pick);
         } else {
-            let two = csg_next_crossings(csg_word(c, pick), ray, sh, inv, x.t, x.prim);
-            csg_next[pick] = two.a;
-            csg_second[pick] = two.b;
+            csg_set(pick, csg_next_crossings(csg_word(c, pick), ray, sh, inv, x.t, x.prim));
             known |= 1u << pick;
         }
     }

@@ -23,6 +23,11 @@ use crate::layout::tags;
 use crate::rng::dims;
 use crate::scene_data::SceneData;
 
+/// With the feature `CSG_SMALL` (every CSG tree of the scene has at most
+/// this many solids) the kernels' crossing loop keeps this many solids'
+/// crossings instead of `CSG_MAX_LEAVES` (geometry/csg.wgsl).
+pub const CSG_SMALL_LEAVES: u32 = 4;
+
 /// Every feature switch the shaders know.
 pub const FEATURES: &[&str] = &[
     "HAS_SPHERES",
@@ -41,6 +46,7 @@ pub const FEATURES: &[&str] = &[
     "BVH_CWBVH",
     "HAS_INSTANCES",
     "HAS_CSG",
+    "CSG_SMALL",
     "HAS_MEDIA",
     "HAS_FOG",
     "HAS_TEXTURES",
@@ -114,6 +120,11 @@ impl Features {
         }
         if !scene.csgs.is_empty() {
             f.insert("HAS_CSG");
+            // Trees of at most CSG_SMALL_LEAVES solids: the crossing loop's
+            // arrays that small (geometry/csg.wgsl, CSG_LEAVES).
+            if scene.csgs.iter().all(|c| c.num_leaves <= CSG_SMALL_LEAVES) {
+                f.insert("CSG_SMALL");
+            }
         }
         if scene.has_media {
             f.insert("HAS_MEDIA");
@@ -282,6 +293,7 @@ pub fn prelude() -> String {
     }
     s += &u("MAX_SKIPPED", crate::integrator::medium::MAX_SKIPPED);
     s += &u("CSG_MAX_LEAVES", crate::layout::CSG_MAX_LEAVES);
+    s += &u("CSG_SMALL_LEAVES", CSG_SMALL_LEAVES);
     s += &u("CSG_MAX_EVENTS", crate::layout::CSG_MAX_EVENTS);
     s += &u("CSG_UNION", tags::CSG_UNION);
     s += &u("CSG_INTERSECTION", tags::CSG_INTERSECTION);

@@ -40,7 +40,23 @@ fn solids() -> Vec<(&'static str, String, f64)> {
             format!("op = \"difference\"\n[shapes.a]\ntype = \"csg\"\nop = \"intersection\"\n[shapes.a.a]\ntype = \"sphere\"\n[shapes.a.b]\n{INWARD_CUBE}transform = {{ scale = 2, translate = [0, 2, 0] }}\n[shapes.b]\ntype = \"sphere\"\nradius = 0.3\ncenter = [0, 0.5, 0]\nmaterial = \"blue\"\n"),
             ball / 2.0 - 4.0 * PI / 3.0 * 0.027,
         ),
+        // Five solids, one more than the GPU's small trees hold
+        // (`CSG_SMALL`): five disjoint balls of radius 0.4 in nested unions.
+        ("five balls", five_balls(), 5.0 * 4.0 * PI / 3.0 * 0.064),
     ]
+}
+
+fn five_balls() -> String {
+    let ball = |c: [f32; 3]| format!("type = \"sphere\"\nradius = 0.4\ncenter = [{}, {}, {}]\n", c[0], c[1], c[2]);
+    let union = "type = \"csg\"\nop = \"union\"\n";
+    format!(
+        "op = \"union\"\n[shapes.a]\n{union}[shapes.a.a]\n{union}[shapes.a.a.a]\n{}[shapes.a.a.b]\n{}[shapes.a.b]\n{union}[shapes.a.b.a]\n{}[shapes.a.b.b]\n{}[shapes.b]\n{}",
+        ball([-1.0, -0.5, 0.0]),
+        ball([0.0, -0.5, 0.0]),
+        ball([1.0, -0.5, 0.0]),
+        ball([-0.5, 0.5, 0.0]),
+        ball([0.5, 0.5, 0.0]),
+    )
 }
 
 /// Solids with a mesh of more than one BVH leaf (the cube above,
@@ -182,14 +198,19 @@ fn showcase() -> SceneData {
 #[test]
 fn gpu_csg_surfaces_equal_the_cpus() {
     let Some(ctx) = crate::gpu::gpu() else { return };
+    let mut small = [0, 0];
     for (name, body) in all_solids() {
         let s = csg_scene(name, &body, 17.0);
-        assert!(liar_gpu::gpu::compose::Features::of_scene(&s).0.contains("BVH_CWBVH"));
+        let features = liar_gpu::gpu::compose::Features::of_scene(&s).0;
+        assert!(features.contains("BVH_CWBVH"));
+        small[features.contains("CSG_SMALL") as usize] += 1;
         let (hits, differ) = gpu_surfaces_against_cpu(ctx, &s, name);
         assert!(hits > 200, "{name}: {hits} hits");
         // A pixel centre on a rim may round to the other side on one backend.
         assert!(differ <= 1, "{name}: {differ} of {hits} pixels differ");
     }
+    // Both sizes of the crossing loop's arrays were compared.
+    assert!(small[0] >= 1 && small[1] >= 1, "{small:?}");
 }
 
 /// The surface test kernel's point and normal at every pixel centre
