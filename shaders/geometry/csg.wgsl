@@ -65,6 +65,13 @@ fn csg_inside(c: u32, mask: u32) -> bool {
     return ((csg_word(c, 18u + (mask >> 5u)) >> (mask & 31u)) & 1u) == 1u;
 }
 
+// Whether tree c (of n solids) lies within its solid k: no mask without
+// bit k is inside (the table's first word holds every mask of up to 5
+// solids; a larger tree says no). Twin of `within` in src/geometry/csg.rs.
+fn csg_within(c: u32, n: u32, k: u32) -> bool {
+    return n <= 5u && (csg_word(c, 18u) & (0xffffffffu / ((1u << (1u << k)) + 1u))) == 0u;
+}
+
 // The ray meets the triangle against its geometric normal (after flags).
 fn csg_entering(tri: Triangle, dir: vec3<f32>) -> bool {
     let p0 = tri.p0;
@@ -200,6 +207,11 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
         known |= 1u << k;
         if (x.prim != NONE && !x.entering) {
             mask |= 1u << k;
+        }
+        // A solid the ray never crosses keeps its bit clear; if the tree
+        // lies within it, no crossing can change the tree's answer.
+        if (x.prim == NONE && csg_within(c, n, k)) {
+            return;
         }
     }
     let state = csg_inside(c, mask);

@@ -196,6 +196,13 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
         if matches!(next[k], Some(x) if !x.entering) {
             mask |= 1 << k;
         }
+        // A solid the ray never crosses keeps its bit clear; if the tree
+        // lies within it, no crossing can change the tree's answer, so the
+        // other solids need no walk (brute force, the tests' reference,
+        // walks them all).
+        if next[k].is_none() && !matches!(via, Crossings::Brute) && within(rec, k) {
+            return;
+        }
     }
     let state = inside(rec, mask);
     for _ in 0..CSG_MAX_EVENTS {
@@ -229,6 +236,16 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
             known |= 1 << k;
         }
     }
+}
+
+/// Whether tree `rec` lies within its solid `k`: no mask without bit k is
+/// inside. Read from the table's first word, which holds every mask of a
+/// tree of up to 5 solids (bit m: mask m); a larger tree says no.
+/// `!0 / (2^(2^k) + 1)` has the bits m whose bit k is clear. Twin of
+/// `csg_within` in shaders/geometry/csg.wgsl.
+#[inline]
+pub fn within(rec: &Csg, k: usize) -> bool {
+    rec.num_leaves <= 5 && rec.table[0] & (u32::MAX / ((1u32 << (1u32 << k)) + 1)) == 0
 }
 
 /// Flattens `tree` into a [`Csg`] record: `leaf(k, solid)` stores solid k

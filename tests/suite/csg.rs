@@ -187,6 +187,31 @@ fn the_inside_table_is_the_programs_answer() {
     }
 }
 
+/// `within(rec, k)`, the crossing loop's early end, against the program:
+/// tree within solid k when no mask without bit k is inside; and the
+/// answers for the operations whose answer is known.
+#[test]
+fn a_tree_lies_within_the_solids_its_program_says() {
+    use liar_gpu::geometry::csg::{run_program, within};
+    let mut required = std::collections::BTreeMap::new();
+    for (name, body, _) in solids() {
+        let scene = csg_scene(name, &body, 17.0);
+        let rec = &scene.csgs[0];
+        let n = rec.num_leaves as usize;
+        let ks: Vec<bool> = (0..n).map(|k| within(rec, k)).collect();
+        for (k, &w) in ks.iter().enumerate() {
+            let by_program = (0..1u32 << n).filter(|m| m & (1 << k) == 0).all(|m| !run_program(rec, m));
+            assert_eq!(w, by_program && n <= 5, "{name}: solid {k}");
+        }
+        required.insert(name, ks);
+    }
+    assert_eq!(required["sphere minus cube"], [true, false]);
+    assert_eq!(required["lens"], [true, true]);
+    assert_eq!(required["union of two spheres"], [false, false]);
+    assert_eq!(required["nested"], [true, true, false]);
+    assert_eq!(required["five balls"], [false; 5]);
+}
+
 fn showcase() -> SceneData {
     let body = format!("{}[[shapes]]\ntype = \"quad\"\nmaterial = \"white\"\nvertices = [[-4, -1, 4], [4, -1, 4], [4, -1, -4], [-4, -1, -4]]\n", solids()[3].1);
     csg_scene("nested", &body, 17.0)
