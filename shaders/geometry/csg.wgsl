@@ -61,15 +61,22 @@ fn csg_after(t: f32, prim: u32, t0: f32, p0: u32) -> bool {
 
 // Whether the point with solids `mask` inside is inside tree c: the
 // record's table of the program's answers (words 18..26, bit m: mask m).
-fn csg_inside(c: u32, mask: u32) -> bool {
+// `first` is the table's first word, which holds every answer of a small
+// tree (CSG_SMALL), so that its crossings load no more words.
+fn csg_inside(c: u32, first: u32, mask: u32) -> bool {
+#ifdef CSG_SMALL
+    return ((first >> mask) & 1u) == 1u;
+#else
     return ((csg_word(c, 18u + (mask >> 5u)) >> (mask & 31u)) & 1u) == 1u;
+#endif
 }
 
-// Whether tree c (of n solids) lies within its solid k: no mask without
-// bit k is inside (the table's first word holds every mask of up to 5
-// solids; a larger tree says no). Twin of `within` in src/geometry/csg.rs.
-fn csg_within(c: u32, n: u32, k: u32) -> bool {
-    return n <= 5u && (csg_word(c, 18u) & (0xffffffffu / ((1u << (1u << k)) + 1u))) == 0u;
+// Whether a tree of n solids, its table's first word `first`, lies within
+// its solid k: no mask without bit k is inside (the first word holds every
+// mask of up to 5 solids; a larger tree says no). Twin of `within` in
+// src/geometry/csg.rs.
+fn csg_within(first: u32, n: u32, k: u32) -> bool {
+    return n <= 5u && (first & (0xffffffffu / ((1u << (1u << k)) + 1u))) == 0u;
 }
 
 // The ray meets the triangle against its geometric normal (after flags).
@@ -190,6 +197,7 @@ fn csg_set(k: u32, two: CrossingPair) {
 // bvh/traverse.wgsl). ray.dir unit length (world space).
 fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
     let n = csg_word(c, 10u);
+    let first = csg_word(c, 18u);
     let sh = ray_shear(ray.dir);
     let inv = safe_inverse(ray.dir);
     // The tree's box first, however the BVH's leaf grouped the solid.
@@ -210,11 +218,11 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
         }
         // A solid the ray never crosses keeps its bit clear; if the tree
         // lies within it, no crossing can change the tree's answer.
-        if (x.prim == NONE && csg_within(c, n, k)) {
+        if (x.prim == NONE && csg_within(first, n, k)) {
             return;
         }
     }
-    let state = csg_inside(c, mask);
+    let state = csg_inside(c, first, mask);
     for (var e = 0u; e < CSG_MAX_EVENTS; e++) {
         // The nearest next crossing; its (t, prim) kept in registers, not
         // read back from the array by a lane's own index.
@@ -234,7 +242,7 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
             return;
         }
         mask = select(mask & ~(1u << pick), mask | (1u << pick), x.entering);
-        let now = csg_inside(c, mask);
+        let now = csg_inside(c, first, mask);
         if (now != state) {
             let inst = select(INST_TURNED, NONE, x.entering == now);
             let h = *hit;
