@@ -254,17 +254,48 @@ pub fn within(rec: &Csg, k: usize) -> bool {
 /// (union: both; intersection: the overlap, or a's box if they do not
 /// overlap; difference: a's).
 pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb)) -> (Csg, Aabb) {
-    fn walk(t: &CsgTree, rec: &mut Csg, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb)) -> Aabb {
+    // The solids are numbered so that the ones the tree lies within come
+    // first, spheres before meshes: the crossing loop walks them in that
+    // order and stops at one the ray never crosses (`within`), so the
+    // cheapest walks that can end it go first. The numbering changes no
+    // hit: crossings are ordered by (t, primitive), and `leaf` is called
+    // left to right, so the primitives are the same.
+    let solids = tree.solids();
+    let mut probe = Csg::default();
+    walk(tree, &mut probe, &mut |_, _| (0, Aabb::empty()), &mut |j| j);
+    fill_table(&mut probe);
+    let mut order: Vec<u32> = (0..solids.len() as u32).collect();
+    order.sort_by_key(|&j| (!within(&probe, j as usize), !matches!(solids[j as usize].geometry, crate::scene::Geometry::Sphere { .. })));
+    let mut number = vec![0u32; solids.len()];
+    for (k, &j) in order.iter().enumerate() {
+        number[j as usize] = k as u32;
+    }
+    let mut rec = Csg::default();
+    let b = walk(tree, &mut rec, leaf, &mut |j| number[j as usize]);
+    (rec.lo, rec.hi) = (b.min.into(), b.max.into());
+    fill_table(&mut rec);
+    return (rec, b);
+
+    fn fill_table(rec: &mut Csg) {
+        rec.table = [0; 8];
+        for m in 0..1u32 << CSG_MAX_LEAVES {
+            rec.table[(m >> 5) as usize] |= (run_program(rec, m) as u32) << (m & 31);
+        }
+    }
+
+    /// Appends `t`'s codes to `rec.program`; solid j (left to right) is
+    /// solid `number(j)`.
+    fn walk(t: &CsgTree, rec: &mut Csg, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb), number: &mut dyn FnMut(u32) -> u32) -> Aabb {
         let (code, b) = match t {
             CsgTree::Solid(s) => {
-                let k = rec.num_leaves;
+                let k = number(rec.num_leaves);
                 let (word, b) = leaf(k, s);
                 rec.leaves[k as usize] = word;
                 rec.num_leaves += 1;
                 (k, b)
             }
             CsgTree::Op(op, a, b) => {
-                let (ba, bb) = (walk(a, rec, leaf), walk(b, rec, leaf));
+                let (ba, bb) = (walk(a, rec, leaf, number), walk(b, rec, leaf, number));
                 match op {
                     CsgOp::Union => (tags::CSG_UNION, ba.union(&bb)),
                     CsgOp::Intersection => {
@@ -280,11 +311,4 @@ pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aa
         rec.num_codes += 1;
         b
     }
-    let mut rec = Csg::default();
-    let b = walk(tree, &mut rec, leaf);
-    (rec.lo, rec.hi) = (b.min.into(), b.max.into());
-    for m in 0..1u32 << CSG_MAX_LEAVES {
-        rec.table[(m >> 5) as usize] |= (run_program(&rec, m) as u32) << (m & 31);
-    }
-    (rec, b)
 }
