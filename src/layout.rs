@@ -300,7 +300,7 @@ pub const CSG_MAX_EVENTS: u32 = 4096;
 
 /// A CSG solid (`type = "csg"`): its solids and its boolean tree. The
 /// top-level BVH holds its box as reference `num_triangles + num_spheres +
-/// num_instances + index`. 26 words, after the instances in the
+/// num_instances + index`. 28 words, after the instances in the
 /// auxiliary words (`aux_words`, binding 5; `Frame::csg_base`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -322,10 +322,13 @@ pub struct Csg {
     /// 256: mask m), so that a crossing looks its answer up instead of
     /// running the program.
     pub table: [u32; 8],
+    /// To 28 words: the kernels read a record as seven `vec4<u32>`
+    /// (`aux_quads`, binding 45; `Frame::csg_base` is a multiple of 4).
+    pub _pad: [u32; 2],
 }
 
 /// Words of one [`Csg`] in the auxiliary words (`aux_words`, binding 5).
-pub const CSG_WORDS: u32 = 26;
+pub const CSG_WORDS: u32 = 28;
 
 /// One photon stored on a non-delta surface, or one precomputed irradiance
 /// record (same shape: `power` then holds the irradiance). 48 bytes.

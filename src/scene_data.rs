@@ -114,7 +114,8 @@ impl SceneData {
             }
             csgs = &cw.csgs;
         }
-        [self.light_cdf.as_slice(), self.env_data.as_slice(), bytemuck::cast_slice(&instances), bytemuck::cast_slice(&self.uvs), bytemuck::cast_slice(csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
+        let pad = vec![0.0f32; (self.frame.csg_base - self.frame.uv_base) as usize - 6 * self.uvs.len()];
+        [self.light_cdf.as_slice(), self.env_data.as_slice(), bytemuck::cast_slice(&instances), bytemuck::cast_slice(&self.uvs), &pad, bytemuck::cast_slice(csgs), bytemuck::cast_slice(&self.media), &self.texture_words, &self.space_words, bytemuck::cast_slice(&self.portals)].concat()
     }
 
     /// The scene has two levels (instances or CSG solids): the BVH4 is
@@ -504,7 +505,9 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
     }
     scene.frame.instance_base = (scene.light_cdf.len() + scene.env_data.len()) as u32;
     scene.frame.uv_base = scene.frame.instance_base + scene.instances.len() as u32 * crate::layout::INSTANCE_WORDS;
-    scene.frame.csg_base = scene.frame.uv_base + 6 * scene.uvs.len() as u32;
+    // A multiple of 4, so that the kernels read the records as vec4s
+    // (`aux_quads`); `aux_words_with` pads up to it.
+    scene.frame.csg_base = (scene.frame.uv_base + 6 * scene.uvs.len() as u32).next_multiple_of(4);
     scene.frame.media_base = scene.frame.csg_base + scene.csgs.len() as u32 * crate::layout::CSG_WORDS;
     scene.frame.texture_base = scene.frame.media_base + scene.media.len() as u32 * crate::layout::MEDIUM_WORDS;
     scene.frame.space_base = scene.frame.texture_base + scene.texture_words.len() as u32;

@@ -5,9 +5,9 @@
 // solid's bit, and the first crossing that changes the tree's answer is the
 // hit (INST_TURNED where the result's inside lies on the solid's outside).
 // Records: src/layout.rs Csg, CSG_WORDS words at frame.csg_base in the
-// auxiliary words (aux_at): leaves 0..8, program 8..10, num_leaves 10,
-// num_codes 11, the tree's box 12..18 (lo, hi), the program's answer
-// for each mask 18..26.
+// auxiliary words (aux_at, and four at a time aux_quads): leaves 0..8,
+// program 8..10, num_leaves 10, num_codes 11, the tree's box 12..18 (lo,
+// hi), the program's answer for each mask 18..26, padding 26..28.
 #import shared/bindings.wgsl
 #import geometry/triangle.wgsl
 #ifdef HAS_SPHERES
@@ -52,6 +52,26 @@ var<private> bvh_stack_csg: array<u32, BVH_STACK_SIZE>;
 
 fn csg_word(c: u32, w: u32) -> u32 {
     return bitcast<u32>(aux_at(frame.csg_base + c * CSG_WORDS + w));
+}
+
+// Words 4q .. 4q + 3 of record c.
+fn csg_quad(c: u32, q: u32) -> vec4<u32> {
+    return aux_quads[(frame.csg_base + c * CSG_WORDS) / 4u + q];
+}
+
+// Record c's leaf words: solids 0..4 and 4..8 (the latter unread in a
+// small tree's kernel).
+struct CsgLeaves {
+    lo: vec4<u32>,
+    hi: vec4<u32>,
+}
+
+fn csg_leaf(l: CsgLeaves, k: u32) -> u32 {
+#ifdef CSG_SMALL
+    return l.lo[k & 3u];
+#else
+    return select(l.lo[k & 3u], l.hi[k & 3u], k >= 4u);
+#endif
 }
 
 // (t, prim) strictly after (t0, p0) in the crossing order.
@@ -196,20 +216,29 @@ fn csg_set(k: u32, two: CrossingPair) {
 // Updates hit with CSG solid c's surface if it is closer (the hit rule of
 // bvh/traverse.wgsl). ray.dir unit length (world space).
 fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
-    let n = csg_word(c, 10u);
-    let first = csg_word(c, 18u);
+    // The record's words, four to a load: leaves 0..8, then (program,
+    // num_leaves, num_codes), then the box (12..18) and the table's first
+    // two words.
+#ifdef CSG_SMALL
+    let leaves = CsgLeaves(csg_quad(c, 0u), vec4<u32>(0u));
+#else
+    let leaves = CsgLeaves(csg_quad(c, 0u), csg_quad(c, 1u));
+#endif
+    let n = csg_quad(c, 2u).z;
+    let q3 = csg_quad(c, 3u);
+    let q4 = csg_quad(c, 4u);
+    let first = q4.z;
     let sh = ray_shear(ray.dir);
     let inv = safe_inverse(ray.dir);
     // The tree's box first, however the BVH's leaf grouped the solid.
-    let b = frame.csg_base + c * CSG_WORDS + 12u;
-    let bounds = BvhNode(vec3<f32>(aux_at(b), aux_at(b + 1u), aux_at(b + 2u)), 0u, vec3<f32>(aux_at(b + 3u), aux_at(b + 4u), aux_at(b + 5u)), 0u);
+    let bounds = BvhNode(bitcast<vec3<f32>>(q3.xyz), 0u, bitcast<vec3<f32>>(vec3<u32>(q3.w, q4.xy)), 0u);
     if (box_entry(bounds, ray.origin, inv, (*hit).t) == BOX_MISS) {
         return;
     }
     var mask = 0u;
     var known = 0u;
     for (var k = 0u; k < n; k++) {
-        let two = csg_next_crossings(csg_word(c, k), ray, sh, inv, 0.0, NONE);
+        let two = csg_next_crossings(csg_leaf(leaves, k), ray, sh, inv, 0.0, NONE);
         let x = two.a;
         csg_set(k, two);
         known |= 1u << k;
@@ -264,7 +293,7 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
             }
             known &= ~(1u << pick);
         } else {
-            csg_set(pick, csg_next_crossings(csg_word(c, pick), ray, sh, inv, x.t, x.prim));
+            csg_set(pick, csg_next_crossings(csg_leaf(leaves, pick), ray, sh, inv, x.t, x.prim));
             known |= 1u << pick;
         }
     }

@@ -93,6 +93,12 @@ fn light_at(i: u32) -> Light {
 fn aux_at(i: u32) -> f32 {
     return aux_words[i];
 }
+#ifdef HAS_CSG
+// The same words four at a time, for the CSG records (seven vec4s each
+// from frame.csg_base, a multiple of 4): llvmpipe pays per load, not per
+// byte.
+@group(0) @binding(45) var<storage, read> aux_quads: array<vec4<u32>>;
+#endif
 // Entry i < frame.num_lights of the light CDF.
 fn light_cdf_at(i: u32) -> f32 {
 #ifdef HOT_SHADING

@@ -55,6 +55,10 @@ pub const HOT_REFS: usize = 256;
 /// [`HOT_SHADING_BINDING`], feature `HOT_SHADING`), with the light CDF
 /// (37 KiB).
 pub const HOT_SHADING_BINDING: u32 = 31;
+
+/// The auxiliary words bound again as `array<vec4<u32>>` for a scene with
+/// CSG solids (`aux_quads` in shared/bindings.wgsl).
+pub const AUX_QUADS_BINDING: u32 = 45;
 pub const HOT_MATERIALS: usize = 256;
 pub const HOT_LIGHTS: usize = 256;
 
@@ -227,6 +231,10 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         &[block(cw_nodes, HOT_NODES), block(&scene.triangles, HOT_TRIS), block(hot_leaf, 12 * HOT_REFS)],
     );
     let hot_shading = hot_uniform(ctx, "materials and lights (HOT_SHADING)", shading_fits, &[block(&scene.materials, HOT_MATERIALS), block(&scene.lights, HOT_LIGHTS), block(&scene.light_cdf, HOT_LIGHTS)]);
+    // Padded to whole vec4s for its second binding (`aux_quads`).
+    let mut aux_words = scene.aux_words_with(cw);
+    aux_words.resize(aux_words.len().next_multiple_of(4), 0.0);
+    let aux = storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", &aux_words)?;
     let storage = vec![
         triangles,
         storage_buffer(ctx, "spheres", &scene.spheres)?,
@@ -235,11 +243,14 @@ pub fn upload_scene(ctx: &GpuContext, scene: &SceneData, features: &Features, ou
         // The environment map's block follows the CDF (lights::envmap), then
         // the instances' records (frame.instance_base), the triangles'
         // texture coordinates (frame.uv_base) and the CSG records.
-        storage_buffer(ctx, "light CDF, environment map, instances, uvs and CSG records", &scene.aux_words_with(cw))?,
+        aux.clone(),
         nodes,
         ref_buffer,
     ];
-    let storage: Vec<(u32, wgpu::Buffer)> = storage.into_iter().enumerate().map(|(i, b)| (i as u32 + 1, b)).chain(chunks).collect();
+    // A CSG scene's kernels read the records four words at a time from the
+    // same buffer (`aux_quads`).
+    let quads = (!scene.csgs.is_empty()).then_some((AUX_QUADS_BINDING, aux));
+    let storage: Vec<(u32, wgpu::Buffer)> = storage.into_iter().enumerate().map(|(i, b)| (i as u32 + 1, b)).chain(chunks).chain(quads).collect();
     let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
