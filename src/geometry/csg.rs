@@ -31,7 +31,7 @@ use super::triangle::{intersect_triangle, ray_shear, RayShear};
 use super::Ray;
 use crate::bvh::{box_entry, safe_inverse, Hit, Walk, BOX_MISS};
 use crate::layout::{tags, Csg, CSG_MAX_EVENTS, CSG_MAX_LEAVES};
-use crate::scene::{CsgOp, CsgTree, ShapeDesc};
+use crate::scene::{CsgOp, CsgTree, Geometry, ShapeDesc};
 use crate::scene_data::SceneData;
 
 /// One surface crossing of a solid.
@@ -248,9 +248,10 @@ pub fn within(rec: &Csg, k: usize) -> bool {
     rec.num_leaves <= 5 && rec.table[0] & (u32::MAX / ((1u32 << (1u32 << k)) + 1)) == 0
 }
 
-/// Flattens `tree` into a [`Csg`] record: `leaf(k, solid)` stores solid k
-/// (left to right; a sphere or a closed mesh) and returns its
-/// `Csg::leaves` word and box. Returns the record and the tree's box
+/// Flattens `tree` into a [`Csg`] record: `leaf(k, solid)`, called for
+/// the solids left to right with the number k each gets (below), stores
+/// the solid (a sphere or a closed mesh) and returns its `Csg::leaves` word
+/// and box. Returns the record and the tree's box
 /// (union: both; intersection: the overlap, or a's box if they do not
 /// overlap; difference: a's).
 pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb)) -> (Csg, Aabb) {
@@ -265,7 +266,7 @@ pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aa
     walk(tree, &mut probe, &mut |_, _| (0, Aabb::empty()), &mut |j| j);
     fill_table(&mut probe);
     let mut order: Vec<u32> = (0..solids.len() as u32).collect();
-    order.sort_by_key(|&j| (!within(&probe, j as usize), !matches!(solids[j as usize].geometry, crate::scene::Geometry::Sphere { .. })));
+    order.sort_by_key(|&j| (!within(&probe, j as usize), !matches!(solids[j as usize].geometry, Geometry::Sphere { .. })));
     let mut number = vec![0u32; solids.len()];
     for (k, &j) in order.iter().enumerate() {
         number[j as usize] = k as u32;
