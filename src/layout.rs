@@ -205,7 +205,8 @@ pub struct Frame {
     pub instance_base: u32,
     /// Where the triangles' texture coordinates start in that buffer.
     pub uv_base: u32,
-    /// CSG solids: how many, and where their records start in that buffer.
+    /// CSG solids: how many, and where their records start in that buffer
+    /// (a multiple of 4: the kernels read them as vec4s, `aux_quads`).
     pub num_csgs: u32,
     pub csg_base: u32,
     /// With `SPLIT_GEOMETRY`: log2 of the triangles and BVH nodes per

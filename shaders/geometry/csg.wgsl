@@ -41,7 +41,8 @@ const CSG_LEAVES: u32 = CSG_MAX_LEAVES;
 
 // Module scope, as the traversal stacks (see bvh/traverse.wgsl): each
 // solid's next crossing and (while intersect_csg's `known` has its bit)
-// the one after it. Only ever indexed by constants (csg_set).
+// the one after it. Only ever indexed by constants (csg_set,
+// csg_take_second).
 var<private> csg_next: array<Crossing, CSG_LEAVES>;
 var<private> csg_second: array<Crossing, CSG_LEAVES>;
 #ifdef BVH_CWBVH
@@ -213,6 +214,15 @@ fn csg_set(k: u32, two: CrossingPair) {
     }
 }
 
+// csg_next[k] = csg_second[k], at constant indices as csg_set.
+fn csg_take_second(k: u32) {
+    for (var j = 0u; j < CSG_LEAVES; j++) {
+        if (j == k) {
+            csg_next[j] = csg_second[j];
+        }
+    }
+}
+
 // Updates hit with CSG solid c's surface if it is closer (the hit rule of
 // bvh/traverse.wgsl). ray.dir unit length (world space).
 fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
@@ -286,11 +296,7 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
             return;
         }
         if ((known & (1u << pick)) != 0u) {
-            for (var j = 0u; j < CSG_LEAVES; j++) {
-                if (j == pick) {
-                    csg_next[j] = csg_second[j];
-                }
-            }
+            csg_take_second(pick);
             known &= ~(1u << pick);
         } else {
             csg_set(pick, csg_next_crossings(csg_leaf(leaves, pick), ray, sh, inv, x.t, x.prim));

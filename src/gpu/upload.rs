@@ -55,12 +55,12 @@ pub const HOT_REFS: usize = 256;
 /// [`HOT_SHADING_BINDING`], feature `HOT_SHADING`), with the light CDF
 /// (37 KiB).
 pub const HOT_SHADING_BINDING: u32 = 31;
+pub const HOT_MATERIALS: usize = 256;
+pub const HOT_LIGHTS: usize = 256;
 
 /// The auxiliary words bound again as `array<vec4<u32>>` for a scene with
 /// CSG solids (`aux_quads` in shared/bindings.wgsl).
 pub const AUX_QUADS_BINDING: u32 = 45;
-pub const HOT_MATERIALS: usize = 256;
-pub const HOT_LIGHTS: usize = 256;
 
 /// The primitive references as leaf words (`leaf_word` in
 /// shared/bindings.wgsl, feature `LEAF_WORDS`): three 16-byte vectors per
