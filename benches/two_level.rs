@@ -5,8 +5,9 @@
 //! shapes, every surface kept); then the same on the GPU (lavapipe here):
 //! the two-level BVH2, the two-level CWBVH and the flattened CWBVH. One run, side by side, with the ratio
 //! "per ray, times slower than flattened". `cargo bench --bench two_level
-//! [-- SPP [GPU_SPP]]` (default 8 and 8; `--cpu-only`); the bunny grid
-//! needs ../shared/assets. Each scene's variants are timed in alternated
+//! [-- SPP [GPU_SPP]] [--cpu-only | --gpu-only] [NAME]` (default 8 and 8
+//! spp; NAME: only the scenes whose name holds it); the bunny grid needs
+//! ../shared/assets. Each scene's variants are timed in alternated
 //! rounds, so that a slow moment of the machine does not fall on one row.
 
 use std::path::Path;
@@ -94,6 +95,8 @@ fn main() {
     let numbers: Vec<u32> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let spp = numbers.first().copied().unwrap_or(8);
     let gpu_spp = numbers.get(1).copied().unwrap_or(8);
+    let filter = args.iter().find(|a| !a.starts_with("--") && a.parse::<u32>().is_err()).map_or("", |a| a.as_str());
+    let cpu_rows = !args.iter().any(|a| a == "--gpu-only");
     let gpu = if args.iter().any(|a| a == "--cpu-only") { None } else { GpuContext::new(None).map_err(|e| println!("(GPU rows skipped: {e})")).ok() };
     println!("device: CPU, {} ({} threads), path tracer, {spp} spp, M rays/s (best of {ROUNDS} alternated rounds)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
     if !liar_gpu::bvh::bvh8::available() {
@@ -101,13 +104,13 @@ fn main() {
     }
     // (name, scene, whether its flattened twin is built).
     let mut scenes: Vec<(String, SceneDesc, bool)> = Vec::new();
-    for name in ["scenes/instances.toml", "scenes/csg.toml"] {
+    for name in ["scenes/instances.toml", "scenes/csg.toml"].into_iter().filter(|n| n.contains(filter)) {
         let mut d = liar_gpu::scene::load_scene(Path::new(name)).unwrap();
         d.camera.width = 128;
         d.camera.height = 128;
         scenes.push((name.into(), d, true));
     }
-    if let Some(ply) = liar_gpu::bench_util::shared_bunny() {
+    if let Some(ply) = liar_gpu::bench_util::shared_bunny().filter(|_| "bunny instances".contains(filter)) {
         // 27 bunnies (3 × 3 × 3, each turned): 1.9 M triangles flattened.
         let toml = liar_gpu::bench_util::bunny_grid_toml(&ply, 3, 4.0, 0.6, [-0.6, -0.8, -0.6]);
         scenes.push(("27 bunny instances".into(), liar_gpu::scene::parse_scene(Path::new("bunnies.toml"), &toml).unwrap(), true));
@@ -120,7 +123,7 @@ fn main() {
     let rate = |f: Option<f64>| f.map_or("- (not built)".to_string(), |f| format!("{:.3}", f / 1e6));
     println!("\n| scene | two-level BVH2 | two-level BVH8 | flattened BVH8 | BVH2 / flat | BVH8 / flat |");
     println!("|---|---|---|---|---|---|");
-    for (name, desc, twin) in &scenes {
+    for (name, desc, twin) in scenes.iter().filter(|_| cpu_rows) {
         let two = build_scene(desc);
         let narrow = two.clone().without_wide_bvh();
         let flat = twin.then(|| build_scene(&flatten(desc)));

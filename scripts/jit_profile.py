@@ -98,6 +98,13 @@ def report(code_dir, ips_path):
     sizes = collections.Counter(a - t for t, a in loops)
     outer = max((s for s, n in sizes.items() if n >= 3), default=None)
     print(f"{total} samples, {sum(samples.values())} in the dumped JIT code")
+    if outer is not None:
+        # Copies of the kernel hold most samples; a small loop that merely
+        # repeats (as on Mesa 25) does not.
+        starts = sorted(t for t, a in loops if a - t == outer)
+        held = sum(n for ip, n in samples.items() if any(t <= ip < t + outer for t in starts))
+        if held < 0.5 * sum(samples.values()):
+            outer = None
     if outer is None:
         # Mesa 25's llvmpipe maps fewer copies: no loop repeats three
         # times. Report the sampled code as it is, by loop and by kind.

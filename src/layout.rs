@@ -323,13 +323,20 @@ pub struct Csg {
     /// 256: mask m), so that a crossing looks its answer up instead of
     /// running the program.
     pub table: [u32; 8],
+    /// Bit k: solid k is convex (a sphere, or a mesh that lies behind each
+    /// of its faces' planes), so that no crossing follows one that leaves
+    /// it, and the crossing loop walks it no further.
+    pub convex: u32,
     /// To 28 words: the kernels read a record as seven `vec4<u32>`
     /// (`aux_quads`, binding 45; `Frame::csg_base` is a multiple of 4).
-    pub _pad: [u32; 2],
+    pub _pad: u32,
 }
 
 /// Words of one [`Csg`] in the auxiliary words (`aux_words`, binding 5).
 pub const CSG_WORDS: u32 = 28;
+/// The word of [`Csg::convex`] in a record (the kernels read it by this
+/// offset).
+pub const CSG_CONVEX_WORD: u32 = (std::mem::offset_of!(Csg, convex) / 4) as u32;
 
 /// One photon stored on a non-delta surface, or one precomputed irradiance
 /// record (same shape: `power` then holds the irradiance). 48 bytes.

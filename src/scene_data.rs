@@ -332,7 +332,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
             let space = spaces.bits(shape);
             if let Geometry::Sphere { center, radius } = shape.geometry {
                 spheres.push(Sphere { center: center.into(), radius, material: shape.material, light: tags::NONE, flags: space, axis: 0 });
-                return (tags::CSG_LEAF_SPHERE | (spheres.len() - 1) as u32, crate::bvh::sphere_aabb(spheres.last().unwrap()));
+                return (tags::CSG_LEAF_SPHERE | (spheres.len() - 1) as u32, crate::bvh::sphere_aabb(spheres.last().unwrap()), true);
             }
             let start = triangles.len();
             push_triangles(&mut triangles, &mut uvs, shape, space, &mut |_, _| tags::NONE);
@@ -340,7 +340,7 @@ pub fn build_scene(desc: &SceneDesc) -> SceneData {
             ranges[k as usize] = (start as u32, (triangles.len() - start) as u32);
             csg_meshes.push(ranges[k as usize]);
             // The mesh's ordinal until its BVH root is known.
-            ((csg_meshes.len() - 1) as u32, b)
+            ((csg_meshes.len() - 1) as u32, b, crate::geometry::csg::convex_mesh(&triangles[start..]))
         });
         csgs.push(rec);
         csg_boxes.push(b);

@@ -7,7 +7,8 @@
 // Records: src/layout.rs Csg, CSG_WORDS words at frame.csg_base in the
 // auxiliary words (aux_at, and four at a time aux_quads): leaves 0..8,
 // program 8..10, num_leaves 10, num_codes 11, the tree's box 12..18 (lo,
-// hi), the program's answer for each mask 18..26, padding 26..28.
+// hi), the program's answer for each mask 18..26, the convex solids' bits
+// 26 (CSG_CONVEX_WORD), padding 27.
 #import shared/bindings.wgsl
 #import geometry/triangle.wgsl
 #ifdef HAS_SPHERES
@@ -298,6 +299,9 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
         if ((known & (1u << pick)) != 0u) {
             csg_take_second(pick);
             known &= ~(1u << pick);
+        } else if (!x.entering && ((csg_word(c, CSG_CONVEX_WORD) >> pick) & 1u) == 1u) {
+            // Nothing follows the leaving crossing of a convex solid.
+            csg_set(pick, CrossingPair(Crossing(F32_MAX, NONE, false), Crossing(F32_MAX, NONE, false)));
         } else {
             csg_set(pick, csg_next_crossings(csg_leaf(leaves, pick), ray, sh, inv, x.t, x.prim));
             known |= 1u << pick;

@@ -18,8 +18,9 @@
 //! Setting bits from the crossing's direction, rather than toggling them,
 //! keeps a ray that crosses a mesh edge (both faces report the same
 //! entry) right. Each search returns a solid's two nearest crossings, so
-//! the event that takes the first finds the second without a walk (a
-//! convex solid is crossed twice: one walk). Crossings are searched through the solid's own BVH (a
+//! the event that takes the first finds the second without a walk; a
+//! convex solid (`Csg::convex`) is not walked again after a crossing that
+//! leaves it (one walk in all). Crossings are searched through the solid's own BVH (a
 //! bottom level, like an instanced object's, but in world space), or with
 //! `brute = true` over its triangles, for tests.
 
@@ -231,11 +232,45 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
         if known & (1 << k) != 0 {
             next[k] = second[k];
             known &= !(1 << k);
+        } else if !x.entering && rec.convex & (1 << k) != 0 && !matches!(via, Crossings::Brute) {
+            // Nothing follows the leaving crossing of a convex solid (brute
+            // force walks on).
+            next[k] = None;
         } else {
             [next[k], second[k]] = next_crossings(scene, c, k, ray, &sh, x.t, x.prim, via);
             known |= 1 << k;
         }
     }
+}
+
+/// Meshes of more triangles than this are not tested for convexity
+/// ([`convex_mesh`] takes time in triangles × vertices) and are walked as
+/// any mesh.
+pub const CONVEX_TEST_MAX_TRIANGLES: usize = 2048;
+
+/// Whether the closed mesh `tris` is convex: every vertex lies behind (or,
+/// to 1e-5 of the mesh's size, on) the plane of every face, faces facing
+/// out (after `FLAG_FLIP_NORMAL`). A line then crosses its surface once
+/// into it and once out of it (an edge may report a crossing twice, the
+/// same way), so no crossing follows a leaving one. Says no above
+/// [`CONVEX_TEST_MAX_TRIANGLES`].
+pub fn convex_mesh(tris: &[crate::layout::Triangle]) -> bool {
+    if tris.is_empty() || tris.len() > CONVEX_TEST_MAX_TRIANGLES {
+        return false;
+    }
+    let corners = || tris.iter().flat_map(|t| [t.p0, t.p1, t.p2]).map(Vec3::from);
+    let (lo, hi) = corners().fold((Vec3::MAX, Vec3::MIN), |(lo, hi), p| (lo.min(p), hi.max(p)));
+    let tolerance = 1e-5 * (hi - lo).length();
+    let mut points: Vec<Vec3> = corners().collect();
+    points.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).unwrap());
+    points.dedup();
+    tris.iter().all(|t| {
+        let p0 = Vec3::from(t.p0);
+        let n = (Vec3::from(t.p1) - p0).cross(Vec3::from(t.p2) - p0);
+        let n = if t.flags & tags::FLAG_FLIP_NORMAL != 0 { -n } else { n };
+        let len = n.length();
+        len > 0.0 && points.iter().all(|&p| n.dot(p - p0) <= tolerance * len)
+    })
 }
 
 /// Whether tree `rec` lies within its solid `k`: no mask without bit k is
@@ -250,11 +285,11 @@ pub fn within(rec: &Csg, k: usize) -> bool {
 
 /// Flattens `tree` into a [`Csg`] record: `leaf(k, solid)`, called for
 /// the solids left to right with the number k each gets (below), stores
-/// the solid (a sphere or a closed mesh) and returns its `Csg::leaves` word
-/// and box. Returns the record and the tree's box
+/// the solid (a sphere or a closed mesh) and returns its `Csg::leaves` word,
+/// its box and whether it is convex (`Csg::convex`). Returns the record and the tree's box
 /// (union: both; intersection: the overlap, or a's box if they do not
 /// overlap; difference: a's).
-pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb)) -> (Csg, Aabb) {
+pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb, bool)) -> (Csg, Aabb) {
     // The solids are numbered so that the ones the tree lies within come
     // first, spheres before meshes: the crossing loop walks them in that
     // order and stops at one the ray never crosses (`within`), so the
@@ -263,7 +298,7 @@ pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aa
     // left to right, so the primitives are the same.
     let solids = tree.solids();
     let mut probe = Csg::default();
-    walk(tree, &mut probe, &mut |_, _| (0, Aabb::empty()), &mut |j| j);
+    walk(tree, &mut probe, &mut |_, _| (0, Aabb::empty(), false), &mut |j| j);
     fill_table(&mut probe);
     let mut order: Vec<u32> = (0..solids.len() as u32).collect();
     order.sort_by_key(|&j| (!within(&probe, j as usize), !matches!(solids[j as usize].geometry, Geometry::Sphere { .. })));
@@ -286,12 +321,13 @@ pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aa
 
     /// Appends `t`'s codes to `rec.program`; solid j (left to right) is
     /// solid `number(j)`.
-    fn walk(t: &CsgTree, rec: &mut Csg, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb), number: &mut dyn FnMut(u32) -> u32) -> Aabb {
+    fn walk(t: &CsgTree, rec: &mut Csg, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb, bool), number: &mut dyn FnMut(u32) -> u32) -> Aabb {
         let (code, b) = match t {
             CsgTree::Solid(s) => {
                 let k = number(rec.num_leaves);
-                let (word, b) = leaf(k, s);
+                let (word, b, convex) = leaf(k, s);
                 rec.leaves[k as usize] = word;
+                rec.convex |= (convex as u32) << k;
                 rec.num_leaves += 1;
                 (k, b)
             }

@@ -269,6 +269,7 @@ pub fn prelude() -> String {
     s += &u("INSTANCE_WORDS", crate::layout::INSTANCE_WORDS);
     s += &u("INSTANCE_ROOT_WORD", crate::layout::INSTANCE_ROOT_WORD);
     s += &u("CSG_WORDS", crate::layout::CSG_WORDS);
+    s += &u("CSG_CONVEX_WORD", crate::layout::CSG_CONVEX_WORD);
     s += &u("MEDIUM_WORDS", crate::layout::MEDIUM_WORDS);
     s += &u("PORTAL_WORDS", crate::layout::PORTAL_WORDS);
     s += &u("GUIDE_BINS", crate::integrator::photon::guide::GUIDE_BINS);

@@ -23,6 +23,10 @@ const HEAD: &str = "[camera]\nposition = [0.6, 1.4, 4.2]\nlook_at = [0, 0, 0]\nf
 /// parser turns it round).
 const INWARD_CUBE: &str = "type = \"mesh\"\nvertices = [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1], [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]]\nindices = [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6], [0, 4, 5], [0, 5, 1], [3, 2, 6], [3, 6, 7], [0, 3, 7], [0, 7, 4], [1, 5, 6], [1, 6, 2]]\n";
 
+/// The same cube with a pit in its top face, a pyramid down to (0, 0.2,
+/// 0): a concave mesh (one that a line can leave and enter again).
+const INWARD_DENTED_CUBE: &str = "type = \"mesh\"\nvertices = [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1], [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1], [0, 0.2, 0]]\nindices = [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6], [0, 4, 5], [0, 5, 1], [3, 2, 8], [2, 6, 8], [6, 7, 8], [7, 3, 8], [0, 3, 7], [0, 7, 4], [1, 5, 6], [1, 6, 2]]\n";
+
 /// Solids with known volumes, each turned by `rotate` so that no face lies
 /// along the counting grid: (name, csg body, volume).
 fn solids() -> Vec<(&'static str, String, f64)> {
@@ -61,9 +65,14 @@ fn five_balls() -> String {
 
 /// Solids with a mesh of more than one BVH leaf (the cube above,
 /// Loop-subdivided twice into 192 triangles), whose crossings walk several
-/// levels: (name, csg body).
+/// levels, and one with a concave mesh: (name, csg body).
 fn walked_solids() -> Vec<(&'static str, String)> {
     vec![
+        // The dented cube's part above y = 0.5 (its intersection with a
+        // big cube): a ray that leaves it into the pit below y = 0.5 and
+        // enters it again above hits it there, so the crossing loop must
+        // walk a concave mesh on after a crossing that leaves it.
+        ("dented cube's top", format!("op = \"intersection\"\n[shapes.a]\n{INWARD_DENTED_CUBE}[shapes.b]\ntype = \"cube\"\nmaterial = \"blue\"\ntransform = {{ scale = 2, translate = [0, 2.5, 0] }}\n")),
         ("sphere minus a rounded cube", format!("op = \"difference\"\n[shapes.a]\ntype = \"sphere\"\n[shapes.b]\n{INWARD_CUBE}subdivision = {{ levels = 2 }}\nmaterial = \"blue\"\ntransform = {{ scale = 0.8, translate = [0.6, 0.6, 0.6] }}\n")),
         (
             "rounded cube and cube minus a cube",
@@ -210,6 +219,29 @@ fn a_tree_lies_within_the_solids_its_program_says() {
     assert_eq!(required["union of two spheres"], [false, false]);
     assert_eq!(required["nested"], [true, true, false]);
     assert_eq!(required["five balls"], [false; 5]);
+}
+
+/// `Csg::convex`: spheres and plain cubes are convex; the dented cube is
+/// not (the crossing loop must walk it on after a leaving crossing, which
+/// `csg_hits_through_the_bvh_equal_brute_force` checks against brute
+/// force, which always walks on).
+#[test]
+fn convex_solids_are_told_apart() {
+    let convex = |name: &str| {
+        let (_, body) = all_solids().into_iter().find(|s| s.0 == name).unwrap();
+        let rec = csg_scene(name, &body, 17.0).csgs[0];
+        (0..rec.num_leaves).map(|k| (rec.convex >> k) & 1 == 1).collect::<Vec<bool>>()
+    };
+    assert_eq!(convex("sphere minus cube"), [true, true]);
+    assert_eq!(convex("lens"), [true, true]);
+    assert_eq!(convex("nested"), [true, true, true]);
+    assert_eq!(convex("dented cube's top"), [false, true]);
+    let scene = csg_scene("", &walked_solids()[0].1, 0.0);
+    let (first, count) = scene.csg_leaf_triangles[0][0];
+    assert_eq!(count, 14);
+    assert!(!liar_gpu::geometry::csg::convex_mesh(&scene.triangles[first as usize..(first + count) as usize]));
+    let (first, count) = scene.csg_leaf_triangles[0][1];
+    assert!(liar_gpu::geometry::csg::convex_mesh(&scene.triangles[first as usize..(first + count) as usize]));
 }
 
 fn showcase() -> SceneData {
