@@ -5,8 +5,9 @@
 //! shapes, every surface kept); then the same on the GPU (lavapipe here):
 //! the two-level BVH2, the two-level CWBVH and the flattened CWBVH. One run, side by side, with the ratio
 //! "per ray, times slower than flattened". `cargo bench --bench two_level
-//! [-- SPP [GPU_SPP]] [--cpu-only | --gpu-only] [NAME]` (default 8 and 8
-//! spp; NAME: only the scenes whose name holds it); the bunny grid needs
+//! [-- SPP [GPU_SPP]] [--cpu-only | --gpu-only] [--rounds=N]
+//! [--scene=PATH ...] [NAME]` (default 8 and 8 spp, 3 rounds, the scenes
+//! below; NAME: only the scenes whose name holds it); the bunny grid needs
 //! ../shared/assets. Each scene's variants are timed in alternated
 //! rounds, so that a slow moment of the machine does not fall on one row.
 
@@ -58,20 +59,30 @@ fn carried(s: &ShapeDesc, m: &Mat4) -> ShapeDesc {
     s
 }
 
-/// Rounds of each row, alternated (the best of each is printed): the
-/// machine's other load only slows a run down, and it comes and goes, so
-/// each round times every variant of a scene in turn.
+/// Rounds of each row, alternated (the best of each is printed, and the
+/// median of the rounds' ratios;
+/// `--rounds=N` for more): the machine's other load only slows a run down,
+/// and it comes and goes, so each round times every variant of a scene in
+/// turn.
 const ROUNDS: usize = 3;
 
-/// The best rate of each of `runs` over [`ROUNDS`] alternated rounds.
-fn best_alternated<const N: usize>(runs: [&dyn Fn() -> f64; N]) -> [f64; N] {
-    let mut best = [0.0f64; N];
-    for _ in 0..ROUNDS {
-        for (b, run) in best.iter_mut().zip(&runs) {
-            *b = b.max(run());
-        }
-    }
-    best
+/// The rates of each of `runs` in `rounds` alternated rounds.
+fn alternated<const N: usize>(rounds: usize, runs: [&dyn Fn() -> f64; N]) -> Vec<[f64; N]> {
+    (0..rounds).map(|_| runs.map(|run| run())).collect()
+}
+
+/// The best rate of each run.
+fn best<const N: usize>(rates: &[[f64; N]]) -> [f64; N] {
+    std::array::from_fn(|k| rates.iter().map(|r| r[k]).fold(0.0, f64::max))
+}
+
+/// The median over rounds of run `a`'s rate over run `b`'s in the same
+/// round: rounds a slow phase of the machine spans keep their ratio.
+fn median_ratio<const N: usize>(rates: &[[f64; N]], a: usize, b: usize) -> f64 {
+    let mut q: Vec<f64> = rates.iter().map(|r| r[a] / r[b]).collect();
+    q.sort_by(f64::total_cmp);
+    let m = q.len() / 2;
+    if q.len() % 2 == 1 { q[m] } else { 0.5 * (q[m - 1] + q[m]) }
 }
 
 fn rays_per_second(scene: &SceneData, spp: u32) -> f64 {
@@ -95,22 +106,26 @@ fn main() {
     let numbers: Vec<u32> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let spp = numbers.first().copied().unwrap_or(8);
     let gpu_spp = numbers.get(1).copied().unwrap_or(8);
+    let rounds = args.iter().find_map(|a| a.strip_prefix("--rounds=")).map_or(ROUNDS, |n| n.parse().expect("--rounds=N"));
     let filter = args.iter().find(|a| !a.starts_with("--") && a.parse::<u32>().is_err()).map_or("", |a| a.as_str());
     let cpu_rows = !args.iter().any(|a| a == "--gpu-only");
     let gpu = if args.iter().any(|a| a == "--cpu-only") { None } else { GpuContext::new(None).map_err(|e| println!("(GPU rows skipped: {e})")).ok() };
-    println!("device: CPU, {} ({} threads), path tracer, {spp} spp, M rays/s (best of {ROUNDS} alternated rounds)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
+    println!("device: CPU, {} ({} threads), path tracer, {spp} spp, M rays/s (best of {rounds} alternated rounds)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
     if !liar_gpu::bvh::bvh8::available() {
         println!("no AVX2: the BVH8 is not built here; only the BVH2 rows mean anything");
     }
     // (name, scene, whether its flattened twin is built).
     let mut scenes: Vec<(String, SceneDesc, bool)> = Vec::new();
-    for name in ["scenes/instances.toml", "scenes/csg.toml"].into_iter().filter(|n| n.contains(filter)) {
+    let given: Vec<&str> = args.iter().filter_map(|a| a.strip_prefix("--scene=")).collect();
+    let bunnies = given.is_empty() && "bunny instances".contains(filter);
+    let list = if given.is_empty() { vec!["scenes/instances.toml", "scenes/csg.toml"] } else { given };
+    for name in list.into_iter().filter(|n| n.contains(filter)) {
         let mut d = liar_gpu::scene::load_scene(Path::new(name)).unwrap();
         d.camera.width = 128;
         d.camera.height = 128;
         scenes.push((name.into(), d, true));
     }
-    if let Some(ply) = liar_gpu::bench_util::shared_bunny().filter(|_| "bunny instances".contains(filter)) {
+    if let Some(ply) = liar_gpu::bench_util::shared_bunny().filter(|_| bunnies) {
         // 27 bunnies (3 × 3 × 3, each turned): 1.9 M triangles flattened.
         let toml = liar_gpu::bench_util::bunny_grid_toml(&ply, 3, 4.0, 0.6, [-0.6, -0.8, -0.6]);
         scenes.push(("27 bunny instances".into(), liar_gpu::scene::parse_scene(Path::new("bunnies.toml"), &toml).unwrap(), true));
@@ -121,20 +136,23 @@ fn main() {
     }
     let ratio = |f: Option<f64>, x: f64| f.map_or("-".to_string(), |f| format!("{:.2}× slower", f / x));
     let rate = |f: Option<f64>| f.map_or("- (not built)".to_string(), |f| format!("{:.3}", f / 1e6));
-    println!("\n| scene | two-level BVH2 | two-level BVH8 | flattened BVH8 | BVH2 / flat | BVH8 / flat |");
-    println!("|---|---|---|---|---|---|");
+    if cpu_rows {
+        println!("\n| scene | two-level BVH2 | two-level BVH8 | flattened BVH8 | BVH2 / flat | BVH8 / flat | BVH8 / flat, median of rounds |");
+        println!("|---|---|---|---|---|---|---|");
+    }
     for (name, desc, twin) in scenes.iter().filter(|_| cpu_rows) {
         let two = build_scene(desc);
         let narrow = two.clone().without_wide_bvh();
         let flat = twin.then(|| build_scene(&flatten(desc)));
-        let [b2, b8, fr] = best_alternated([&|| rays_per_second(&narrow, spp), &|| rays_per_second(&two, spp), &|| flat.as_ref().map_or(0.0, |f| rays_per_second(f, spp))]);
+        let rates = alternated(rounds, [&|| rays_per_second(&narrow, spp), &|| rays_per_second(&two, spp), &|| flat.as_ref().map_or(0.0, |f| rays_per_second(f, spp))]);
+        let [b2, b8, fr] = best(&rates);
         let f = twin.then_some(fr);
-        println!("| {name} | {:.3} | {:.3} | {} | {} | {} |", b2 / 1e6, b8 / 1e6, rate(f), ratio(f, b2), ratio(f, b8));
+        println!("| {name} | {:.3} | {:.3} | {} | {} | {} | {} |", b2 / 1e6, b8 / 1e6, rate(f), ratio(f, b2), ratio(f, b8), ratio(f.map(|_| median_ratio(&rates, 2, 1)), 1.0));
     }
     let Some(ctx) = &gpu else { return };
-    println!("\ndevice: GPU {}, path tracer (megakernel), {gpu_spp} spp, M rays/s (best of {ROUNDS} alternated rounds)", ctx.device_label());
-    println!("\n| scene | two-level BVH2 | two-level CWBVH | flattened CWBVH | BVH2 / flat | CWBVH / flat |");
-    println!("|---|---|---|---|---|---|");
+    println!("\ndevice: GPU {}, path tracer (megakernel), {gpu_spp} spp, M rays/s (best of {rounds} alternated rounds)", ctx.device_label());
+    println!("\n| scene | two-level BVH2 | two-level CWBVH | flattened CWBVH | BVH2 / flat | CWBVH / flat | CWBVH / flat, median of rounds |");
+    println!("|---|---|---|---|---|---|---|");
     for (name, desc, twin) in &scenes {
         let two = build_scene(desc);
         let cw = Features::of_scene(&two);
@@ -147,12 +165,13 @@ fn main() {
         if let (Some(f), Some(ff)) = (&flat, &flat_features) {
             compile(ctx, f, ff);
         }
-        let [b2, c, fr] = best_alternated([
+        let rates = alternated(rounds, [
             &|| gpu_rays_per_second(ctx, &two, &bvh2, gpu_spp),
             &|| gpu_rays_per_second(ctx, &two, &cw, gpu_spp),
             &|| flat.as_ref().zip(flat_features.as_ref()).map_or(0.0, |(f, ff)| gpu_rays_per_second(ctx, f, ff, gpu_spp)),
         ]);
+        let [b2, c, fr] = best(&rates);
         let f = twin.then_some(fr);
-        println!("| {name} | {:.3} | {:.3} | {} | {} | {} |", b2 / 1e6, c / 1e6, rate(f), ratio(f, b2), ratio(f, c));
+        println!("| {name} | {:.3} | {:.3} | {} | {} | {} | {} |", b2 / 1e6, c / 1e6, rate(f), ratio(f, b2), ratio(f, c), ratio(f.map(|_| median_ratio(&rates, 2, 1)), 1.0));
     }
 }

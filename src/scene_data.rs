@@ -86,8 +86,7 @@ impl SceneData {
         if !self.two_level() {
             Some(crate::bvh::cwbvh::build_cwbvh(&self.triangles, &self.spheres))
         } else {
-            let roots: Vec<u32> = self.instances.iter().map(|i| i.root).collect();
-            Some(crate::bvh::cwbvh::build_cwbvh_levels(&self.bvh, &self.triangles, &self.spheres, &roots, &self.csgs))
+            Some(crate::bvh::cwbvh::build_cwbvh_levels(&self.bvh, &self.triangles, &self.spheres, &self.instances, &self.csgs))
         }
     }
 

@@ -53,13 +53,15 @@ pub fn build_cwbvh(triangles: &[Triangle], spheres: &[Sphere]) -> CwBvh {
 }
 
 /// The CWBVH of a two-level BVH2 (`bvh`, from [`super::build_two_level`];
-/// instance k's object root at `roots[k]`, CSG solids in `csgs`): the top
+/// instance k's object root at `instances[k].root`, CSG solids in `csgs`): the top
 /// level, each object's bottom level and each CSG mesh's converted on
 /// their own and laid end to end (child and primitive offsets shifted),
 /// the top level's root first. A top-level reference `nprims + k` is
 /// instance k, walked from `inst_roots[k]` in its object space; after the
 /// instances, CSG solid c, whose meshes' roots here are in `csgs[c]`.
-pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[Sphere], roots: &[u32], csgs: &[crate::layout::Csg]) -> CwBvh {
+pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[Sphere], instances: &[crate::layout::Instance], csgs: &[crate::layout::Csg]) -> CwBvh {
+    let roots: Vec<u32> = instances.iter().map(|i| i.root).collect();
+    let roots = roots.as_slice();
     if bvh.prim_refs.is_empty() {
         return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: vec![0; roots.len()], csgs: csgs.to_vec() };
     }
@@ -69,8 +71,9 @@ pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[S
     let mut level_roots: Vec<u32> = std::iter::once(0).chain(roots.iter().copied()).chain(csgs.iter().flat_map(mesh_leaves)).collect();
     level_roots.sort_unstable();
     level_roots.dedup();
+    let ref_boxes = super::two_level::top_ref_boxes(bvh, instances, csgs);
     for r in level_roots {
-        let level = bvh2_to_cwbvh(&single_leaves(bvh, r, triangles, spheres), MAX_PRIMS_PER_LEAF, true, false);
+        let level = bvh2_to_cwbvh(&single_leaves(bvh, r, triangles, spheres, &ref_boxes), MAX_PRIMS_PER_LEAF, true, false);
         let (node_off, ref_off) = (cw.nodes.len() as u32, cw.prim_refs.len() as u32);
         placed.push((r, node_off));
         cw.nodes.extend(level.nodes.iter().map(|n| {
@@ -99,10 +102,12 @@ pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[S
 /// The subtree of `bvh` from node `root`, as the BVH2 that obvhs's CWBVH
 /// conversion takes: children adjacent, root at 0, one primitive a leaf
 /// (a leaf of several becomes a small tree of them, each boxed by its
-/// primitive's box within the leaf's, or by the leaf's for an instance).
+/// primitive's box within the leaf's: an instance's or a CSG tree's is
+/// `ref_boxes[r - primitives]`, so that a ray near one of a leaf's trees
+/// does not meet the others).
 /// The subtree ends at its leaves: a bottom level is reached through an
 /// instance reference, not a node.
-fn single_leaves(bvh: &super::Bvh, root: u32, triangles: &[Triangle], spheres: &[Sphere]) -> obvhs::bvh2::Bvh2 {
+fn single_leaves(bvh: &super::Bvh, root: u32, triangles: &[Triangle], spheres: &[Sphere], ref_boxes: &[obvhs::aabb::Aabb]) -> obvhs::bvh2::Bvh2 {
     use obvhs::aabb::Aabb;
     use obvhs::bvh2::node::Bvh2Node;
     let boxed = |n: &crate::layout::BvhNode| Aabb::new(glam::Vec3A::from(n.min), glam::Vec3A::from(n.max));
@@ -111,7 +116,7 @@ fn single_leaves(bvh: &super::Bvh, root: u32, triangles: &[Triangle], spheres: &
         let b = match r as usize {
             i if i < ntri => super::triangle_aabb(&triangles[i]),
             i if i < ntri + spheres.len() => super::sphere_aabb(&spheres[i - ntri]),
-            _ => return *leaf,
+            i => ref_boxes[i - ntri - spheres.len()],
         };
         // Pre-split references reach past their leaf's box: clip to it.
         Aabb::new(b.min.max(leaf.min), b.max.min(leaf.max))

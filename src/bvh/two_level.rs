@@ -67,6 +67,19 @@ pub fn build_two_level(l: &Levels) -> (Bvh, Vec<Instance>, Vec<u32>) {
     (bvh, instances, csg_roots)
 }
 
+/// The boxes of the top level's references after the primitives: each
+/// instance's (its object's root box carried to world space, as the top
+/// level was built over), then each CSG tree's.
+pub(crate) fn top_ref_boxes(bvh: &Bvh, instances: &[Instance], csgs: &[crate::layout::Csg]) -> Vec<Aabb> {
+    let placed = instances.iter().map(|i| {
+        let r = |k: usize| glam::Vec4::from(i.to_world[k]);
+        let m = Mat4::from_cols(r(0), r(1), r(2), glam::Vec4::W).transpose();
+        let root = &bvh.nodes[i.root as usize];
+        world_box(&m, Vec3::from(root.min), Vec3::from(root.max))
+    });
+    placed.chain(csgs.iter().map(|c| Aabb::new(Vec3A::from(c.lo), Vec3A::from(c.hi)))).collect()
+}
+
 /// The world box of an object box under `m`: its eight corners carried
 /// over, padded by a relative 1e-6 for the rounding of the transform (the
 /// box only culls; primitives are tested exactly in object space).
