@@ -324,8 +324,8 @@ pub struct Csg {
     /// running the program.
     pub table: [u32; 8],
     /// Bit k: solid k is convex (a sphere, or a mesh that lies behind each
-    /// of its faces' planes), so that no crossing follows one that leaves
-    /// it, and the crossing loop walks it no further.
+    /// of its faces' planes), so that a ray that has left it does not enter
+    /// it again, and the crossing loop walks it no further.
     pub convex: u32,
     /// To 28 words: the kernels read a record as seven `vec4<u32>`
     /// (`aux_quads`, binding 45; `Frame::csg_base` is a multiple of 4).

@@ -300,7 +300,7 @@ fn intersect_csg(c: u32, ray: Ray, hit: ptr<function, Hit>) {
             csg_take_second(pick);
             known &= ~(1u << pick);
         } else if (!x.entering && ((csg_word(c, CSG_CONVEX_WORD) >> pick) & 1u) == 1u) {
-            // Nothing follows the leaving crossing of a convex solid.
+            // A convex solid is not entered again once the ray has left it.
             csg_set(pick, CrossingPair(Crossing(F32_MAX, NONE, false), Crossing(F32_MAX, NONE, false)));
         } else {
             csg_set(pick, csg_next_crossings(csg_leaf(leaves, pick), ray, sh, inv, x.t, x.prim));

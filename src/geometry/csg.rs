@@ -20,9 +20,9 @@
 //! entry) right. Each search returns a solid's two nearest crossings, so
 //! the event that takes the first finds the second without a walk; a
 //! convex solid (`Csg::convex`) is not walked again after a crossing that
-//! leaves it (one walk in all). Crossings are searched through the solid's own BVH (a
-//! bottom level, like an instanced object's, but in world space), or with
-//! `brute = true` over its triangles, for tests.
+//! leaves it (one walk in all). Crossings are searched through the
+//! solid's own BVH (a bottom level, like an instanced object's, but in
+//! world space), or with `brute = true` over its triangles, for tests.
 
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
@@ -233,8 +233,8 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
             next[k] = second[k];
             known &= !(1 << k);
         } else if !x.entering && rec.convex & (1 << k) != 0 && !matches!(via, Crossings::Brute) {
-            // Nothing follows the leaving crossing of a convex solid (brute
-            // force walks on).
+            // A convex solid is not entered again once the ray has left it
+            // (brute force walks on).
             next[k] = None;
         } else {
             [next[k], second[k]] = next_crossings(scene, c, k, ray, &sh, x.t, x.prim, via);
@@ -250,10 +250,11 @@ pub const CONVEX_TEST_MAX_TRIANGLES: usize = 2048;
 
 /// Whether the closed mesh `tris` is convex: every vertex lies behind (or,
 /// to 1e-5 of the mesh's size, on) the plane of every face, faces facing
-/// out (after `FLAG_FLIP_NORMAL`). A line then crosses its surface once
-/// into it and once out of it (an edge may report a crossing twice, the
-/// same way), so no crossing follows a leaving one. Says no above
-/// [`CONVEX_TEST_MAX_TRIANGLES`].
+/// out (after `FLAG_FLIP_NORMAL`). A line then enters it at most once and
+/// leaves it after that (an edge may report either crossing twice), so a
+/// ray that has left it does not enter it again. Says no above
+/// [`CONVEX_TEST_MAX_TRIANGLES`] (3 × 2048 corners against 2048 planes at
+/// most).
 pub fn convex_mesh(tris: &[crate::layout::Triangle]) -> bool {
     if tris.is_empty() || tris.len() > CONVEX_TEST_MAX_TRIANGLES {
         return false;
@@ -261,9 +262,7 @@ pub fn convex_mesh(tris: &[crate::layout::Triangle]) -> bool {
     let corners = || tris.iter().flat_map(|t| [t.p0, t.p1, t.p2]).map(Vec3::from);
     let (lo, hi) = corners().fold((Vec3::MAX, Vec3::MIN), |(lo, hi), p| (lo.min(p), hi.max(p)));
     let tolerance = 1e-5 * (hi - lo).length();
-    let mut points: Vec<Vec3> = corners().collect();
-    points.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).unwrap());
-    points.dedup();
+    let points: Vec<Vec3> = corners().collect();
     tris.iter().all(|t| {
         let p0 = Vec3::from(t.p0);
         let n = (Vec3::from(t.p1) - p0).cross(Vec3::from(t.p2) - p0);
@@ -285,10 +284,10 @@ pub fn within(rec: &Csg, k: usize) -> bool {
 
 /// Flattens `tree` into a [`Csg`] record: `leaf(k, solid)`, called for
 /// the solids left to right with the number k each gets (below), stores
-/// the solid (a sphere or a closed mesh) and returns its `Csg::leaves` word,
-/// its box and whether it is convex (`Csg::convex`). Returns the record and the tree's box
-/// (union: both; intersection: the overlap, or a's box if they do not
-/// overlap; difference: a's).
+/// the solid (a sphere or a closed mesh) and returns its `Csg::leaves`
+/// word, its box and whether it is convex (`Csg::convex`). Returns the
+/// record and the tree's box (union: both; intersection: the overlap, or
+/// a's box if they do not overlap; difference: a's).
 pub fn compile(tree: &CsgTree, leaf: &mut dyn FnMut(u32, &ShapeDesc) -> (u32, Aabb, bool)) -> (Csg, Aabb) {
     // The solids are numbered so that the ones the tree lies within come
     // first, spheres before meshes: the crossing loop walks them in that
