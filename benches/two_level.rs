@@ -59,11 +59,10 @@ fn carried(s: &ShapeDesc, m: &Mat4) -> ShapeDesc {
     s
 }
 
-/// Rounds of each row, alternated (the best of each is printed, and the
-/// median of the rounds' ratios;
-/// `--rounds=N` for more): the machine's other load only slows a run down,
-/// and it comes and goes, so each round times every variant of a scene in
-/// turn.
+/// Rounds of each row, alternated (`--rounds=N` for more; the best of
+/// each is printed, and the median of the rounds' ratios): the machine's
+/// other load only slows a run down, and it comes and goes, so each round
+/// times every variant of a scene in turn.
 const ROUNDS: usize = 3;
 
 /// The rates of each of `runs` in `rounds` alternated rounds.
@@ -134,7 +133,8 @@ fn main() {
         let toml = liar_gpu::bench_util::bunny_grid_toml(&ply, 10, 1.2, 1.2 / 9.0, [-0.6, -0.8, -0.6]);
         scenes.push(("1000 bunny instances".into(), liar_gpu::scene::parse_scene(Path::new("bunnies.toml"), &toml).unwrap(), false));
     }
-    let ratio = |f: Option<f64>, x: f64| f.map_or("-".to_string(), |f| format!("{:.2}× slower", f / x));
+    let slower = |q: Option<f64>| q.map_or("-".to_string(), |q| format!("{q:.2}× slower"));
+    let ratio = |f: Option<f64>, x: f64| slower(f.map(|f| f / x));
     let rate = |f: Option<f64>| f.map_or("- (not built)".to_string(), |f| format!("{:.3}", f / 1e6));
     if cpu_rows {
         println!("\n| scene | two-level BVH2 | two-level BVH8 | flattened BVH8 | BVH2 / flat | BVH8 / flat | BVH8 / flat, median of rounds |");
@@ -147,7 +147,7 @@ fn main() {
         let rates = alternated(rounds, [&|| rays_per_second(&narrow, spp), &|| rays_per_second(&two, spp), &|| flat.as_ref().map_or(0.0, |f| rays_per_second(f, spp))]);
         let [b2, b8, fr] = best(&rates);
         let f = twin.then_some(fr);
-        println!("| {name} | {:.3} | {:.3} | {} | {} | {} | {} |", b2 / 1e6, b8 / 1e6, rate(f), ratio(f, b2), ratio(f, b8), ratio(f.map(|_| median_ratio(&rates, 2, 1)), 1.0));
+        println!("| {name} | {:.3} | {:.3} | {} | {} | {} | {} |", b2 / 1e6, b8 / 1e6, rate(f), ratio(f, b2), ratio(f, b8), slower(twin.then(|| median_ratio(&rates, 2, 1))));
     }
     let Some(ctx) = &gpu else { return };
     println!("\ndevice: GPU {}, path tracer (megakernel), {gpu_spp} spp, M rays/s (best of {rounds} alternated rounds)", ctx.device_label());
@@ -172,6 +172,6 @@ fn main() {
         ]);
         let [b2, c, fr] = best(&rates);
         let f = twin.then_some(fr);
-        println!("| {name} | {:.3} | {:.3} | {} | {} | {} | {} |", b2 / 1e6, c / 1e6, rate(f), ratio(f, b2), ratio(f, c), ratio(f.map(|_| median_ratio(&rates, 2, 1)), 1.0));
+        println!("| {name} | {:.3} | {:.3} | {} | {} | {} | {} |", b2 / 1e6, c / 1e6, rate(f), ratio(f, b2), ratio(f, c), slower(twin.then(|| median_ratio(&rates, 2, 1))));
     }
 }

@@ -54,9 +54,9 @@ pub fn build_cwbvh(triangles: &[Triangle], spheres: &[Sphere]) -> CwBvh {
 
 /// The CWBVH of a two-level BVH2 (`bvh`, from [`super::build_two_level`];
 /// instance k's object root at `instances[k].root`, CSG solids in
-/// `csgs`): the top level, each object's bottom level and each CSG mesh's converted on
-/// their own and laid end to end (child and primitive offsets shifted),
-/// the top level's root first. A top-level reference `nprims + k` is
+/// `csgs`): the top level, each object's bottom level and each CSG mesh's
+/// converted on their own and laid end to end (child and primitive
+/// offsets shifted), the top level's root first. A top-level reference `nprims + k` is
 /// instance k, walked from `inst_roots[k]` in its object space; after the
 /// instances, CSG solid c, whose meshes' roots here are in `csgs[c]`.
 pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[Sphere], instances: &[crate::layout::Instance], csgs: &[crate::layout::Csg]) -> CwBvh {

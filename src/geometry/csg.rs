@@ -177,10 +177,13 @@ fn entering(tri: &crate::layout::Triangle, dir: Vec3) -> bool {
 /// rule of `bvh::traverse`). `ray.dir` unit length (world space).
 pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: Crossings) {
     let c = c as usize;
-    // The tree's box first (brute force, the tests' reference, skips it).
+    // Brute force, the tests' reference, takes none of the shortcuts (the
+    // tree's box, the early end, the convex solids' end).
+    let shortcuts = !matches!(via, Crossings::Brute);
+    // The tree's box first.
     let rec = &scene.csgs[c];
     let bounds = crate::layout::BvhNode { min: rec.lo, count: 0, max: rec.hi, first: 0 };
-    if !matches!(via, Crossings::Brute) && box_entry(&bounds, Vec3A::from(ray.origin), safe_inverse(ray.dir), hit.t) == BOX_MISS {
+    if shortcuts && box_entry(&bounds, Vec3A::from(ray.origin), safe_inverse(ray.dir), hit.t) == BOX_MISS {
         return;
     }
     let n = rec.num_leaves as usize;
@@ -199,9 +202,8 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
         }
         // A solid the ray never crosses keeps its bit clear; if the tree
         // lies within it, no crossing can change the tree's answer, so the
-        // other solids need no walk (brute force, the tests' reference,
-        // walks them all).
-        if next[k].is_none() && !matches!(via, Crossings::Brute) && within(rec, k) {
+        // other solids need no walk.
+        if next[k].is_none() && shortcuts && within(rec, k) {
             return;
         }
     }
@@ -232,9 +234,8 @@ pub fn intersect_csg(scene: &SceneData, c: u32, ray: &Ray, hit: &mut Hit, via: C
         if known & (1 << k) != 0 {
             next[k] = second[k];
             known &= !(1 << k);
-        } else if !x.entering && rec.convex & (1 << k) != 0 && !matches!(via, Crossings::Brute) {
-            // A convex solid is not entered again once the ray has left it
-            // (brute force walks on).
+        } else if !x.entering && rec.convex & (1 << k) != 0 && shortcuts {
+            // A convex solid is not entered again once the ray has left it.
             next[k] = None;
         } else {
             [next[k], second[k]] = next_crossings(scene, c, k, ray, &sh, x.t, x.prim, via);
