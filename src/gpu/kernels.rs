@@ -78,7 +78,6 @@ pub const GRID_SCAN_ADD: (&str, &str) = (GRID_BUILD, "grid_scan_add");
 pub const GRID_PLACE: (&str, &str) = (GRID_BUILD, "grid_place");
 pub const GRID_RANK: (&str, &str) = (GRID_BUILD, "grid_rank");
 pub const GRID_SORT: (&str, &str) = (GRID_BUILD, "grid_sort");
-pub const GRID_COPY: (&str, &str) = (GRID_BUILD, "grid_copy");
 pub const RECORDS: (&str, &str) = ("integrator/photon/records.wgsl", "make_records");
 pub const GATHER: (&str, &str) = ("integrator/photon/gather.wgsl", "photon_gather");
 pub const PHOTON_LOOKUP: (&str, &str) = ("tests/photon_lookup.wgsl", "photon_lookup");
@@ -86,7 +85,7 @@ pub const RAY_HITS: (&str, &str) = ("tests/ray_hits.wgsl", "ray_hits");
 pub const AOV: (&str, &str) = ("integrator/aov.wgsl", "render_aov");
 pub const ALL: &[(&str, &str)] = &[
     PATH, RNG_TEST, PRIMARY_HITS, SURFACE_TEST, FUNCTIONS, BSDF_TEST, PHASE_TEST, TEXTURE_TEST, LIGHT_TEST, WF_START, WF_BOUNCE, WF_FINISH, EMIT, GRID_CLEAR, GRID_COUNT, GRID_SCAN_BLOCKS,
-    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, GRID_COPY, RECORDS, GATHER, PHOTON_LOOKUP, RAY_HITS, AOV,
+    GRID_SCAN_TOP, GRID_SCAN_ADD, GRID_PLACE, GRID_RANK, GRID_SORT, RECORDS, GATHER, PHOTON_LOOKUP, RAY_HITS, AOV,
 ];
 
 /// The source of `path`: the embedded copy, or with `LIAR_SHADER_DIR` set

@@ -15,7 +15,6 @@ pub struct GridPipelines {
     pub place: wgpu::ComputePipeline,
     pub rank: wgpu::ComputePipeline,
     pub sort: wgpu::ComputePipeline,
-    pub copy: wgpu::ComputePipeline,
 }
 
 /// Buckets per workgroup of `grid_scan_blocks` (`SCAN_BLOCK` in
@@ -35,7 +34,7 @@ pub fn encode_grid_build(ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, p: &G
 }
 
 /// The build's dispatches: (name, pipeline, workgroups).
-fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::ComputePipeline, (u32, u32)); 9] {
+fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::ComputePipeline, (u32, u32)); 8] {
     let over_buckets = groups_2d(buckets.div_ceil(256));
     let over_items = groups_2d(n.div_ceil(256));
     [
@@ -47,7 +46,6 @@ fn steps(p: &GridPipelines, n: u32, buckets: u32) -> [(&'static str, &wgpu::Comp
         ("place", &p.place, over_items),
         ("rank", &p.rank, over_items),
         ("sort", &p.sort, groups_2d(buckets.div_ceil(64))),
-        ("copy", &p.copy, over_items),
     ]
 }
 

@@ -42,7 +42,7 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         Ok(ctx.pipelines(k.0, &wgsl, &[k.1], layout)?.remove(0))
     };
     let wgsl = compose(kernels::GRID_BUILD, features).map_err(GpuError::Compose)?;
-    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_rank", "grid_sort", "grid_copy"];
+    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_rank", "grid_sort"];
     let mut g = ctx.pipelines(kernels::GRID_BUILD, &wgsl, &names, layout)?.into_iter();
     let mut next = || g.next().unwrap();
     let grid = GridPipelines {
@@ -54,7 +54,6 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         place: next(),
         rank: next(),
         sort: next(),
-        copy: next(),
     };
     let wgsl = compose(kernels::RECORDS.0, features).map_err(GpuError::Compose)?;
     let mut r = ctx.pipelines(kernels::RECORDS.0, &wgsl, &[kernels::RECORDS.1, "caustic_neighbours", "store_caustic_neighbours"], layout)?.into_iter();

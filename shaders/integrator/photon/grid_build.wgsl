@@ -7,9 +7,10 @@
 //   grid_scan_* - exclusive prefix sum of the counts into grid_start
 //   grid_place  - an item's slot is its bucket start plus its cursor
 //   grid_rank   - each slot's rank by photon id within its bucket (ids are
-//                 unique) gives its place, for buckets of up to RANK_MAX
-//   grid_sort   - a larger bucket sorted by one invocation (Shell sort)
-//   grid_copy   - each slot's item copied into grid_items.
+//                 unique) gives its place: its item is copied there into
+//                 grid_items, for buckets of up to RANK_MAX
+//   grid_sort   - a larger bucket sorted by one invocation (Shell sort),
+//                 its items then copied in that order.
 // The cursor order of grid_count depends on thread timing; the sort by id
 // removes it, so the grid is the same, bit for bit, on every run.
 #import integrator/photon/grid.wgsl
@@ -36,6 +37,22 @@ fn src_item(i: u32) -> PhotonWords {
     }
 }
 
+// Its first word alone (position and id): one vector load where
+// src_item() makes three.
+fn src_head(i: u32) -> vec4<u32> {
+    switch params.build_grid {
+        case GRID_CAUSTIC: {
+            return raw_caustic[i].a;
+        }
+        case GRID_GLOBAL: {
+            return raw_global[i].a;
+        }
+        default: {
+            return records[i].a;
+        }
+    }
+}
+
 fn build_range() -> GridRange {
     return params.grids[params.build_grid];
 }
@@ -58,13 +75,13 @@ fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     if (i >= params.build_n) {
         return;
     }
-    let item = photon(src_item(i));
-    if (item.id == NONE) {
+    let head = src_head(i);
+    if (head.w == NONE) {
         scratch_bucket[i] = NONE;
         return;
     }
     let g = build_range();
-    let b = cell_bucket(cell_of(item.pos, g.inv_cell), g.mask);
+    let b = cell_bucket(cell_of(photon_pos(head), g.inv_cell), g.mask);
     scratch_bucket[i] = b;
     // (scratch_sorted is free until grid_rank: it holds the cursors.)
     scratch_sorted[i] = atomicAdd(&scratch_count[b], 1u);
@@ -171,7 +188,7 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let g = build_range();
     let slot = grid_start[g.start_off + b] + scratch_sorted[i];
     scratch_idx[slot] = i;
-    set_key(slot, photon_id(src_item(i)));
+    set_key(slot, src_head(i).w);
 }
 
 // Buckets of at most RANK_MAX items are put in id order by grid_rank, one
@@ -179,7 +196,7 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
 const RANK_MAX: u32 = 512u;
 
 // One invocation per slot: the slot's rank among its bucket's ids is where
-// its item goes.
+// its item goes, copied from its source.
 @compute @workgroup_size(256, 1, 1)
 fn grid_rank(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let slot = linear_id(gid, groups, 256u);
@@ -187,12 +204,14 @@ fn grid_rank(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     if (slot >= grid_start[g.start_off + g.mask + 1u]) {
         return;
     }
-    let idx = scratch_idx[slot];
-    let range = bucket_range(g, scratch_bucket[idx]);
+    // The item, its bucket and its id from its own words (no loads of
+    // scratch_bucket at a scattered index or of the slot's key).
+    let item = src_item(scratch_idx[slot]);
+    let range = bucket_range(g, cell_bucket(cell_of(photon_pos(item.a), g.inv_cell), g.mask));
     if (range.y - range.x > RANK_MAX) {
         return;
     }
-    let key = key_at(slot);
+    let key = photon_id(item);
     // Four keys per load (llvmpipe pays per load, not per byte), the lanes
     // outside the bucket masked off.
     var rank = 0u;
@@ -202,7 +221,7 @@ fn grid_rank(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
         let smaller = (k < vec4<u32>(key)) & (j >= vec4<u32>(range.x)) & (j < vec4<u32>(range.y));
         rank += dot(select(vec4<u32>(0u), vec4<u32>(1u), smaller), vec4<u32>(1u));
     }
-    scratch_sorted[range.x + rank] = idx;
+    grid_items[g.item_off + range.x + rank] = item;
 }
 
 fn key_at(slot: u32) -> u32 {
@@ -237,7 +256,7 @@ fn sort_slots(first: u32, n: u32, gap: u32) {
 }
 
 // One invocation per bucket larger than RANK_MAX: Shell sort (gaps
-// h -> 4h/9) of its slots by id, then the indices in that order.
+// h -> 4h/9) of its slots by id, then its items copied in that order.
 @compute @workgroup_size(64, 1, 1)
 fn grid_sort(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let b = linear_id(gid, groups, 64u);
@@ -262,17 +281,6 @@ fn grid_sort(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     }
     sort_slots(range.x, n, 1u);
     for (var k = range.x; k < range.y; k++) {
-        scratch_sorted[k] = scratch_idx[k];
+        grid_items[g.item_off + k] = src_item(scratch_idx[k]);
     }
-}
-
-// One invocation per grid slot: the item in that slot, from its source.
-@compute @workgroup_size(256, 1, 1)
-fn grid_copy(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let slot = linear_id(gid, groups, 256u);
-    let g = build_range();
-    if (slot >= grid_start[g.start_off + g.mask + 1u]) {
-        return;
-    }
-    grid_items[g.item_off + slot] = src_item(scratch_sorted[slot]);
 }
