@@ -25,7 +25,7 @@ pub const SCRATCH_COUNT: usize = 9;
 pub const SCRATCH_IDX: usize = 10;
 pub const SCRATCH_KEY: usize = 11;
 pub const BLOCK_SUMS: usize = 12;
-pub const SCRATCH_SORTED: usize = 13;
+pub const SCRATCH_CURSOR: usize = 13;
 pub const COUNT: usize = 14;
 
 /// The params are a uniform buffer, the rest read-write storage.

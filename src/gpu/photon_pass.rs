@@ -135,7 +135,7 @@ impl<'a> GpuPhotonMapper<'a> {
                 (pb::SCRATCH_COUNT, max_buckets * 4),
                 (pb::SCRATCH_IDX, items * 4),
                 (pb::SCRATCH_KEY, items.div_ceil(4) * 16),
-                (pb::SCRATCH_SORTED, items * 4),
+                (pb::SCRATCH_CURSOR, items * 4),
                 (pb::BLOCK_SUMS, max_buckets.div_ceil(super::photon_grid::SCAN_BLOCK as u64) * 4),
             ],
         )?;

@@ -28,5 +28,5 @@
 // quarter of the loads; key_at and set_key address them one by one.)
 @group(0) @binding(19) var<storage, read_write> scratch_key: array<vec4<u32>>;
 @group(0) @binding(20) var<storage, read_write> block_sums: array<u32>;
-// The bucket-ordered item indices after ranking by id.
-@group(0) @binding(21) var<storage, read_write> scratch_sorted: array<u32>;
+// Each item's cursor in its bucket (grid_count to grid_place).
+@group(0) @binding(21) var<storage, read_write> scratch_cursor: array<u32>;

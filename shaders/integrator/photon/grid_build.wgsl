@@ -83,8 +83,7 @@ fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let g = build_range();
     let b = cell_bucket(cell_of(photon_pos(head), g.inv_cell), g.mask);
     scratch_bucket[i] = b;
-    // (scratch_sorted is free until grid_rank: it holds the cursors.)
-    scratch_sorted[i] = atomicAdd(&scratch_count[b], 1u);
+    scratch_cursor[i] = atomicAdd(&scratch_count[b], 1u);
 }
 
 var<workgroup> scan_tmp: array<u32, 256>;
@@ -186,7 +185,7 @@ fn grid_place(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         return;
     }
     let g = build_range();
-    let slot = grid_start[g.start_off + b] + scratch_sorted[i];
+    let slot = grid_start[g.start_off + b] + scratch_cursor[i];
     scratch_idx[slot] = i;
     set_key(slot, src_head(i).w);
 }
