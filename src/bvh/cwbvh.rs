@@ -56,18 +56,18 @@ pub fn build_cwbvh(triangles: &[Triangle], spheres: &[Sphere]) -> CwBvh {
 /// instance k's object root at `instances[k].root`, CSG solids in
 /// `csgs`): the top level, each object's bottom level and each CSG mesh's
 /// converted on their own and laid end to end (child and primitive
-/// offsets shifted), the top level's root first. A top-level reference `nprims + k` is
-/// instance k, walked from `inst_roots[k]` in its object space; after the
-/// instances, CSG solid c, whose meshes' roots here are in `csgs[c]`.
+/// offsets shifted), the top level's root first. A top-level reference
+/// `nprims + k` is instance k, walked from `inst_roots[k]` in its object
+/// space; after the instances, CSG solid c, whose meshes' roots here are
+/// in `csgs[c]`.
 pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[Sphere], instances: &[crate::layout::Instance], csgs: &[crate::layout::Csg]) -> CwBvh {
-    let roots: &[u32] = &instances.iter().map(|i| i.root).collect::<Vec<u32>>();
     if bvh.prim_refs.is_empty() {
-        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: vec![0; roots.len()], csgs: csgs.to_vec() };
+        return CwBvh { nodes: vec![[0; 20]], prim_refs: Vec::new(), inst_roots: vec![0; instances.len()], csgs: csgs.to_vec() };
     }
     let mesh_leaves = |c: &crate::layout::Csg| (0..c.num_leaves as usize).map(|k| c.leaves[k]).filter(|l| l & tags::CSG_LEAF_SPHERE == 0).collect::<Vec<u32>>();
     let mut cw = CwBvh { nodes: Vec::new(), prim_refs: Vec::new(), inst_roots: Vec::new(), csgs: Vec::new() };
     let mut placed: Vec<(u32, u32)> = Vec::new();
-    let mut level_roots: Vec<u32> = std::iter::once(0).chain(roots.iter().copied()).chain(csgs.iter().flat_map(mesh_leaves)).collect();
+    let mut level_roots: Vec<u32> = std::iter::once(0).chain(instances.iter().map(|i| i.root)).chain(csgs.iter().flat_map(mesh_leaves)).collect();
     level_roots.sort_unstable();
     level_roots.dedup();
     let ref_boxes = super::two_level::top_ref_boxes(bvh, instances, csgs);
@@ -86,7 +86,7 @@ pub fn build_cwbvh_levels(bvh: &super::Bvh, triangles: &[Triangle], spheres: &[S
     // The top level's root (BVH2 node 0) is the first placed.
     debug_assert_eq!(placed[0], (0, 0));
     let at = |r: u32| placed[placed.binary_search_by_key(&r, |p| p.0).unwrap()].1;
-    cw.inst_roots = roots.iter().map(|&r| at(r)).collect();
+    cw.inst_roots = instances.iter().map(|i| at(i.root)).collect();
     cw.csgs = csgs.to_vec();
     for c in &mut cw.csgs {
         for k in 0..c.num_leaves as usize {
