@@ -295,11 +295,17 @@ fn check_writable(path: &Path) -> Result<(), String> {
     if path.is_dir() {
         return Err(format!("cannot write `{}`: it is a directory", path.display()));
     }
-    let existed = path.exists();
-    match std::fs::OpenOptions::new().append(true).create(true).open(path) {
+    // An output that is not there yet is never created here, not even for
+    // a moment: a viewer (or a test) watching for it would read an empty
+    // file. A probe beside it asks the directory instead.
+    let probe = match path.exists() {
+        true => path.to_path_buf(),
+        false => path.with_file_name(format!(".{}.probe", path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())),
+    };
+    match std::fs::OpenOptions::new().append(true).create(true).open(&probe) {
         Ok(_) => {
-            if !existed {
-                let _ = std::fs::remove_file(path);
+            if probe != path {
+                let _ = std::fs::remove_file(&probe);
             }
             Ok(())
         }

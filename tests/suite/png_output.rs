@@ -58,7 +58,9 @@ fn watch_preview(name: &str, args: &[&str]) {
         if let Ok(m) = std::fs::metadata(&png).and_then(|m| m.modified()) {
             if seen.last() != Some(&m) {
                 // A preview must be a whole PNG whenever it is there.
-                assert!(image::open(&png).is_ok(), "{name}: a half-written preview");
+                if let Err(e) = image::open(&png) {
+                    panic!("{name}: a half-written preview: {e}");
+                }
                 seen.push(m);
             }
         }
