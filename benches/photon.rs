@@ -74,6 +74,11 @@ fn main() {
     let pool = thread_pool(None).unwrap();
     let mut st = PassStats::default();
     let (maps, rays) = build_maps(&scene, &params, &[], &pool, &mut st);
+    // How full the global grid's buckets are, seen from its items: the
+    // GPU build's rank compares each item with every other in its bucket.
+    let sizes = maps.global.start.windows(2).map(|w| (w[1] - w[0]) as u64);
+    let (sum_sq, max) = sizes.fold((0u64, 0u64), |(s, m), n| (s + n * n, m.max(n)));
+    println!("global grid: {} photons in {} buckets; an item's bucket holds {:.1} items on average, the fullest {max}", maps.global.items.len(), maps.global.info.buckets(), sum_sq as f64 / maps.global.items.len().max(1) as f64);
     let queries: Vec<&Photon> = maps.global.items.iter().step_by(7).collect();
     let t = Instant::now();
     let _sum: f32 = pool.install(|| queries.par_iter().map(|p| irradiance_box(&maps.global, Vec3::from(p.pos), Vec3::from(p.normal), maps.radius).x).sum());
