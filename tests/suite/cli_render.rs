@@ -70,3 +70,23 @@ fn avx2_off_gives_the_same_image() {
     }
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
 }
+
+/// Checking that an output can be written never creates it, not even for
+/// a moment (a viewer watching for the PNG would read an empty file). The
+/// output here is a dangling symbolic link: a check that created the file
+/// and removed it again would leave the link's target behind. The render
+/// then fails on its adapter, before it writes anything.
+#[cfg(unix)]
+#[test]
+fn checking_an_output_creates_nothing() {
+    let dir = output_dir().join("output_check");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (target, link) = (dir.join("target.png"), dir.join("out.png"));
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let scene = repo().join("scenes/cornell_box.toml");
+    let (code, err) = cli(&["render", scene.to_str().unwrap(), "-o", link.to_str().unwrap(), "--backend", "gpu", "--adapter", "no-such-adapter-anywhere"], &[]);
+    assert_ne!(code, Some(0), "{err}");
+    assert!(err.contains("adapter"), "{err}");
+    assert!(!target.exists(), "the output check created the output ({err})");
+}
