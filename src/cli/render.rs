@@ -298,9 +298,10 @@ fn check_writable(path: &Path) -> Result<(), String> {
     // An output that is not there yet is never created here, not even for
     // a moment: a viewer (or a test) watching for it would read an empty
     // file. A probe beside it asks the directory instead.
-    let probe = match path.exists() {
-        true => path.to_path_buf(),
-        false => path.with_file_name(format!(".{}.probe", path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())),
+    let probe = if path.exists() {
+        path.to_path_buf()
+    } else {
+        path.with_file_name(format!(".{}.probe", path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()))
     };
     match std::fs::OpenOptions::new().append(true).create(true).open(&probe) {
         Ok(_) => {
