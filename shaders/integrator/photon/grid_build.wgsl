@@ -57,6 +57,12 @@ fn build_range() -> GridRange {
     return params.grids[params.build_grid];
 }
 
+// The bucket of the cell of an item (its first word) in grid g: the
+// `bucket` of PhotonGrid::build.
+fn item_bucket(g: GridRange, head: vec4<u32>) -> u32 {
+    return cell_bucket(cell_of(photon_pos(head), g.inv_cell), g.mask);
+}
+
 fn linear_id(gid: vec3<u32>, groups: vec3<u32>, wg: u32) -> u32 {
     return gid.y * groups.x * wg + gid.x;
 }
@@ -81,7 +87,7 @@ fn grid_count(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         return;
     }
     let g = build_range();
-    let b = cell_bucket(cell_of(photon_pos(head), g.inv_cell), g.mask);
+    let b = item_bucket(g, head);
     scratch_bucket[i] = b;
     scratch_cursor[i] = atomicAdd(&scratch_count[b], 1u);
 }
@@ -206,7 +212,7 @@ fn grid_rank(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     // The item, its bucket and its id from its own words (no loads of
     // scratch_bucket at a scattered index or of the slot's key).
     let item = src_item(scratch_idx[slot]);
-    let range = bucket_range(g, cell_bucket(cell_of(photon_pos(item.a), g.inv_cell), g.mask));
+    let range = bucket_range(g, item_bucket(g, item.a));
     if (range.y - range.x > RANK_MAX) {
         return;
     }
