@@ -3,6 +3,7 @@
 //! photon integrator's passes).
 
 pub mod photon;
+mod lanes;
 mod packet;
 pub mod packet_diffuse;
 mod render;

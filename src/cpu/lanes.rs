@@ -1,0 +1,108 @@
+//! Eight lanes of floats and vectors (`[f32; LANES]`, written as loops
+//! over lane arrays that the compiler turns into vector instructions),
+//! the operations of glam and of the renderer's numbers per lane, each
+//! the same IEEE operations in the same order as the scalar code's: what
+//! the SIMD stages of the packet drivers (`packet_diffuse.rs`,
+//! `packet_photon.rs`) are written in.
+
+use glam::Vec3;
+
+use super::packet::LANES;
+use crate::rng::{path_f32_lanes, path_uv_lanes, PathKey};
+
+pub type F = [f32; LANES];
+
+#[derive(Clone, Copy)]
+pub struct V {
+    pub x: F,
+    pub y: F,
+    pub z: F,
+}
+
+#[inline(always)]
+pub fn lanes<T: Copy + Default>(mut f: impl FnMut(usize) -> T) -> [T; LANES] {
+    let mut a = [T::default(); LANES];
+    for (i, x) in a.iter_mut().enumerate() {
+        *x = f(i);
+    }
+    a
+}
+
+#[inline(always)]
+pub fn v3(f: impl Fn(usize) -> Vec3) -> V {
+    let mut v = V { x: [0.0; LANES], y: [0.0; LANES], z: [0.0; LANES] };
+    for i in 0..LANES {
+        let a = f(i);
+        (v.x[i], v.y[i], v.z[i]) = (a.x, a.y, a.z);
+    }
+    v
+}
+
+impl V {
+    #[inline(always)]
+    pub fn at(&self, i: usize) -> Vec3 {
+        Vec3::new(self.x[i], self.y[i], self.z[i])
+    }
+    #[inline(always)]
+    pub fn sub(&self, o: &V) -> V {
+        V { x: lanes(|i| self.x[i] - o.x[i]), y: lanes(|i| self.y[i] - o.y[i]), z: lanes(|i| self.z[i] - o.z[i]) }
+    }
+    /// glam's `dot`: (x·x' + y·y') + z·z'.
+    #[inline(always)]
+    pub fn dot(&self, o: &V) -> F {
+        lanes(|i| (self.x[i] * o.x[i]) + (self.y[i] * o.y[i]) + (self.z[i] * o.z[i]))
+    }
+    /// glam's `cross`.
+    #[inline(always)]
+    pub fn cross(&self, o: &V) -> V {
+        V {
+            x: lanes(|i| self.y[i] * o.z[i] - o.y[i] * self.z[i]),
+            y: lanes(|i| self.z[i] * o.x[i] - o.z[i] * self.x[i]),
+            z: lanes(|i| self.x[i] * o.y[i] - o.x[i] * self.y[i]),
+        }
+    }
+    /// glam's `normalize`: self · (1 / √(self·self)).
+    #[inline(always)]
+    pub fn normalize(&self) -> V {
+        let d = self.dot(self);
+        let r: F = lanes(|i| 1.0 / d[i].sqrt());
+        self.scale(&r)
+    }
+    #[inline(always)]
+    pub fn scale(&self, s: &F) -> V {
+        V { x: lanes(|i| self.x[i] * s[i]), y: lanes(|i| self.y[i] * s[i]), z: lanes(|i| self.z[i] * s[i]) }
+    }
+    #[inline(always)]
+    pub fn neg_where(&self, m: &[bool; LANES]) -> V {
+        V {
+            x: lanes(|i| if m[i] { -self.x[i] } else { self.x[i] }),
+            y: lanes(|i| if m[i] { -self.y[i] } else { self.y[i] }),
+            z: lanes(|i| if m[i] { -self.z[i] } else { self.z[i] }),
+        }
+    }
+}
+
+/// `path_f32(key, dim)` per lane.
+#[inline(always)]
+pub fn rng(key: &[PathKey; LANES], dim: &[u32; LANES]) -> F {
+    path_f32_lanes(key, dim)
+}
+
+/// `path_uv(key, dim)` per lane.
+#[inline(always)]
+pub fn rng_uv(key: &[PathKey; LANES], dim: &[u32; LANES]) -> (F, F) {
+    path_uv_lanes(key, dim)
+}
+
+/// `trig::sin_cos(x[i])` per lane: eight at once with AVX2 and FMA
+/// where the processor has them (the same bits).
+#[inline(always)]
+pub fn sin_cos(x: &F) -> (F, F) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::bvh::bvh8::available() {
+        // SAFETY: `available()` says the processor has AVX2 and FMA.
+        return unsafe { crate::trig::x86::sin_cos8(x) };
+    }
+    let sc: [(f32, f32); LANES] = lanes(|i| crate::trig::sin_cos(x[i]));
+    (lanes(|i| sc[i].0), lanes(|i| sc[i].1))
+}
