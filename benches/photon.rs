@@ -19,7 +19,7 @@ use std::time::Instant;
 use glam::Vec3;
 use rayon::prelude::*;
 
-use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, PassStats};
+use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, trace_photons, PassStats, PhotonDriver};
 use liar_gpu::cpu::{render_cpu, thread_pool};
 use liar_gpu::gpu::photon_pass::{render_photon_gpu, GpuPhotonMapper};
 use liar_gpu::gpu::{render_gpu, GpuContext};
@@ -60,6 +60,9 @@ fn rates(device: &str, traced: u32, rays: u64, st: &PassStats, lookups: Option<(
 /// Rebuilds of the global grid timed for its row (the best is printed).
 const GRID_ROUNDS: usize = 5;
 
+/// Alternated rounds of the CPU's two photon drivers.
+const DRIVER_ROUNDS: usize = 3;
+
 fn main() {
     let count: u32 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(1_000_000);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -89,6 +92,16 @@ fn main() {
     let (_, ps) = render_cpu(&scene, 0, 64, None, &|_| {}).unwrap();
     let path_rays = ps.rays as f64 / ps.seconds;
     println!("{cpu:<44} path tracer, same scene, 64 spp: {:.2} M rays/s; photon tracing per ray {:.2}x its speed", path_rays / 1e6, photon_rays / path_rays);
+    // The CPU's two photon drivers (the same photons), alternated.
+    let mut best = [0f64; 2];
+    for _ in 0..DRIVER_ROUNDS {
+        for (k, driver) in [PhotonDriver::OneByOne, PhotonDriver::Packets].into_iter().enumerate() {
+            let t = Instant::now();
+            let (_, _, rays) = trace_photons(&scene, &params, &[], &pool, driver);
+            best[k] = best[k].max(rays as f64 / t.elapsed().as_secs_f64());
+        }
+    }
+    println!("{cpu:<44} photon tracing, best of {DRIVER_ROUNDS}: one path at a time {:.2} M rays/s, packets {:.2} M rays/s ({:.2}x)", best[0] / 1e6, best[1] / 1e6, best[1] / best[0]);
     if let (Some(ctx), Some(gpu)) = (&ctx, &gpu) {
         let mut m = GpuPhotonMapper::new(ctx, &scene, &s).unwrap();
         let mut p = params;

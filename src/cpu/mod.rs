@@ -6,6 +6,7 @@ pub mod photon;
 mod lanes;
 mod packet;
 pub mod packet_diffuse;
+mod packet_photon;
 mod render;
 
 pub use render::{render_cpu, render_cpu_exact, render_tile_sums, render_tiles, thread_pool, RenderStats, SampleFn, Tile, TileFn, TILE};

@@ -112,21 +112,48 @@ impl Guide {
 /// Photon paths per parallel job.
 const PATHS_PER_JOB: u32 = 4096;
 
-/// Traces pass `params.pass_index` (emission guided by `guide`, empty:
-/// uniform; `guide::guided_numbers`) and builds its grids.
-pub fn build_maps(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool: &rayon::ThreadPool, st: &mut PassStats) -> (PhotonMaps, u64) {
-    let t = Instant::now();
+/// How the CPU traces a pass's photon paths.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhotonDriver {
+    /// `trace_photon`, one path after another.
+    OneByOne,
+    /// Eight paths per thread advanced in stages, with SIMD stages for
+    /// triangle lights and diffuse flat triangles (`packet_photon.rs`):
+    /// the same photons, in the same order.
+    Packets,
+}
+
+impl PhotonDriver {
+    /// The driver the renderer uses for `scene`: packets unless the scene
+    /// has media.
+    pub fn of(scene: &SceneData) -> Self {
+        if super::packet_photon::applies(scene) {
+            Self::Packets
+        } else {
+            Self::OneByOne
+        }
+    }
+}
+
+/// Traces pass `params.pass_index`'s photon paths (emission guided by
+/// `guide`, empty: uniform) with `driver`: the caustic and the global
+/// photons, each in id order, and the rays traced.
+pub fn trace_photons(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool: &rayon::ThreadPool, driver: PhotonDriver) -> (Vec<Photon>, Vec<Photon>, u64) {
+    assert!(driver == PhotonDriver::OneByOne || super::packet_photon::applies(scene), "photon packets do not serve scenes with media");
     let jobs: Vec<u32> = (0..params.paths.div_ceil(PATHS_PER_JOB)).collect();
     let traced: Vec<(Vec<Photon>, Vec<Photon>, u64)> = pool.install(|| {
         jobs.par_iter()
             .map(|&j| {
-                let (mut caustic, mut global, mut rays) = (Vec::new(), Vec::new(), 0u64);
-                for i in j * PATHS_PER_JOB..((j + 1) * PATHS_PER_JOB).min(params.paths) {
-                    rays += trace_photon(scene, params, guide, i, &mut |map, p| match map {
-                        PhotonMap::Caustic => caustic.push(p),
-                        PhotonMap::Global => global.push(p),
-                    }) as u64;
-                }
+                let (mut caustic, mut global) = (Vec::new(), Vec::new());
+                let mut store = |map, p| match map {
+                    PhotonMap::Caustic => caustic.push(p),
+                    PhotonMap::Global => global.push(p),
+                };
+                let paths = j * PATHS_PER_JOB..((j + 1) * PATHS_PER_JOB).min(params.paths);
+                let rays = match driver {
+                    PhotonDriver::Packets => super::packet_photon::trace_paths(scene, params, guide, paths, &mut store),
+                    PhotonDriver::OneByOne => paths.map(|i| trace_photon(scene, params, guide, i, &mut store) as u64).sum(),
+                };
                 (caustic, global, rays)
             })
             .collect()
@@ -137,6 +164,14 @@ pub fn build_maps(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool:
         global.extend(g);
         rays += r;
     }
+    (caustic, global, rays)
+}
+
+/// Traces pass `params.pass_index` (emission guided by `guide`, empty:
+/// uniform; `guide::guided_numbers`) and builds its grids.
+pub fn build_maps(scene: &SceneData, params: &PhotonParams, guide: &[f32], pool: &rayon::ThreadPool, st: &mut PassStats) -> (PhotonMaps, u64) {
+    let t = Instant::now();
+    let (caustic, global, rays) = trace_photons(scene, params, guide, pool, PhotonDriver::of(scene));
     st.trace_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let mut caustic = PhotonGrid::build(&caustic, params.caustic_radius);

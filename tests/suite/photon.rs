@@ -5,7 +5,7 @@
 //! can have caustics.
 
 use glam::Vec3;
-use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, PassStats};
+use liar_gpu::cpu::photon::{build_maps, pass_params, render_photon_cpu, trace_photons, PassStats, PhotonDriver};
 use liar_gpu::cpu::thread_pool;
 use liar_gpu::gpu::compose::{compose, Features};
 use liar_gpu::gpu::photon_pass::{render_photon_gpu, GpuPhotonMapper};
@@ -81,6 +81,47 @@ fn check_maps(name: &str, m: &PhotonMaps) {
         let found = check_lookups(&format!("{name} {map}"), g, r);
         assert!(g.items.is_empty() || found > 1000, "{name} {map}: the queries found only {found} neighbours");
     }
+}
+
+/// The CPU's photon packets (`cpu/packet_photon.rs`: eight paths per
+/// thread in stages, SIMD stages for triangle lights and diffuse flat
+/// triangles) store the photons that one path at a time stores, bit for
+/// bit and in the same order, and trace as many rays: on scenes whose
+/// photons also meet mirrors, glass, spheres, instances, textures, two-sided
+/// lights and lights of other kinds (the lanes the SIMD stages leave to the
+/// scalar code), shot uniformly and guided. Scenes with media keep one path
+/// at a time.
+#[test]
+fn photon_packets_store_the_photons_of_one_path_at_a_time() {
+    use liar_gpu::integrator::photon::guide::{guide_cdf, GUIDE_BINS};
+    let pool = thread_pool(Some(2)).unwrap();
+    let two_sided = std::fs::read_to_string(repo().join("scenes/cornell_box.toml")).unwrap().replace("emission = [18.387, 13.9873, 6.75357]", "emission = [18.387, 13.9873, 6.75357]\ntwo_sided = true");
+    assert!(two_sided.contains("two_sided = true"));
+    let skewed = guide_cdf(&(0..GUIDE_BINS).map(|b| (b % 5).pow(2)).collect::<Vec<u32>>());
+    let scenes = [
+        ("cornell_glass", load("scenes/cornell_glass.toml"), false),
+        ("cornell_glass guided", load("scenes/cornell_glass.toml"), true),
+        ("cornell_lights", load("scenes/cornell_lights.toml"), false),
+        ("cornell_box two-sided light", scene_from_str("two_sided", &two_sided), false),
+        ("instances", load("scenes/instances.toml"), false),
+        ("cornell_glass_checker", load("scenes/cornell_glass_checker.toml"), false),
+    ];
+    for (name, desc, guided) in scenes {
+        let (_, scene) = small(desc, 16, 1, 5);
+        assert_eq!(PhotonDriver::of(&scene), PhotonDriver::Packets, "{name}");
+        let params = pass_params(&scene, &settings(20_000, 1, 1), 1);
+        let cdf = if guided { skewed.clone() } else { Vec::new() };
+        let one = trace_photons(&scene, &params, &cdf, &pool, PhotonDriver::OneByOne);
+        let packets = trace_photons(&scene, &params, &cdf, &pool, PhotonDriver::Packets);
+        assert!(one.1.len() > 1000, "{name}: {} global photons", one.1.len());
+        assert_eq!(one.2, packets.2, "{name}: rays");
+        for (map, a, b) in [("caustic", &one.0, &packets.0), ("global", &one.1, &packets.1)] {
+            assert_eq!(a.len(), b.len(), "{name}: {map} photons");
+            assert!(bytemuck::cast_slice::<Photon, u8>(a) == bytemuck::cast_slice::<Photon, u8>(b), "{name}: the {map} photons differ");
+        }
+    }
+    let (_, fog) = small(load("scenes/cornell_fog.toml"), 16, 1, 5);
+    assert_eq!(PhotonDriver::of(&fog), PhotonDriver::OneByOne);
 }
 
 #[test]

@@ -20,7 +20,7 @@ use std::f32::consts::PI;
 
 use super::MAX_PHOTON_BOUNCES;
 use crate::bsdf::bsdf_sample;
-use crate::bvh::intersect_scene;
+use crate::bvh::{intersect_scene, Hit};
 use crate::integrator::medium::{sample_in_media, trace_media, MediumStack};
 use crate::geometry::ray::spawn_ray;
 use crate::geometry::sphere::sphere_normal_and_point;
@@ -179,94 +179,144 @@ pub fn photon_qmc(scene: &SceneData) -> u32 {
     scene.frame.qmc_dims.min(dims::QMC_END)
 }
 
+/// A photon path between bounces (what [`trace_photon`] carries from one
+/// bounce to the next, and the CPU's photon packets per lane).
+#[derive(Clone, Copy, Debug)]
+pub struct PhotonPath {
+    pub key: PathKey,
+    pub index: u32,
+    pub ray: Ray,
+    pub beta: Vec3,
+    /// Every bounce so far was specular (a caustic path when it meets a
+    /// diffuse surface after at least one).
+    pub all_specular: bool,
+    pub bounce: u32,
+    pub rays: u32,
+}
+
+impl PhotonPath {
+    /// Whether the path traces another ray.
+    #[inline]
+    pub fn goes_on(&self) -> bool {
+        self.bounce < MAX_PHOTON_BOUNCES && !(self.beta.max_element() <= 0.0)
+    }
+}
+
+/// Photon path `index` of the pass as emitted (guided by `guide`, empty:
+/// uniform), before its first ray.
+#[inline]
+pub fn photon_start(scene: &SceneData, params: &PhotonParams, guide: &[f32], index: u32) -> PhotonPath {
+    let key = photon_path_key(scene.frame.seed, params.pass_index, index, photon_qmc(scene));
+    let (ray, beta) = emit_photon(scene, params, key, guide);
+    PhotonPath { key, index, ray, beta, all_specular: true, bounce: 0, rays: 0 }
+}
+
 /// Traces photon path `index` of the pass (emission guided by `guide`,
 /// empty: uniform) and hands every stored photon to `store`, in bounce
 /// order.
 pub fn trace_photon(scene: &SceneData, params: &PhotonParams, guide: &[f32], index: u32, store: &mut impl FnMut(PhotonMap, Photon)) -> u32 {
-    let key = photon_path_key(scene.frame.seed, params.pass_index, index, photon_qmc(scene));
-    let (mut ray, mut beta) = emit_photon(scene, params, key, guide);
-    let mut all_specular = true;
-    let mut rays = 0;
+    let mut p = photon_start(scene, params, guide, index);
     // Lights sit in the camera's medium (scenes with media).
     let mut media = MediumStack::EMPTY;
-    for bounce in 0..MAX_PHOTON_BOUNCES {
-        if beta.max_element() <= 0.0 {
-            break;
-        }
+    while p.goes_on() {
+        let (key, bounce) = (p.key, p.bounce);
         let hit = if scene.has_media {
             // Free flights through fog (scenes with a scattering medium).
             let d = dims::MEDIUM + bounce * dims::PER_MEDIUM;
             let sample = scene.has_fog.then(|| (path_f32(key, d), path_f32(key, d + 1)));
-            let before = beta;
-            let m = trace_media(scene, &ray, &mut media, sample);
-            beta *= m.tr;
-            rays += m.rays;
+            let before = p.beta;
+            let m = trace_media(scene, &p.ray, &mut media, sample);
+            p.beta *= m.tr;
+            p.rays += m.rays;
             if let Some((x, medium)) = m.scatter {
                 // A volume photon: stored in the global map with no normal
                 // (no surface estimate takes it), then HG scattering.
                 let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
                 let id = index * MAX_PHOTON_BOUNCES + bounce;
-                let dir = crate::sampling::oct_encode(-ray.dir);
+                let dir = crate::sampling::oct_encode(-p.ray.dir);
                 if path_f32(key, base + dims::STORE) * params.q < 1.0 {
-                    store(PhotonMap::Global, Photon { pos: x.into(), id, power: (beta * params.q).into(), dir, normal: [0.0; 3], ..Default::default() });
+                    store(PhotonMap::Global, Photon { pos: x.into(), id, power: (p.beta * params.q).into(), dir, normal: [0.0; 3], ..Default::default() });
                 }
                 // Roulette on the medium's albedo, as on a BSDF's.
-                let q = (beta.max_element() / before.max_element()).min(1.0);
+                let q = (p.beta.max_element() / before.max_element()).min(1.0);
                 if !(q > 0.0) || path_f32(key, base + dims::ROULETTE) >= q {
                     break;
                 }
-                beta /= q;
+                p.beta /= q;
                 let g = scene.media[medium as usize].phase_g;
                 let (u, v) = path_uv(key, base + dims::BSDF_UV);
-                let (wi, _) = crate::bsdf::phase::hg_sample(g, ray.dir, u, v);
-                all_specular = false;
-                ray = Ray { origin: x, dir: wi };
+                let (wi, _) = crate::bsdf::phase::hg_sample(g, p.ray.dir, u, v);
+                p.all_specular = false;
+                p.ray = Ray { origin: x, dir: wi };
+                p.bounce += 1;
                 continue;
             }
             m.hit
         } else {
-            rays += 1;
-            intersect_scene(scene, &ray, f32::MAX)
+            p.rays += 1;
+            intersect_scene(scene, &p.ray, f32::MAX)
         };
-        if hit.prim == tags::NONE || beta.max_element() <= 0.0 {
+        if !photon_surface(scene, params, &mut p, &hit, &mut media, store) {
             break;
         }
-        let s = surface_hit(scene, &hit, ray.origin, ray.dir);
-        let wo = -ray.dir;
-        let cos_o = s.n.dot(wo);
-        let n = if cos_o >= 0.0 { s.n } else { -s.n };
-        let material = &crate::integrator::surface::material_at_hit(scene, &s);
-        let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
-        if !crate::bsdf::bsdf_is_delta(material) {
-            let id = index * MAX_PHOTON_BOUNCES + bounce;
-            let dir = crate::sampling::oct_encode(wo);
-            let photon = |power: Vec3| Photon { pos: s.p.into(), id, power: power.into(), dir, normal: n.into(), ..Default::default() };
-            if all_specular && bounce > 0 {
-                store(PhotonMap::Caustic, photon(beta));
-            } else if path_f32(key, base + dims::STORE) * params.q < 1.0 {
-                store(PhotonMap::Global, photon(beta * params.q));
-            }
-        }
-        let ns = crate::integrator::surface::turned_shading_normal(&s, n);
-        let (u, v) = path_uv(key, base + dims::BSDF_UV);
-        let bs = if scene.has_media {
-            sample_in_media(scene, &mut media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, u, v)
-        } else {
-            bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, u, v)
-        };
-        if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !crate::bsdf::bsdf_transmits(material)) {
-            break;
-        }
-        // Shading normals make the BSDF non-symmetric: the adjoint's factor.
-        let adjoint = if ns == n { 1.0 } else { crate::integrator::surface::adjoint_shading_correction(n, ns, wo, bs.wi) };
-        let next = beta * bs.weight * adjoint;
-        let q = (next.max_element() / beta.max_element()).min(1.0);
-        if path_f32(key, base + dims::ROULETTE) >= q {
-            break;
-        }
-        beta = next / q;
-        all_specular &= bs.delta;
-        ray = spawn_ray(s.p, s.n, bs.wi, scene.frame.cam_pos[3]);
     }
-    rays
+    p.rays
+}
+
+/// Photon path `p`'s bounce at `hit`, its ray's closest hit: stores the
+/// photon (at a non-delta surface), samples the BSDF and plays the
+/// roulette; false when the path ends there.
+#[inline]
+pub fn photon_surface(scene: &SceneData, params: &PhotonParams, p: &mut PhotonPath, hit: &Hit, media: &mut MediumStack, store: &mut impl FnMut(PhotonMap, Photon)) -> bool {
+    if hit.prim == tags::NONE || p.beta.max_element() <= 0.0 {
+        return false;
+    }
+    let (key, bounce, ray, beta) = (p.key, p.bounce, p.ray, p.beta);
+    let s = surface_hit(scene, hit, ray.origin, ray.dir);
+    let wo = -ray.dir;
+    let cos_o = s.n.dot(wo);
+    let n = if cos_o >= 0.0 { s.n } else { -s.n };
+    let material = &crate::integrator::surface::material_at_hit(scene, &s);
+    let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
+    if !crate::bsdf::bsdf_is_delta(material) {
+        let id = p.index * MAX_PHOTON_BOUNCES + bounce;
+        let dir = crate::sampling::oct_encode(wo);
+        let photon = |power: Vec3| Photon { pos: s.p.into(), id, power: power.into(), dir, normal: n.into(), ..Default::default() };
+        if p.all_specular && bounce > 0 {
+            store(PhotonMap::Caustic, photon(beta));
+        } else if path_f32(key, base + dims::STORE) * params.q < 1.0 {
+            store(PhotonMap::Global, photon(beta * params.q));
+        }
+    }
+    let ns = crate::integrator::surface::turned_shading_normal(&s, n);
+    let (u, v) = path_uv(key, base + dims::BSDF_UV);
+    let bs = if scene.has_media {
+        sample_in_media(scene, media, s.material, material, ns, n, s.dpdu, wo, cos_o >= 0.0, false, u, v)
+    } else {
+        bsdf_sample(material, ns, s.dpdu, wo, cos_o >= 0.0, false, u, v)
+    };
+    if bs.pdf <= 0.0 || (bs.wi.dot(n) <= 0.0 && !crate::bsdf::bsdf_transmits(material)) {
+        return false;
+    }
+    // Shading normals make the BSDF non-symmetric: the adjoint's factor.
+    let adjoint = if ns == n { 1.0 } else { crate::integrator::surface::adjoint_shading_correction(n, ns, wo, bs.wi) };
+    photon_roulette(p, beta * bs.weight * adjoint, path_f32(key, base + dims::ROULETTE), bs.delta, s.p, s.n, bs.wi, scene.frame.cam_pos[3])
+}
+
+/// The end of a surface bounce: the Russian roulette (number `u`) on the
+/// throughput `next` after it (survival max(β')/max(β), capped at 1),
+/// then the new ray from `x` (geometric normal `ng`) along `wi`; false
+/// when the path ends.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn photon_roulette(p: &mut PhotonPath, next: Vec3, u: f32, delta: bool, x: Vec3, ng: Vec3, wi: Vec3, scale: f32) -> bool {
+    let q = (next.max_element() / p.beta.max_element()).min(1.0);
+    if u >= q {
+        return false;
+    }
+    p.beta = next / q;
+    p.all_specular &= delta;
+    p.ray = spawn_ray(x, ng, wi, scale);
+    p.bounce += 1;
+    true
 }
