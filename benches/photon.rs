@@ -39,8 +39,8 @@ fn load(root: &Path, size: u32) -> SceneData {
     build_scene(&d)
 }
 
-/// One device's row; returns its photon-tracing rays/s.
-fn rates(device: &str, traced: u32, rays: u64, st: &PassStats, lookups: Option<(u64, f64)>) -> f64 {
+/// One device's row (one pass, cold: the first in the process).
+fn rates(device: &str, traced: u32, rays: u64, st: &PassStats, lookups: Option<(u64, f64)>) {
     let stored = (st.caustic_photons + st.global_photons) as f64;
     let rays_per_s = rays as f64 / st.trace_seconds;
     print!(
@@ -54,7 +54,6 @@ fn rates(device: &str, traced: u32, rays: u64, st: &PassStats, lookups: Option<(
         Some((n, s)) => println!(" {:>8.2} M lookups/s", n as f64 / s / 1e6),
         None => println!(),
     }
-    rays_per_s
 }
 
 /// Rebuilds of the global grid timed for its row (the best is printed).
@@ -85,23 +84,23 @@ fn main() {
     let queries: Vec<&Photon> = maps.global.items.iter().step_by(7).collect();
     let t = Instant::now();
     let _sum: f32 = pool.install(|| queries.par_iter().map(|p| irradiance_box(&maps.global, Vec3::from(p.pos), Vec3::from(p.normal), maps.radius).x).sum());
-    let photon_rays = rates(&cpu, count, rays, &st, Some((queries.len() as u64, t.elapsed().as_secs_f64())));
-    // The same scene path-traced on the same device: the photon pass's
-    // tracing per ray against the path tracer's (camera, bounce and
-    // shadow rays).
-    let (_, ps) = render_cpu(&scene, 0, 64, None, &|_| {}).unwrap();
-    let path_rays = ps.rays as f64 / ps.seconds;
-    println!("{cpu:<44} path tracer, same scene, 64 spp: {:.2} M rays/s; photon tracing per ray {:.2}x its speed", path_rays / 1e6, photon_rays / path_rays);
-    // The CPU's two photon drivers (the same photons), alternated.
-    let mut best = [0f64; 2];
+    rates(&cpu, count, rays, &st, Some((queries.len() as u64, t.elapsed().as_secs_f64())));
+    // The CPU's two photon drivers (the same photons) and the same scene
+    // path-traced on the same device (camera, bounce and shadow rays),
+    // alternated, warm: the photon pass's tracing per ray against the
+    // path tracer's.
+    let mut best = [0f64; 3];
     for _ in 0..DRIVER_ROUNDS {
         for (k, driver) in [PhotonDriver::OneByOne, PhotonDriver::Packets].into_iter().enumerate() {
             let t = Instant::now();
             let (_, _, rays) = trace_photons(&scene, &params, &[], &pool, driver);
             best[k] = best[k].max(rays as f64 / t.elapsed().as_secs_f64());
         }
+        let (_, ps) = render_cpu(&scene, 0, 64, None, &|_| {}).unwrap();
+        best[2] = best[2].max(ps.rays as f64 / ps.seconds);
     }
     println!("{cpu:<44} photon tracing, best of {DRIVER_ROUNDS}: one path at a time {:.2} M rays/s, packets {:.2} M rays/s ({:.2}x)", best[0] / 1e6, best[1] / 1e6, best[1] / best[0]);
+    println!("{cpu:<44} path tracer, same scene, 64 spp, best of {DRIVER_ROUNDS}: {:.2} M rays/s; photon tracing (packets) per ray {:.2}x its speed", best[2] / 1e6, best[1] / best[2]);
     if let (Some(ctx), Some(gpu)) = (&ctx, &gpu) {
         let mut m = GpuPhotonMapper::new(ctx, &scene, &s).unwrap();
         let mut p = params;
