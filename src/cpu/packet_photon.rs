@@ -45,8 +45,9 @@ pub fn trace_paths(scene: &SceneData, params: &PhotonParams, guide: &[f32], path
     debug_assert!(applies(scene));
     let simd_start = starts_in_simd(scene);
     let mut lane: [Option<PhotonPath>; LANES] = [None; LANES];
-    // Paths emitted and not yet in a lane (the last `ready` of `queue`).
-    let (mut queue, mut ready) = ([None; LANES], 0usize);
+    // Paths emitted eight at a time: `queue[taken..queued]` are not yet
+    // in a lane.
+    let (mut queue, mut taken, mut queued) = ([None; LANES], 0usize, 0usize);
     let mut next = paths.start;
     let mut rays = 0u64;
     let mut hits = [Hit::miss(0.0); LANES];
@@ -57,14 +58,14 @@ pub fn trace_paths(scene: &SceneData, params: &PhotonParams, guide: &[f32], path
     loop {
         let mut any = false;
         for l in lane.iter_mut() {
-            while l.is_none() && (ready > 0 || next < paths.end) {
-                if ready == 0 {
+            while l.is_none() && (taken < queued || next < paths.end) {
+                if taken == queued {
                     let n = (paths.end - next).min(LANES as u32);
                     queue = if simd_start { start_lanes(scene, params, guide, next) } else { lanes(|i| Some(photon_start(scene, params, guide, next + i as u32))) };
-                    (ready, next) = (n as usize, next + n);
+                    (taken, queued, next) = (0, n as usize, next + n);
                 }
-                ready -= 1;
-                let p = queue[LANES - 1 - ready].take().unwrap();
+                let p = queue[taken].take().unwrap();
+                taken += 1;
                 if p.goes_on() {
                     *l = Some(p);
                 }

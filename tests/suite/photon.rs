@@ -109,7 +109,7 @@ fn photon_packets_store_the_photons_of_one_path_at_a_time() {
     for (name, desc, guided) in scenes {
         let (_, scene) = small(desc, 16, 1, 5);
         assert_eq!(PhotonDriver::of(&scene), PhotonDriver::Packets, "{name}");
-        let params = pass_params(&scene, &settings(20_000, 1, 1), 1);
+        let params = pass_params(&scene, &settings(20_003, 1, 1), 1);
         let cdf = if guided { skewed.clone() } else { Vec::new() };
         let one = trace_photons(&scene, &params, &cdf, &pool, PhotonDriver::OneByOne);
         let packets = trace_photons(&scene, &params, &cdf, &pool, PhotonDriver::Packets);
