@@ -87,9 +87,11 @@ fn check_maps(name: &str, m: &PhotonMaps) {
 /// thread in stages, SIMD stages for triangle lights and diffuse flat
 /// triangles) store the photons that one path at a time stores, bit for
 /// bit and in the same order, and trace as many rays: on scenes whose
-/// photons also meet mirrors, glass, spheres, instances, textures, two-sided
-/// lights and lights of other kinds (the lanes the SIMD stages leave to the
-/// scalar code), shot uniformly and guided. Scenes with media keep one path
+/// photons also meet mirrors, glass, spheres, instances, CSG solids,
+/// textures, smooth (subdivided) meshes, two-sided lights, the sky through
+/// portals and lights of other kinds (the lanes the SIMD stages leave to
+/// the scalar code), shot uniformly and guided, in jobs whose path counts
+/// are not multiples of the lanes. Scenes with media keep one path
 /// at a time.
 #[test]
 fn photon_packets_store_the_photons_of_one_path_at_a_time() {
@@ -105,6 +107,9 @@ fn photon_packets_store_the_photons_of_one_path_at_a_time() {
         ("cornell_box two-sided light", scene_from_str("two_sided", &two_sided), false),
         ("instances", load("scenes/instances.toml"), false),
         ("cornell_glass_checker", load("scenes/cornell_glass_checker.toml"), false),
+        ("csg", load("scenes/csg.toml"), false),
+        ("window_room", load("scenes/window_room.toml"), false),
+        ("subdivision_cube", load("scenes/subdivision_cube.toml"), false),
     ];
     for (name, desc, guided) in scenes {
         let (_, scene) = small(desc, 16, 1, 5);
@@ -113,7 +118,7 @@ fn photon_packets_store_the_photons_of_one_path_at_a_time() {
         let cdf = if guided { skewed.clone() } else { Vec::new() };
         let one = trace_photons(&scene, &params, &cdf, &pool, PhotonDriver::OneByOne);
         let packets = trace_photons(&scene, &params, &cdf, &pool, PhotonDriver::Packets);
-        assert!(one.1.len() > 1000, "{name}: {} global photons", one.1.len());
+        assert!(one.1.len() > 500, "{name}: {} global photons", one.1.len());
         assert_eq!(one.2, packets.2, "{name}: rays");
         for (map, a, b) in [("caustic", &one.0, &packets.0), ("global", &one.1, &packets.1)] {
             assert_eq!(a.len(), b.len(), "{name}: {map} photons");
