@@ -5,9 +5,12 @@
 //! the SIMD stages of the packet drivers (`packet_diffuse.rs`,
 //! `packet_photon.rs`) are written in.
 
+use std::f32::consts::PI;
+
 use glam::Vec3;
 
 use super::packet::LANES;
+use crate::layout::{tags, Triangle};
 use crate::rng::{path_f32_lanes, path_uv_lanes, PathKey};
 
 pub type F = [f32; LANES];
@@ -105,4 +108,67 @@ pub fn sin_cos(x: &F) -> (F, F) {
     }
     let sc: [(f32, f32); LANES] = lanes(|i| crate::trig::sin_cos(x[i]));
     (lanes(|i| sc[i].0), lanes(|i| sc[i].1))
+}
+
+/// Triangles `prim[i]`: their corners in lanes.
+pub struct Triangles {
+    p0: V,
+    p1: V,
+    p2: V,
+    flip: [bool; LANES],
+}
+
+impl Triangles {
+    #[inline(always)]
+    pub fn gather(tris: &[Triangle], prim: &[usize; LANES]) -> Self {
+        Triangles {
+            p0: v3(|i| Vec3::from(tris[prim[i]].p0)),
+            p1: v3(|i| Vec3::from(tris[prim[i]].p1)),
+            p2: v3(|i| Vec3::from(tris[prim[i]].p2)),
+            flip: lanes(|i| tris[prim[i]].flags & tags::FLAG_FLIP_NORMAL != 0),
+        }
+    }
+
+    /// `triangle_normal` per lane.
+    #[inline(always)]
+    pub fn normal(&self) -> V {
+        self.p1.sub(&self.p0).cross(&self.p2.sub(&self.p0)).normalize().neg_where(&self.flip)
+    }
+
+    /// `triangle_point(tri, u[i], v[i])` per lane.
+    #[inline(always)]
+    pub fn point(&self, u: &F, v: &F) -> V {
+        let (p0, p1, p2) = (&self.p0, &self.p1, &self.p2);
+        let w0: F = lanes(|i| 1.0 - u[i] - v[i]);
+        V {
+            x: lanes(|i| p0.x[i] * w0[i] + p1.x[i] * u[i] + p2.x[i] * v[i]),
+            y: lanes(|i| p0.y[i] * w0[i] + p1.y[i] * u[i] + p2.y[i] * v[i]),
+            z: lanes(|i| p0.z[i] * w0[i] + p1.z[i] * u[i] + p2.z[i] * v[i]),
+        }
+    }
+}
+
+/// `cosine_hemisphere(u[i], v[i])` turned into the frame `onb(n[i])` and
+/// normalized, as `diffuse_sample` makes its direction; with the local
+/// sample's z (the pdf is z/π).
+#[inline(always)]
+pub fn cosine_about(n: &V, u: &F, v: &F) -> (V, F) {
+    let r: F = lanes(|i| u[i].sqrt());
+    let phi: F = lanes(|i| 2.0 * PI * v[i]);
+    let z: F = lanes(|i| (1.0 - u[i]).max(0.0).sqrt());
+    let (sin, cos) = sin_cos(&phi);
+    let lx: F = lanes(|i| r[i] * cos[i]);
+    let ly: F = lanes(|i| r[i] * sin[i]);
+    // onb(n).
+    let sg: F = lanes(|i| if n.z[i] >= 0.0 { 1.0 } else { -1.0 });
+    let a: F = lanes(|i| -1.0 / (sg[i] + n.z[i]));
+    let b: F = lanes(|i| n.x[i] * n.y[i] * a[i]);
+    let t = V { x: lanes(|i| 1.0 + sg[i] * n.x[i] * n.x[i] * a[i]), y: lanes(|i| sg[i] * b[i]), z: lanes(|i| -sg[i] * n.x[i]) };
+    let bb = V { x: b, y: lanes(|i| sg[i] + n.y[i] * n.y[i] * a[i]), z: lanes(|i| -n.y[i]) };
+    let d = V {
+        x: lanes(|i| t.x[i] * lx[i] + bb.x[i] * ly[i] + n.x[i] * z[i]),
+        y: lanes(|i| t.y[i] * lx[i] + bb.y[i] * ly[i] + n.y[i] * z[i]),
+        z: lanes(|i| t.z[i] * lx[i] + bb.z[i] * ly[i] + n.z[i] * z[i]),
+    };
+    (d.normalize(), z)
 }

@@ -14,11 +14,11 @@
 //! Rare events (a path that hits a light, the Russian roulette's draw)
 //! use the same code per lane.
 
-use std::f32::consts::{FRAC_1_PI, PI};
+use std::f32::consts::FRAC_1_PI;
 
 use glam::Vec3;
 
-use super::lanes::{lanes, rng, rng_uv, sin_cos, v3, F, V};
+use super::lanes::{cosine_about, lanes, rng, rng_uv, v3, Triangles, F, V};
 use super::packet::LANES;
 use crate::bvh::Hit;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
@@ -157,18 +157,8 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
     }
     let prim: [usize; LANES] = lanes(|i| if live[i] { hits[i].prim as usize } else { 0 });
     let (hu, hv): (F, F) = (lanes(|i| hits[i].u), lanes(|i| hits[i].v));
-    let p0 = v3(|i| Vec3::from(tris[prim[i]].p0));
-    let p1 = v3(|i| Vec3::from(tris[prim[i]].p1));
-    let p2 = v3(|i| Vec3::from(tris[prim[i]].p2));
-    let flip: [bool; LANES] = lanes(|i| tris[prim[i]].flags & tags::FLAG_FLIP_NORMAL != 0);
-    // triangle_normal, triangle_point.
-    let ng = p1.sub(&p0).cross(&p2.sub(&p0)).normalize().neg_where(&flip);
-    let w0: F = lanes(|i| 1.0 - hu[i] - hv[i]);
-    let p = V {
-        x: lanes(|i| p0.x[i] * w0[i] + p1.x[i] * hu[i] + p2.x[i] * hv[i]),
-        y: lanes(|i| p0.y[i] * w0[i] + p1.y[i] * hu[i] + p2.y[i] * hv[i]),
-        z: lanes(|i| p0.z[i] * w0[i] + p1.z[i] * hu[i] + p2.z[i] * hv[i]),
-    };
+    let hit_tris = Triangles::gather(tris, &prim);
+    let (ng, p) = (hit_tris.normal(), hit_tris.point(&hu, &hv));
     let dir = v3(|i| st[i].as_ref().map_or(Vec3::Z, |(_, s)| s.ray.dir));
     let wo = V { x: lanes(|i| -dir.x[i]), y: lanes(|i| -dir.y[i]), z: lanes(|i| -dir.z[i]) };
     let cos_o = ng.dot(&wo);
@@ -197,19 +187,11 @@ fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hi
     let (lu, lv) = rng_uv(&key, &lanes(|i| base[i] + dims::LIGHT_UV));
     let light = select_lights(&scene.light_cdf, &u_sel);
     let ltri: [usize; LANES] = lanes(|i| scene.lights[light[i]].prim as usize);
-    let q0 = v3(|i| Vec3::from(tris[ltri[i]].p0));
-    let q1 = v3(|i| Vec3::from(tris[ltri[i]].p1));
-    let q2 = v3(|i| Vec3::from(tris[ltri[i]].p2));
-    let lflip: [bool; LANES] = lanes(|i| tris[ltri[i]].flags & tags::FLAG_FLIP_NORMAL != 0);
+    let light_tris = Triangles::gather(tris, &ltri);
+    // uniform_triangle.
     let su: F = lanes(|i| lu[i].sqrt());
     let (b1, b2): (F, F) = (lanes(|i| 1.0 - su[i]), lanes(|i| lv[i] * su[i]));
-    let bw: F = lanes(|i| 1.0 - b1[i] - b2[i]);
-    let x = V {
-        x: lanes(|i| q0.x[i] * bw[i] + q1.x[i] * b1[i] + q2.x[i] * b2[i]),
-        y: lanes(|i| q0.y[i] * bw[i] + q1.y[i] * b1[i] + q2.y[i] * b2[i]),
-        z: lanes(|i| q0.z[i] * bw[i] + q1.z[i] * b1[i] + q2.z[i] * b2[i]),
-    };
-    let nl = q1.sub(&q0).cross(&q2.sub(&q0)).normalize().neg_where(&lflip);
+    let (x, nl) = (light_tris.point(&b1, &b2), light_tris.normal());
     let d = x.sub(&p);
     let d2 = d.dot(&d);
     let dist: F = lanes(|i| d2[i].sqrt());
@@ -261,26 +243,7 @@ fn advance_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], 
     let key: [PathKey; LANES] = lanes(|i| st[i].as_ref().map_or(PathKey::default(), |(_, s)| s.key));
     let base: [u32; LANES] = lanes(|i| st[i].as_ref().map_or(0, |(_, s)| dims::BOUNCE + s.depth * dims::PER_BOUNCE));
     let (u, v) = rng_uv(&key, &lanes(|i| base[i] + dims::BSDF_UV));
-    // cosine_hemisphere.
-    let r: F = lanes(|i| u[i].sqrt());
-    let phi: F = lanes(|i| 2.0 * PI * v[i]);
-    let z: F = lanes(|i| (1.0 - u[i]).max(0.0).sqrt());
-    let (sin, cos) = sin_cos(&phi);
-    let lx: F = lanes(|i| r[i] * cos[i]);
-    let ly: F = lanes(|i| r[i] * sin[i]);
-    // onb(ns).
-    let ns = &vx.ns;
-    let sg: F = lanes(|i| if ns.z[i] >= 0.0 { 1.0 } else { -1.0 });
-    let a: F = lanes(|i| -1.0 / (sg[i] + ns.z[i]));
-    let b: F = lanes(|i| ns.x[i] * ns.y[i] * a[i]);
-    let t = V { x: lanes(|i| 1.0 + sg[i] * ns.x[i] * ns.x[i] * a[i]), y: lanes(|i| sg[i] * b[i]), z: lanes(|i| -sg[i] * ns.x[i]) };
-    let bb = V { x: b, y: lanes(|i| sg[i] + ns.y[i] * ns.y[i] * a[i]), z: lanes(|i| -ns.y[i]) };
-    let wi = V {
-        x: lanes(|i| t.x[i] * lx[i] + bb.x[i] * ly[i] + ns.x[i] * z[i]),
-        y: lanes(|i| t.y[i] * lx[i] + bb.y[i] * ly[i] + ns.y[i] * z[i]),
-        z: lanes(|i| t.z[i] * lx[i] + bb.z[i] * ly[i] + ns.z[i] * z[i]),
-    }
-    .normalize();
+    let (wi, z) = cosine_about(&vx.ns, &u, &v);
     let pdf: F = lanes(|i| z[i] * FRAC_1_PI);
     let wn = wi.dot(&vx.n);
     for i in 0..LANES {

@@ -21,7 +21,7 @@ use std::ops::Range;
 
 use glam::Vec3;
 
-use super::lanes::{lanes, rng, rng_uv, sin_cos, v3, F, V};
+use super::lanes::{cosine_about, lanes, rng, rng_uv, v3, Triangles, F, V};
 use super::packet::LANES;
 use crate::bvh::{intersect_scene, Hit};
 use crate::integrator::medium::MediumStack;
@@ -207,18 +207,8 @@ fn bounce_geometry_any(scene: &SceneData, lane: &[Option<PhotonPath>; LANES], hi
     let tris = &scene.triangles;
     let prim: [usize; LANES] = lanes(|i| if served[i] { hits[i].prim as usize } else { 0 });
     let (hu, hv): (F, F) = (lanes(|i| hits[i].u), lanes(|i| hits[i].v));
-    let p0 = v3(|i| Vec3::from(tris[prim[i]].p0));
-    let p1 = v3(|i| Vec3::from(tris[prim[i]].p1));
-    let p2 = v3(|i| Vec3::from(tris[prim[i]].p2));
-    let flip: [bool; LANES] = lanes(|i| tris[prim[i]].flags & tags::FLAG_FLIP_NORMAL != 0);
-    // triangle_normal, triangle_point.
-    let ng = p1.sub(&p0).cross(&p2.sub(&p0)).normalize().neg_where(&flip);
-    let w0: F = lanes(|i| 1.0 - hu[i] - hv[i]);
-    let p = V {
-        x: lanes(|i| p0.x[i] * w0[i] + p1.x[i] * hu[i] + p2.x[i] * hv[i]),
-        y: lanes(|i| p0.y[i] * w0[i] + p1.y[i] * hu[i] + p2.y[i] * hv[i]),
-        z: lanes(|i| p0.z[i] * w0[i] + p1.z[i] * hu[i] + p2.z[i] * hv[i]),
-    };
+    let hit_tris = Triangles::gather(tris, &prim);
+    let (ng, p) = (hit_tris.normal(), hit_tris.point(&hu, &hv));
     let dir = v3(|i| lane[i].as_ref().map_or(Vec3::Z, |p| p.ray.dir));
     let wo = V { x: lanes(|i| -dir.x[i]), y: lanes(|i| -dir.y[i]), z: lanes(|i| -dir.z[i]) };
     let cos_o = ng.dot(&wo);
@@ -231,24 +221,8 @@ fn bounce_geometry_any(scene: &SceneData, lane: &[Option<PhotonPath>; LANES], hi
     let u_store = rng(&key, &lanes(|i| base[i] + dims::STORE));
     let u_roulette = rng(&key, &lanes(|i| base[i] + dims::ROULETTE));
     let (u, v) = rng_uv(&key, &lanes(|i| base[i] + dims::BSDF_UV));
-    // diffuse_sample: cosine_hemisphere, onb(ns), normalize.
-    let r: F = lanes(|i| u[i].sqrt());
-    let phi: F = lanes(|i| 2.0 * PI * v[i]);
-    let z: F = lanes(|i| (1.0 - u[i]).max(0.0).sqrt());
-    let (sin, cos) = sin_cos(&phi);
-    let lx: F = lanes(|i| r[i] * cos[i]);
-    let ly: F = lanes(|i| r[i] * sin[i]);
-    let sg: F = lanes(|i| if ns.z[i] >= 0.0 { 1.0 } else { -1.0 });
-    let a: F = lanes(|i| -1.0 / (sg[i] + ns.z[i]));
-    let b: F = lanes(|i| ns.x[i] * ns.y[i] * a[i]);
-    let t = V { x: lanes(|i| 1.0 + sg[i] * ns.x[i] * ns.x[i] * a[i]), y: lanes(|i| sg[i] * b[i]), z: lanes(|i| -sg[i] * ns.x[i]) };
-    let bb = V { x: b, y: lanes(|i| sg[i] + ns.y[i] * ns.y[i] * a[i]), z: lanes(|i| -ns.y[i]) };
-    let wi = V {
-        x: lanes(|i| t.x[i] * lx[i] + bb.x[i] * ly[i] + ns.x[i] * z[i]),
-        y: lanes(|i| t.y[i] * lx[i] + bb.y[i] * ly[i] + ns.y[i] * z[i]),
-        z: lanes(|i| t.z[i] * lx[i] + bb.z[i] * ly[i] + ns.z[i] * z[i]),
-    }
-    .normalize();
+    // diffuse_sample.
+    let (wi, z) = cosine_about(&ns, &u, &v);
     let pdf: F = lanes(|i| z[i] * FRAC_1_PI);
     let wn = wi.dot(&n);
     Bounce { p, ng, n, ns, wi, pdf, wn, u_store, u_roulette }
@@ -299,44 +273,19 @@ fn start_lanes_any(scene: &SceneData, params: &PhotonParams, guide: &[f32], firs
     }
     let li: [usize; LANES] = lanes(|i| select_light(&scene.light_cdf, u[0][i]) as usize);
     let prim: [usize; LANES] = lanes(|i| scene.lights[li[i]].prim as usize);
-    let p0 = v3(|i| Vec3::from(tris[prim[i]].p0));
-    let p1 = v3(|i| Vec3::from(tris[prim[i]].p1));
-    let p2 = v3(|i| Vec3::from(tris[prim[i]].p2));
-    let flip: [bool; LANES] = lanes(|i| tris[prim[i]].flags & tags::FLAG_FLIP_NORMAL != 0);
+    let light_tris = Triangles::gather(tris, &prim);
     // uniform_triangle, triangle_point, triangle_normal.
     let su: F = lanes(|i| u[1][i].sqrt());
     let (b1, b2): (F, F) = (lanes(|i| 1.0 - su[i]), lanes(|i| u[2][i] * su[i]));
-    let w0: F = lanes(|i| 1.0 - b1[i] - b2[i]);
-    let p = V {
-        x: lanes(|i| p0.x[i] * w0[i] + p1.x[i] * b1[i] + p2.x[i] * b2[i]),
-        y: lanes(|i| p0.y[i] * w0[i] + p1.y[i] * b1[i] + p2.y[i] * b2[i]),
-        z: lanes(|i| p0.z[i] * w0[i] + p1.z[i] * b1[i] + p2.z[i] * b2[i]),
-    };
-    let ng = p1.sub(&p0).cross(&p2.sub(&p0)).normalize().neg_where(&flip);
+    let (p, ng) = (light_tris.point(&b1, &b2), light_tris.normal());
     // A two-sided light picks its side with the first direction number.
     let two: [bool; LANES] = lanes(|i| scene.lights[li[i]].flags & tags::LIGHT_TWO_SIDED != 0);
     let back: [bool; LANES] = lanes(|i| two[i] && !(u[3][i] < 0.5));
     let ud: F = lanes(|i| if !two[i] { u[3][i] } else if back[i] { 2.0 * u[3][i] - 1.0 } else { u[3][i] * 2.0 });
     let n = ng.neg_where(&back);
-    // cosine_hemisphere(min(ud, 1), u4), onb(n), normalize.
+    // cosine_hemisphere(min(ud, 1), u4) about n.
     let uc: F = lanes(|i| ud[i].min(1.0));
-    let r: F = lanes(|i| uc[i].sqrt());
-    let phi: F = lanes(|i| 2.0 * PI * u[4][i]);
-    let z: F = lanes(|i| (1.0 - uc[i]).max(0.0).sqrt());
-    let (sin, cos) = sin_cos(&phi);
-    let lx: F = lanes(|i| r[i] * cos[i]);
-    let ly: F = lanes(|i| r[i] * sin[i]);
-    let sg: F = lanes(|i| if n.z[i] >= 0.0 { 1.0 } else { -1.0 });
-    let a: F = lanes(|i| -1.0 / (sg[i] + n.z[i]));
-    let b: F = lanes(|i| n.x[i] * n.y[i] * a[i]);
-    let t = V { x: lanes(|i| 1.0 + sg[i] * n.x[i] * n.x[i] * a[i]), y: lanes(|i| sg[i] * b[i]), z: lanes(|i| -sg[i] * n.x[i]) };
-    let bb = V { x: b, y: lanes(|i| sg[i] + n.y[i] * n.y[i] * a[i]), z: lanes(|i| -n.y[i]) };
-    let d = V {
-        x: lanes(|i| t.x[i] * lx[i] + bb.x[i] * ly[i] + n.x[i] * z[i]),
-        y: lanes(|i| t.y[i] * lx[i] + bb.y[i] * ly[i] + n.y[i] * z[i]),
-        z: lanes(|i| t.z[i] * lx[i] + bb.z[i] * ly[i] + n.z[i] * z[i]),
-    }
-    .normalize();
+    let (d, _) = cosine_about(&n, &uc, &u[4]);
     lanes(|i| {
         let light = &scene.lights[li[i]];
         let scale = 1.0 / (light.select_pdf * params.paths as f32);
