@@ -172,3 +172,27 @@ pub fn cosine_about(n: &V, u: &F, v: &F) -> (V, F) {
     };
     (d.normalize(), z)
 }
+
+/// Defines `fn NAME(ARGS) -> RET` that runs `ANY(ARGS)` compiled with the
+/// target features `FEATURES` (AVX2 and its kin) when the processor has
+/// AVX2 and FMA (`bvh8::available`, checked once per process), else as the
+/// crate is built: the run-time dispatch of every SIMD stage.
+macro_rules! simd_dispatch {
+    ($features:literal, $(#[$meta:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? = $any:ident) => {
+        $(#[$meta])*
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = $features)]
+            fn avx2($($arg: $ty),*) $(-> $ret)? {
+                $any($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            if crate::bvh::bvh8::available() {
+                // SAFETY: `available()` says the processor has AVX2 and FMA.
+                return unsafe { avx2($($arg),*) };
+            }
+            $any($($arg),*)
+        }
+    };
+}
+pub(crate) use simd_dispatch;

@@ -18,7 +18,7 @@ use std::f32::consts::FRAC_1_PI;
 
 use glam::Vec3;
 
-use super::lanes::{cosine_about, lanes, rng, rng_uv, v3, Triangles, F, V};
+use super::lanes::{cosine_about, lanes, rng, rng_uv, simd_dispatch, v3, Triangles, F, V};
 use super::packet::LANES;
 use crate::bvh::Hit;
 use crate::geometry::ray::{shadow_tmax, spawn_ray};
@@ -102,39 +102,17 @@ impl Default for Vertices {
     }
 }
 
-/// `path_shade` for the lanes with `live[i]` (their ray traced to
-/// `hits[i]`): `cont[i]` says whether lane i goes on to [`advance`],
-/// `shadows[i]` its shadow ray.
-pub fn shade(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hits: &[Hit; LANES], vx: &mut Vertices, cont: &mut [bool; LANES], shadows: &mut [Option<Shadow>; LANES]) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::bvh::bvh8::available() {
-        // SAFETY: the processor has AVX2 (checked just now).
-        return unsafe { shade_avx2(scene, st, hits, vx, cont, shadows) };
-    }
-    shade_any(scene, st, hits, vx, cont, shadows)
-}
+simd_dispatch!("avx2",
+    /// `path_shade` for the lanes with `live[i]` (their ray traced to
+    /// `hits[i]`): `cont[i]` says whether lane i goes on to [`advance`],
+    /// `shadows[i]` its shadow ray.
+    pub fn shade(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hits: &[Hit; LANES], vx: &mut Vertices, cont: &mut [bool; LANES], shadows: &mut [Option<Shadow>; LANES]) = shade_any
+);
 
-/// [`path_continue`](crate::integrator::path::path_continue) for the lanes with `cont[i]`.
-pub fn advance(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::bvh::bvh8::available() {
-        // SAFETY: as in `shade`.
-        return unsafe { advance_avx2(scene, st, vx, cont) };
-    }
-    advance_any(scene, st, vx, cont)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn shade_avx2(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hits: &[Hit; LANES], vx: &mut Vertices, cont: &mut [bool; LANES], shadows: &mut [Option<Shadow>; LANES]) {
-    shade_any(scene, st, hits, vx, cont, shadows)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn advance_avx2(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) {
-    advance_any(scene, st, vx, cont)
-}
+simd_dispatch!("avx2,fma",
+    /// [`path_continue`](crate::integrator::path::path_continue) for the lanes with `cont[i]`.
+    pub fn advance(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], vx: &Vertices, cont: &[bool; LANES]) = advance_any
+);
 
 #[inline(always)]
 fn shade_any(scene: &SceneData, st: &mut [Option<(usize, PathState)>; LANES], hits: &[Hit; LANES], vx: &mut Vertices, cont: &mut [bool; LANES], shadows: &mut [Option<Shadow>; LANES]) {

@@ -21,13 +21,12 @@ use std::ops::Range;
 
 use glam::Vec3;
 
-use super::lanes::{cosine_about, lanes, rng, rng_uv, v3, Triangles, F, V};
+use super::lanes::{cosine_about, lanes, rng, rng_uv, simd_dispatch, v3, Triangles, F, V};
 use super::packet::LANES;
 use crate::bvh::{intersect_scene, Hit};
 use crate::integrator::medium::MediumStack;
-use crate::integrator::photon::emit::{photon_roulette, photon_start, photon_surface, PhotonMap, PhotonPath};
+use crate::integrator::photon::emit::{photon_roulette, photon_start, photon_surface, store_surface_photon, PhotonMap, PhotonPath};
 use crate::geometry::ray::spawn_ray;
-use crate::integrator::photon::MAX_PHOTON_BOUNCES;
 use crate::lights::select_light;
 use crate::layout::{tags, Photon, PhotonParams};
 use crate::rng::{photon_dims as dims, PathKey};
@@ -161,16 +160,9 @@ fn diffuse_bounces(scene: &SceneData, params: &PhotonParams, lane: &mut [Option<
         if p.beta.max_element() <= 0.0 {
             continue;
         }
-        let (bounce, beta) = (p.bounce, p.beta);
         let wo = -p.ray.dir;
         let (x, n) = (b.p.at(i), b.n.at(i));
-        let id = p.index * MAX_PHOTON_BOUNCES + bounce;
-        let photon = |power: Vec3| Photon { pos: x.into(), id, power: power.into(), dir: crate::sampling::oct_encode(wo), normal: n.into(), ..Default::default() };
-        if p.all_specular && bounce > 0 {
-            stored[i].push((PhotonMap::Caustic, photon(beta)));
-        } else if b.u_store[i] * params.q < 1.0 {
-            stored[i].push((PhotonMap::Global, photon(beta * params.q)));
-        }
+        store_surface_photon(p, params, x, n, wo, || b.u_store[i], &mut |m, ph| stored[i].push((m, ph)));
         // diffuse_sample's early out, then photon_surface's.
         if b.pdf[i] <= 0.0 || b.wn[i] <= 0.0 {
             continue;
@@ -179,25 +171,12 @@ fn diffuse_bounces(scene: &SceneData, params: &PhotonParams, lane: &mut [Option<
         let adjoint = if ns == n { 1.0 } else { crate::integrator::surface::adjoint_shading_correction(n, ns, wo, wi) };
         let m = &scene.materials[scene.triangles[hits[i].prim as usize].material as usize];
         let albedo = Vec3::new(m.albedo[0], m.albedo[1], m.albedo[2]);
-        on[i] = photon_roulette(p, beta * albedo * adjoint, b.u_roulette[i], false, x, b.ng.at(i), wi, scene.frame.cam_pos[3]);
+        on[i] = photon_roulette(p, p.beta * albedo * adjoint, b.u_roulette[i], false, x, b.ng.at(i), wi, scene.frame.cam_pos[3]);
     }
     on
 }
 
-fn bounce_geometry(scene: &SceneData, lane: &[Option<PhotonPath>; LANES], hits: &[Hit; LANES], served: &[bool; LANES]) -> Bounce {
-    #[cfg(target_arch = "x86_64")]
-    if crate::bvh::bvh8::available() {
-        // SAFETY: `available()` says the processor has AVX2 and FMA.
-        return unsafe { bounce_geometry_avx2(scene, lane, hits, served) };
-    }
-    bounce_geometry_any(scene, lane, hits, served)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn bounce_geometry_avx2(scene: &SceneData, lane: &[Option<PhotonPath>; LANES], hits: &[Hit; LANES], served: &[bool; LANES]) -> Bounce {
-    bounce_geometry_any(scene, lane, hits, served)
-}
+simd_dispatch!("avx2,fma", fn bounce_geometry(scene: &SceneData, lane: &[Option<PhotonPath>; LANES], hits: &[Hit; LANES], served: &[bool; LANES]) -> Bounce = bounce_geometry_any);
 
 /// `surface_hit` at a flat triangle, the turned normals, and
 /// `diffuse_sample`'s direction, in lanes (a lane not served computes on
@@ -234,22 +213,11 @@ fn starts_in_simd(scene: &SceneData) -> bool {
     !scene.has_textures && !scene.lights.is_empty() && scene.lights.iter().all(|l| l.kind == tags::LIGHT_TRIANGLE)
 }
 
-/// `photon_start` for paths `first .. first + LANES` in lanes (a path
-/// past the job's end is computed and not used).
-fn start_lanes(scene: &SceneData, params: &PhotonParams, guide: &[f32], first: u32) -> [Option<PhotonPath>; LANES] {
-    #[cfg(target_arch = "x86_64")]
-    if crate::bvh::bvh8::available() {
-        // SAFETY: `available()` says the processor has AVX2 and FMA.
-        return unsafe { start_lanes_avx2(scene, params, guide, first) };
-    }
-    start_lanes_any(scene, params, guide, first)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn start_lanes_avx2(scene: &SceneData, params: &PhotonParams, guide: &[f32], first: u32) -> [Option<PhotonPath>; LANES] {
-    start_lanes_any(scene, params, guide, first)
-}
+simd_dispatch!("avx2,fma",
+    /// `photon_start` for paths `first .. first + LANES` in lanes (a path
+    /// past the job's end is computed and not used).
+    fn start_lanes(scene: &SceneData, params: &PhotonParams, guide: &[f32], first: u32) -> [Option<PhotonPath>; LANES] = start_lanes_any
+);
 
 /// `emit_photon` at a triangle light (`emit_with`'s last branch), its
 /// numbers by `guide::guided_numbers`, in lanes.

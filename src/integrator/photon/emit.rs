@@ -279,14 +279,7 @@ pub fn photon_surface(scene: &SceneData, params: &PhotonParams, p: &mut PhotonPa
     let material = &crate::integrator::surface::material_at_hit(scene, &s);
     let base = dims::BOUNCE + bounce * dims::PER_BOUNCE;
     if !crate::bsdf::bsdf_is_delta(material) {
-        let id = p.index * MAX_PHOTON_BOUNCES + bounce;
-        let dir = crate::sampling::oct_encode(wo);
-        let photon = |power: Vec3| Photon { pos: s.p.into(), id, power: power.into(), dir, normal: n.into(), ..Default::default() };
-        if p.all_specular && bounce > 0 {
-            store(PhotonMap::Caustic, photon(beta));
-        } else if path_f32(key, base + dims::STORE) * params.q < 1.0 {
-            store(PhotonMap::Global, photon(beta * params.q));
-        }
+        store_surface_photon(p, params, s.p, n, wo, || path_f32(key, base + dims::STORE), store);
     }
     let ns = crate::integrator::surface::turned_shading_normal(&s, n);
     let (u, v) = path_uv(key, base + dims::BSDF_UV);
@@ -301,6 +294,22 @@ pub fn photon_surface(scene: &SceneData, params: &PhotonParams, p: &mut PhotonPa
     // Shading normals make the BSDF non-symmetric: the adjoint's factor.
     let adjoint = if ns == n { 1.0 } else { crate::integrator::surface::adjoint_shading_correction(n, ns, wo, bs.wi) };
     photon_roulette(p, beta * bs.weight * adjoint, path_f32(key, base + dims::ROULETTE), bs.delta, s.p, s.n, bs.wi, scene.frame.cam_pos[3])
+}
+
+/// Stores path `p`'s photon at a non-delta surface point `x` (normal `n`
+/// on the photon's side, `wo` back along its ray): in the caustic map when
+/// every earlier bounce was specular and there was one, else in the
+/// global map with probability 1/Q (by the number `u_store`) and flux ×Q.
+#[inline]
+pub fn store_surface_photon(p: &PhotonPath, params: &PhotonParams, x: Vec3, n: Vec3, wo: Vec3, u_store: impl FnOnce() -> f32, store: &mut impl FnMut(PhotonMap, Photon)) {
+    let id = p.index * MAX_PHOTON_BOUNCES + p.bounce;
+    let dir = crate::sampling::oct_encode(wo);
+    let photon = |power: Vec3| Photon { pos: x.into(), id, power: power.into(), dir, normal: n.into(), ..Default::default() };
+    if p.all_specular && p.bounce > 0 {
+        store(PhotonMap::Caustic, photon(p.beta));
+    } else if u_store() * params.q < 1.0 {
+        store(PhotonMap::Global, photon(p.beta * params.q));
+    }
 }
 
 /// The end of a surface bounce: the Russian roulette (number `u`) on the
