@@ -43,41 +43,31 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
     };
     // The gather takes most of the creation time (lavapipe converts and
     // optimises its shader even from a warm shader cache): created on a
-    // second thread meanwhile (error scopes are per thread).
+    // second thread meanwhile (error scopes are per thread; the scope
+    // joins it on every return).
     std::thread::scope(|s| {
         let gather = s.spawn(|| one(kernels::GATHER));
-        let rest = other_pipelines(ctx, features, layout, &one);
+        let wgsl = compose(kernels::GRID_BUILD, features).map_err(GpuError::Compose)?;
+        let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_rank", "grid_sort"];
+        let mut g = ctx.pipelines(kernels::GRID_BUILD, &wgsl, &names, layout)?.into_iter();
+        let mut next = || g.next().unwrap();
+        let grid = GridPipelines {
+            clear: next(),
+            count: next(),
+            scan_blocks: next(),
+            scan_top: next(),
+            scan_add: next(),
+            place: next(),
+            rank: next(),
+            sort: next(),
+        };
+        let wgsl = compose(kernels::RECORDS.0, features).map_err(GpuError::Compose)?;
+        let mut r = ctx.pipelines(kernels::RECORDS.0, &wgsl, &[kernels::RECORDS.1, "caustic_neighbours", "store_caustic_neighbours"], layout)?.into_iter();
+        let (records, count, store) = (r.next().unwrap(), r.next().unwrap(), r.next().unwrap());
+        let emit = one(kernels::EMIT)?;
         let gather = gather.join().unwrap_or_else(|e| std::panic::resume_unwind(e))?;
-        let (emit, grid, records, neighbours) = rest?;
-        Ok(Pipelines { emit, grid, records, neighbours, gather })
+        Ok(Pipelines { emit, grid, records, neighbours: [count, store], gather })
     })
-}
-
-/// Every pipeline of the photon passes but the gather's.
-fn other_pipelines(
-    ctx: &GpuContext,
-    features: &Features,
-    layout: &wgpu::PipelineLayout,
-    one: &dyn Fn((&str, &str)) -> Result<wgpu::ComputePipeline, GpuError>,
-) -> Result<(wgpu::ComputePipeline, GridPipelines, wgpu::ComputePipeline, [wgpu::ComputePipeline; 2]), GpuError> {
-    let wgsl = compose(kernels::GRID_BUILD, features).map_err(GpuError::Compose)?;
-    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_rank", "grid_sort"];
-    let mut g = ctx.pipelines(kernels::GRID_BUILD, &wgsl, &names, layout)?.into_iter();
-    let mut next = || g.next().unwrap();
-    let grid = GridPipelines {
-        clear: next(),
-        count: next(),
-        scan_blocks: next(),
-        scan_top: next(),
-        scan_add: next(),
-        place: next(),
-        rank: next(),
-        sort: next(),
-    };
-    let wgsl = compose(kernels::RECORDS.0, features).map_err(GpuError::Compose)?;
-    let mut r = ctx.pipelines(kernels::RECORDS.0, &wgsl, &[kernels::RECORDS.1, "caustic_neighbours", "store_caustic_neighbours"], layout)?.into_iter();
-    let (records, count, store) = (r.next().unwrap(), r.next().unwrap(), r.next().unwrap());
-    Ok((one(kernels::EMIT)?, grid, records, [count, store]))
 }
 
 fn buckets(n: u32) -> u32 {
