@@ -15,22 +15,16 @@ fn photon_lookup(@builtin(global_invocation_id) gid: vec3<u32>) {
     let x = q.pos;
     let r = q.power.x;
     let g = params.grids[q.id];
-    let bk = grid_buckets(g, grid_cells(g, x, r));
+    let run = item_run(g, grid_buckets(g, grid_cells(g, x, r)));
     var count = 0u;
     var ids = 0u;
-    for (var c = 0u; c < 8u; c++) {
-        let b = bucket_at(bk, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var k = range.x; k < range.y; k++) {
-            let p = photon(grid_items[g.item_off + k]);
-            let d = p.pos - x;
-            if (dot(d, d) < r * r) {
-                count++;
-                ids += p.id;
-            }
+    for (var j = 0u; j < run.len; j++) {
+        let k = run_item(run, j);
+        let p = photon(grid_items[k]);
+        let d = p.pos - x;
+        if (dot(d, d) < r * r) {
+            count++;
+            ids += p.id;
         }
     }
     let e = irradiance_box(q.id, x, q.normal, r);

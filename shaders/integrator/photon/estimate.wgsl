@@ -36,24 +36,18 @@ fn filter_norm(r: f32, filt: u32) -> f32 {
 // Irradiance from grid gi at x (normal n), radius r, by `filt`.
 fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, filt: u32) -> vec3<f32> {
     let g = params.grids[gi];
-    let bk = grid_buckets(g, grid_cells(g, x, r));
+    let run = item_run(g, grid_buckets(g, grid_cells(g, x, r)));
     let r2 = r * r;
     var sum = vec3<f32>(0.0);
-    for (var c = 0u; c < 8u; c++) {
-        let b = bucket_at(bk, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var k = range.x; k < range.y; k++) {
-            let d = photon_pos(grid_items[g.item_off + k].a) - x;
-            let d2 = dot(d, d);
-            if (d2 < r2) {
-                let p = photon(grid_items[g.item_off + k]);
-                let w = filter_weight(p, x, n, d2, r, filt);
-                if (w > 0.0) {
-                    sum += p.power * w;
-                }
+    for (var j = 0u; j < run.len; j++) {
+        let k = run_item(run, j);
+        let d = photon_pos(grid_items[k].a) - x;
+        let d2 = dot(d, d);
+        if (d2 < r2) {
+            let p = photon(grid_items[k]);
+            let w = filter_weight(p, x, n, d2, r, filt);
+            if (w > 0.0) {
+                sum += p.power * w;
             }
         }
     }
@@ -90,20 +84,14 @@ fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
 // estimate.rs.
 fn caustic_count(x: vec3<f32>, n: vec3<f32>, rc: f32) -> u32 {
     let g = params.grids[GRID_CAUSTIC];
-    let bk = grid_buckets(g, grid_cells(g, x, rc));
+    let run = item_run(g, grid_buckets(g, grid_cells(g, x, rc)));
     let r2 = rc * rc;
     var count = 0u;
-    for (var c = 0u; c < 8u; c++) {
-        let b = bucket_at(bk, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var i = range.x; i < range.y; i++) {
-            let d = photon_pos(grid_items[g.item_off + i].a) - x;
-            if (dot(d, d) < r2 && photon_counts(photon(grid_items[g.item_off + i]), x, n, rc, true)) {
-                count += 1u;
-            }
+    for (var j = 0u; j < run.len; j++) {
+        let i = run_item(run, j);
+        let d = photon_pos(grid_items[i].a) - x;
+        if (dot(d, d) < r2 && photon_counts(photon(grid_items[i]), x, n, rc, true)) {
+            count += 1u;
         }
     }
     return count;
@@ -149,24 +137,18 @@ fn carries_record(seed: u32, pass_index: u32, id: u32, fraction: f32) -> bool {
 
 fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     let g = params.grids[GRID_RECORDS];
-    let bk = grid_buckets(g, grid_cells(g, x, r));
+    let run = item_run(g, grid_buckets(g, grid_cells(g, x, r)));
     var best = F32_MAX;
     var e = vec3<f32>(0.0);
-    for (var c = 0u; c < 8u; c++) {
-        let b = bucket_at(bk, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var k = range.x; k < range.y; k++) {
-            let d = photon_pos(grid_items[g.item_off + k].a) - x;
-            let d2 = dot(d, d);
-            if (d2 < r * r && d2 < best) {
-                let rec = photon(grid_items[g.item_off + k]);
-                if (dot(n, rec.normal) >= NORMAL_COS) {
-                    best = d2;
-                    e = rec.power;
-                }
+    for (var j = 0u; j < run.len; j++) {
+        let k = run_item(run, j);
+        let d = photon_pos(grid_items[k].a) - x;
+        let d2 = dot(d, d);
+        if (d2 < r * r && d2 < best) {
+            let rec = photon(grid_items[k]);
+            if (dot(n, rec.normal) >= NORMAL_COS) {
+                best = d2;
+                e = rec.power;
             }
         }
     }

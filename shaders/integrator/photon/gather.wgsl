@@ -44,20 +44,14 @@ fn in_scattered(r: Ray, len0: f32, medium: u32, u: f32, max_steps: u32) -> vec3<
         let t = (f32(k) + u) * dt;
         let x = r.origin + r.dir * t;
         var lk = vec3<f32>(0.0);
-        let bk = grid_buckets(grid, grid_cells(grid, x, radius));
-        for (var c = 0u; c < 8u; c++) {
-            let b = bucket_at(bk, c);
-            if (b == NONE) {
-                continue;
-            }
-            let range = bucket_range(grid, b);
-            for (var i = range.x; i < range.y; i++) {
-                let d = photon_pos(grid_items[grid.item_off + i].a) - x;
-                if (dot(d, d) < r2) {
-                    let p = photon(grid_items[grid.item_off + i]);
-                    if (all(p.normal == vec3<f32>(0.0))) {
-                        lk += p.power * hg_phase(g, dot(oct_decode(p.dir), r.dir));
-                    }
+        let run = item_run(grid, grid_buckets(grid, grid_cells(grid, x, radius)));
+        for (var j = 0u; j < run.len; j++) {
+            let i = run_item(run, j);
+            let d = photon_pos(grid_items[i].a) - x;
+            if (dot(d, d) < r2) {
+                let p = photon(grid_items[i]);
+                if (all(p.normal == vec3<f32>(0.0))) {
+                    lk += p.power * hg_phase(g, dot(oct_decode(p.dir), r.dir));
                 }
             }
         }
@@ -259,29 +253,23 @@ fn lambert_estimate(s: SurfaceHit, m: Material) -> bool {
 // `filt` (FILTER_*, estimate.wgsl).
 fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32, filt: u32) -> vec3<f32> {
     let g = params.grids[gi];
-    let bk = grid_buckets(g, grid_cells(g, s.p, r));
+    let run = item_run(g, grid_buckets(g, grid_cells(g, s.p, r)));
     let r2 = r * r;
     var sum = vec3<f32>(0.0);
-    for (var c = 0u; c < 8u; c++) {
-        let b = bucket_at(bk, c);
-        if (b == NONE) {
-            continue;
-        }
-        let range = bucket_range(g, b);
-        for (var k = range.x; k < range.y; k++) {
-            let d = photon_pos(grid_items[g.item_off + k].a) - s.p;
-            let d2 = dot(d, d);
-            if (d2 < r2) {
-                let p = photon(grid_items[g.item_off + k]);
-                let w = filter_weight(p, s.p, n, d2, r, filt);
-                if (w > 0.0) {
-                    let wp = oct_decode(p.dir);
-                    // Flux per geometric area: eval(ns) / |ng . wp|.
-                    let cp = dot(n, wp);
-                    if (cp > 1e-4) {
-                        let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / cp;
-                        sum += p.power * f * w;
-                    }
+    for (var j = 0u; j < run.len; j++) {
+        let k = run_item(run, j);
+        let d = photon_pos(grid_items[k].a) - s.p;
+        let d2 = dot(d, d);
+        if (d2 < r2) {
+            let p = photon(grid_items[k]);
+            let w = filter_weight(p, s.p, n, d2, r, filt);
+            if (w > 0.0) {
+                let wp = oct_decode(p.dir);
+                // Flux per geometric area: eval(ns) / |ng . wp|.
+                let cp = dot(n, wp);
+                if (cp > 1e-4) {
+                    let f = bsdf_eval(m, turned_shading_normal(s, n), s.dpdu, wo, wp) / cp;
+                    sum += p.power * f * w;
                 }
             }
         }

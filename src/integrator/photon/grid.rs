@@ -101,7 +101,8 @@ impl PhotonGrid {
     }
 
     /// Calls `f` with every item within `radius` of `x` (squared distance),
-    /// each once, in grid order.
+    /// each once, in grid order. (The kernels visit the same items in the
+    /// same order as one run over the buckets: `item_run` in grid.wgsl.)
     #[inline]
     pub fn for_each_near(&self, x: Vec3, radius: f32, mut f: impl FnMut(&Photon, f32)) {
         if self.items.is_empty() {
