@@ -6,7 +6,10 @@
 # then scripts/jit_profile.py folds the samples onto the kernel's loops and
 # instruction kinds (docs/performance.md, lavapipe section, has a reading).
 #
-#   bash scripts/lavapipe_profile.sh SCENE [SPP] [WAIT]
+#   bash scripts/lavapipe_profile.sh SCENE [SPP] [WAIT] [RENDER ARGS...]
+#
+# e.g. `bash scripts/lavapipe_profile.sh scenes/cornell_glass.toml 256 6
+# --integrator photon` profiles the photon mapper (mostly its gather).
 #
 # Needs perf, objdump and a release build (cargo build --release). Choose
 # SPP so that the render runs well past WAIT (default 4 s).
@@ -15,10 +18,11 @@ cd "$(dirname "$0")/.."
 scene=$1
 spp=${2:-128}
 wait=${3:-4}
+shift $(( $# < 3 ? $# : 3 ))
 bin=$(realpath target/release/liar-gpu)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-perf record -q -F 2000 -o "$tmp/perf.data" -- "$bin" render "$scene" --backend gpu --spp "$spp" -o "$tmp/out.exr" >"$tmp/render.log" 2>&1 &
+perf record -q -F 2000 -o "$tmp/perf.data" -- "$bin" render "$scene" --backend gpu --spp "$spp" "$@" -o "$tmp/out.exr" >"$tmp/render.log" 2>&1 &
 perf_pid=$!
 sleep "$wait"
 pid=$(pgrep -P "$perf_pid" | head -n1 || true)
