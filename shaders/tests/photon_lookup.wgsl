@@ -15,7 +15,7 @@ fn photon_lookup(@builtin(global_invocation_id) gid: vec3<u32>) {
     let x = q.pos;
     let r = q.power.x;
     let g = params.grids[q.id];
-    let run = item_run(g, grid_buckets(g, grid_cells(g, x, r)));
+    let run = lookup_run(g, x, r);
     var count = 0u;
     var ids = 0u;
     for (var j = 0u; j < run.len; j++) {

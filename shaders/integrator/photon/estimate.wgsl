@@ -36,7 +36,7 @@ fn filter_norm(r: f32, filt: u32) -> f32 {
 // Irradiance from grid gi at x (normal n), radius r, by `filt`.
 fn irradiance_kernel(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32, filt: u32) -> vec3<f32> {
     let g = params.grids[gi];
-    let run = item_run(g, grid_buckets(g, grid_cells(g, x, r)));
+    let run = lookup_run(g, x, r);
     let r2 = r * r;
     var sum = vec3<f32>(0.0);
     for (var j = 0u; j < run.len; j++) {
@@ -84,7 +84,7 @@ fn irradiance_cone(gi: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
 // estimate.rs.
 fn caustic_count(x: vec3<f32>, n: vec3<f32>, rc: f32) -> u32 {
     let g = params.grids[GRID_CAUSTIC];
-    let run = item_run(g, grid_buckets(g, grid_cells(g, x, rc)));
+    let run = lookup_run(g, x, rc);
     let r2 = rc * rc;
     var count = 0u;
     for (var j = 0u; j < run.len; j++) {
@@ -137,7 +137,7 @@ fn carries_record(seed: u32, pass_index: u32, id: u32, fraction: f32) -> bool {
 
 fn cached_irradiance(x: vec3<f32>, n: vec3<f32>, r: f32) -> vec3<f32> {
     let g = params.grids[GRID_RECORDS];
-    let run = item_run(g, grid_buckets(g, grid_cells(g, x, r)));
+    let run = lookup_run(g, x, r);
     var best = F32_MAX;
     var e = vec3<f32>(0.0);
     for (var j = 0u; j < run.len; j++) {

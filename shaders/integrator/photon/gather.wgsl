@@ -44,7 +44,7 @@ fn in_scattered(r: Ray, len0: f32, medium: u32, u: f32, max_steps: u32) -> vec3<
         let t = (f32(k) + u) * dt;
         let x = r.origin + r.dir * t;
         var lk = vec3<f32>(0.0);
-        let run = item_run(grid, grid_buckets(grid, grid_cells(grid, x, radius)));
+        let run = lookup_run(grid, x, radius);
         for (var j = 0u; j < run.len; j++) {
             let i = run_item(run, j);
             let d = photon_pos(grid_items[i].a) - x;
@@ -253,7 +253,7 @@ fn lambert_estimate(s: SurfaceHit, m: Material) -> bool {
 // `filt` (FILTER_*, estimate.wgsl).
 fn radiance_kernel(gi: u32, s: SurfaceHit, n: vec3<f32>, wo: vec3<f32>, m: Material, r: f32, filt: u32) -> vec3<f32> {
     let g = params.grids[gi];
-    let run = item_run(g, grid_buckets(g, grid_cells(g, s.p, r)));
+    let run = lookup_run(g, s.p, r);
     let r2 = r * r;
     var sum = vec3<f32>(0.0);
     for (var j = 0u; j < run.len; j++) {

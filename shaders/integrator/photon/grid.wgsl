@@ -126,6 +126,11 @@ fn item_run(g: GridRange, bk: Buckets) -> ItemRun {
     return ItemRun(Buckets(ends_lo, ends_hi), base, ends_hi.w);
 }
 
+// The run of a lookup of radius r at x in grid g.
+fn lookup_run(g: GridRange, x: vec3<f32>, r: f32) -> ItemRun {
+    return item_run(g, grid_buckets(g, grid_cells(g, x, r)));
+}
+
 // The index into grid_items of run item j (j < run.len): its cell is the
 // number of cells that end at or before j (compares, no inner loop).
 fn run_item(run: ItemRun, j: u32) -> u32 {
