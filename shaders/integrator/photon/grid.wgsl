@@ -89,7 +89,7 @@ fn bucket_range(g: GridRange, b: u32) -> vec2<u32> {
 // a SIMD group takes as many turns as its longest run, where the loop per
 // cell took as many as its fullest bucket in every cell (on llvmpipe every
 // lane turns as often as the group's busiest; docs/performance.md,
-// fourteenth session: the gather 10-20 % faster).
+// fourteenth session: the lavapipe gather about 10 % faster).
 struct ItemRun {
     // Cell c's items are run items ends[c - 1] .. ends[c] (ends[-1] = 0).
     ends: Buckets,
