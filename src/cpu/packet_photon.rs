@@ -25,7 +25,7 @@ use super::lanes::{cosine_about, lanes, rng, rng_uv, simd_dispatch, v3, Triangle
 use super::packet::LANES;
 use crate::bvh::{intersect_scene, Hit};
 use crate::integrator::medium::MediumStack;
-use crate::integrator::photon::emit::{photon_roulette, photon_start, photon_surface, store_surface_photon, PhotonMap, PhotonPath};
+use crate::integrator::photon::emit::{emitting_side, photon_roulette, photon_scale, photon_start, photon_surface, store_surface_photon, PhotonMap, PhotonPath};
 use crate::geometry::ray::spawn_ray;
 use crate::lights::select_light;
 use crate::layout::{tags, Photon, PhotonParams};
@@ -246,20 +246,16 @@ fn start_lanes_any(scene: &SceneData, params: &PhotonParams, guide: &[f32], firs
     let su: F = lanes(|i| u[1][i].sqrt());
     let (b1, b2): (F, F) = (lanes(|i| 1.0 - su[i]), lanes(|i| u[2][i] * su[i]));
     let (p, ng) = (light_tris.point(&b1, &b2), light_tris.normal());
-    // A two-sided light picks its side with the first direction number.
-    let two: [bool; LANES] = lanes(|i| scene.lights[li[i]].flags & tags::LIGHT_TWO_SIDED != 0);
-    let back: [bool; LANES] = lanes(|i| two[i] && !(u[3][i] < 0.5));
-    let ud: F = lanes(|i| if !two[i] { u[3][i] } else if back[i] { 2.0 * u[3][i] - 1.0 } else { u[3][i] * 2.0 });
+    let side = lanes(|i| emitting_side(scene.lights[li[i]].flags & tags::LIGHT_TWO_SIDED != 0, u[3][i]));
+    let (ud, back): (F, [bool; LANES]) = (lanes(|i| side[i].0), lanes(|i| side[i].1));
     let n = ng.neg_where(&back);
     // cosine_hemisphere(min(ud, 1), u4) about n.
     let uc: F = lanes(|i| ud[i].min(1.0));
     let (d, _) = cosine_about(&n, &uc, &u[4]);
     lanes(|i| {
         let light = &scene.lights[li[i]];
-        let scale = 1.0 / (light.select_pdf * params.paths as f32);
-        let sides = if two[i] { 2.0 } else { 1.0 };
         // Φ = π A Le per emitting side of a Lambertian emitter.
-        let flux = Vec3::from(light.emission) * (PI * light.area * sides * scale);
+        let flux = Vec3::from(light.emission) * (PI * light.area * side[i].2 * photon_scale(light, params));
         let ray = spawn_ray(p.at(i), n.at(i), d.at(i), scene.frame.cam_pos[3]);
         Some(PhotonPath { key: key[i], index: first + i as u32, ray, beta: flux * weight[i], all_specular: true, bounce: 0, rays: 0 })
     })

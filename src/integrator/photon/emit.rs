@@ -85,6 +85,28 @@ pub fn emit_photon(scene: &SceneData, params: &PhotonParams, key: PathKey, guide
     (ray, flux * weight)
 }
 
+/// What one photon path of the pass carries of `light`'s power, per unit
+/// of the power it is given: 1 / (the light's selection pdf × paths).
+#[inline]
+pub fn photon_scale(light: &Light, params: &PhotonParams) -> f32 {
+    1.0 / (light.select_pdf * params.paths as f32)
+}
+
+/// The side an area light emits from, picked with its first direction
+/// number `u`: a two-sided light takes its back for u ≥ 0.5 and `u`
+/// rescaled to [0, 1) is left for the direction. Returns that number,
+/// whether it is the back, and the emitting sides (1 or 2).
+#[inline]
+pub fn emitting_side(two_sided: bool, u: f32) -> (f32, bool, f32) {
+    if !two_sided {
+        (u, false, 1.0)
+    } else if u < 0.5 {
+        (u * 2.0, false, 2.0)
+    } else {
+        (2.0 * u - 1.0, true, 2.0)
+    }
+}
+
 /// A photon's starting ray and flux from its emission numbers (light,
 /// point (2), direction (2)).
 fn emit_with(scene: &SceneData, params: &PhotonParams, nums: &[f32; 5]) -> (Ray, Vec3) {
@@ -92,7 +114,7 @@ fn emit_with(scene: &SceneData, params: &PhotonParams, nums: &[f32; 5]) -> (Ray,
     let li = select_light(&scene.light_cdf, u(dims::LIGHT_SELECT));
     let light = &scene.lights[li as usize];
     let le = Vec3::from(light.emission);
-    let scale = 1.0 / (light.select_pdf * params.paths as f32);
+    let scale = photon_scale(light, params);
     if light.kind == tags::LIGHT_SKY {
         // Travel along d; start on a disk of radius R facing d, behind the scene.
         let c = Vec3::new(params.scene_sphere[0], params.scene_sphere[1], params.scene_sphere[2]);
@@ -152,17 +174,8 @@ fn emit_with(scene: &SceneData, params: &PhotonParams, nums: &[f32; 5]) -> (Ray,
         let (n, p) = sphere_normal_and_point(s, Vec3::from(s.center) + uniform_sphere(u(dims::LIGHT_POS), u(dims::LIGHT_POS + 1)) * s.radius);
         (p, n)
     };
-    // A two-sided light picks its side with the first direction number.
-    let (mut ud, mut n, mut sides) = (u(dims::LIGHT_DIR), n, 1.0);
-    if light.flags & tags::LIGHT_TWO_SIDED != 0 {
-        sides = 2.0;
-        if ud < 0.5 {
-            ud *= 2.0;
-        } else {
-            ud = 2.0 * ud - 1.0;
-            n = -n;
-        }
-    }
+    let (ud, back, sides) = emitting_side(light.flags & tags::LIGHT_TWO_SIDED != 0, u(dims::LIGHT_DIR));
+    let n = if back { -n } else { n };
     let l = cosine_hemisphere(ud.min(1.0), u(dims::LIGHT_DIR + 1));
     let (t, b) = onb(n);
     let d = (t * l.x + b * l.y + n * l.z).normalize();
