@@ -18,6 +18,21 @@
 # Needs: the system's lavapipe installed first (its shared-library
 # dependencies are the backport's, apart from the driver itself).
 
+# The ICD manifest of the driver unpacked in $1 (API version $2). The
+# Vulkan loader reads a library_path with a slash as relative to the
+# manifest's folder, so the cache stays valid when it is moved or copied.
+liar_write_icd() {
+  cat >"$1/lvp_icd.json" <<EOF
+{
+    "ICD": {
+        "api_version": "${2:-1.3.0}",
+        "library_path": "./libvulkan_lvp.so"
+    },
+    "file_format_version": "1.0.0"
+}
+EOF
+}
+
 liar_lavapipe_main() {
   local root here cache sys_icd sys_ver
   here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -39,7 +54,10 @@ liar_lavapipe_main() {
   # A copy unpacked earlier (any version >= 25) is used as it is.
   local found
   found="$(ls -d "$cache"/25.* "$cache"/2[6-9].* "$cache"/[3-9]?.* 2>/dev/null | sort -V | tail -n1 || true)"
-  if [ -n "$found" ] && [ -f "$found/lvp_icd.json" ]; then
+  if [ -n "$found" ] && [ -f "$found/lvp_icd.json" ] && [ -f "$found/libvulkan_lvp.so" ]; then
+    # Written again: a copy unpacked by an older version of this script
+    # named the driver by absolute path, which breaks when the cache moves.
+    liar_write_icd "$found" "$(sed -n 's/.*"api_version": *"\([^"]*\)".*/\1/p' "$found/lvp_icd.json" | head -n1)"
     LIAR_CURRENT_ICD="$found/lvp_icd.json"
     export VK_ICD_FILENAMES="$LIAR_CURRENT_ICD"
     echo "current_lavapipe: Mesa $(basename "$found") lavapipe from $found (cached), system has ${sys_ver:-none}"
@@ -124,15 +142,7 @@ liar_lavapipe_main() {
   rm -rf "$tmp/root"
   rm -rf "$dest"
   mv "$tmp" "$dest" || return 0
-  cat >"$dest/lvp_icd.json" <<EOF
-{
-    "ICD": {
-        "api_version": "${api:-1.3.0}",
-        "library_path": "$dest/libvulkan_lvp.so"
-    },
-    "file_format_version": "1.0.0"
-}
-EOF
+  liar_write_icd "$dest" "$api"
   LIAR_CURRENT_ICD="$dest/lvp_icd.json"
   export VK_ICD_FILENAMES="$LIAR_CURRENT_ICD"
   echo "current_lavapipe: Mesa $ver lavapipe from bookworm-backports, unpacked in $dest (system's: ${sys_ver:-none}, untouched)"
