@@ -204,30 +204,58 @@ impl GpuContext {
         entries: &[&str],
         layout: &wgpu::PipelineLayout,
     ) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-        });
-        let pipelines: Vec<wgpu::ComputePipeline> = entries
-            .iter()
-            .map(|entry| {
-                self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(entry),
-                    layout: Some(layout),
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            })
-            .collect();
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Validation(format!("{label}: {e}")));
-        }
+        let pipelines = create_pipelines(&self.device, label, wgsl, entries, layout)?;
         self.fresh.lock().unwrap().extend(pipelines.iter().cloned());
         Ok(pipelines)
     }
+
+    /// [`GpuContext::pipelines`] on a thread of its own, so that the
+    /// caller can go on (submit work, create other pipelines) while the
+    /// driver compiles: lavapipe takes a third of a second for the photon
+    /// gather's shader even from a warm shader cache. [`GpuContext::join`]
+    /// waits for them.
+    pub fn pipelines_in_background(&self, label: &str, wgsl: String, entries: &[&str], layout: &wgpu::PipelineLayout) -> PendingPipelines {
+        let (device, layout, label) = (self.device.clone(), layout.clone(), label.to_string());
+        let entries: Vec<String> = entries.iter().map(|e| e.to_string()).collect();
+        PendingPipelines(std::thread::spawn(move || {
+            let entries: Vec<&str> = entries.iter().map(String::as_str).collect();
+            create_pipelines(&device, &label, &wgsl, &entries, &layout)
+        }))
+    }
+
+    /// The pipelines of [`GpuContext::pipelines_in_background`], once created.
+    pub fn join(&self, pending: PendingPipelines) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
+        let pipelines = pending.0.join().unwrap_or_else(|e| std::panic::resume_unwind(e))?;
+        self.fresh.lock().unwrap().extend(pipelines.iter().cloned());
+        Ok(pipelines)
+    }
+}
+
+/// Pipelines being created on a thread of their own.
+pub struct PendingPipelines(std::thread::JoinHandle<Result<Vec<wgpu::ComputePipeline>, GpuError>>);
+
+/// One shader module of `wgsl`, a pipeline per entry point. wgpu's error
+/// scopes are per thread, so this may run on any.
+fn create_pipelines(device: &wgpu::Device, label: &str, wgsl: &str, entries: &[&str], layout: &wgpu::PipelineLayout) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(wgsl.into()) });
+    let pipelines: Vec<wgpu::ComputePipeline> = entries
+        .iter()
+        .map(|entry| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        })
+        .collect();
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(GpuError::Validation(format!("{label}: {e}")));
+    }
+    Ok(pipelines)
 }
 
 /// See [`GpuContext::device_label`].

@@ -16,6 +16,7 @@ use super::photon_emit::emit;
 use super::photon_grid::{build_grid, groups_2d, GridPipelines};
 use super::readback::{film_from_pairs, read_buffer, read_film, read_range};
 use super::upload::{upload_scene, SceneBuffers};
+use super::context::PendingPipelines;
 use super::{GpuContext, GpuError};
 use crate::cpu::photon::{pass_params, PassStats, PhotonStats};
 use crate::film::Film;
@@ -33,7 +34,22 @@ struct Pipelines {
     records: wgpu::ComputePipeline,
     /// The caustic photons' neighbour counts, and their store into the grid.
     neighbours: [wgpu::ComputePipeline; 2],
-    gather: wgpu::ComputePipeline,
+    /// The gather's pipeline takes most of the creation time (lavapipe
+    /// converts and optimises its shader even from a warm shader cache,
+    /// about a third of a second): it is created on a thread of its own
+    /// while the other pipelines are created and the first pass's photons
+    /// are traced and sorted, and joined at the first gather.
+    gather_pending: Option<PendingPipelines>,
+    gather: Option<wgpu::ComputePipeline>,
+}
+
+impl Pipelines {
+    fn gather(&mut self, ctx: &GpuContext) -> Result<&wgpu::ComputePipeline, GpuError> {
+        if let Some(p) = self.gather_pending.take() {
+            self.gather = Some(ctx.join(p)?.remove(0));
+        }
+        self.gather.as_ref().ok_or_else(|| GpuError::Validation("the photon gather's pipeline could not be created (see the first error)".into()))
+    }
 }
 
 fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayout) -> Result<Pipelines, GpuError> {
@@ -41,33 +57,27 @@ fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayou
         let wgsl = compose(k.0, features).map_err(GpuError::Compose)?;
         Ok(ctx.pipelines(k.0, &wgsl, &[k.1], layout)?.remove(0))
     };
-    // The gather takes most of the creation time (lavapipe converts and
-    // optimises its shader even from a warm shader cache): created on a
-    // second thread meanwhile (error scopes are per thread; the scope
-    // joins it on every return).
-    std::thread::scope(|s| {
-        let gather = s.spawn(|| one(kernels::GATHER));
-        let wgsl = compose(kernels::GRID_BUILD, features).map_err(GpuError::Compose)?;
-        let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_rank", "grid_sort"];
-        let mut g = ctx.pipelines(kernels::GRID_BUILD, &wgsl, &names, layout)?.into_iter();
-        let mut next = || g.next().unwrap();
-        let grid = GridPipelines {
-            clear: next(),
-            count: next(),
-            scan_blocks: next(),
-            scan_top: next(),
-            scan_add: next(),
-            place: next(),
-            rank: next(),
-            sort: next(),
-        };
-        let wgsl = compose(kernels::RECORDS.0, features).map_err(GpuError::Compose)?;
-        let mut r = ctx.pipelines(kernels::RECORDS.0, &wgsl, &[kernels::RECORDS.1, "caustic_neighbours", "store_caustic_neighbours"], layout)?.into_iter();
-        let (records, count, store) = (r.next().unwrap(), r.next().unwrap(), r.next().unwrap());
-        let emit = one(kernels::EMIT)?;
-        let gather = gather.join().unwrap_or_else(|e| std::panic::resume_unwind(e))?;
-        Ok(Pipelines { emit, grid, records, neighbours: [count, store], gather })
-    })
+    let wgsl = compose(kernels::GATHER.0, features).map_err(GpuError::Compose)?;
+    let gather_pending = Some(ctx.pipelines_in_background(kernels::GATHER.0, wgsl, &[kernels::GATHER.1], layout));
+    let wgsl = compose(kernels::GRID_BUILD, features).map_err(GpuError::Compose)?;
+    let names = ["grid_clear", "grid_count", "grid_scan_blocks", "grid_scan_top", "grid_scan_add", "grid_place", "grid_rank", "grid_sort"];
+    let mut g = ctx.pipelines(kernels::GRID_BUILD, &wgsl, &names, layout)?.into_iter();
+    let mut next = || g.next().unwrap();
+    let grid = GridPipelines {
+        clear: next(),
+        count: next(),
+        scan_blocks: next(),
+        scan_top: next(),
+        scan_add: next(),
+        place: next(),
+        rank: next(),
+        sort: next(),
+    };
+    let wgsl = compose(kernels::RECORDS.0, features).map_err(GpuError::Compose)?;
+    let mut r = ctx.pipelines(kernels::RECORDS.0, &wgsl, &[kernels::RECORDS.1, "caustic_neighbours", "store_caustic_neighbours"], layout)?.into_iter();
+    let (records, count, store) = (r.next().unwrap(), r.next().unwrap(), r.next().unwrap());
+    let emit = one(kernels::EMIT)?;
+    Ok(Pipelines { emit, grid, records, neighbours: [count, store], gather_pending, gather: None })
 }
 
 fn buckets(n: u32) -> u32 {
@@ -184,10 +194,12 @@ impl<'a> GpuPhotonMapper<'a> {
     /// buffer, the band's samples added on the GPU, the sums read back, so
     /// every pixel sees the same additions in the same order as unbanded.
     pub fn gather(&mut self, first: u32, count: u32, progress: &dyn Fn(u64)) -> Result<(), GpuError> {
-        let (ctx, bufs, pipes) = (self.ctx, &self.bufs, &self.pipes);
+        let ctx = self.ctx;
+        let gather = self.pipes.gather(ctx)?;
+        let bufs = &self.bufs;
         let (w, h) = (self.scene.frame.width, self.scene.frame.height);
         if self.host_film.is_empty() {
-            sample_loop(ctx, self.scene, &self.scene_bufs, (0, h), first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"), None)?;
+            sample_loop(ctx, self.scene, &self.scene_bufs, (0, h), first, count, progress, &mut |groups| dispatch(ctx, gather, bufs, groups, "photon gather"), None)?;
             return Ok(());
         }
         let film = &bufs.buffers[pb::FILM];
@@ -195,7 +207,7 @@ impl<'a> GpuPhotonMapper<'a> {
             let rows = self.band.min(h - r0);
             let span = 2 * (r0 * w) as usize..2 * ((r0 + rows) * w) as usize;
             ctx.queue.write_buffer(film, 0, bytemuck::cast_slice(&self.host_film[span.clone()]));
-            sample_loop(ctx, self.scene, &self.scene_bufs, (r0, rows), first, count, progress, &mut |groups| dispatch(ctx, &pipes.gather, bufs, groups, "photon gather"), None)?;
+            sample_loop(ctx, self.scene, &self.scene_bufs, (r0, rows), first, count, progress, &mut |groups| dispatch(ctx, gather, bufs, groups, "photon gather"), None)?;
             let bytes = read_buffer(ctx, film, (span.len() * 16) as u64)?;
             self.host_film[span].copy_from_slice(bytemuck::cast_slice(&bytes));
         }
