@@ -55,8 +55,20 @@ pub fn oct_encode(d: Vec3) -> u32 {
         let sy = if y >= 0.0 { 1.0 } else { -1.0 };
         (x, y) = ((1.0 - y.abs()) * sx, (1.0 - x.abs()) * sy);
     }
-    let q = |v: f32| ((v.clamp(-1.0, 1.0) * 32767.0).round_ties_even() as i32 as u32) & 0xffff;
+    let q = |v: f32| (round_even(v.clamp(-1.0, 1.0) * 32767.0) as i32 as u32) & 0xffff;
     q(x) | (q(y) << 16)
+}
+
+/// `x.round_ties_even()` for |x| < 2²² (up to the sign of a zero, which
+/// `as i32` drops), without the libm call that
+/// `round_ties_even` compiles to on baseline x86-64 (no SSE4.1; `rintf`
+/// was 3 % of the CPU's photon tracing): adding 1.5·2²³ leaves no bits
+/// below the units, so the addition itself rounds, to nearest, ties to
+/// even; the subtraction is exact.
+#[inline]
+pub fn round_even(x: f32) -> f32 {
+    const SHIFT: f32 = 12_582_912.0;
+    (x + SHIFT) - SHIFT
 }
 
 /// The inverse of [`oct_encode`] (unit length).
@@ -82,4 +94,25 @@ pub fn power_heuristic(a: f32, b: f32) -> f32 {
     }
     let r = a / b;
     r * r / (1.0 + r * r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_even;
+
+    /// Equal to `round_ties_even` (as values: -0.5 gives +0.0, not -0.0)
+    /// on every half integer oct_encode can make and on a spread of other
+    /// values below 2²² (every 97th bit pattern).
+    #[test]
+    fn round_even_is_round_ties_even() {
+        for k in -65_534i32..=65_534 {
+            let x = k as f32 * 0.5;
+            assert_eq!(round_even(x), x.round_ties_even(), "{x}");
+        }
+        for bits in (0..(22 + 127u32) << 23).step_by(97) {
+            for x in [f32::from_bits(bits), -f32::from_bits(bits)] {
+                assert_eq!(round_even(x), x.round_ties_even(), "{x}");
+            }
+        }
+    }
 }

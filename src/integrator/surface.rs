@@ -28,7 +28,9 @@ pub struct SurfaceHit {
     /// Texture coordinates: a mesh's own, interpolated; else the hit's
     /// barycentrics (u, v) on triangles, (φ/2π, θ/π) on spheres (φ as the
     /// lat-long map's: atan2(x, −z), θ from +Y, in object space), and
-    /// (r/R, φ/2π) on disks about the first axis of their frame.
+    /// (r/R, φ/2π) on disks about the first axis of their frame. Spheres
+    /// and disks have them only in a scene with textures (zero elsewhere,
+    /// where nothing reads them).
     pub uv: glam::Vec2,
     /// The point in the primitive's own space (an instance's object space,
     /// else the world), and the primitive's shader-space bits (`flags`
@@ -106,7 +108,10 @@ pub(crate) fn surface_local(scene: &SceneData, prim: u32, origin: Vec3, dir: Vec
         // Spheres: longitude around +Y, ∂p/∂φ ∝ Y × n (zero at the poles);
         // disks: the first axis of their frame.
         let dpdu = if s.flags & tags::FLAG_DISK != 0 { crate::sampling::onb(n).0 } else { Vec3::Y.cross(n) };
-        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light, inst: tags::NONE, uv: analytic_uv(s, p), local: p, space: s.flags & SPACE_BITS }
+        // Only textures read uv: its atan2 and acos were 3 % of the CPU's
+        // photon tracing in scenes without any.
+        let uv = if scene.has_textures { analytic_uv(s, p) } else { glam::Vec2::ZERO };
+        SurfaceHit { p, n, ns: n, dpdu, material: s.material, light: s.light, inst: tags::NONE, uv, local: p, space: s.flags & SPACE_BITS }
     }
 }
 

@@ -51,8 +51,9 @@ fn hits_interpolate_texture_coordinates() {
         }
     }
     assert!(checked > 400, "{checked}");
-    // Spheres: (φ/2π, θ/π) about +Y, φ = atan2(x, −z); disks: (r/R, φ/2π).
-    let shapes = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0, -3, 0]\nradius = 2\nnormal = [0, 1, 0]\nmaterial = \"m\"\n";
+    // Spheres: (φ/2π, θ/π) about +Y, φ = atan2(x, −z); disks: (r/R, φ/2π)
+    // (in a scene with textures: elsewhere nothing reads them).
+    let shapes = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nresolution = [8, 8]\n[materials.m]\ntype = \"diffuse\"\nalbedo = { type = \"checker\" }\n[[shapes]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0, -3, 0]\nradius = 2\nnormal = [0, 1, 0]\nmaterial = \"m\"\n";
     let s = build_scene(&scene_from_str("uv2.toml", shapes));
     let at = |o: Vec3, d: Vec3| {
         let ray = liar_gpu::geometry::Ray { origin: o, dir: d.normalize() };
@@ -100,11 +101,12 @@ fn subdivision_carries_texture_coordinates() {
 
 /// The GPU's surfaces at primary hits equal the CPU's: points, normals,
 /// texture coordinates and the instance, on a scene with a uv-mapped mesh
-/// placed as two instances (one mirrored), a sphere and a disk.
+/// placed as two instances (one mirrored), a sphere and a disk (textured,
+/// so that the CPU gives spheres and disks their uvs).
 #[test]
 fn gpu_surfaces_equal_the_cpus() {
     let Some(ctx) = crate::gpu::gpu() else { return };
-    let toml = "[camera]\nposition = [0, 1.5, 4]\nlook_at = [0, 0, 0]\nfov = 50\nresolution = [32, 32]\n[materials.m]\ntype = \"diffuse\"\n[[objects.tile.shapes]]\ntype = \"mesh\"\nmaterial = \"m\"\nvertices = [[-1, 0, -1], [1, 0, -1], [1, 0.3, 1], [-1, 0, 1]]\nindices = [[0, 2, 1], [0, 3, 2]]\nuvs = [[0, 0], [1, 0], [1, 1], [0, 1]]\n[[shapes]]\ntype = \"instance\"\nobject = \"tile\"\ntransform = { translate = [-1.1, -0.5, 0] }\n[[shapes]]\ntype = \"instance\"\nobject = \"tile\"\ntransform = { scale = [-1, 1, 1.5], rotate = { axis = [0, 1, 0], angle = 30 }, translate = [1.1, -0.4, 0] }\n[[shapes]]\ntype = \"sphere\"\ncenter = [0, 0.6, -0.5]\nradius = 0.5\nmaterial = \"m\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0, 0.2, -2]\nradius = 1.5\nnormal = [0, 0.3, 1]\nmaterial = \"m\"\n";
+    let toml = "[camera]\nposition = [0, 1.5, 4]\nlook_at = [0, 0, 0]\nfov = 50\nresolution = [32, 32]\n[materials.m]\ntype = \"diffuse\"\nalbedo = { type = \"checker\" }\n[[objects.tile.shapes]]\ntype = \"mesh\"\nmaterial = \"m\"\nvertices = [[-1, 0, -1], [1, 0, -1], [1, 0.3, 1], [-1, 0, 1]]\nindices = [[0, 2, 1], [0, 3, 2]]\nuvs = [[0, 0], [1, 0], [1, 1], [0, 1]]\n[[shapes]]\ntype = \"instance\"\nobject = \"tile\"\ntransform = { translate = [-1.1, -0.5, 0] }\n[[shapes]]\ntype = \"instance\"\nobject = \"tile\"\ntransform = { scale = [-1, 1, 1.5], rotate = { axis = [0, 1, 0], angle = 30 }, translate = [1.1, -0.4, 0] }\n[[shapes]]\ntype = \"sphere\"\ncenter = [0, 0.6, -0.5]\nradius = 0.5\nmaterial = \"m\"\n[[shapes]]\ntype = \"disk\"\ncenter = [0, 0.2, -2]\nradius = 1.5\nnormal = [0, 0.3, 1]\nmaterial = \"m\"\n";
     let s = build_scene(&scene_from_str("surfaces.toml", toml));
     let f = s.frame;
     let (w, h) = (f.width, f.height);

@@ -53,9 +53,18 @@ impl GridInfo {
     }
 }
 
+/// `x.floor() as i32`, saturating alike (NaN: 0), without the libm call
+/// that `floor` compiles to on baseline x86-64 (no SSE4.1): truncate, then
+/// step down where that rounded up.
+#[inline]
+pub fn floor_i32(x: f32) -> i32 {
+    let t = x as i32;
+    t.saturating_sub(((t as f32) > x) as i32)
+}
+
 #[inline]
 pub fn cell_of(p: Vec3, inv_cell: f32) -> [i32; 3] {
-    [(p.x * inv_cell).floor() as i32, (p.y * inv_cell).floor() as i32, (p.z * inv_cell).floor() as i32]
+    [floor_i32(p.x * inv_cell), floor_i32(p.y * inv_cell), floor_i32(p.z * inv_cell)]
 }
 
 #[inline]
@@ -133,6 +142,21 @@ impl PhotonGrid {
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod floor_tests {
+    use super::floor_i32;
+
+    /// Equal to `floor() as i32` on every 251st bit pattern of f32: the
+    /// cells of points far out, infinities and NaN included.
+    #[test]
+    fn floor_i32_is_floor_as_i32() {
+        for bits in (0..=u32::MAX).step_by(251).chain([0x7f80_0000, 0xff80_0000, 0x7fc0_0000, 0x4f00_0000, 0xcf00_0000, 0xcf00_0001]) {
+            let x = f32::from_bits(bits);
+            assert_eq!(floor_i32(x), x.floor() as i32, "{x} ({bits:#x})");
         }
     }
 }
