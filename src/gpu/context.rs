@@ -225,7 +225,7 @@ impl GpuContext {
 
     /// The pipelines of [`GpuContext::pipelines_in_background`], once created.
     pub fn join(&self, pending: PendingPipelines) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
-        let pipelines = pending.0.join().unwrap_or_else(|e| std::panic::resume_unwind(e))?;
+        let pipelines = pending.wait()?;
         self.fresh.lock().unwrap().extend(pipelines.iter().cloned());
         Ok(pipelines)
     }
@@ -233,6 +233,19 @@ impl GpuContext {
 
 /// Pipelines being created on a thread of their own.
 pub struct PendingPipelines(std::thread::JoinHandle<Result<Vec<wgpu::ComputePipeline>, GpuError>>);
+
+impl PendingPipelines {
+    /// Waits for the thread (its panic resumed here).
+    pub fn wait(self) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
+        self.0.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+    }
+
+    /// Waits for the thread and drops what it made (never panics: for
+    /// `Drop`).
+    pub fn discard(self) {
+        let _ = self.0.join();
+    }
+}
 
 /// One shader module of `wgsl`, a pipeline per entry point. wgpu's error
 /// scopes are per thread, so this may run on any.

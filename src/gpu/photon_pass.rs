@@ -52,6 +52,17 @@ impl Pipelines {
     }
 }
 
+impl Drop for Pipelines {
+    /// A mapper that never gathered (one that only builds maps) still
+    /// waits for the gather's pipeline: no thread outlives it, and the
+    /// driver's shader cache gets the compiled shader.
+    fn drop(&mut self) {
+        if let Some(p) = self.gather_pending.take() {
+            p.discard();
+        }
+    }
+}
+
 fn pipelines(ctx: &GpuContext, features: &Features, layout: &wgpu::PipelineLayout) -> Result<Pipelines, GpuError> {
     let one = |k: (&str, &str)| -> Result<wgpu::ComputePipeline, GpuError> {
         let wgsl = compose(k.0, features).map_err(GpuError::Compose)?;
