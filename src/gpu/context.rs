@@ -235,8 +235,9 @@ impl GpuContext {
 pub struct PendingPipelines(std::thread::JoinHandle<Result<Vec<wgpu::ComputePipeline>, GpuError>>);
 
 impl PendingPipelines {
-    /// Waits for the thread (its panic resumed here).
-    pub fn wait(self) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
+    /// Waits for the thread (its panic resumed here); [`GpuContext::join`]
+    /// registers what it made.
+    fn wait(self) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
         self.0.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
     }
 
