@@ -13,13 +13,18 @@
 # shaders 6 --integrator photon --passes 2` (DIR_A, DIR_B: copies of
 # shaders/). The figure compared is the photon mapper's gather seconds, or
 # the path tracer's wall seconds. Needs a release build.
+#
+# BIN_A and BIN_B (paths to liar-gpu binaries; default the release build)
+# compare two builds instead, e.g. a change to a buffer's layout: copy the
+# old binary aside before rebuilding and give the same DIR (`shaders`) twice.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ $# -ge 3 ] || { sed -n '2,16p' "$0"; exit 2; }
 scene=$1 a=$2 b=$3
 rounds=${4:-4}
 shift $(( $# < 4 ? $# : 4 ))
-bin=$(realpath target/release/liar-gpu)
+bin_a=$(realpath "${BIN_A:-target/release/liar-gpu}")
+bin_b=$(realpath "${BIN_B:-target/release/liar-gpu}")
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # The figure of one log: the gather's seconds, else the wall seconds.
@@ -29,7 +34,11 @@ figure() {
   [ -n "$g" ] || g=$(sed -n 's/.* \([0-9.]*\) s wall on .*/\1/p' "$1")
   echo "${g:-?}"
 }
-one() { LP_NUM_THREADS=1 LIAR_SHADER_DIR=$1 "$bin" render "$scene" --backend gpu "${@:3}" -o "$tmp/$2.exr" >"$tmp/$2.log" 2>&1; }
+one() {
+  local bin=$bin_a
+  [ "$2" = b ] && bin=$bin_b
+  LP_NUM_THREADS=1 LIAR_SHADER_DIR=$1 "$bin" render "$scene" --backend gpu "${@:3}" -o "$tmp/$2.exr" >"$tmp/$2.log" 2>&1
+}
 # Warm the shader caches of both variants first.
 one "$a" a "$@" && one "$b" b "$@" || { tail -n 3 "$tmp/a.log" "$tmp/b.log"; exit 1; }
 echo "round  A (s)    B (s)    B/A"
