@@ -49,7 +49,7 @@ const LABELS: [&str; COUNT] = [
     "grid scratch: indices",
     "grid scratch: keys",
     "grid scratch: block sums",
-    "grid scratch: sorted indices",
+    "grid scratch: cursors",
 ];
 
 pub struct PhotonBuffers {
