@@ -14,8 +14,8 @@ fn median_ms(mut f: impl FnMut()) -> (f64, f64) {
             t.elapsed().as_secs_f64() * 1e3
         })
         .collect();
-    times.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    (times[2], times[0])
+    let med = liar_gpu::bench_util::median(&mut times);
+    (med, times[0])
 }
 
 fn main() {

@@ -50,11 +50,6 @@ fn render(scene: &Path, backend: &str, out: &Path) -> Run {
     Run { wall, phases, gather, device }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
@@ -81,21 +76,21 @@ fn main() {
             let runs: Vec<(&str, Run)> = order.iter().map(|b| (*b, render(scene, b, &out(b)))).collect();
             let get = |b: &str| &runs.iter().find(|(k, _)| *k == b).unwrap().1;
             let (c, g) = (get("cpu"), get("gpu"));
-            ratios.push(c.wall / g.wall);
-            gather_ratios.push(c.gather / g.gather);
+            let (ratio, gather_ratio) = (c.wall / g.wall, c.gather / g.gather);
+            ratios.push(ratio);
+            gather_ratios.push(gather_ratio);
             println!(
-                "round {} ({} first): CPU {:.2} s ({}) | GPU {:.2} s ({}) | CPU/GPU {:.3}, gather alone {:.3}",
+                "round {} ({} first): CPU {:.2} s ({}) | GPU {:.2} s ({}) | CPU/GPU {ratio:.3}, gather alone {gather_ratio:.3}",
                 r + 1,
                 order[0],
                 c.wall,
                 c.phases,
                 g.wall,
                 g.phases,
-                c.wall / g.wall,
-                c.gather / g.gather
             );
         }
-        println!("{name}: median CPU/GPU {:.3} (gather alone {:.3}); item 5 asks for at least 1\n", median(ratios), median(gather_ratios));
+        let median = liar_gpu::bench_util::median;
+        println!("{name}: median CPU/GPU {:.3} (gather alone {:.3}); item 5 asks for at least 1\n", median(&mut ratios), median(&mut gather_ratios));
     }
     let _ = std::fs::remove_dir_all(&tmp);
 }

@@ -78,10 +78,7 @@ fn best<const N: usize>(rates: &[[f64; N]]) -> [f64; N] {
 /// The median over rounds of run `a`'s rate over run `b`'s in the same
 /// round: rounds a slow phase of the machine spans keep their ratio.
 fn median_ratio<const N: usize>(rates: &[[f64; N]], a: usize, b: usize) -> f64 {
-    let mut q: Vec<f64> = rates.iter().map(|r| r[a] / r[b]).collect();
-    q.sort_by(f64::total_cmp);
-    let m = q.len() / 2;
-    if q.len() % 2 == 1 { q[m] } else { 0.5 * (q[m - 1] + q[m]) }
+    liar_gpu::bench_util::median(&mut rates.iter().map(|r| r[a] / r[b]).collect::<Vec<f64>>())
 }
 
 fn rays_per_second(scene: &SceneData, spp: u32) -> f64 {

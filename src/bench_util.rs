@@ -2,6 +2,15 @@
 //! finding the shared test assets.
 
 /// The CPU model name from /proc/cpuinfo (or "unknown CPU").
+/// The median of `v` (the mean of the middle two for an even count), for
+/// the benches' rounds: a slow phase of the machine moves it less than the
+/// mean. `v` is sorted in place.
+pub fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
+}
+
 pub fn cpu_name() -> String {
     std::fs::read_to_string("/proc/cpuinfo")
         .ok()
