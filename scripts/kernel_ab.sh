@@ -17,14 +17,19 @@
 # BIN_A and BIN_B (paths to liar-gpu binaries; default the release build)
 # compare two builds instead, e.g. a change to a buffer's layout: copy the
 # old binary aside before rebuilding and give the same DIR (`shaders`) twice.
+#
+# ENV_A and ENV_B (space-separated VAR=value words) give each side its own
+# environment, for a driver knob or a setting read from the environment,
+# e.g. `ENV_B="LP_NATIVE_VECTOR_WIDTH=512"` with the same DIR twice.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[ $# -ge 3 ] || { sed -n '2,16p' "$0"; exit 2; }
+[ $# -ge 3 ] || { sed -n '2,23p' "$0"; exit 2; }
 scene=$1 a=$2 b=$3
 rounds=${4:-4}
 shift $(( $# < 4 ? $# : 4 ))
 bin_a=$(realpath "${BIN_A:-target/release/liar-gpu}")
 bin_b=$(realpath "${BIN_B:-target/release/liar-gpu}")
+env_a=${ENV_A:-} env_b=${ENV_B:-}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # The figure of one log: the gather's seconds, else the wall seconds.
@@ -35,9 +40,10 @@ figure() {
   echo "${g:-?}"
 }
 one() {
-  local bin=$bin_a
-  [ "$2" = b ] && bin=$bin_b
-  LP_NUM_THREADS=1 LIAR_SHADER_DIR=$1 "$bin" render "$scene" --backend gpu "${@:3}" -o "$tmp/$2.exr" >"$tmp/$2.log" 2>&1
+  local bin=$bin_a envs=$env_a
+  [ "$2" = b ] && bin=$bin_b envs=$env_b
+  # $envs unquoted: one word per variable.
+  env LP_NUM_THREADS=1 LIAR_SHADER_DIR="$1" $envs "$bin" render "$scene" --backend gpu "${@:3}" -o "$tmp/$2.exr" >"$tmp/$2.log" 2>&1
 }
 # Warm the shader caches of both variants first.
 one "$a" a "$@" && one "$b" b "$@" || { tail -n 3 "$tmp/a.log" "$tmp/b.log"; exit 1; }
