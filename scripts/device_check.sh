@@ -8,7 +8,7 @@
 #   scripts/device_check.sh                # there: runs the bundle (or, with
 #                                          # cargo and the crates at hand, builds first)
 #
-# The bundle holds the release CLI, the test suite and the two bench
+# The bundle holds the release CLI, the test suite and the three bench
 # binaries, stripped of debug info (the `run` tool carries at most 64 MiB).
 # Every step has its own time limit; a step that fails is reported and the
 # rest still run. Figures name their device (the benches print it). The
@@ -22,10 +22,10 @@ if [ "${1:-}" = "--prepare" ]; then
   set -e
   cargo build --release --locked
   cargo test --release --locked --no-run --test suite 2>&1 | tail -n 3
-  cargo bench --locked --no-run --bench throughput --bench photon 2>&1 | tail -n 3
+  cargo bench --locked --no-run --bench throughput --bench photon --bench ray_query_probe 2>&1 | tail -n 3
   rm -rf "$bundle" && mkdir -p "$bundle"
   cp target/release/liar-gpu "$bundle/"
-  for name in suite throughput photon; do
+  for name in suite throughput photon ray_query_probe; do
     exe=$(ls -t target/release/deps/${name}-* 2>/dev/null | grep -v '\.d$' | head -n 1)
     [ -n "$exe" ] || { echo "no $name executable under target/release/deps" >&2; exit 1; }
     cp "$exe" "$bundle/$name"
@@ -72,4 +72,8 @@ step 240 "GPU tests" "$bundle/suite" gpu references:: binding_limit:: --test-thr
 # Throughput: megakernel and wavefront, every scene of the bench, CPU rows beside.
 step 180 "throughput bench" "$bundle/throughput" 32 256 --no-mitsuba
 step 150 "photon bench" "$bundle/photon" 1000000
+# The driver's own traversal (Vulkan ray queries, RT cores where the GPU
+# has them) against our CWBVH kernel, rays/s (docs/performance.md,
+# eighteenth session: on lavapipe 0.40x and 0.004x ours).
+step 60 "ray query probe" "$bundle/ray_query_probe" 32
 step 30 "one render" "$bundle/liar-gpu" render scenes/cornell_glass.toml --backend gpu --integrator photon -o target/device_check_cornell_glass.png

@@ -90,3 +90,27 @@ fn split_geometry_bindings_match_the_upload() {
         assert_eq!(got, want, "CWBVH {cwbvh}");
     }
 }
+
+/// The ray-query probe's kernel (`benches/ray_query_probe.wgsl`) parses
+/// and validates with ray queries allowed, and declares its ray queries
+/// outside every loop: lavapipe (Mesa 25.0.7) fails to create a pipeline
+/// whose ray query is declared in a loop body, where naga zero-initialises
+/// it with a store, and wgpu then loses the device.
+#[test]
+fn ray_query_probe_validates_with_its_queries_at_function_scope() {
+    let src = std::fs::read_to_string(repo().join("benches/ray_query_probe.wgsl")).unwrap();
+    let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::RAY_QUERY)
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    let mut depth = 0i32;
+    let mut queries = 0;
+    for line in src.lines().map(str::trim).filter(|l| !l.starts_with("//")) {
+        if line.contains(": ray_query;") {
+            assert_eq!(depth, 1, "a ray query declared inside a block of main: {line}");
+            queries += 1;
+        }
+        depth += line.matches('{').count() as i32 - line.matches('}').count() as i32;
+    }
+    assert_eq!(queries, 2, "the probe's two ray queries (path and shadow)");
+}
