@@ -10,7 +10,7 @@
 //! path: the driver's intersections are not the CPU twin's, so its images
 //! could not be compared bit for bit (docs/performance.md, eighteenth
 //! session, has its figures: on lavapipe of Mesa 25.0.7 the driver's
-//! traversal is 0.4× ours on the Cornell box and 0.004× on the bunny).
+//! traversal is 0.4–0.7× ours on the Cornell box and 0.004× on the bunny).
 
 use std::path::Path;
 use std::time::{Duration, Instant};
