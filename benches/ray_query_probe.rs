@@ -22,19 +22,6 @@ const DEPTH: u32 = 8;
 /// A first run longer than this (seconds) is the only one.
 const SLOW: f64 = 10.0;
 
-fn bunny_scene(root: &Path) -> Option<SceneData> {
-    let ply = liar_gpu::bench_util::shared_bunny()?;
-    let cornell = std::fs::read_to_string(root.join("scenes/cornell_box.toml")).ok()?;
-    let cut = cornell.find("[[shapes]] # small box")?;
-    let toml = format!(
-        "{}[[shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"white\"\ntransform = {{ scale = 9, translate = [0.1, -1.3, 0] }}\n",
-        &cornell[..cut],
-        ply.display()
-    );
-    let desc = liar_gpu::scene::parse_scene(Path::new("bunny.toml"), &toml).ok()?;
-    Some(build_scene(&desc))
-}
-
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Probe {
@@ -78,7 +65,7 @@ fn open() -> Result<Rq, String> {
 }
 
 /// Rays/s of the probe on `scene` at `size`² and `spp`, and its build time.
-fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64, f64) {
+fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64) {
     let dev = &rq.device;
     let corners: Vec<f32> = scene.triangles.iter().flat_map(|t| t.p0.into_iter().chain(t.p1).chain(t.p2)).collect();
     let vertex_count = corners.len() as u32 / 3;
@@ -181,7 +168,7 @@ fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64, f64) {
         }
     }
     println!("    (probe: {rays:.0} rays a run, the first run with compilation {first:.2} s{})", if first < SLOW { "" } else { ", counted alone" });
-    (best, build, first)
+    (best, build)
 }
 
 fn main() {
@@ -197,7 +184,7 @@ fn main() {
     let ctx = liar_gpu::gpu::GpuContext::new(None).expect("GPU context");
     let cpu = format!("CPU {} ({} threads)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
     let mut scenes = vec![("cornell box", build_scene(&liar_gpu::scene::load_scene(&root.join("scenes/cornell_box.toml")).expect("cornell box")))];
-    if let Some(b) = bunny_scene(root) {
+    if let Some(b) = liar_gpu::bench_util::bunny_in_cornell_box() {
         scenes.push(("bunny (69k tris)", b));
     }
     println!("ray query probe: {spp} spp at 128², depth {DEPTH} with a shadow ray per vertex; GPU {}", rq.name);
@@ -206,7 +193,7 @@ fn main() {
     for (name, mut scene) in scenes {
         scene.frame.width = 128;
         scene.frame.height = 128;
-        let (probe_rays, build, _) = probe(&rq, &scene, 128, spp);
+        let (probe_rays, build) = probe(&rq, &scene, 128, spp);
         let _ = liar_gpu::gpu::render_gpu(&ctx, &scene, 0, 1, &|_| {}).unwrap();
         let mut ours = 0f64;
         let mut cpu_rays = 0f64;

@@ -25,21 +25,7 @@ use liar_gpu::gpu::compose::Features;
 use liar_gpu::gpu::path_pass::render_gpu_with;
 use liar_gpu::gpu::wavefront::render_gpu_wavefront;
 use liar_gpu::gpu::GpuContext;
-use liar_gpu::scene_data::{build_scene, SceneData};
-
-fn bunny_scene(root: &Path) -> Option<SceneData> {
-    let ply = liar_gpu::bench_util::shared_bunny()?;
-    let cornell = std::fs::read_to_string(root.join("scenes/cornell_box.toml")).ok()?;
-    // The Cornell box without its two boxes, with the 69k-triangle bunny.
-    let cut = cornell.find("[[shapes]] # small box")?;
-    let toml = format!(
-        "{}[[shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"white\"\ntransform = {{ scale = 9, translate = [0.1, -1.3, 0] }}\n",
-        &cornell[..cut],
-        ply.display()
-    );
-    let desc = liar_gpu::scene::parse_scene(Path::new("bunny.toml"), &toml).ok()?;
-    Some(build_scene(&desc))
-}
+use liar_gpu::scene_data::build_scene;
 
 /// SHA-256 of the image's mean pixel values (f32 bits), 12 hex digits.
 fn image_hash(film: &liar_gpu::film::Film) -> String {
@@ -101,7 +87,7 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let cornell = build_scene(&liar_gpu::scene::load_scene(&root.join("scenes/cornell_box.toml")).expect("cornell box"));
     let mut scenes = vec![("cornell box", cornell)];
-    match bunny_scene(root) {
+    match liar_gpu::bench_util::bunny_in_cornell_box() {
         Some(b) => scenes.push(("bunny (69k tris)", b)),
         None => println!("(bunny scene skipped: ../shared/assets not found)"),
     }

@@ -45,3 +45,20 @@ pub fn shared_bunny() -> Option<std::path::PathBuf> {
     let ply = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/meshes/stanford_bunny/bun_zipper.ply");
     ply.exists().then_some(ply)
 }
+
+/// The benches' bunny scene: `scenes/cornell_box.toml` with the
+/// full-resolution Stanford bunny for its two boxes, if ../shared/assets
+/// has the bunny.
+pub fn bunny_in_cornell_box() -> Option<crate::scene_data::SceneData> {
+    let ply = shared_bunny()?;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cornell = std::fs::read_to_string(root.join("scenes/cornell_box.toml")).ok()?;
+    let cut = cornell.find("[[shapes]] # small box")?;
+    let toml = format!(
+        "{}[[shapes]]\ntype = \"mesh\"\nfile = \"{}\"\nmaterial = \"white\"\ntransform = {{ scale = 9, translate = [0.1, -1.3, 0] }}\n",
+        &cornell[..cut],
+        ply.display()
+    );
+    let desc = crate::scene::parse_scene(std::path::Path::new("bunny.toml"), &toml).ok()?;
+    Some(crate::scene_data::build_scene(&desc))
+}
