@@ -10,11 +10,13 @@
 //! path: the driver's intersections are not the CPU twin's, so its images
 //! could not be compared bit for bit (docs/performance.md, eighteenth
 //! session, has its figures: on lavapipe of Mesa 25.0.7 the driver's
-//! traversal is 0.4–0.7× ours on the Cornell box and 0.004× on the bunny).
+//! traversal is 0.4–0.8× ours on the Cornell box and 0.004× on the bunny).
 
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
+use liar_gpu::gpu::readback::read_buffer;
+use liar_gpu::gpu::GpuContext;
 use liar_gpu::scene_data::{build_scene, SceneData};
 use wgpu::util::DeviceExt;
 
@@ -36,37 +38,9 @@ struct Probe {
     max_depth: u32,
 }
 
-struct Rq {
-    device: wgpu::Device,
-    queue: wgpu::Queue,
-    name: String,
-}
-
-fn open() -> Result<Rq, String> {
-    let adapter = liar_gpu::gpu::context::choose_adapter(None).map_err(|e| e.to_string())?;
-    let info = adapter.get_info();
-    let need = wgpu::Features::EXPERIMENTAL_RAY_QUERY;
-    if !adapter.features().contains(need) {
-        return Err(format!("{} has no ray queries", info.name));
-    }
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("ray query probe"),
-        required_features: need,
-        required_limits: adapter.limits(),
-        // SAFETY: a measurement outside the renderer; wgpu's experimental
-        // ray queries are used as documented.
-        experimental_features: unsafe { wgpu::ExperimentalFeatures::enabled() },
-        ..Default::default()
-    }))
-    .map_err(|e| e.to_string())?;
-    device.set_device_lost_callback(|r, m| eprintln!("device lost: {r:?} {m}"));
-    device.on_uncaptured_error(std::sync::Arc::new(|e: wgpu::Error| eprintln!("wgpu error: {e}")));
-    Ok(Rq { device, queue, name: format!("{} ({})", info.name, info.driver_info) })
-}
-
 /// Rays/s of the probe on `scene` at `size`² and `spp`, and its build time.
-fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64) {
-    let dev = &rq.device;
+fn probe(ctx: &GpuContext, scene: &SceneData, size: u32, spp: u32) -> (f64, f64) {
+    let dev = &ctx.device;
     let corners: Vec<f32> = scene.triangles.iter().flat_map(|t| t.p0.into_iter().chain(t.p1).chain(t.p2)).collect();
     let vertex_count = corners.len() as u32 / 3;
     let vbuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -90,8 +64,7 @@ fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64) {
         }),
         std::iter::once(&tlas),
     );
-    rq.queue.submit([enc.finish()]);
-    dev.poll(wgpu::PollType::Wait { submission_index: None, timeout: Some(Duration::from_secs(120)) }).expect("acceleration structure build");
+    ctx.wait(ctx.queue.submit([enc.finish()]), "acceleration structure build").unwrap();
     let build = t.elapsed().as_secs_f64();
 
     let f = &scene.frame;
@@ -99,7 +72,6 @@ fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64) {
     let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("probe params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
     let out_bytes = (size * size) as u64 * 8;
     let out = dev.create_buffer(&wgpu::BufferDescriptor { label: Some("probe out"), size: out_bytes, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
-    let read = dev.create_buffer(&wgpu::BufferDescriptor { label: Some("probe read"), size: out_bytes, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
     let entry = |binding, ty| wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty, count: None };
     let storage = |read_only| wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None };
     let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -112,20 +84,7 @@ fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64) {
         ],
     });
     let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("probe"), bind_group_layouts: &[Some(&bgl)], immediate_size: 0 });
-    let oom = dev.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let internal = dev.push_error_scope(wgpu::ErrorFilter::Internal);
-    let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
-    let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("ray query probe"), source: wgpu::ShaderSource::Wgsl(include_str!("ray_query_probe.wgsl").into()) });
-    let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("ray query probe"), layout: Some(&layout), module: &module, entry_point: Some("main"), compilation_options: Default::default(), cache: None });
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        panic!("probe kernel: {e}");
-    }
-    if let Some(e) = pollster::block_on(internal.pop()) {
-        panic!("probe kernel (internal): {e}");
-    }
-    if let Some(e) = pollster::block_on(oom.pop()) {
-        panic!("probe kernel (oom): {e}");
-    }
+    let pipeline = ctx.pipelines("ray query probe", include_str!("ray_query_probe.wgsl"), &["main"], &layout).unwrap().remove(0);
     let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
         label: None,
         layout: &bgl,
@@ -141,17 +100,14 @@ fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64) {
         let mut enc = dev.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_compute_pass(&Default::default());
+            ctx.first_use(&pipeline);
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
         }
-        enc.copy_buffer_to_buffer(&out, 0, &read, 0, out_bytes);
-        rq.queue.submit([enc.finish()]);
-        read.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("map"));
-        dev.poll(wgpu::PollType::Wait { submission_index: None, timeout: Some(Duration::from_secs(300)) }).expect("probe");
-        let v: Vec<[f32; 2]> = bytemuck::cast_slice(&read.slice(..).get_mapped_range().expect("mapped")).to_vec();
-        read.unmap();
-        let rays: f64 = v.iter().map(|p| p[0] as f64).sum();
+        ctx.wait(ctx.queue.submit([enc.finish()]), "ray query probe").unwrap();
+        let v = read_buffer(ctx, &out, out_bytes).unwrap();
+        let rays: f64 = bytemuck::cast_slice::<u8, [f32; 2]>(&v).iter().map(|p| p[0] as f64).sum();
         (rays, t.elapsed().as_secs_f64())
     };
     // The first run compiles the kernel; the best of the next three counts,
@@ -174,26 +130,26 @@ fn probe(rq: &Rq, scene: &SceneData, size: u32, spp: u32) -> (f64, f64) {
 fn main() {
     let spp: u32 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(16);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let rq = match open() {
-        Ok(r) => r,
+    // One device for the probe and our path tracer.
+    let ctx = match GpuContext::with_features(None, wgpu::Features::EXPERIMENTAL_RAY_QUERY) {
+        Ok(c) => c,
         Err(e) => {
             println!("skipped: {e}");
             return;
         }
     };
-    let ctx = liar_gpu::gpu::GpuContext::new(None).expect("GPU context");
     let cpu = format!("CPU {} ({} threads)", liar_gpu::bench_util::cpu_name(), rayon::current_num_threads());
     let mut scenes = vec![("cornell box", build_scene(&liar_gpu::scene::load_scene(&root.join("scenes/cornell_box.toml")).expect("cornell box")))];
     if let Some(b) = liar_gpu::bench_util::bunny_in_cornell_box() {
         scenes.push(("bunny (69k tris)", b));
     }
-    println!("ray query probe: {spp} spp at 128², depth {DEPTH} with a shadow ray per vertex; GPU {}", rq.name);
+    println!("ray query probe: {spp} spp at 128², depth {DEPTH} with a shadow ray per vertex; GPU {}", ctx.device_label());
     println!("| scene | probe: driver's ray queries, rays/s | ours: GPU path tracer (CWBVH), rays/s | {cpu}: path tracer, rays/s | probe / ours |");
     println!("|---|---|---|---|---|");
     for (name, mut scene) in scenes {
         scene.frame.width = 128;
         scene.frame.height = 128;
-        let (probe_rays, build) = probe(&rq, &scene, 128, spp);
+        let (probe_rays, build) = probe(&ctx, &scene, 128, spp);
         let _ = liar_gpu::gpu::render_gpu(&ctx, &scene, 0, 1, &|_| {}).unwrap();
         let mut ours = 0f64;
         let mut cpu_rays = 0f64;

@@ -74,6 +74,6 @@ step 180 "throughput bench" "$bundle/throughput" 32 256 --no-mitsuba
 step 150 "photon bench" "$bundle/photon" 1000000
 # The driver's own traversal (Vulkan ray queries, RT cores where the GPU
 # has them) against our CWBVH kernel, rays/s (docs/performance.md,
-# eighteenth session: on lavapipe 0.4-0.7x and 0.004x ours).
+# eighteenth session: on lavapipe 0.4-0.8x and 0.004x ours).
 step 60 "ray query probe" "$bundle/ray_query_probe" 32
 step 30 "one render" "$bundle/liar-gpu" render scenes/cornell_glass.toml --backend gpu --integrator photon -o target/device_check_cornell_glass.png

@@ -1,7 +1,6 @@
 //! Small helpers for the benchmarks: naming the device a figure came from,
 //! finding the shared test assets.
 
-/// The CPU model name from /proc/cpuinfo (or "unknown CPU").
 /// The median of `v` (the mean of the middle two for an even count), for
 /// the benches' rounds: a slow phase of the machine moves it less than the
 /// mean. `v` is sorted in place.
@@ -11,6 +10,7 @@ pub fn median(v: &mut [f64]) -> f64 {
     if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
 }
 
+/// The CPU model name from /proc/cpuinfo (or "unknown CPU").
 pub fn cpu_name() -> String {
     std::fs::read_to_string("/proc/cpuinfo")
         .ok()

@@ -117,10 +117,21 @@ impl GpuContext {
     /// Opens a device on the chosen adapter, with the adapter's own limits
     /// (so the 128 MiB storage bindings of lavapipe, or more on real GPUs).
     pub fn new(filter: Option<&str>) -> Result<Self, GpuError> {
+        Self::with_features(filter, wgpu::Features::empty())
+    }
+
+    /// [`GpuContext::new`] with `extra` features on top (the renderer asks
+    /// for none; `benches/ray_query_probe.rs` asks for wgpu's experimental
+    /// ray queries). Fails when the adapter lacks one of them.
+    pub fn with_features(filter: Option<&str>, extra: wgpu::Features) -> Result<Self, GpuError> {
         let adapter = choose_adapter(filter)?;
         let info = adapter.get_info();
+        let missing = extra - adapter.features();
+        if !missing.is_empty() {
+            return Err(GpuError::Device(format!("{} lacks {missing:?}", info.name)));
+        }
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let mut features = wgpu::Features::empty();
+        let mut features = extra;
         if timestamps {
             features |= wgpu::Features::TIMESTAMP_QUERY;
         }
@@ -128,6 +139,14 @@ impl GpuContext {
             label: Some("liar-gpu"),
             required_features: features,
             required_limits: adapter.limits(),
+            experimental_features: if !extra.is_empty() {
+                // SAFETY: only a caller that asks for extra features gets
+                // wgpu's experimental ones (whose APIs may have bugs); the
+                // renderer asks for none.
+                unsafe { wgpu::ExperimentalFeatures::enabled() }
+            } else {
+                wgpu::ExperimentalFeatures::disabled()
+            },
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;
